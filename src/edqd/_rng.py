@@ -1,0 +1,33 @@
+"""Named random streams: a run is a pure function of (config, seed).
+
+Each purpose gets its own stream, derived from ``SeedSequence(seed)`` with a fixed spawn key, so that
+drawing more numbers for one purpose (say, token respawns) never reshuffles another (say, mutation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+PURPOSES: dict[str, int] = {
+    "placement": 0,  # initial robots and tokens
+    "tokens": 1,  # token respawn
+    "order": 2,  # per-iteration update order of the robots
+    "controller_init": 3,  # initial genomes and the random genomes of robots going inactive
+    "mutation": 4,  # sigma dice and Gaussian mutation
+    "selection": 5,  # choice of map, cell, or fitness-proportionate target
+}
+
+
+def check_seed(seed: object) -> int:
+    """Return ``seed`` as an int, or raise ValueError naming what was given and what is allowed."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"seed: got {seed!r}, allowed: an integer >= 0")
+    return int(seed)
+
+
+def stream(seed: int, purpose: str) -> np.random.Generator:
+    """The generator of one purpose of the run with this seed."""
+    if purpose not in PURPOSES:
+        raise ValueError(f"purpose: got {purpose!r}, allowed: {sorted(PURPOSES)}")
+    ss = np.random.SeedSequence(check_seed(seed), spawn_key=(PURPOSES[purpose],))
+    return np.random.Generator(np.random.PCG64(ss))

@@ -1,0 +1,28 @@
+"""The Numba swarm simulator of the authors' foraging arena (spec §1-§8).
+
+Public API:
+    SimConfig, ConfigError    the world's parameters (authors' values by default) and their errors
+    Swarm, SimState           the arena's state and the stepping functions evolution drives
+    PlacementError            raised when robots or tokens find no free place
+    HIT_NONE, HIT_TOKEN0, HIT_TOKEN1, HIT_ROBOT, HIT_WALL    what a ray reports
+"""
+
+from edqd.sim._config import ConfigError, SimConfig
+from edqd.sim._kernels import HIT_NONE, HIT_ROBOT, HIT_TOKEN0, HIT_TOKEN1, HIT_WALL
+from edqd.sim._world import PlacementError, SimState, Swarm
+
+__all__ = [
+    # configuration
+    "SimConfig",
+    "ConfigError",
+    # state and stepping
+    "Swarm",
+    "SimState",
+    "PlacementError",
+    # ray hit codes
+    "HIT_NONE",
+    "HIT_TOKEN0",
+    "HIT_TOKEN1",
+    "HIT_ROBOT",
+    "HIT_WALL",
+]

@@ -1,0 +1,169 @@
+"""The simulator's configuration: every world parameter of the authors' setup, in one object.
+
+Defaults are the values of the authors' GECCO 2018 configs (spec §1, §3-§8); the switches marked
+"Qn" select between the authors' code (default) and the paper's text (spec §19).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+# Sensor layout of the authors' 12-sensor robot image (spec §4.1): origin as (forward, right) offsets
+# from the body centre in px, and the ray angle relative to the heading in degrees (positive = right,
+# screen coordinates with y pointing down).
+SENSOR_ORIGINS: tuple[tuple[float, float], ...] = (
+    (0, -2), (1, -2), (1, -1), (2, -1), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2), (-1, 1), (-2, 0), (-1, -1),
+)
+SENSOR_ANGLES: tuple[float, ...] = (-90, -45, -30, -15, 0, 15, 30, 45, 90, 135, 180, -135)
+
+TOKEN_DISTRIBUTIONS = ("gaussian_polar", "uniform_disc")
+RADIO_MODES = ("sensor_rays", "disc")
+FLOOR_INPUTS = ("token_id_colour", "display_colour")
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, of the wrong type or out of range; the message names the field."""
+
+
+@dataclass(frozen=True, slots=True)
+class SimConfig:
+    """World parameters; a run is a pure function of (SimConfig, seed).
+
+    Distances are in px of the authors' 1000 x 1000 image, angles in degrees, times in iterations.
+    """
+
+    n_robots: int = 200
+    world_size: float = 1000.0
+    arena_centre: tuple[float, float] = (500.0, 500.0)
+    arena_radius: float = 479.5  # equivalent radius of the free disc of env_circle1000 (spec §3.1)
+    robot_radius: float = 2.5  # 5 x 5 diamond mask (spec §3.3)
+    # robots start at integer positions in this box (x, y, width, height), spec §3.4
+    robot_init_area: tuple[float, float, float, float] = (200.0, 200.0, 600.0, 600.0)
+    robot_init_min_gap: float = 6.0  # reject a start within a 6-px box of an earlier robot
+    placement_max_trials: int = 1000  # gLocationFinderMaxNbOfTrials
+    token_counts: tuple[int, int] = (150, 150)  # group 0 (displayed green), group 1 (red); spec §1
+    group_names: tuple[str, str] = ("green", "red")  # Q22, cosmetic
+    token_body_radius: float = 4.0  # Q28: solid body, an obstacle
+    token_footprint_radius: float = 8.0  # Q28: collection when the robot centre is inside
+    token_distribution: str = "gaussian_polar"  # Q27; "uniform_disc" is the paper's "uniformly distributed"
+    token_init_centre: tuple[float, float] = (500.0, 500.0)
+    token_init_size: tuple[float, float] = (1000.0, 1000.0)
+    shared_token_credit: bool = True  # Q29: two robots on one footprint both count the token
+    sensor_range: float = 16.0
+    max_speed: float = 2.0  # px / iteration
+    max_speed_delta: float = 2.0  # largest change of speed per iteration
+    max_rotation: float = 30.0  # degrees / iteration
+    collision_double_rotation: bool = True  # Q17
+    collision_skip_sensor_refresh: bool = True  # Q18
+    radio_mode: str = "sensor_rays"  # Q8; "disc": every robot whose centre is within radio_disc_radius
+    radio_disc_radius: float | None = None  # None: the rays' reach from the centre (origin + range)
+    floor_input: str = "token_id_colour"  # Q30
+    max_dist_integer: bool = True  # Q32
+    sensor_origins: tuple[tuple[float, float], ...] = field(default=SENSOR_ORIGINS)
+    sensor_angles: tuple[float, ...] = field(default=SENSOR_ANGLES)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    # --- derived quantities -------------------------------------------------------------------
+    @property
+    def n_sensors(self) -> int:
+        return len(self.sensor_angles)
+
+    @property
+    def n_inputs(self) -> int:
+        """5 values per sensor (distance and four object flags) and 3 ground values (spec §5.1)."""
+        return 5 * self.n_sensors + 3
+
+    @property
+    def n_weights(self) -> int:
+        """Perceptron with 2 tanh outputs and no bias (spec §5.2, Q26)."""
+        return 2 * self.n_inputs
+
+    @property
+    def n_tokens(self) -> int:
+        return int(sum(self.token_counts))
+
+    @property
+    def ray_reach(self) -> float:
+        """Farthest point of any ray from the robot centre."""
+        return max(math.hypot(f, r) for f, r in self.sensor_origins) + self.sensor_range
+
+    @property
+    def radio_radius(self) -> float:
+        return self.ray_reach if self.radio_disc_radius is None else float(self.radio_disc_radius)
+
+    @property
+    def grid_cell(self) -> float:
+        """Cell size of the neighbour grid: a 3 x 3 block of cells covers every interaction."""
+        return max(
+            self.ray_reach + max(self.token_body_radius, self.robot_radius),
+            self.radio_radius if self.radio_mode == "disc" else 0.0,
+            2 * self.token_footprint_radius,
+            self.token_footprint_radius + self.robot_radius,
+            self.robot_radius + self.token_body_radius + self.max_speed,
+        )
+
+    # --- validation ---------------------------------------------------------------------------
+    def validate(self) -> None:
+        """Raise ConfigError naming the field, the value given and what is allowed."""
+
+        def need(ok: bool, name: str, allowed: str) -> None:
+            if not ok:
+                raise ConfigError(f"sim.{name}: got {getattr(self, name)!r}, allowed: {allowed}")
+
+        need(isinstance(self.n_robots, int) and self.n_robots >= 1, "n_robots", "an integer >= 1")
+        need(self.world_size > 0, "world_size", "> 0")
+        need(self.arena_radius > 0, "arena_radius", "> 0")
+        cx, cy = self.arena_centre
+        need(
+            cx - self.arena_radius >= 0 and cx + self.arena_radius <= self.world_size
+            and cy - self.arena_radius >= 0 and cy + self.arena_radius <= self.world_size,
+            "arena_radius", "an arena disc inside the world square",
+        )
+        need(self.robot_radius > 0, "robot_radius", "> 0")
+        need(len(self.token_counts) == 2 and all(isinstance(c, int) and c >= 0 for c in self.token_counts),
+             "token_counts", "two integers >= 0")
+        need(self.token_body_radius > 0, "token_body_radius", "> 0")
+        need(self.token_footprint_radius >= self.token_body_radius, "token_footprint_radius",
+             f">= token_body_radius ({self.token_body_radius})")
+        need(self.token_distribution in TOKEN_DISTRIBUTIONS, "token_distribution", str(TOKEN_DISTRIBUTIONS))
+        need(self.radio_mode in RADIO_MODES, "radio_mode", str(RADIO_MODES))
+        need(self.floor_input in FLOOR_INPUTS, "floor_input", str(FLOOR_INPUTS))
+        need(self.sensor_range > 0, "sensor_range", "> 0")
+        need(self.max_speed > 0, "max_speed", "> 0")
+        need(self.max_speed_delta > 0, "max_speed_delta", "> 0")
+        need(0 < self.max_rotation <= 180, "max_rotation", "in (0, 180]")
+        need(len(self.sensor_origins) == len(self.sensor_angles) >= 1, "sensor_origins",
+             "one (forward, right) origin per sensor angle")
+        need(self.placement_max_trials >= 1, "placement_max_trials", ">= 1")
+        need(self.radio_disc_radius is None or self.radio_disc_radius > 0, "radio_disc_radius", "None or > 0")
+
+    # --- conversion ---------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> SimConfig:
+        """Build from a (YAML) mapping; unknown keys are errors, lists become tuples."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise ConfigError(f"sim: unknown key(s) {unknown}; allowed: {sorted(known)}")
+        kw = {}
+        for k, v in d.items():
+            if isinstance(v, list):
+                v = tuple(tuple(x) if isinstance(x, list) else x for x in v)
+            kw[k] = v
+        return cls(**kw)
+
+    def sensor_table(self) -> np.ndarray:
+        """(n_sensors, 4) float64: forward offset, right offset, cos(angle), sin(angle)."""
+        t = np.empty((self.n_sensors, 4))
+        for k, ((f, r), a) in enumerate(zip(self.sensor_origins, self.sensor_angles, strict=True)):
+            t[k] = f, r, math.cos(math.radians(a)), math.sin(math.radians(a))
+        return t

@@ -1,0 +1,493 @@
+"""Numba kernels of the swarm simulator: one iteration of the authors' world loop over flat arrays.
+
+Objects share one index space: robots are 0..N-1 and token t is object N+t, so one position array
+``opos`` (N+T, 2), one radius array ``orad`` and one uniform grid (linked lists per cell) serve
+sensing, collisions and token placement alike. Kernels trust their inputs; ``_world.Swarm`` checks them.
+
+The order of one iteration follows the authors' world loop (spec §2): token step, agent step
+(collection), controller step (broadcast, distance sample, network), moves (dynamics, collision,
+ray casts, ground read), each robot pass in the same shuffled order.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# --- what a ray hit (spec §4.2, §5.1); the code is also the position of the input flag --------
+HIT_NONE = 0
+HIT_TOKEN0 = 1
+HIT_TOKEN1 = 2
+HIT_ROBOT = 3
+HIT_WALL = 4
+
+# --- indices into the float parameter vector ----------------------------------------------
+P_CX, P_CY, P_R, P_RR, P_TB, P_TF, P_RANGE, P_VMAX, P_DV, P_ROTMAX = range(10)
+P_CELL, P_GATHER, P_RADIO, P_TIX, P_TIY, P_TIW, P_TIH, P_REACH = range(10, 18)
+N_PARAMS = 18
+# --- indices into the integer flag vector -------------------------------------------------
+F_DOUBLE_ROT, F_SKIP_REFRESH, F_RADIO_DISC, F_FLOOR_DISPLAY, F_MAXDIST_INT = range(5)
+F_SHARED_CREDIT, F_TOKEN_UNIFORM, F_GRID_W, F_N_ROBOTS = range(5, 9)
+N_FLAGS = 9
+
+TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (spec §3.5); we stop and retry next step
+
+DEG = math.pi / 180.0
+
+
+# ============================================================================== the grid
+@njit(cache=True, inline="always")
+def _cell_of(x, y, cs, gw):
+    gx = int(x / cs)
+    gy = int(y / cs)
+    gx = min(max(gx, 0), gw - 1)
+    gy = min(max(gy, 0), gw - 1)
+    return gy * gw + gx
+
+
+@njit(cache=True)
+def grid_insert(o, opos, head, nxt, ocell, P, FL):
+    """Put object ``o`` into the cell of its current position."""
+    c = _cell_of(opos[o, 0], opos[o, 1], P[P_CELL], FL[F_GRID_W])
+    nxt[o] = head[c]
+    head[c] = o
+    ocell[o] = c
+
+
+@njit(cache=True)
+def grid_remove(o, head, nxt, ocell):
+    """Unlink object ``o`` from its cell (hidden tokens are not in the grid)."""
+    c = ocell[o]
+    if c < 0:
+        return
+    prev = -1
+    cur = head[c]
+    while cur >= 0:
+        if cur == o:
+            if prev < 0:
+                head[c] = nxt[cur]
+            else:
+                nxt[prev] = nxt[cur]
+            break
+        prev = cur
+        cur = nxt[cur]
+    nxt[o] = -1
+    ocell[o] = -1
+
+
+@njit(cache=True)
+def _grid_moved(o, opos, head, nxt, ocell, P, FL):
+    c = _cell_of(opos[o, 0], opos[o, 1], P[P_CELL], FL[F_GRID_W])
+    if c != ocell[o]:
+        grid_remove(o, head, nxt, ocell)
+        nxt[o] = head[c]
+        head[c] = o
+        ocell[o] = c
+
+
+@njit(cache=True)
+def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
+    """Write into ``out`` the objects within sqrt(r2) of (x, y), except ``skip``; return their count.
+
+    The grid's cell is at least the largest interaction distance, so the 3 x 3 block around the
+    point's cell holds every candidate.
+    """
+    cs = P[P_CELL]
+    gw = FL[F_GRID_W]
+    gx = min(max(int(x / cs), 0), gw - 1)
+    gy = min(max(int(y / cs), 0), gw - 1)
+    n = 0
+    for cy in range(max(gy - 1, 0), min(gy + 2, gw)):
+        for cx in range(max(gx - 1, 0), min(gx + 2, gw)):
+            o = head[cy * gw + cx]
+            while o >= 0:
+                if o != skip:
+                    dx = opos[o, 0] - x
+                    dy = opos[o, 1] - y
+                    if dx * dx + dy * dy <= r2:
+                        out[n] = o
+                        n += 1
+                o = nxt[o]
+    return n
+
+
+# ============================================================================== sensing
+@njit(cache=True)
+def cast_rays(i, ch, sh, cand, ncand, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground):
+    """Refresh robot ``i``'s proximity sensors and its ground sensor (spec §4).
+
+    Each ray starts at its sensor origin on the body (heading cos/sin ``ch``, ``sh``), runs
+    ``sensor_range`` px, and reports only its first hit: the integer part of the distance, and what
+    was hit (nothing, wall, token of a group, robot with its id). The ground sensor gives the token
+    whose footprint holds the robot centre. ``cand`` holds every object near robot ``i`` (``gather``).
+    """
+    n_robots = FL[F_N_ROBOTS]
+    x = opos[i, 0]
+    y = opos[i, 1]
+    rng_ = P[P_RANGE]
+    ax = x - P[P_CX]
+    ay = y - P[P_CY]
+    near_wall = math.sqrt(ax * ax + ay * ay) + P[P_REACH] >= P[P_R]
+    for k in range(sens.shape[0]):
+        f = sens[k, 0]
+        r = sens[k, 1]
+        ox = x + f * ch - r * sh  # forward = (ch, sh), right = (-sh, ch) with y down
+        oy = y + f * sh + r * ch
+        dx = ch * sens[k, 2] - sh * sens[k, 3]
+        dy = sh * sens[k, 2] + ch * sens[k, 3]
+        best = rng_
+        hit = -1
+        for c in range(ncand):
+            o = cand[c]
+            mx = ox - opos[o, 0]
+            my = oy - opos[o, 1]
+            b = mx * dx + my * dy
+            cc = mx * mx + my * my - orad[o] * orad[o]
+            if cc > 0.0 and b > 0.0:
+                continue
+            disc = b * b - cc
+            if disc < 0.0:
+                continue
+            t = -b - math.sqrt(disc)
+            if t < 0.0:
+                t = 0.0
+            if t < best or (hit == -1 and t <= best):
+                best = t
+                hit = o
+        if near_wall:
+            mx = ox - P[P_CX]
+            my = oy - P[P_CY]
+            b = mx * dx + my * dy
+            cc = mx * mx + my * my - P[P_R] * P[P_R]
+            t = -b + math.sqrt(max(b * b - cc, 0.0))
+            if t < 0.0:
+                t = 0.0
+            if t < best or (hit == -1 and t <= best):
+                best = t
+                hit = -2
+        if hit == -1:
+            sdist[i, k] = int(rng_)
+            stype[i, k] = HIT_NONE
+            sid[i, k] = -1
+        elif hit == -2:
+            sdist[i, k] = int(best)
+            stype[i, k] = HIT_WALL
+            sid[i, k] = -1
+        elif hit < n_robots:
+            sdist[i, k] = int(best)
+            stype[i, k] = HIT_ROBOT
+            sid[i, k] = hit
+        else:
+            sdist[i, k] = int(best)
+            stype[i, k] = HIT_TOKEN0 + tgroup[hit - n_robots]
+            sid[i, k] = hit - n_robots
+    g = -1
+    tf2 = P[P_TF] * P[P_TF]
+    for c in range(ncand):
+        o = cand[c]
+        if o >= n_robots:
+            mx = x - opos[o, 0]
+            my = y - opos[o, 1]
+            if mx * mx + my * my < tf2:
+                g = o - n_robots
+                break
+    ground[i] = g
+
+
+@njit(cache=True)
+def _collides(i, x, y, cand, ncand, opos, orad, P):
+    """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body? (spec §6.2)"""
+    rr = P[P_RR]
+    ax = x - P[P_CX]
+    ay = y - P[P_CY]
+    lim = P[P_R] - rr
+    if ax * ax + ay * ay > lim * lim:
+        return True
+    for c in range(ncand):
+        o = cand[c]
+        if o == i:
+            continue
+        dx = x - opos[o, 0]
+        dy = y - opos[o, 1]
+        d = rr + orad[o]
+        if dx * dx + dy * dy < d * d:
+            return True
+    return False
+
+
+@njit(cache=True)
+def refresh_sensors(i, opos, orad, heading, tgroup, head, nxt, sens, P, FL, cand, sdist, stype, sid, ground):
+    """Cast robot ``i``'s rays and read its ground sensor where it stands now."""
+    n = gather(opos[i, 0], opos[i, 1], P[P_GATHER], i, opos, head, nxt, P, FL, cand)
+    h = heading[i] * DEG
+    cast_rays(i, math.cos(h), math.sin(h), cand, n, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground)
+
+
+# ============================================================================== motion
+@njit(cache=True)
+def move_robot(i, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
+               sdist, stype, sid, ground):
+    """One move of robot ``i`` (spec §6): dynamics, collision, then ray casts and the ground read.
+
+    Speed approaches the desired speed by at most ``max_speed_delta`` and is clamped; the rotation is
+    applied at once and the displacement uses the new heading. On a collision the robot stays where it
+    was, the speed drops to 0 and the rotation is kept; the authors' code then re-runs the move at full
+    speed, rotating twice (Q17), and skips the sensor refresh below full speed (Q18).
+    """
+    vmax = P[P_VMAX]
+    dvmax = P[P_DV]
+    rmax = P[P_ROTMAX]
+    x = opos[i, 0]
+    y = opos[i, 1]
+    for _pass in range(3):
+        dv = des_v[i] - speed[i]
+        dv = min(max(dv, -dvmax), dvmax)
+        v = min(max(speed[i] + dv, -vmax), vmax)
+        rot = min(max(des_rot[i], -rmax), rmax)
+        hd = heading[i] + rot
+        if hd > 180.0:
+            hd -= 360.0
+        elif hd <= -180.0:
+            hd += 360.0
+        heading[i] = hd
+        speed[i] = v
+        h = hd * DEG
+        ch = math.cos(h)
+        sh = math.sin(h)
+        nx = x + v * ch
+        ny = y + v * sh
+        n = gather(nx, ny, P[P_GATHER], i, opos, head, nxt, P, FL, cand)
+        if v == 0.0 or not _collides(i, nx, ny, cand, n, opos, orad, P):
+            opos[i, 0] = nx
+            opos[i, 1] = ny
+            if v != 0.0:
+                _grid_moved(i, opos, head, nxt, ocell, P, FL)
+            cast_rays(i, ch, sh, cand, n, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground)
+            return
+        # collision: stay, desired speed 0, speed one step towards 0 (spec §6.2)
+        des_v[i] = 0.0
+        if v > 0.0:
+            v = max(v - 1.0, 0.0)
+        else:
+            v = min(v + 1.0, 0.0)
+        if abs(v) < 1.0:
+            v = 0.0
+        speed[i] = v
+        if v != 0.0 and FL[F_DOUBLE_ROT] != 0:
+            continue  # the authors' recursive second pass: speed -> 0, rotation again, rays cast
+        speed[i] = 0.0
+        if v != 0.0 or FL[F_SKIP_REFRESH] == 0:
+            refresh_sensors(i, opos, orad, heading, tgroup, head, nxt, sens, P, FL, cand, sdist, stype, sid,
+                            ground)
+        return
+
+
+# ============================================================================== tokens
+@njit(cache=True)
+def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
+    """Draw token ``t`` a new place with the authors' distribution and rejection rules (spec §3.5).
+
+    Accepted only if its footprint lies in the arena, clear of every robot body and every other
+    token's footprint (so footprints never overlap and no robot starts on a new footprint).
+    Returns False if no place was found in TOKEN_MAX_TRIALS draws (the token stays hidden).
+    """
+    n_robots = FL[F_N_ROBOTS]
+    o = n_robots + t
+    cx = P[P_CX]
+    cy = P[P_CY]
+    tf = P[P_TF]
+    lim_w = (P[P_R] - tf) * (P[P_R] - tf)
+    lim_r = (tf + P[P_RR]) * (tf + P[P_RR])
+    lim_t = 4.0 * tf * tf
+    for _ in range(TOKEN_MAX_TRIALS):
+        if FL[F_TOKEN_UNIFORM] != 0:
+            rad = (P[P_R] - tf) * math.sqrt(rng.random())
+            th = 2.0 * math.pi * rng.random()
+            x = cx + rad * math.cos(th)
+            y = cy + rad * math.sin(th)
+        else:
+            z1 = rng.standard_normal() / 3.0
+            z2 = rng.standard_normal() / 3.0
+            th = rng.integers(0, 1000) / 1000.0 * 2.0 * math.pi  # only 1000 angles, as the authors'
+            x = P[P_TIX] + abs(z1) * P[P_TIW] * math.cos(th)
+            y = P[P_TIY] + abs(z2) * P[P_TIH] * math.sin(th)
+        ax = x - cx
+        ay = y - cy
+        if ax * ax + ay * ay > lim_w:
+            continue
+        n = gather(x, y, lim_t, o, opos, head, nxt, P, FL, cand)
+        ok = True
+        for c in range(n):
+            q = cand[c]
+            dx = x - opos[q, 0]
+            dy = y - opos[q, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < (lim_r if q < n_robots else lim_t):
+                ok = False
+                break
+        if ok:
+            opos[o, 0] = x
+            opos[o, 1] = y
+            tvis[t] = True
+            grid_insert(o, opos, head, nxt, ocell, P, FL)
+            return True
+    return False
+
+
+@njit(cache=True)
+def token_step(rng, opos, tvis, tpending, head, nxt, ocell, P, FL, cand):
+    """Relocate the tokens collected in the previous iteration, in id order (spec §2 step 1)."""
+    for t in range(tvis.shape[0]):
+        if tpending[t]:
+            if place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
+                tpending[t] = False
+
+
+@njit(cache=True)
+def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL):
+    """Token collection from each robot's last ground reading (spec §7), in the shuffled order.
+
+    A collected token is hidden at once and relocates at the next token step. With shared credit
+    (Q29) a second robot on the same footprint in the same step counts the token too.
+    """
+    n_robots = FL[F_N_ROBOTS]
+    shared = FL[F_SHARED_CREDIT] != 0
+    for k in range(order.shape[0]):
+        i = order[k]
+        g = ground[i]
+        if g < 0:
+            continue
+        if tvis[g]:
+            tokens[i, tgroup[g]] += 1
+            tvis[g] = False
+            tpending[g] = True
+            grid_remove(n_robots + g, head, nxt, ocell)
+        elif shared and tpending[g]:
+            tokens[i, tgroup[g]] += 1
+
+
+# ============================================================================== controller
+@njit(cache=True)
+def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
+    """The 63-input, 2-output tanh perceptron without bias (spec §5); returns (v, rotation) desired.
+
+    Inputs per sensor: distance / range and four flags (token group 0, token group 1, robot, wall);
+    then the three ground values. The weight from input ii to output j is genome[2 ii + j].
+    """
+    ns = sdist.shape[1]
+    inv_range = 1.0 / P[P_RANGE]
+    s0 = 0.0
+    s1 = 0.0
+    for k in range(ns):
+        w = 10 * k
+        d = sdist[i, k] * inv_range
+        s0 += d * genome[i, w]
+        s1 += d * genome[i, w + 1]
+        ty = stype[i, k]
+        if ty != HIT_NONE:
+            s0 += genome[i, w + 2 * ty]
+            s1 += genome[i, w + 2 * ty + 1]
+    g = ground[i]
+    if g < 0:
+        cr = 1.0
+        cg = 1.0
+        cb = 1.0
+    elif FL[F_FLOOR_DISPLAY] != 0:  # group 0 is displayed green, group 1 red (Q22, Q30)
+        cr = 1.0 if tgroup[g] == 1 else 0.0
+        cg = 1.0 if tgroup[g] == 0 else 0.0
+        cb = 0.0
+    else:  # the footprint colour encodes the token id + 1 (spec §4.3)
+        code = g + 1
+        cr = ((code >> 16) & 255) / 255.0
+        cg = ((code >> 8) & 255) / 255.0
+        cb = (code & 255) / 255.0
+    w = 10 * ns
+    s0 += cr * genome[i, w] + cg * genome[i, w + 2] + cb * genome[i, w + 4]
+    s1 += cr * genome[i, w + 1] + cg * genome[i, w + 3] + cb * genome[i, w + 5]
+    return P[P_VMAX] * math.tanh(s0), P[P_ROTMAX] * math.tanh(s1)
+
+
+@njit(cache=True)
+def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot,
+                    sdist, stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand):
+    """The controllers of all robots (spec §8, §9 step 4, §10.2).
+
+    Between boundaries an active robot broadcasts to the robots its rays hit first (or, in disc mode,
+    to every robot within the radio radius), samples its distance from the start, runs its network and
+    updates its fitness; broadcasts use the fitness of the previous step (Q31, Q13). At a boundary the
+    token counters and fitness restart and nothing is sent. Inactive robots stand still.
+    """
+    n_robots = FL[F_N_ROBOTS]
+    disc = FL[F_RADIO_DISC] != 0
+    r2 = P[P_RADIO] * P[P_RADIO]
+    for i in range(n_robots):
+        if boundary:
+            tokens[i, 0] = 0
+            tokens[i, 1] = 0
+            fitness[i] = 0.0
+        if not active[i]:
+            des_v[i] = 0.0
+            des_rot[i] = 0.0
+            continue
+        if not boundary:
+            if disc:
+                n = gather(opos[i, 0], opos[i, 1], r2, i, opos, head, nxt, P, FL, cand)
+                for c in range(n):
+                    j = cand[c]
+                    if j < n_robots:
+                        contact[i, j] = True
+                        contact_fit[j, i] = fitness[i]
+            else:
+                for k in range(sdist.shape[1]):
+                    if stype[i, k] == HIT_ROBOT:
+                        j = sid[i, k]
+                        contact[i, j] = True
+                        contact_fit[j, i] = fitness[i]
+            dx = opos[i, 0] - start[i, 0]
+            dy = opos[i, 1] - start[i, 1]
+            d = math.sqrt(dx * dx + dy * dy)
+            if FL[F_MAXDIST_INT] != 0:
+                d = math.floor(d)
+            if d > max_dist[i]:
+                max_dist[i] = d
+        v, rot = perceptron(i, genome, sdist, stype, ground, tgroup, P, FL)
+        des_v[i] = v
+        des_rot[i] = rot
+        if not boundary:
+            fitness[i] = tokens[i, 0] + tokens[i, 1]
+
+
+@njit(cache=True)
+def shuffle_order(rng, order):
+    """Fisher-Yates shuffle of the robots' update order from the run's seeded stream (Q23)."""
+    for k in range(order.shape[0] - 1, 0, -1):
+        j = rng.integers(0, k + 1)
+        tmp = order[k]
+        order[k] = order[j]
+        order[j] = tmp
+
+
+@njit(cache=True)
+def moves(order, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
+          sdist, stype, sid, ground):
+    """All robots move one after the other; each sees the earlier ones at their new places (spec §2)."""
+    for k in range(order.shape[0]):
+        move_robot(order[k], opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL,
+                   cand, sdist, stype, sid, ground)
+
+
+@njit(cache=True)
+def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, heading, speed, des_v, des_rot, active,
+                   genome, tokens, fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending,
+                   contact, contact_fit, head, nxt, ocell, sens, P, FL, cand):
+    """Run ``n_iter`` whole iterations that are not generation boundaries (spec §2)."""
+    for _ in range(n_iter):
+        token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
+        shuffle_order(rng_order, order)
+        agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
+        controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist,
+                        stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand)
+        moves(order, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
+              sdist, stype, sid, ground)

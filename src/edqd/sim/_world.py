@@ -1,0 +1,238 @@
+"""The swarm: structure-of-arrays state of robots and tokens, and the Python face of the kernels."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from edqd._rng import stream
+from edqd.sim import _kernels as K
+from edqd.sim._config import SimConfig
+
+
+class PlacementError(RuntimeError):
+    """The initial robots or tokens could not be placed within the configured number of trials."""
+
+
+@dataclass(slots=True)
+class SimState:
+    """Every array the kernels read or write; robots are objects 0..N-1, token t is object N+t."""
+
+    opos: np.ndarray  # (N+T, 2) float64 positions, robots first
+    orad: np.ndarray  # (N+T,) body radius
+    heading: np.ndarray  # (N,) degrees in (-180, 180], y down: positive turns right
+    speed: np.ndarray  # (N,) px / iteration
+    des_v: np.ndarray  # (N,) desired speed from the controller
+    des_rot: np.ndarray  # (N,) desired rotation, degrees / iteration
+    active: np.ndarray  # (N,) bool
+    genome: np.ndarray  # (N, n_weights) float64
+    tokens: np.ndarray  # (N, 2) int64 tokens collected per group in this lifetime
+    fitness: np.ndarray  # (N,) float64 in-lifetime fitness, updated in the controller step (Q31)
+    start: np.ndarray  # (N, 2) start position of the lifetime
+    max_dist: np.ndarray  # (N,) maximum distance from the start (integer-valued by default, Q32)
+    sdist: np.ndarray  # (N, S) int32 ray distances
+    stype: np.ndarray  # (N, S) int8 what each ray hit (kernels.HIT_*)
+    sid: np.ndarray  # (N, S) int32 id of the robot or token hit, -1 otherwise
+    ground: np.ndarray  # (N,) int32 token whose footprint holds the centre, -1 if none
+    tgroup: np.ndarray  # (T,) int64 colour group of each token
+    tvis: np.ndarray  # (T,) bool token present in the arena
+    tpending: np.ndarray  # (T,) bool collected, relocates at the next token step
+    contact: np.ndarray  # (N, N) bool sender -> receiver this generation
+    contact_fit: np.ndarray  # (N, N) float32 [receiver, sender]: sender's fitness at the last contact
+    head: np.ndarray  # grid: first object of each cell
+    nxt: np.ndarray  # grid: next object in the same cell
+    ocell: np.ndarray  # grid: cell of each object, -1 when hidden
+    order: np.ndarray  # (N,) int64 the current update order
+
+
+class Swarm:
+    """One arena with its robots and tokens; evolution drives it through ``step`` and the boundary pair.
+
+    A generation is ``lifetime`` iterations. Iteration 0 of the run is an ordinary iteration; every
+    later generation starts with a boundary iteration, split in two so that evolution can run between
+    the agent step and the controllers (spec §9): ``begin_boundary()``, evolution, ``end_boundary()``,
+    then ``step(lifetime - 1)``.
+    """
+
+    def __init__(self, config: SimConfig, seed: int, genomes: np.ndarray | None = None) -> None:
+        self.config = config
+        self.seed = seed
+        self.rng_order = stream(seed, "order")
+        self.rng_tokens = stream(seed, "tokens")
+        self.iteration = 0
+        n, t, s = config.n_robots, config.n_tokens, config.n_sensors
+        self.P, self.FL = _param_vectors(config)
+        self.sens = config.sensor_table()
+        self.cand = np.zeros(n + t, np.int64)
+        gw = int(self.FL[K.F_GRID_W])
+        orad = np.empty(n + t)
+        orad[:n] = config.robot_radius
+        orad[n:] = config.token_body_radius
+        if genomes is None:
+            rng = stream(seed, "controller_init")
+            genomes = rng.integers(0, 800, size=(n, config.n_weights)) / 400.0 - 1.0  # spec §14
+        genomes = np.ascontiguousarray(genomes, dtype=np.float64)
+        if genomes.shape != (n, config.n_weights):
+            raise ValueError(f"genomes must have shape (n_robots, n_weights) = ({n}, {config.n_weights}), "
+                             f"got {genomes.shape}")
+        self.state = SimState(
+            opos=np.zeros((n + t, 2)), orad=orad, heading=np.zeros(n), speed=np.zeros(n), des_v=np.zeros(n),
+            des_rot=np.zeros(n), active=np.ones(n, bool), genome=genomes, tokens=np.zeros((n, 2), np.int64),
+            fitness=np.zeros(n), start=np.zeros((n, 2)), max_dist=np.zeros(n),
+            sdist=np.full((n, s), int(config.sensor_range), np.int32), stype=np.zeros((n, s), np.int8),
+            sid=np.full((n, s), -1, np.int32), ground=np.full(n, -1, np.int32),
+            tgroup=np.repeat(np.arange(2), config.token_counts).astype(np.int64),
+            tvis=np.zeros(t, bool), tpending=np.zeros(t, bool),
+            contact=np.zeros((n, n), bool), contact_fit=np.zeros((n, n), np.float32),
+            head=np.full(gw * gw, -1, np.int64), nxt=np.full(n + t, -1, np.int64),
+            ocell=np.full(n + t, -1, np.int64), order=np.arange(n, dtype=np.int64),
+        )
+        self._place(stream(seed, "placement"))
+
+    # ------------------------------------------------------------------ placement (spec §3.4-3.5)
+    def _place(self, rng: np.random.Generator) -> None:
+        """Tokens first (their draw-and-reject routine), then robots at integer positions."""
+        c, st = self.config, self.state
+        n = c.n_robots
+        for t in range(c.n_tokens):
+            if not K.place_token(t, rng, st.opos, st.tvis, st.head, st.nxt, st.ocell, self.P, self.FL, self.cand):
+                raise PlacementError(f"token {t}: no free place in {K.TOKEN_MAX_TRIALS} draws; "
+                                     "too many tokens for the arena (sim.token_counts)")
+        x0, y0, w, h = c.robot_init_area
+        cx, cy = c.arena_centre
+        tok = st.opos[n:]
+        placed = np.empty((n, 2))
+        for i in range(n):
+            for _trial in range(c.placement_max_trials):
+                px = math.trunc(rng.random() * (w - 10)) + 5 + x0
+                py = math.trunc(rng.random() * (h - 10)) + 5 + y0
+                prev = placed[:i]
+                if np.any((np.abs(prev[:, 0] - px) <= c.robot_init_min_gap)
+                          & (np.abs(prev[:, 1] - py) <= c.robot_init_min_gap)):
+                    continue
+                if math.hypot(px - cx, py - cy) > c.arena_radius - c.robot_radius:
+                    continue
+                if len(tok) and np.min(np.hypot(tok[:, 0] - px, tok[:, 1] - py)) < (
+                        c.robot_radius + c.token_body_radius):
+                    continue
+                placed[i] = px, py
+                break
+            else:
+                raise PlacementError(f"robot {i}: no free start in {c.placement_max_trials} trials "
+                                     "(sim.n_robots too large for sim.robot_init_area?)")
+        st.opos[:n] = placed
+        st.start[:] = placed
+        st.heading[:] = rng.uniform(-180.0, 180.0, size=n)
+        for i in range(n):
+            K.grid_insert(i, st.opos, st.head, st.nxt, st.ocell, self.P, self.FL)
+        for i in range(n):
+            self.refresh_sensors(i)
+
+    # ------------------------------------------------------------------ stepping
+    def refresh_sensors(self, i: int) -> None:
+        """Cast robot ``i``'s rays and read its ground sensor where it stands (used at placement)."""
+        st = self.state
+        K.refresh_sensors(i, st.opos, st.orad, st.heading, st.tgroup, st.head, st.nxt, self.sens, self.P, self.FL,
+                          self.cand, st.sdist, st.stype, st.sid, st.ground)
+
+    def step(self, n_iter: int = 1) -> None:
+        """Run ``n_iter`` ordinary (non-boundary) iterations."""
+        st = self.state
+        K.run_iterations(n_iter, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, st.heading, st.speed,
+                         st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
+                         st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.contact,
+                         st.contact_fit, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand)
+        self.iteration += n_iter
+
+    def begin_boundary(self) -> np.ndarray:
+        """First half of a boundary iteration: token step, new order, collection, start := position.
+
+        Returns the update order, which evolution must follow for order-dependent choices (Q16).
+        """
+        st = self.state
+        K.token_step(self.rng_tokens, st.opos, st.tvis, st.tpending, st.head, st.nxt, st.ocell, self.P, self.FL,
+                     self.cand)
+        K.shuffle_order(self.rng_order, st.order)
+        K.agent_step(st.order, st.ground, st.tokens, st.tgroup, st.tvis, st.tpending, st.head, st.nxt, st.ocell,
+                     self.FL)
+        st.start[:] = st.opos[: self.config.n_robots]
+        return st.order
+
+    def end_boundary(self) -> None:
+        """Second half: controllers (counters reset, no broadcast) and moves, in the same order."""
+        st = self.state
+        K.controller_step(True, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
+                          st.des_v, st.des_rot, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.contact,
+                          st.contact_fit, st.head, st.nxt, self.P, self.FL, self.cand)
+        K.moves(st.order, st.opos, st.orad, st.heading, st.speed, st.des_v, st.des_rot, st.tgroup, st.head, st.nxt,
+                st.ocell, self.sens, self.P, self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground)
+        self.iteration += 1
+
+    def run_generation(self, lifetime: int) -> None:
+        """One lifetime without evolution (genomes unchanged): for demos and benchmarks."""
+        if self.iteration == 0:
+            self.step(lifetime)
+        else:
+            self.begin_boundary()
+            self.end_boundary()
+            self.step(lifetime - 1)
+
+    # ------------------------------------------------------------------ views
+    @property
+    def robot_pos(self) -> np.ndarray:
+        return self.state.opos[: self.config.n_robots]
+
+    @property
+    def token_pos(self) -> np.ndarray:
+        return self.state.opos[self.config.n_robots:]
+
+    def inputs(self, i: int) -> np.ndarray:
+        """Robot ``i``'s 63 controller inputs in the authors' order (spec §5.1), for tests and plots."""
+        c, st = self.config, self.state
+        x = np.zeros(c.n_inputs)
+        for k in range(c.n_sensors):
+            x[5 * k] = st.sdist[i, k] / c.sensor_range
+            if st.stype[i, k] != K.HIT_NONE:
+                x[5 * k + st.stype[i, k]] = 1.0
+        g = int(st.ground[i])
+        if g < 0:
+            x[-3:] = 1.0
+        elif c.floor_input == "display_colour":
+            x[-3:] = (0.0, 1.0, 0.0) if st.tgroup[g] == 0 else (1.0, 0.0, 0.0)
+        else:
+            code = g + 1
+            x[-3:] = ((code >> 16) & 255) / 255, ((code >> 8) & 255) / 255, (code & 255) / 255
+        return x
+
+
+def _param_vectors(c: SimConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Pack the config into the kernels' float parameter and integer flag vectors."""
+    P = np.zeros(K.N_PARAMS)
+    P[K.P_CX], P[K.P_CY] = c.arena_centre
+    P[K.P_R] = c.arena_radius
+    P[K.P_RR] = c.robot_radius
+    P[K.P_TB] = c.token_body_radius
+    P[K.P_TF] = c.token_footprint_radius
+    P[K.P_RANGE] = c.sensor_range
+    P[K.P_VMAX] = c.max_speed
+    P[K.P_DV] = c.max_speed_delta
+    P[K.P_ROTMAX] = c.max_rotation
+    P[K.P_CELL] = c.grid_cell
+    P[K.P_GATHER] = (c.ray_reach + max(c.token_body_radius, c.robot_radius)) ** 2
+    P[K.P_RADIO] = c.radio_radius
+    P[K.P_TIX], P[K.P_TIY] = c.token_init_centre
+    P[K.P_TIW], P[K.P_TIH] = c.token_init_size
+    P[K.P_REACH] = c.ray_reach
+    FL = np.zeros(K.N_FLAGS, np.int64)
+    FL[K.F_DOUBLE_ROT] = c.collision_double_rotation
+    FL[K.F_SKIP_REFRESH] = c.collision_skip_sensor_refresh
+    FL[K.F_RADIO_DISC] = c.radio_mode == "disc"
+    FL[K.F_FLOOR_DISPLAY] = c.floor_input == "display_colour"
+    FL[K.F_MAXDIST_INT] = c.max_dist_integer
+    FL[K.F_SHARED_CREDIT] = c.shared_token_credit
+    FL[K.F_TOKEN_UNIFORM] = c.token_distribution == "uniform_disc"
+    FL[K.F_GRID_W] = int(math.ceil(c.world_size / c.grid_cell))
+    FL[K.F_N_ROBOTS] = c.n_robots
+    return P, FL
