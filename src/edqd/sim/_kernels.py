@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 # --- what a ray hit (spec §4.2, §5.1); the code is also the position of the input flag --------
@@ -47,7 +46,7 @@ def _cell_of(x, y, cs, gw):
     return gy * gw + gx
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def grid_insert(o, opos, head, nxt, ocell, P, FL):
     """Put object ``o`` into the cell of its current position."""
     c = _cell_of(opos[o, 0], opos[o, 1], P[P_CELL], FL[F_GRID_W])
@@ -56,7 +55,7 @@ def grid_insert(o, opos, head, nxt, ocell, P, FL):
     ocell[o] = c
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def grid_remove(o, head, nxt, ocell):
     """Unlink object ``o`` from its cell (hidden tokens are not in the grid)."""
     c = ocell[o]
@@ -77,7 +76,7 @@ def grid_remove(o, head, nxt, ocell):
     ocell[o] = -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _grid_moved(o, opos, head, nxt, ocell, P, FL):
     c = _cell_of(opos[o, 0], opos[o, 1], P[P_CELL], FL[F_GRID_W])
     if c != ocell[o]:
@@ -87,7 +86,7 @@ def _grid_moved(o, opos, head, nxt, ocell, P, FL):
         ocell[o] = c
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
     """Write into ``out`` the objects within sqrt(r2) of (x, y), except ``skip``; return their count.
 
@@ -114,37 +113,52 @@ def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
 
 
 # ============================================================================== sensing
-@njit(cache=True)
-def cast_rays(i, ch, sh, cand, ncand, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground):
+@njit(cache=True, error_model="numpy", inline="always")
+def cast_rays(i, ch, sh, cand, ncand, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground, local):
     """Refresh robot ``i``'s proximity sensors and its ground sensor (spec §4).
 
     Each ray starts at its sensor origin on the body (heading cos/sin ``ch``, ``sh``), runs
     ``sensor_range`` px, and reports only its first hit: the integer part of the distance, and what
     was hit (nothing, wall, token of a group, robot with its id). The ground sensor gives the token
     whose footprint holds the robot centre. ``cand`` holds every object near robot ``i`` (``gather``).
+
+    The candidates are turned once into the robot's frame (forward, right), where every ray's origin
+    and direction are constants of ``sens``; ``local`` is scratch space for that.
     """
     n_robots = FL[F_N_ROBOTS]
     x = opos[i, 0]
     y = opos[i, 1]
     rng_ = P[P_RANGE]
-    ax = x - P[P_CX]
-    ay = y - P[P_CY]
+    g = -1
+    tf2 = P[P_TF] * P[P_TF]
+    for c in range(ncand):
+        o = cand[c]
+        dx = opos[o, 0] - x
+        dy = opos[o, 1] - y
+        local[c, 0] = dx * ch + dy * sh
+        local[c, 1] = dy * ch - dx * sh
+        local[c, 2] = orad[o] * orad[o]
+        if o >= n_robots and g < 0 and dx * dx + dy * dy < tf2:
+            g = o - n_robots  # footprints never overlap: at most one holds the centre
+    ground[i] = g
+    ax = P[P_CX] - x
+    ay = P[P_CY] - y
     near_wall = math.sqrt(ax * ax + ay * ay) + P[P_REACH] >= P[P_R]
+    wu = ax * ch + ay * sh
+    ww = ay * ch - ax * sh
+    r2w = P[P_R] * P[P_R]
     for k in range(sens.shape[0]):
         f = sens[k, 0]
         r = sens[k, 1]
-        ox = x + f * ch - r * sh  # forward = (ch, sh), right = (-sh, ch) with y down
-        oy = y + f * sh + r * ch
-        dx = ch * sens[k, 2] - sh * sens[k, 3]
-        dy = sh * sens[k, 2] + ch * sens[k, 3]
+        ca = sens[k, 2]
+        sa = sens[k, 3]
         best = rng_
         hit = -1
         for c in range(ncand):
-            o = cand[c]
-            mx = ox - opos[o, 0]
-            my = oy - opos[o, 1]
-            b = mx * dx + my * dy
-            cc = mx * mx + my * my - orad[o] * orad[o]
+            mx = f - local[c, 0]
+            my = r - local[c, 1]
+            b = mx * ca + my * sa
+            cc = mx * mx + my * my - local[c, 2]
             if cc > 0.0 and b > 0.0:
                 continue
             disc = b * b - cc
@@ -155,12 +169,12 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, tgroup, sens, P, FL, sdist, st
                 t = 0.0
             if t < best or (hit == -1 and t <= best):
                 best = t
-                hit = o
+                hit = c
         if near_wall:
-            mx = ox - P[P_CX]
-            my = oy - P[P_CY]
-            b = mx * dx + my * dy
-            cc = mx * mx + my * my - P[P_R] * P[P_R]
+            mx = f - wu
+            my = r - ww
+            b = mx * ca + my * sa
+            cc = mx * mx + my * my - r2w
             t = -b + math.sqrt(max(b * b - cc, 0.0))
             if t < 0.0:
                 t = 0.0
@@ -175,28 +189,18 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, tgroup, sens, P, FL, sdist, st
             sdist[i, k] = int(best)
             stype[i, k] = HIT_WALL
             sid[i, k] = -1
-        elif hit < n_robots:
-            sdist[i, k] = int(best)
-            stype[i, k] = HIT_ROBOT
-            sid[i, k] = hit
         else:
+            o = cand[hit]
             sdist[i, k] = int(best)
-            stype[i, k] = HIT_TOKEN0 + tgroup[hit - n_robots]
-            sid[i, k] = hit - n_robots
-    g = -1
-    tf2 = P[P_TF] * P[P_TF]
-    for c in range(ncand):
-        o = cand[c]
-        if o >= n_robots:
-            mx = x - opos[o, 0]
-            my = y - opos[o, 1]
-            if mx * mx + my * my < tf2:
-                g = o - n_robots
-                break
-    ground[i] = g
+            if o < n_robots:
+                stype[i, k] = HIT_ROBOT
+                sid[i, k] = o
+            else:
+                stype[i, k] = HIT_TOKEN0 + tgroup[o - n_robots]
+                sid[i, k] = o - n_robots
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _collides(i, x, y, cand, ncand, opos, orad, P):
     """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body? (spec §6.2)"""
     rr = P[P_RR]
@@ -217,18 +221,19 @@ def _collides(i, x, y, cand, ncand, opos, orad, P):
     return False
 
 
-@njit(cache=True)
-def refresh_sensors(i, opos, orad, heading, tgroup, head, nxt, sens, P, FL, cand, sdist, stype, sid, ground):
+@njit(cache=True, error_model="numpy")
+def refresh_sensors(i, opos, orad, heading, tgroup, head, nxt, sens, P, FL, cand, sdist, stype, sid, ground, local):
     """Cast robot ``i``'s rays and read its ground sensor where it stands now."""
     n = gather(opos[i, 0], opos[i, 1], P[P_GATHER], i, opos, head, nxt, P, FL, cand)
     h = heading[i] * DEG
-    cast_rays(i, math.cos(h), math.sin(h), cand, n, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground)
+    cast_rays(i, math.cos(h), math.sin(h), cand, n, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground,
+              local)
 
 
 # ============================================================================== motion
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def move_robot(i, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
-               sdist, stype, sid, ground):
+               sdist, stype, sid, ground, local):
     """One move of robot ``i`` (spec §6): dynamics, collision, then ray casts and the ground read.
 
     Speed approaches the desired speed by at most ``max_speed_delta`` and is clamped; the rotation is
@@ -264,7 +269,7 @@ def move_robot(i, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt,
             opos[i, 1] = ny
             if v != 0.0:
                 _grid_moved(i, opos, head, nxt, ocell, P, FL)
-            cast_rays(i, ch, sh, cand, n, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground)
+            cast_rays(i, ch, sh, cand, n, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground, local)
             return
         # collision: stay, desired speed 0, speed one step towards 0 (spec §6.2)
         des_v[i] = 0.0
@@ -280,12 +285,12 @@ def move_robot(i, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt,
         speed[i] = 0.0
         if v != 0.0 or FL[F_SKIP_REFRESH] == 0:
             refresh_sensors(i, opos, orad, heading, tgroup, head, nxt, sens, P, FL, cand, sdist, stype, sid,
-                            ground)
+                            ground, local)
         return
 
 
 # ============================================================================== tokens
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
     """Draw token ``t`` a new place with the authors' distribution and rejection rules (spec §3.5).
 
@@ -336,7 +341,7 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def token_step(rng, opos, tvis, tpending, head, nxt, ocell, P, FL, cand):
     """Relocate the tokens collected in the previous iteration, in id order (spec §2 step 1)."""
     for t in range(tvis.shape[0]):
@@ -345,7 +350,7 @@ def token_step(rng, opos, tvis, tpending, head, nxt, ocell, P, FL, cand):
                 tpending[t] = False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL):
     """Token collection from each robot's last ground reading (spec §7), in the shuffled order.
 
@@ -369,7 +374,13 @@ def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, 
 
 
 # ============================================================================== controller
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
+def _tanh(x):
+    """tanh from one exp: about twice as fast as libm's here, within 1e-16 of it in absolute terms."""
+    return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
     """The 63-input, 2-output tanh perceptron without bias (spec §5); returns (v, rotation) desired.
 
@@ -406,10 +417,10 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
     w = 10 * ns
     s0 += cr * genome[i, w] + cg * genome[i, w + 2] + cb * genome[i, w + 4]
     s1 += cr * genome[i, w + 1] + cg * genome[i, w + 3] + cb * genome[i, w + 5]
-    return P[P_VMAX] * math.tanh(s0), P[P_ROTMAX] * math.tanh(s1)
+    return P[P_VMAX] * _tanh(s0), P[P_ROTMAX] * _tanh(s1)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot,
                     sdist, stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand):
     """The controllers of all robots (spec §8, §9 step 4, §10.2).
@@ -459,7 +470,7 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
             fitness[i] = tokens[i, 0] + tokens[i, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def shuffle_order(rng, order):
     """Fisher-Yates shuffle of the robots' update order from the run's seeded stream (Q23)."""
     for k in range(order.shape[0] - 1, 0, -1):
@@ -469,19 +480,19 @@ def shuffle_order(rng, order):
         order[j] = tmp
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def moves(order, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
-          sdist, stype, sid, ground):
+          sdist, stype, sid, ground, local):
     """All robots move one after the other; each sees the earlier ones at their new places (spec §2)."""
     for k in range(order.shape[0]):
         move_robot(order[k], opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL,
-                   cand, sdist, stype, sid, ground)
+                   cand, sdist, stype, sid, ground, local)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, heading, speed, des_v, des_rot, active,
                    genome, tokens, fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending,
-                   contact, contact_fit, head, nxt, ocell, sens, P, FL, cand):
+                   contact, contact_fit, head, nxt, ocell, sens, P, FL, cand, local):
     """Run ``n_iter`` whole iterations that are not generation boundaries (spec §2)."""
     for _ in range(n_iter):
         token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
@@ -490,4 +501,4 @@ def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, heading, sp
         controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist,
                         stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand)
         moves(order, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
-              sdist, stype, sid, ground)
+              sdist, stype, sid, ground, local)

@@ -56,7 +56,8 @@ class Swarm:
     then ``step(lifetime - 1)``.
     """
 
-    def __init__(self, config: SimConfig, seed: int, genomes: np.ndarray | None = None) -> None:
+    def __init__(self, config: SimConfig, seed: int, genomes: np.ndarray | None = None,
+                 _place: bool = True) -> None:
         self.config = config
         self.seed = seed
         self.rng_order = stream(seed, "order")
@@ -66,6 +67,7 @@ class Swarm:
         self.P, self.FL = _param_vectors(config)
         self.sens = config.sensor_table()
         self.cand = np.zeros(n + t, np.int64)
+        self.local = np.zeros((n + t, 3))  # scratch: candidates in a robot's frame
         gw = int(self.FL[K.F_GRID_W])
         orad = np.empty(n + t)
         orad[:n] = config.robot_radius
@@ -89,7 +91,38 @@ class Swarm:
             head=np.full(gw * gw, -1, np.int64), nxt=np.full(n + t, -1, np.int64),
             ocell=np.full(n + t, -1, np.int64), order=np.arange(n, dtype=np.int64),
         )
-        self._place(stream(seed, "placement"))
+        if _place:
+            self._place(stream(seed, "placement"))
+
+    @classmethod
+    def scene(cls, config: SimConfig, robots: np.ndarray, tokens: np.ndarray, genomes: np.ndarray | None = None,
+              seed: int = 0) -> Swarm:
+        """A hand-made arena: ``robots`` rows are (x, y, heading), ``tokens`` rows (x, y, group).
+
+        ``config.n_robots`` and ``config.token_counts`` must match the rows given. Genomes default to
+        zeros, so robots stand still (tanh(0) = 0). No overlap checks: the scene is the caller's.
+        """
+        robots = np.asarray(robots, dtype=float).reshape(-1, 3)
+        tokens = np.asarray(tokens, dtype=float).reshape(-1, 3)
+        counts = (int(np.sum(tokens[:, 2] == 0)), int(np.sum(tokens[:, 2] == 1)))
+        if len(robots) != config.n_robots or counts != tuple(config.token_counts):
+            raise ValueError(f"scene: {len(robots)} robots and tokens per group {counts} do not match "
+                             f"config n_robots={config.n_robots}, token_counts={config.token_counts}")
+        if genomes is None:
+            genomes = np.zeros((config.n_robots, config.n_weights))
+        sw = cls(config, seed, genomes, _place=False)
+        st, n = sw.state, config.n_robots
+        order = np.argsort(tokens[:, 2], kind="stable")  # group 0 first, as token ids are assigned
+        st.opos[:n] = robots[:, :2]
+        st.opos[n:] = tokens[order, :2]
+        st.heading[:] = robots[:, 2]
+        st.start[:] = robots[:, :2]
+        st.tvis[:] = True
+        for o in range(n + config.n_tokens):
+            K.grid_insert(o, st.opos, st.head, st.nxt, st.ocell, sw.P, sw.FL)
+        for i in range(n):
+            sw.refresh_sensors(i)
+        return sw
 
     # ------------------------------------------------------------------ placement (spec §3.4-3.5)
     def _place(self, rng: np.random.Generator) -> None:
@@ -135,7 +168,7 @@ class Swarm:
         """Cast robot ``i``'s rays and read its ground sensor where it stands (used at placement)."""
         st = self.state
         K.refresh_sensors(i, st.opos, st.orad, st.heading, st.tgroup, st.head, st.nxt, self.sens, self.P, self.FL,
-                          self.cand, st.sdist, st.stype, st.sid, st.ground)
+                          self.cand, st.sdist, st.stype, st.sid, st.ground, self.local)
 
     def step(self, n_iter: int = 1) -> None:
         """Run ``n_iter`` ordinary (non-boundary) iterations."""
@@ -143,7 +176,7 @@ class Swarm:
         K.run_iterations(n_iter, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, st.heading, st.speed,
                          st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
                          st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.contact,
-                         st.contact_fit, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand)
+                         st.contact_fit, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, self.local)
         self.iteration += n_iter
 
     def begin_boundary(self) -> np.ndarray:
@@ -162,13 +195,22 @@ class Swarm:
 
     def end_boundary(self) -> None:
         """Second half: controllers (counters reset, no broadcast) and moves, in the same order."""
+        self.controller_phase(boundary=True)
+        self.move_phase()
+        self.iteration += 1
+
+    def controller_phase(self, boundary: bool = False) -> None:
+        """Only the controllers of one iteration (spec §2 step 4): broadcast, distance, network."""
         st = self.state
-        K.controller_step(True, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
+        K.controller_step(boundary, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
                           st.des_v, st.des_rot, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.contact,
                           st.contact_fit, st.head, st.nxt, self.P, self.FL, self.cand)
+
+    def move_phase(self) -> None:
+        """Only the moves of one iteration, in the current order (spec §2 step 5)."""
+        st = self.state
         K.moves(st.order, st.opos, st.orad, st.heading, st.speed, st.des_v, st.des_rot, st.tgroup, st.head, st.nxt,
-                st.ocell, self.sens, self.P, self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground)
-        self.iteration += 1
+                st.ocell, self.sens, self.P, self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground, self.local)
 
     def run_generation(self, lifetime: int) -> None:
         """One lifetime without evolution (genomes unchanged): for demos and benchmarks."""

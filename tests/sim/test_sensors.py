@@ -1,0 +1,109 @@
+"""Proximity and ground sensors on scenes whose readings can be computed by hand (spec §4, §5.1)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from edqd.sim import HIT_NONE, HIT_ROBOT, HIT_TOKEN0, HIT_TOKEN1, HIT_WALL
+
+C = 500.0  # arena centre
+R = 479.5  # arena radius
+
+
+def test_robot_facing_the_wall_reads_the_distance_from_its_front_sensor(scene):
+    # heading 0 points along +x; sensor 4 sits 2 px ahead of the centre and looks straight on.
+    x = C + R - 10.0  # wall 10 px ahead of the centre, 8 px ahead of the sensor origin
+    sw = scene([(x, C, 0.0)])
+    st = sw.state
+    assert st.stype[0, 4] == HIT_WALL
+    assert st.sdist[0, 4] == 8
+    assert st.sid[0, 4] == -1
+    x_in = sw.inputs(0)
+    assert x_in[20] == 8 / 16  # distance input of sensor 4
+    np.testing.assert_array_equal(x_in[21:25], [0, 0, 0, 1])  # group 0, group 1, robot, wall flags
+    # the rear sensor (10, 180 degrees) sees nothing: distance 16, every flag 0
+    assert st.stype[0, 10] == HIT_NONE
+    assert st.sdist[0, 10] == 16
+    np.testing.assert_array_equal(x_in[50:55], [1, 0, 0, 0, 0])
+
+
+def test_token_straight_ahead(scene):
+    # token body radius 4 centred 12 px ahead: the front sensor (origin 2 px ahead) hits at 6 px.
+    sw = scene([(C, C, 0.0)], [(C + 12.0, C, 1)])
+    st = sw.state
+    assert st.stype[0, 4] == HIT_TOKEN1
+    assert st.sdist[0, 4] == 6
+    assert st.sid[0, 4] == 0  # the only token has id 0
+    np.testing.assert_array_equal(sw.inputs(0)[20:25], [6 / 16, 0, 1, 0, 0])
+
+
+def test_token_at_45_degrees_to_the_right(scene):
+    # sensor 7: origin (forward 1, right 2), angle +45 degrees (to the right, y down).
+    ox, oy = C + 1.0, C + 2.0
+    d = 10.0
+    tx, ty = ox + d * math.cos(math.radians(45)), oy + d * math.sin(math.radians(45))
+    sw = scene([(C, C, 0.0)], [(tx, ty, 0)])
+    st = sw.state
+    assert st.stype[0, 7] == HIT_TOKEN0
+    assert st.sdist[0, 7] == 6  # 10 px to the centre minus the body radius 4
+    assert st.stype[0, 4] == HIT_NONE  # straight ahead is free
+    # heading 90 (facing +y): sensor 1 (origin forward 1, right -2; angle -45) looks along +45 degrees
+    sw2 = scene([(C, C, 90.0)], [(C + 2.0 + d * math.cos(math.radians(45)),
+                                  C + 1.0 + d * math.sin(math.radians(45)), 0)])
+    assert sw2.state.stype[0, 1] == HIT_TOKEN0
+    assert sw2.state.sdist[0, 1] == 6
+
+
+def test_only_the_first_hit_counts_a_robot_behind_a_token_is_not_seen(scene):
+    robots = [(C, C, 0.0), (C + 18.0, C, 180.0)]
+    sw = scene(robots, [(C + 10.0, C, 0)])
+    st = sw.state
+    assert st.stype[0, 4] == HIT_TOKEN0
+    assert st.sdist[0, 4] == 4
+    assert HIT_ROBOT not in st.stype[0]
+    # without the token the same ray reports the robot: centre 18 ahead, origin 2 ahead, radius 2.5
+    sw2 = scene(robots)
+    assert sw2.state.stype[0, 4] == HIT_ROBOT
+    assert sw2.state.sid[0, 4] == 1
+    assert sw2.state.sdist[0, 4] == 13  # int(18 - 2 - 2.5)
+
+
+def test_a_ray_reaches_exactly_its_range(scene):
+    # robot ahead at 2 + 16 + 2.5 (edge at the ray's end): hit; one px further: nothing.
+    near = scene([(C, C, 0.0), (C + 20.5, C, 0.0)])
+    assert near.state.stype[0, 4] == HIT_ROBOT
+    assert near.state.sdist[0, 4] == 16
+    far = scene([(C, C, 0.0), (C + 21.5, C, 0.0)])
+    assert far.state.stype[0, 4] == HIT_NONE
+
+
+def test_ground_sensor_encodes_the_token_id_in_the_colour(scene):
+    # robot centre 7 px from the token centre: inside the footprint (8), outside the body (4 + 2.5)
+    tokens = [(C - 100, C, 0), (C + 7.0, C, 1)]  # ids: group 0 first, so the group-1 token is id 1
+    sw = scene([(C, C, 90.0)], tokens)
+    assert sw.state.ground[0] == 1
+    np.testing.assert_allclose(sw.inputs(0)[60:63], [0.0, 0.0, 2 / 255])  # (id + 1) in the blue byte
+    shown = scene([(C, C, 90.0)], tokens, floor_input="display_colour")
+    np.testing.assert_array_equal(shown.inputs(0)[60:63], [1.0, 0.0, 0.0])  # group 1 is displayed red
+    off = scene([(C, C, 90.0)], [(C + 8.5, C, 1)])
+    assert off.state.ground[0] == -1
+    np.testing.assert_array_equal(off.inputs(0)[60:63], [1, 1, 1])
+
+
+def test_perceptron_outputs_are_scaled_tanh_of_the_weighted_inputs(scene):
+    rng = np.random.default_rng(3)
+    sw = scene([(C, C, 30.0), (C + 12, C + 3, 0.0)], [(C - 10, C + 4, 0), (C + 200, C, 1)])
+    sw.state.genome[:] = rng.uniform(-1, 1, sw.state.genome.shape)
+    expected = [np.tanh(sw.inputs(i) @ sw.state.genome[i].reshape(-1, 2)) * (2.0, 30.0) for i in range(2)]
+    sw.controller_phase()
+    for i in range(2):
+        np.testing.assert_allclose([sw.state.des_v[i], sw.state.des_rot[i]], expected[i], rtol=0, atol=1e-12)
+
+
+def test_inputs_are_63_in_the_authors_order(scene):
+    sw = scene([(C, C, 0.0)])
+    assert sw.config.n_inputs == 63
+    assert sw.config.n_weights == 126
+    assert sw.inputs(0).shape == (63,)
