@@ -114,7 +114,7 @@ def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
 
 # ============================================================================== sensing
 @njit(cache=True, error_model="numpy", inline="always")
-def cast_rays(i, ch, sh, cand, ncand, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground, local):
+def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground, rbest, rhit):
     """Refresh robot ``i``'s proximity sensors and its ground sensor (spec §4).
 
     Each ray starts at its sensor origin on the body (heading cos/sin ``ch``, ``sh``), runs
@@ -122,82 +122,64 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, tgroup, sens, P, FL, sdist, st
     was hit (nothing, wall, token of a group, robot with its id). The ground sensor gives the token
     whose footprint holds the robot centre. ``cand`` holds every object near robot ``i`` (``gather``).
 
-    The candidates are turned once into the robot's frame (forward, right), where every ray's origin
-    and direction are constants of ``sens``; ``local`` is scratch space for that.
+    Speed: the candidates are turned once into the robot's frame (forward, right), where every ray's
+    origin and direction are constants (``sens`` rows: forward, right, cos, sin of the angle); the
+    inner loop over the rays is branch-free so that it vectorises. ``otype``/``oid`` map an object
+    index (plus "nothing" and "wall" at the end) to what a ray reports.
     """
     n_robots = FL[F_N_ROBOTS]
+    n_obj = opos.shape[0]
+    ns = sens.shape[1]
     x = opos[i, 0]
     y = opos[i, 1]
-    rng_ = P[P_RANGE]
+    limit = P[P_RANGE] * (1.0 + 1e-12)  # a hit exactly at the ray end still counts
+    for k in range(ns):
+        rbest[k] = limit
+        rhit[k] = n_obj  # "nothing"
     g = -1
     tf2 = P[P_TF] * P[P_TF]
     for c in range(ncand):
         o = cand[c]
         dx = opos[o, 0] - x
         dy = opos[o, 1] - y
-        local[c, 0] = dx * ch + dy * sh
-        local[c, 1] = dy * ch - dx * sh
-        local[c, 2] = orad[o] * orad[o]
-        if o >= n_robots and g < 0 and dx * dx + dy * dy < tf2:
+        u = dx * ch + dy * sh
+        w = dy * ch - dx * sh
+        rad2 = orad[o] * orad[o]
+        if o >= n_robots and dx * dx + dy * dy < tf2:
             g = o - n_robots  # footprints never overlap: at most one holds the centre
+        for k in range(ns):
+            mx = sens[0, k] - u
+            my = sens[1, k] - w
+            b = mx * sens[2, k] + my * sens[3, k]
+            cc = mx * mx + my * my - rad2
+            disc = b * b - cc
+            t = max(-b - math.sqrt(max(disc, 0.0)), 0.0)
+            ok = (disc >= 0.0) & ((b <= 0.0) | (cc <= 0.0))
+            t = t if ok else math.inf
+            better = t < rbest[k]  # strict: of two equal hits the first candidate stays
+            rbest[k] = t if better else rbest[k]
+            rhit[k] = o if better else rhit[k]
     ground[i] = g
     ax = P[P_CX] - x
     ay = P[P_CY] - y
-    near_wall = math.sqrt(ax * ax + ay * ay) + P[P_REACH] >= P[P_R]
-    wu = ax * ch + ay * sh
-    ww = ay * ch - ax * sh
-    r2w = P[P_R] * P[P_R]
-    for k in range(sens.shape[0]):
-        f = sens[k, 0]
-        r = sens[k, 1]
-        ca = sens[k, 2]
-        sa = sens[k, 3]
-        best = rng_
-        hit = -1
-        for c in range(ncand):
-            mx = f - local[c, 0]
-            my = r - local[c, 1]
-            b = mx * ca + my * sa
-            cc = mx * mx + my * my - local[c, 2]
-            if cc > 0.0 and b > 0.0:
-                continue
-            disc = b * b - cc
-            if disc < 0.0:
-                continue
-            t = -b - math.sqrt(disc)
-            if t < 0.0:
-                t = 0.0
-            if t < best or (hit == -1 and t <= best):
-                best = t
-                hit = c
-        if near_wall:
-            mx = f - wu
-            my = r - ww
-            b = mx * ca + my * sa
+    if math.sqrt(ax * ax + ay * ay) + P[P_REACH] >= P[P_R]:  # the wall is within reach
+        wu = ax * ch + ay * sh
+        ww = ay * ch - ax * sh
+        r2w = P[P_R] * P[P_R]
+        for k in range(ns):
+            mx = sens[0, k] - wu
+            my = sens[1, k] - ww
+            b = mx * sens[2, k] + my * sens[3, k]
             cc = mx * mx + my * my - r2w
-            t = -b + math.sqrt(max(b * b - cc, 0.0))
-            if t < 0.0:
-                t = 0.0
-            if t < best or (hit == -1 and t <= best):
-                best = t
-                hit = -2
-        if hit == -1:
-            sdist[i, k] = int(rng_)
-            stype[i, k] = HIT_NONE
-            sid[i, k] = -1
-        elif hit == -2:
-            sdist[i, k] = int(best)
-            stype[i, k] = HIT_WALL
-            sid[i, k] = -1
-        else:
-            o = cand[hit]
-            sdist[i, k] = int(best)
-            if o < n_robots:
-                stype[i, k] = HIT_ROBOT
-                sid[i, k] = o
-            else:
-                stype[i, k] = HIT_TOKEN0 + tgroup[o - n_robots]
-                sid[i, k] = o - n_robots
+            t = max(-b + math.sqrt(max(b * b - cc, 0.0)), 0.0)
+            better = t < rbest[k]
+            rbest[k] = t if better else rbest[k]
+            rhit[k] = n_obj + 1 if better else rhit[k]
+    rng_ = P[P_RANGE]
+    for k in range(ns):
+        sdist[i, k] = int(min(rbest[k], rng_))
+        stype[i, k] = otype[rhit[k]]
+        sid[i, k] = oid[rhit[k]]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -222,18 +204,19 @@ def _collides(i, x, y, cand, ncand, opos, orad, P):
 
 
 @njit(cache=True, error_model="numpy")
-def refresh_sensors(i, opos, orad, heading, tgroup, head, nxt, sens, P, FL, cand, sdist, stype, sid, ground, local):
+def refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, cand, sdist, stype, sid, ground, rbest,
+                    rhit):
     """Cast robot ``i``'s rays and read its ground sensor where it stands now."""
     n = gather(opos[i, 0], opos[i, 1], P[P_GATHER], i, opos, head, nxt, P, FL, cand)
     h = heading[i] * DEG
-    cast_rays(i, math.cos(h), math.sin(h), cand, n, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground,
-              local)
+    cast_rays(i, math.cos(h), math.sin(h), cand, n, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground,
+              rbest, rhit)
 
 
 # ============================================================================== motion
 @njit(cache=True, error_model="numpy", inline="always")
-def move_robot(i, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
-               sdist, stype, sid, ground, local):
+def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
+               sdist, stype, sid, ground, rbest, rhit):
     """One move of robot ``i`` (spec §6): dynamics, collision, then ray casts and the ground read.
 
     Speed approaches the desired speed by at most ``max_speed_delta`` and is clamped; the rotation is
@@ -269,7 +252,7 @@ def move_robot(i, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt,
             opos[i, 1] = ny
             if v != 0.0:
                 _grid_moved(i, opos, head, nxt, ocell, P, FL)
-            cast_rays(i, ch, sh, cand, n, opos, orad, tgroup, sens, P, FL, sdist, stype, sid, ground, local)
+            cast_rays(i, ch, sh, cand, n, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground, rbest, rhit)
             return
         # collision: stay, desired speed 0, speed one step towards 0 (spec §6.2)
         des_v[i] = 0.0
@@ -284,8 +267,8 @@ def move_robot(i, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt,
             continue  # the authors' recursive second pass: speed -> 0, rotation again, rays cast
         speed[i] = 0.0
         if v != 0.0 or FL[F_SKIP_REFRESH] == 0:
-            refresh_sensors(i, opos, orad, heading, tgroup, head, nxt, sens, P, FL, cand, sdist, stype, sid,
-                            ground, local)
+            refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, cand, sdist, stype, sid,
+                            ground, rbest, rhit)
         return
 
 
@@ -397,9 +380,9 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
         s0 += d * genome[i, w]
         s1 += d * genome[i, w + 1]
         ty = stype[i, k]
-        if ty != HIT_NONE:
-            s0 += genome[i, w + 2 * ty]
-            s1 += genome[i, w + 2 * ty + 1]
+        seen = 1.0 if ty != HIT_NONE else 0.0  # branch-free: the flag's weight counts only on a hit
+        s0 += seen * genome[i, w + 2 * ty]
+        s1 += seen * genome[i, w + 2 * ty + 1]
     g = ground[i]
     if g < 0:
         cr = 1.0
@@ -481,18 +464,18 @@ def shuffle_order(rng, order):
 
 
 @njit(cache=True, error_model="numpy")
-def moves(order, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
-          sdist, stype, sid, ground, local):
+def moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
+          sdist, stype, sid, ground, rbest, rhit):
     """All robots move one after the other; each sees the earlier ones at their new places (spec §2)."""
     for k in range(order.shape[0]):
-        move_robot(order[k], opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL,
-                   cand, sdist, stype, sid, ground, local)
+        move_robot(order[k], opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL,
+                   cand, sdist, stype, sid, ground, rbest, rhit)
 
 
 @njit(cache=True, error_model="numpy")
-def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, heading, speed, des_v, des_rot, active,
-                   genome, tokens, fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending,
-                   contact, contact_fit, head, nxt, ocell, sens, P, FL, cand, local):
+def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, otype, oid, heading, speed, des_v, des_rot,
+                   active, genome, tokens, fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis,
+                   tpending, contact, contact_fit, head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
     """Run ``n_iter`` whole iterations that are not generation boundaries (spec §2)."""
     for _ in range(n_iter):
         token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
@@ -500,5 +483,5 @@ def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, heading, sp
         agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
         controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist,
                         stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand)
-        moves(order, opos, orad, heading, speed, des_v, des_rot, tgroup, head, nxt, ocell, sens, P, FL, cand,
-              sdist, stype, sid, ground, local)
+        moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
+              sdist, stype, sid, ground, rbest, rhit)

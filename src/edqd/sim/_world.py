@@ -65,9 +65,14 @@ class Swarm:
         self.iteration = 0
         n, t, s = config.n_robots, config.n_tokens, config.n_sensors
         self.P, self.FL = _param_vectors(config)
-        self.sens = config.sensor_table()
-        self.cand = np.zeros(n + t, np.int64)
-        self.local = np.zeros((n + t, 3))  # scratch: candidates in a robot's frame
+        self.sens = np.ascontiguousarray(config.sensor_table().T)  # (4, S): forward, right, cos, sin
+        self.cand = np.zeros(n + t, np.int64)  # scratch: objects near a robot
+        self.rbest = np.zeros(s)  # scratch: nearest hit per ray
+        self.rhit = np.zeros(s, np.int64)  # scratch: object hit per ray
+        # what a ray reports for each object, then for "nothing" (index n + t) and "wall" (n + t + 1)
+        self.otype = np.concatenate([np.full(n, K.HIT_ROBOT), K.HIT_TOKEN0 + np.repeat(np.arange(2), config.token_counts),
+                                     [K.HIT_NONE, K.HIT_WALL]]).astype(np.int8)
+        self.oid = np.concatenate([np.arange(n), np.arange(t), [-1, -1]]).astype(np.int32)
         gw = int(self.FL[K.F_GRID_W])
         orad = np.empty(n + t)
         orad[:n] = config.robot_radius
@@ -167,16 +172,17 @@ class Swarm:
     def refresh_sensors(self, i: int) -> None:
         """Cast robot ``i``'s rays and read its ground sensor where it stands (used at placement)."""
         st = self.state
-        K.refresh_sensors(i, st.opos, st.orad, st.heading, st.tgroup, st.head, st.nxt, self.sens, self.P, self.FL,
-                          self.cand, st.sdist, st.stype, st.sid, st.ground, self.local)
+        K.refresh_sensors(i, st.opos, st.orad, self.otype, self.oid, st.heading, st.head, st.nxt, self.sens, self.P,
+                          self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground, self.rbest, self.rhit)
 
     def step(self, n_iter: int = 1) -> None:
         """Run ``n_iter`` ordinary (non-boundary) iterations."""
         st = self.state
-        K.run_iterations(n_iter, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, st.heading, st.speed,
-                         st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
-                         st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.contact,
-                         st.contact_fit, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, self.local)
+        K.run_iterations(n_iter, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, self.otype, self.oid,
+                         st.heading, st.speed, st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness,
+                         st.start, st.max_dist, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis,
+                         st.tpending, st.contact, st.contact_fit, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL,
+                         self.cand, self.rbest, self.rhit)
         self.iteration += n_iter
 
     def begin_boundary(self) -> np.ndarray:
@@ -209,8 +215,9 @@ class Swarm:
     def move_phase(self) -> None:
         """Only the moves of one iteration, in the current order (spec §2 step 5)."""
         st = self.state
-        K.moves(st.order, st.opos, st.orad, st.heading, st.speed, st.des_v, st.des_rot, st.tgroup, st.head, st.nxt,
-                st.ocell, self.sens, self.P, self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground, self.local)
+        K.moves(st.order, st.opos, st.orad, self.otype, self.oid, st.heading, st.speed, st.des_v, st.des_rot, st.head,
+                st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground,
+                self.rbest, self.rhit)
 
     def run_generation(self, lifetime: int) -> None:
         """One lifetime without evolution (genomes unchanged): for demos and benchmarks."""
