@@ -22,6 +22,11 @@ Insert, merge, select (spec §11-13, quirks Q3-Q5):
     select_filled_cell         uniform pick among filled cells by rejection (Numba)
     swarm_map, coverage, qd_score
 
+Treatments and the generation boundary (``_config``, ``_evolution``, ``_boundary``; spec §9, §13-15):
+    TREATMENTS, Treatment, treatment    the five treatments' keys (EDQD-R/M1/M2/M3, mEDEA-fps)
+    EvoConfig, EvoConfigError           evolution parameters and quirk switches, validated
+    Evolution, Behaviours               one run's maps and state; insert and select at a boundary
+
 Variation (``_variation``; spec §14, quirks Q24, Q33, Q34):
     update_sigma, reflect, mutate, vary, init_weights
     BOUNDS_REFLECT, BOUNDS_CLIP, MUTATION_BOUNDS_MODES, bounds_mode_code
@@ -38,6 +43,7 @@ from edqd.evo._archive import (
     TIE_MISSCALED,
     LocalMaps,
     cell_of,
+    cells_of,
     coverage,
     descriptor_position,
     descriptor_positions,
@@ -52,6 +58,16 @@ from edqd.evo._archive import (
     tiebreak,
     token_ratio,
 )
+from edqd.evo._config import (
+    FPS_ALL_ZERO,
+    M3_MODES,
+    TREATMENTS,
+    EvoConfig,
+    EvoConfigError,
+    Treatment,
+    treatment,
+)
+from edqd.evo._evolution import Behaviours, Evolution
 from edqd.evo._variation import (
     BOUNDS_CLIP,
     BOUNDS_REFLECT,
@@ -69,6 +85,16 @@ from edqd.evo._variation import (
 )
 
 __all__ = [
+    # treatments, parameters and the boundary
+    "TREATMENTS",
+    "Treatment",
+    "treatment",
+    "EvoConfig",
+    "EvoConfigError",
+    "FPS_ALL_ZERO",
+    "M3_MODES",
+    "Evolution",
+    "Behaviours",
     # map storage
     "EMPTY",
     "FIELDS",
@@ -77,6 +103,7 @@ __all__ = [
     # behaviour descriptor and binning
     "BIN_SCALE_AUTHORS",
     "cell_of",
+    "cells_of",
     "descriptor_position",
     "descriptor_positions",
     "token_ratio",

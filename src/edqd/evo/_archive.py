@@ -28,6 +28,7 @@ __all__ = [
     "TIE_MISSCALED",
     "LocalMaps",
     "cell_of",
+    "cells_of",
     "coverage",
     "descriptor_position",
     "descriptor_positions",
@@ -343,6 +344,23 @@ def cell_of(p0: float, p1: float, n_bins: int = N_BINS) -> tuple[int, int]:
 
 
 @njit(cache=True)
+def _cells_of(position, n_bins, out):
+    for r in range(position.shape[0]):
+        # the cell of the position as stored (float32), as insert_entry computes it
+        out[r, 0], out[r, 1] = cell_of(np.float32(position[r, 0]), np.float32(position[r, 1]), n_bins)
+
+
+def cells_of(position: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
+    """Batched :func:`cell_of` of (R, 2) positions, rounded to float32 first as stored: (R, 2) int64."""
+    position = np.asarray(position, dtype=np.float64)
+    if position.ndim != 2 or position.shape[1] != 2:
+        raise ValueError(f"position must have shape (n_robots, 2), got {position.shape}")
+    out = np.empty(position.shape, dtype=np.int64)
+    _cells_of(position, int(n_bins), out)
+    return out
+
+
+@njit(cache=True)
 def tiebreak(p0: float, p1: float, mode: int = TIE_MISSCALED, n_bins: int = N_BINS) -> float:
     """Tie-break value of a position; of two entries the smaller one wins (spec §11, quirk Q3).
 
@@ -595,15 +613,19 @@ def merge_row(
     for i in range(n_bins):
         for j in range(n_bins):
             sf = src_fitness[src_r, i, j]
-            if sf == EMPTY:
-                continue
             df = dst_fitness[dst_r, i, j]
+            if sf == EMPTY or (df != EMPTY and np.float64(sf) < np.float64(df) - fit_eps):
+                continue  # cannot win; decided without the tie-break (most cells of converged maps)
             take = df == EMPTY
             if not take:
                 diff = np.float64(sf) - np.float64(df)
                 if diff > fit_eps:
                     take = True
-                elif tie_break and abs(diff) <= fit_eps:
+                elif tie_break and abs(diff) <= fit_eps and (
+                        dst_position[dst_r, i, j, 0] != src_position[src_r, i, j, 0]
+                        or dst_position[dst_r, i, j, 1] != src_position[src_r, i, j, 1]):
+                    # equal positions have equal tie-break values, and a full tie keeps the target: the
+                    # check only saves time where maps share entries (M2, M3 copies)
                     take = tiebreak(dst_position[dst_r, i, j, 0], dst_position[dst_r, i, j, 1],
                                     tie_mode, n_bins) > tiebreak(
                         src_position[src_r, i, j, 0], src_position[src_r, i, j, 1], tie_mode, n_bins)

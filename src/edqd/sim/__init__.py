@@ -5,6 +5,7 @@ Public API:
     Swarm, SimState           the arena's state and the stepping functions evolution drives
     PlacementError            raised when robots or tokens find no free place
     HIT_NONE, HIT_TOKEN0, HIT_TOKEN1, HIT_ROBOT, HIT_WALL    what a ray reports
+    snapshot                  a PNG/PDF picture of the arena (imported on first use: matplotlib is slow to load)
 """
 
 from edqd.sim._config import ConfigError, SimConfig
@@ -25,4 +26,14 @@ __all__ = [
     "HIT_TOKEN1",
     "HIT_ROBOT",
     "HIT_WALL",
+    # pictures
+    "snapshot",
 ]
+
+
+def __getattr__(name: str) -> object:
+    if name == "snapshot":
+        from edqd.sim._snapshot import snapshot
+
+        return snapshot
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

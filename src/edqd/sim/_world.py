@@ -70,8 +70,8 @@ class Swarm:
         self.rbest = np.zeros(s)  # scratch: nearest hit per ray
         self.rhit = np.zeros(s, np.int64)  # scratch: object hit per ray
         # what a ray reports for each object, then for "nothing" (index n + t) and "wall" (n + t + 1)
-        self.otype = np.concatenate([np.full(n, K.HIT_ROBOT), K.HIT_TOKEN0 + np.repeat(np.arange(2), config.token_counts),
-                                     [K.HIT_NONE, K.HIT_WALL]]).astype(np.int8)
+        token_types = K.HIT_TOKEN0 + np.repeat(np.arange(2), config.token_counts)
+        self.otype = np.concatenate([np.full(n, K.HIT_ROBOT), token_types, [K.HIT_NONE, K.HIT_WALL]]).astype(np.int8)
         self.oid = np.concatenate([np.arange(n), np.arange(t), [-1, -1]]).astype(np.int32)
         gw = int(self.FL[K.F_GRID_W])
         orad = np.empty(n + t)

@@ -1,0 +1,112 @@
+"""The experiment's configuration: reading config.yaml, applying a preset, and checking one run's part.
+
+config.yaml has the sections ``sim`` (the world, edqd.sim.SimConfig), ``evo`` (evolution,
+edqd.evo.EvoConfig), ``run`` (lifetime, generations, checkpoints, logging) and, for the workflow,
+``treatments``, ``seeds`` and the analysis settings. ``presets`` hold overrides merged on top.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from edqd.evo import EvoConfig
+from edqd.sim import SimConfig
+
+
+class ConfigFileError(ValueError):
+    """The configuration file or one of its values is wrong; the message names the field."""
+
+
+def deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with ``over`` merged in, recursively for mappings; neither input is changed."""
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = deep_merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def apply_preset(cfg: dict[str, Any], preset: str | None) -> dict[str, Any]:
+    """The config with preset ``preset`` merged in (None or "paper": unchanged), presets removed."""
+    presets = cfg.get("presets", {}) or {}
+    base = {k: v for k, v in cfg.items() if k != "presets"}
+    if preset in (None, "", "paper"):
+        return base
+    if preset not in presets:
+        raise ConfigFileError(f"preset: got {preset!r}, allowed: {['paper', *sorted(presets)]}")
+    return deep_merge(base, presets[preset])
+
+
+def load_config(path: Path | str, preset: str | None = None) -> dict[str, Any]:
+    """Read a YAML config and apply a preset."""
+    path = Path(path)
+    try:
+        cfg = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigFileError(f"config: file {path} not found") from None
+    except yaml.YAMLError as e:
+        raise ConfigFileError(f"config: {path} is not valid YAML: {e}") from e
+    if not isinstance(cfg, dict):
+        raise ConfigFileError(f"config: {path} must hold a mapping, got {type(cfg).__name__}")
+    return apply_preset(cfg, preset)
+
+
+@dataclass(frozen=True, slots=True)
+class RunConfig:
+    """Everything one run reads: the world, evolution, and the run's length and bookkeeping."""
+
+    sim: SimConfig = field(default_factory=SimConfig)
+    evo: EvoConfig = field(default_factory=EvoConfig)
+    lifetime: int = 800  # gEvaluationTime, iterations per generation
+    generations: int = 1000  # the paper's figures and tables are at generation 1000 (Q25)
+    checkpoint_every: int = 50  # generations between checkpoints
+    log_every: int = 10  # generations between progress lines
+
+    def __post_init__(self) -> None:
+        def need(ok: bool, name: str, allowed: str) -> None:
+            if not ok:
+                raise ConfigFileError(f"run.{name}: got {getattr(self, name)!r}, allowed: {allowed}")
+
+        for name, lo in (("lifetime", 2), ("generations", 1), ("checkpoint_every", 1), ("log_every", 1)):
+            v = getattr(self, name)
+            need(isinstance(v, int) and not isinstance(v, bool) and v >= lo, name, f"an integer >= {lo}")
+
+    @classmethod
+    def from_dict(cls, cfg: dict[str, Any]) -> RunConfig:
+        """From the ``sim``, ``evo`` and ``run`` sections of a loaded config (other sections ignored)."""
+        for section in ("sim", "evo", "run"):
+            if section not in cfg:
+                raise ConfigFileError(f"config: missing section {section!r} (it may be empty: {section}: {{}})")
+            if not isinstance(cfg[section] or {}, dict):
+                raise ConfigFileError(f"config.{section}: must be a mapping, got {cfg[section]!r}")
+        run = dict(cfg["run"] or {})
+        known = {f.name for f in fields(cls)} - {"sim", "evo"}
+        unknown = sorted(set(run) - known)
+        if unknown:
+            raise ConfigFileError(f"run: unknown key(s) {unknown}; allowed: {sorted(known)}")
+        for key in ("lifetime", "generations"):
+            if key not in run:
+                raise ConfigFileError(f"run.{key}: missing (the paper: lifetime 800, generations 1000)")
+        return cls(sim=SimConfig.from_dict(cfg["sim"] or {}), evo=EvoConfig.from_dict(cfg["evo"] or {}), **run)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        return {"sim": d.pop("sim"), "evo": d.pop("evo"), "run": d}
+
+    def simulation_dict(self) -> dict[str, Any]:
+        """What determines a run's results (not its bookkeeping): the key of its checkpoints."""
+        d = self.to_dict()
+        d["run"] = {"lifetime": self.lifetime, "generations": self.generations}
+        return d
+
+    def digest(self) -> str:
+        return hashlib.sha256(json.dumps(self.simulation_dict(), sort_keys=True).encode()).hexdigest()[:16]

@@ -1,0 +1,246 @@
+"""One run: (config, treatment, seed) -> run.npz + history.csv, resumable, identical bytes every time.
+
+The generation loop follows spec §9. Generation 0 is iterations 0..lifetime-1. Every later
+generation starts with a boundary iteration, split in the middle: the simulator's token step,
+update order and token collection; then every robot's LocalMap insert and, robot by robot in that
+order, selection and variation; then the simulator's controllers and moves. After the last
+generation the run ends with the first half of one more boundary (collection and inserts, no
+selection), so the final LocalMaps hold the last lifetime's genomes and the final behaviours are
+the ones those genomes expressed.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from edqd import __version__
+from edqd._io import RunFileError, atomic_write_bytes, load_npz, load_pickle, save_npz, save_pickle
+from edqd._rng import check_seed
+from edqd.analysis import coverage, n_occ, qd_score
+from edqd.config import RunConfig
+from edqd.evo import EMPTY, Behaviours, Evolution, LocalMaps, treatment
+from edqd.sim import SimState, Swarm
+
+log = logging.getLogger("edqd.run")
+
+RUN_FILE = "run.npz"
+HISTORY_FILE = "history.csv"
+CHECKPOINT_FILE = "checkpoint.pkl"
+HISTORY_COLUMNS = ("generation", "active", "n_occ", "mean_fitness", "max_fitness", "tokens_group0",
+                   "tokens_group1", "swarm_map_coverage", "qd_score")
+RUN_KEYS = ("localmap_fitness", "localmap_position", "active", "behaviour_position", "behaviour_cell",
+            "behaviour_fitness", "behaviour_tokens", "swarm_map_fitness", "swarm_map_position", "swarm_map_genome",
+            "swarm_map_sigma", "swarm_map_robot", "swarm_map_birth", "genome", "sigma", "treatment", "seed",
+            "generations", "config_json")
+
+
+class Run:
+    """A run in progress: the simulator, the evolutionary state and the history so far."""
+
+    def __init__(self, config: RunConfig, treatment_name: str, seed: int) -> None:
+        self.config = config
+        self.treatment = treatment(treatment_name)
+        self.seed = check_seed(seed)
+        sc = config.sim
+        self.evolution = Evolution(config.evo, self.treatment, sc.n_robots, sc.n_weights, self.seed, sc.arena_centre)
+        self.swarm = Swarm(sc, self.seed, genomes=self.evolution.initial_genomes(sc.n_robots, sc.n_weights))
+        self.generation = 0  # generations completed
+        self.history: list[dict[str, float]] = []
+        self.seconds_evolution = 0.0  # time spent between the two halves of the boundaries (benchmarks)
+
+    # ------------------------------------------------------------------ the generation loop
+    def _lifetime_end(self) -> Behaviours:
+        """First half of a boundary: collection, then every robot's insert (spec §9 step 3)."""
+        sw, ev = self.swarm, self.evolution
+        st = sw.state
+        lifetime_start = st.start.copy()
+        sw.begin_boundary()
+        b = ev.behaviours(st.tokens, st.fitness, st.max_dist, st.active, sw.robot_pos, lifetime_start)
+        ev.insert(b, st.genome)
+        self.history.append(self._history_row(b))
+        return b
+
+    def step_generation(self) -> None:
+        """Run one more generation: for g >= 1 its boundary first (spec §9), then the lifetime."""
+        sw, ev, T = self.swarm, self.evolution, self.config.lifetime
+        if self.generation == 0:
+            sw.step(T)
+        else:
+            st = sw.state
+            t0 = time.perf_counter()
+            # Q6: the paper's receivers hold a copy of each map as broadcast, i.e. before this boundary's inserts
+            received = None if self.config.evo.received_maps_live else ev.maps.copy()
+            self._lifetime_end()
+            ev.select(st.order, sw.iteration, st.contact, st.contact_fit, st.genome, st.active, st.start, sw.robot_pos,
+                      st.max_dist, received)
+            self.seconds_evolution += time.perf_counter() - t0
+            sw.end_boundary()
+            sw.step(T - 1)
+        self.generation += 1
+
+    def finish(self) -> Behaviours:
+        """After the last lifetime: its collection and inserts, no selection. Returns its behaviours."""
+        return self._lifetime_end()
+
+    def _history_row(self, b: Behaviours) -> dict[str, float]:
+        fit = b.fitness[b.active]
+        sm = self.evolution.maps.fitness.max(axis=0)  # the swarm-map's fitness: best of any LocalMap per cell
+        return {
+            "generation": len(self.history),
+            "active": int(b.active.sum()),
+            "n_occ": int(n_occ(b.cell, b.active, self.config.evo.n_bins)),
+            "mean_fitness": float(fit.mean()) if len(fit) else float("nan"),
+            "max_fitness": float(fit.max()) if len(fit) else float("nan"),
+            "tokens_group0": int(b.tokens[:, 0].sum()),
+            "tokens_group1": int(b.tokens[:, 1].sum()),
+            "swarm_map_coverage": float(coverage(sm, self.config.evo.n_bins)),
+            "qd_score": float(qd_score(sm, self.config.evo.n_bins)),
+        }
+
+    # ------------------------------------------------------------------ checkpoints
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to continue this run exactly: simulator arrays, maps, streams, history."""
+        sw, ev = self.swarm, self.evolution
+        return {
+            "version": __version__,
+            "digest": self.config.digest(),
+            "treatment": self.treatment.name,
+            "seed": self.seed,
+            "generation": self.generation,
+            "iteration": sw.iteration,
+            "sim": {f.name: getattr(sw.state, f.name) for f in fields(SimState)},
+            "rng": {name: getattr(obj, attr).bit_generator.state for name, obj, attr in self._streams()},
+            "maps": _compact(ev.maps),
+            "memory": _compact(ev.memory),
+            "sigma": ev.sigma,
+            "birth": ev.birth,
+            "history": self.history,
+        }
+
+    def load_state_dict(self, d: dict[str, Any]) -> None:
+        sw, ev = self.swarm, self.evolution
+        for name, value in d["sim"].items():
+            getattr(sw.state, name)[...] = value
+        for name, obj, attr in self._streams():
+            getattr(obj, attr).bit_generator.state = d["rng"][name]
+        _uncompact(ev.maps, d["maps"])
+        _uncompact(ev.memory, d["memory"])
+        ev.sigma[:] = d["sigma"]
+        ev.birth[:] = d["birth"]
+        self.generation = d["generation"]
+        sw.iteration = d["iteration"]
+        self.history = list(d["history"])
+
+    def _streams(self) -> list[tuple[str, Any, str]]:
+        sw, ev = self.swarm, self.evolution
+        return [("order", sw, "rng_order"), ("tokens", sw, "rng_tokens"), ("selection", ev, "rng_selection"),
+                ("mutation", ev, "rng_mutation"), ("controller_init", ev, "rng_init")]
+
+
+def _compact(maps: LocalMaps) -> dict[str, np.ndarray]:
+    """A LocalMaps with only its filled cells' entries (empty cells hold the defaults of ``empty``)."""
+    filled = maps.fitness != EMPTY
+    out = {"fitness": maps.fitness.copy()}
+    for name, arr in maps.as_dict().items():
+        if name != "fitness":
+            out[name] = arr[filled].copy()
+    return out
+
+
+def _uncompact(maps: LocalMaps, d: dict[str, np.ndarray]) -> None:
+    filled = d["fitness"] != EMPTY
+    maps.fitness[...] = d["fitness"]
+    for name, arr in maps.as_dict().items():
+        if name != "fitness":
+            arr[filled] = d[name]
+
+
+# ---------------------------------------------------------------------- the driver
+def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> Path:
+    """Perform one whole run into directory ``out`` and return the path of its run.npz.
+
+    Resumes from ``out/checkpoint.pkl`` if one of the same run exists. Writes history.csv, then
+    run.npz (both atomically; run.npz last, so it marks a finished run) and removes the checkpoint.
+    Raises ValueError for a bad treatment or seed before any simulation.
+    """
+    out = Path(out)
+    t0 = time.perf_counter()
+    r = Run(config, treatment_name, seed)  # validates treatment and seed, places the swarm
+    ckpt = out / CHECKPOINT_FILE
+    if ckpt.exists():
+        try:
+            d = load_pickle(ckpt)
+            same = (d.get("digest"), d.get("treatment"), d.get("seed")) == (config.digest(), r.treatment.name, r.seed)
+        except Exception as e:  # a damaged checkpoint is only lost time
+            log.warning("ignoring unreadable checkpoint %s (%s)", ckpt, e)
+            same = False
+        if same:
+            r.load_state_dict(d)
+            log.info("resumed %s seed %d from %s at generation %d", r.treatment.name, r.seed, ckpt, r.generation)
+        else:
+            log.warning("ignoring checkpoint %s: it belongs to another config, treatment or seed", ckpt)
+    G = config.generations
+    log.info("run %s seed %d: %d robots, %d generations of %d iterations, config %s", r.treatment.name, r.seed,
+             config.sim.n_robots, G, config.lifetime, config.digest())
+    g_start, t_start = r.generation, time.perf_counter()
+    while r.generation < G:
+        r.step_generation()
+        g = r.generation
+        if g % config.checkpoint_every == 0 and g < G:
+            save_pickle(ckpt, r.state_dict())
+        if g % config.log_every == 0 or g == G:
+            h = r.history[-1] if r.history else None
+            el = time.perf_counter() - t_start
+            eta = el / (g - g_start) * (G - g) if g > g_start else float("nan")
+            line = f"gen {g}/{G}"
+            if h is not None:
+                line += (f" (gen {h['generation']}: active {h['active']}, n_occ {h['n_occ']}, "
+                         f"mean fitness {h['mean_fitness']:.2f})")
+            log.info("%s elapsed %.1fs eta %.1fs", line, el, eta)
+    b = r.finish()
+    write_outputs(r, b, out)
+    ckpt.unlink(missing_ok=True)
+    log.info("done in %.1fs: %s", time.perf_counter() - t0, out / RUN_FILE)
+    return out / RUN_FILE
+
+
+def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
+    """history.csv and run.npz of the design's run contract (design.md)."""
+    hist = pd.DataFrame(r.history, columns=list(HISTORY_COLUMNS))
+    atomic_write_bytes(out / HISTORY_FILE, hist.to_csv(index=False, float_format="%.6g").encode())
+    ev, st = r.evolution, r.swarm.state
+    sm = ev.swarm_map()
+    arrays: dict[str, np.ndarray] = {
+        "localmap_fitness": ev.maps.fitness,
+        "localmap_position": ev.maps.position,
+        "active": b.active,
+        "behaviour_position": b.position,
+        "behaviour_cell": b.cell,
+        "behaviour_fitness": b.fitness,
+        "behaviour_tokens": b.tokens,
+        "genome": st.genome.astype(np.float32),
+        "sigma": ev.sigma,
+        "treatment": np.array(r.treatment.name),
+        "seed": np.array(r.seed),
+        "generations": np.array(r.generation),
+        "config_json": np.array(json.dumps(r.config.to_dict(), sort_keys=True)),
+    }
+    for name, arr in sm.as_dict().items():
+        arrays[f"swarm_map_{name}"] = arr[0]
+    save_npz(out / RUN_FILE, arrays)
+
+
+def load_run(path: Path | str) -> dict[str, np.ndarray]:
+    """A finished run's arrays; a RunFileError names the file if it is missing, truncated or incomplete."""
+    return load_npz(path, RUN_KEYS)
+
+
+__all__ = ["Run", "RunConfig", "RunFileError", "run", "load_run", "write_outputs", "HISTORY_COLUMNS", "RUN_KEYS"]

@@ -1,0 +1,184 @@
+"""A picture of the arena: robots, tokens and (optionally) the sensor rays, drawn with matplotlib.
+
+Screen coordinates as in the authors' images: x to the right, y pointing down, headings in degrees
+turning clockwise on screen. Only ``matplotlib.figure.Figure`` with the Agg canvas is used, so no
+pyplot state is created or changed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import EllipseCollection, LineCollection
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle
+
+from edqd.sim import _kernels as K
+from edqd.sim._world import Swarm
+
+_FORMATS = (".png", ".pdf", ".svg")
+_WALL = "#3b3b40"
+_FLOOR = "#fbfaf5"
+_ROBOT = "#1f4e9e"
+_ROBOT_EDGE = "#0b1e40"
+_INACTIVE = "#a8a8a8"
+_TOKEN = ("#1f9e3a", "#d62728")  # group 0 is displayed green, group 1 red (spec §1, Q22)
+_RAY = {  # what the ray hit (kernels.HIT_*): colour
+    K.HIT_NONE: "#b9b9b9",
+    K.HIT_TOKEN0: _TOKEN[0],
+    K.HIT_TOKEN1: _TOKEN[1],
+    K.HIT_ROBOT: "#7b2fbf",
+    K.HIT_WALL: "#ff8c00",
+}
+
+
+def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str | None = None, dpi: int = 150,
+             zoom: tuple[float, float, float] | None = None) -> Path:
+    """Draw the arena of ``swarm`` as it is now and write it to ``path`` (PNG, PDF or SVG by suffix).
+
+    Robots are discs of ``robot_radius`` with a heading tick (inactive robots grey), tokens discs of
+    ``token_body_radius`` in their group's colour with their footprint as a faint ring; hidden tokens
+    (collected, not yet relocated) are not drawn. Rays are drawn from their sensor origins to their
+    last reading, coloured by what they hit. The readings are those of each robot's last cast, so a
+    robot whose sensors were not refreshed (a collision below full speed, Q18) shows its stale
+    readings along its new heading, and robots later in the update order may have moved since.
+
+    Args:
+        swarm: the arena to draw; it is only read.
+        path: output file; the suffix (.png, .pdf, .svg) selects the format. Parent folders are created.
+        rays: draw every robot's sensor rays.
+        title: text above the arena.
+        dpi: resolution of a PNG; the figure is 6.8 in square, about 1000 x 1000 px at 150 dpi.
+        zoom: (centre x, centre y, half-width) in px of the world to show instead of the whole arena.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: on an unknown suffix or a non-positive zoom half-width.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in _FORMATS:
+        raise ValueError(f"snapshot: path must end in one of {_FORMATS}, got {path.name!r}")
+    c, st = swarm.config, swarm.state
+    n = c.n_robots
+    cx, cy = c.arena_centre
+    if zoom is None:
+        x0, x1, y0, y1 = 0.0, c.world_size, 0.0, c.world_size
+    else:
+        zx, zy, hw = (float(v) for v in zoom)
+        if not hw > 0:
+            raise ValueError(f"snapshot: zoom half-width must be > 0, got {hw!r}")
+        x0, x1, y0, y1 = zx - hw, zx + hw, zy - hw, zy + hw
+    view = x1 - x0
+    # scale of the markers with the view: ~1 px of a 1000-px picture in data units
+    px = view / 1000.0
+    lw = min(1.2, max(0.25, 0.6 / (px * 2.0)))  # line width in points: thin for the whole arena
+
+    fig = Figure(figsize=(6.8, 6.8), dpi=dpi)
+    FigureCanvasAgg(fig)
+    # the arena square above a strip that holds the counters (left) and the legend (right)
+    top, bottom = (0.955 if title else 0.995), 0.095
+    side = top - bottom
+    ax = fig.add_axes(((1.0 - side) / 2, bottom, side, side))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y1, y0)  # y down, as the authors' images
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_facecolor(_WALL)
+    for s in ax.spines.values():
+        s.set_visible(False)
+    if title:
+        fig.suptitle(title, y=0.995, va="top", fontsize=11)
+    ax.add_patch(Circle((cx, cy), c.arena_radius, facecolor=_FLOOR, edgecolor="#202020", linewidth=lw, zorder=0))
+
+    def visible(p: np.ndarray, pad: float) -> np.ndarray:
+        return (p[:, 0] > x0 - pad) & (p[:, 0] < x1 + pad) & (p[:, 1] > y0 - pad) & (p[:, 1] < y1 + pad)
+
+    def discs(p: np.ndarray, r: float, **kw) -> None:
+        if len(p):
+            d = np.full(len(p), 2.0 * r)
+            ax.add_collection(EllipseCollection(d, d, np.zeros(len(p)), units="xy", offsets=p,
+                                                offset_transform=ax.transData, **kw))
+
+    # tokens: footprint ring, then the body
+    tpos = st.opos[n:]
+    tshow = st.tvis & visible(tpos, c.token_footprint_radius)
+    for g in (0, 1):
+        sel = tshow & (st.tgroup == g)
+        discs(tpos[sel], c.token_footprint_radius, facecolors=_TOKEN[g], edgecolors="none", alpha=0.12, zorder=1)
+        discs(tpos[sel], c.token_footprint_radius, facecolors="none", edgecolors=_TOKEN[g], alpha=0.55,
+              linewidths=0.7 * lw, zorder=1)
+        discs(tpos[sel], c.token_body_radius, facecolors=_TOKEN[g], edgecolors="#202020", linewidths=0.4 * lw,
+              zorder=2)
+
+    rpos = st.opos[:n]
+    rshow = visible(rpos, c.ray_reach + 1.0)
+    h = np.radians(st.heading)
+    fwd = np.stack([np.cos(h), np.sin(h)], axis=1)
+    right = np.stack([-np.sin(h), np.cos(h)], axis=1)
+
+    if rays:
+        idx = np.flatnonzero(rshow)
+        fo, ro = np.asarray(c.sensor_origins, dtype=float).T  # (forward, right) offsets of the origins
+        org = (rpos[idx, None, :] + fo[None, :, None] * fwd[idx, None, :]
+               + ro[None, :, None] * right[idx, None, :])  # (m, S, 2)
+        ang = h[idx, None] + np.radians(np.asarray(c.sensor_angles))[None, :]
+        d = st.sdist[idx].astype(float)
+        end = org + d[..., None] * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+        seg = np.stack([org, end], axis=2).reshape(-1, 2, 2)
+        hit = st.stype[idx].reshape(-1)
+        cols = np.array([_RAY[int(k)] for k in hit], dtype=object)
+        miss = hit == K.HIT_NONE
+        if miss.any():
+            ax.add_collection(LineCollection(seg[miss], colors=list(cols[miss]), linewidths=0.6 * lw, alpha=0.7,
+                                             zorder=3))
+        if (~miss).any():
+            ax.add_collection(LineCollection(seg[~miss], colors=list(cols[~miss]), linewidths=1.1 * lw, zorder=4))
+            e = end.reshape(-1, 2)[~miss]
+            discs(e, 2.2 * px, facecolors=list(cols[~miss]), edgecolors="none",
+                  zorder=4)
+
+    # robots: body and heading tick
+    act = st.active.astype(bool)
+    for sel, face in ((rshow & act, _ROBOT), (rshow & ~act, _INACTIVE)):
+        discs(rpos[sel], c.robot_radius, facecolors=face, edgecolors=_ROBOT_EDGE if face == _ROBOT else "#606060",
+              linewidths=0.5 * lw, zorder=5)
+    tick = max(1.5 * c.robot_radius, 8.0 * px)
+    sel = np.flatnonzero(rshow)
+    if len(sel):
+        seg = np.stack([rpos[sel], rpos[sel] + tick * fwd[sel]], axis=1)
+        ax.add_collection(LineCollection(seg, colors="#000000", linewidths=max(0.6, 1.3 * lw), zorder=6,
+                                         capstyle="round"))
+
+    # legend and counters
+    ms = 6.0
+    names = c.group_names
+
+    def mark(color: str, label: str, edge: str = "#202020", marker: str = "o") -> Line2D:
+        return Line2D([], [], linestyle="none", marker=marker, markersize=ms, markerfacecolor=color,
+                      markeredgecolor=edge, markeredgewidth=0.5, label=label)
+
+    handles = [mark(_ROBOT, "active robot"), mark(_INACTIVE, "inactive robot", edge="#606060"),
+               mark(_TOKEN[0], f"{names[0]} token (group 0)"), mark(_TOKEN[1], f"{names[1]} token (group 1)")]
+    if rays:
+        labels = {K.HIT_NONE: "ray: nothing", K.HIT_TOKEN0: f"ray: {names[0]} token",
+                  K.HIT_TOKEN1: f"ray: {names[1]} token", K.HIT_ROBOT: "ray: robot", K.HIT_WALL: "ray: wall"}
+        handles += [Line2D([], [], color=_RAY[k], linewidth=1.6, label=lab) for k, lab in labels.items()]
+    fig.legend(handles=handles, loc="lower right", bbox_to_anchor=(0.995, 0.004), ncol=3 if rays else 2,
+               fontsize=7, frameon=False, handlelength=1.6, columnspacing=1.2, borderaxespad=0.2)
+
+    got = st.tokens.sum(axis=0)
+    info = (f"iteration {swarm.iteration}    active robots {int(act.sum())} / {n}\n"
+            f"tokens collected this lifetime: {int(got[0])} {names[0]}, {int(got[1])} {names[1]}")
+    if zoom is not None:
+        info += f"\nview: x {x0:.0f}..{x1:.0f}, y {y0:.0f}..{y1:.0f} px"
+    fig.text(0.01, 0.012, info, va="bottom", ha="left", fontsize=7.5, linespacing=1.5)
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    return path
