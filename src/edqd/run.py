@@ -200,11 +200,11 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
             h = r.history[-1] if r.history else None
             el = time.perf_counter() - t_start
             eta = el / (g - g_start) * (G - g) if g > g_start else float("nan")
-            line = f"gen {g}/{G}"
-            if h is not None:
-                line += (f" (gen {h['generation']}: active {h['active']}, n_occ {h['n_occ']}, "
-                         f"mean fitness {h['mean_fitness']:.2f})")
-            log.info("%s elapsed %.1fs eta %.1fs", line, el, eta)
+            line = f"{g}/{G} generations run"
+            if h is not None:  # a lifetime is evaluated at the boundary that ends it
+                line += (f"; generation {h['generation']}: active {h['active']}, n_occ {h['n_occ']}, "
+                         f"mean fitness {h['mean_fitness']:.2f}")
+            log.info("%s; elapsed %.1fs, eta %.1fs", line, el, eta)
     b = r.finish()
     write_outputs(r, b, out)
     ckpt.unlink(missing_ok=True)
