@@ -24,7 +24,7 @@ HIT_WALL = 4
 
 # --- indices into the float parameter vector ----------------------------------------------
 P_CX, P_CY, P_R, P_RR, P_TB, P_TF, P_RANGE, P_VMAX, P_DV, P_ROTMAX = range(10)
-P_CELL, P_GATHER, P_RADIO, P_TIX, P_TIY, P_TIW, P_TIH, P_REACH = range(10, 18)
+P_INV_CELL, P_GATHER, P_RADIO, P_TIX, P_TIY, P_TIW, P_TIH, P_REACH = range(10, 18)
 N_PARAMS = 18
 # --- indices into the integer flag vector -------------------------------------------------
 F_DOUBLE_ROT, F_SKIP_REFRESH, F_RADIO_DISC, F_FLOOR_DISPLAY, F_MAXDIST_INT = range(5)
@@ -38,9 +38,9 @@ DEG = math.pi / 180.0
 
 # ============================================================================== the grid
 @njit(cache=True, inline="always")
-def _cell_of(x, y, cs, gw):
-    gx = int(x / cs)
-    gy = int(y / cs)
+def _cell_of(x, y, inv_cs, gw):
+    gx = int(x * inv_cs)
+    gy = int(y * inv_cs)
     gx = min(max(gx, 0), gw - 1)
     gy = min(max(gy, 0), gw - 1)
     return gy * gw + gx
@@ -49,7 +49,7 @@ def _cell_of(x, y, cs, gw):
 @njit(cache=True, error_model="numpy")
 def grid_insert(o, opos, head, nxt, ocell, P, FL):
     """Put object ``o`` into the cell of its current position."""
-    c = _cell_of(opos[o, 0], opos[o, 1], P[P_CELL], FL[F_GRID_W])
+    c = _cell_of(opos[o, 0], opos[o, 1], P[P_INV_CELL], FL[F_GRID_W])
     nxt[o] = head[c]
     head[c] = o
     ocell[o] = c
@@ -78,7 +78,7 @@ def grid_remove(o, head, nxt, ocell):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _grid_moved(o, opos, head, nxt, ocell, P, FL):
-    c = _cell_of(opos[o, 0], opos[o, 1], P[P_CELL], FL[F_GRID_W])
+    c = _cell_of(opos[o, 0], opos[o, 1], P[P_INV_CELL], FL[F_GRID_W])
     if c != ocell[o]:
         grid_remove(o, head, nxt, ocell)
         nxt[o] = head[c]
@@ -93,10 +93,10 @@ def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
     The grid's cell is at least the largest interaction distance, so the 3 x 3 block around the
     point's cell holds every candidate.
     """
-    cs = P[P_CELL]
+    inv_cs = P[P_INV_CELL]
     gw = FL[F_GRID_W]
-    gx = min(max(int(x / cs), 0), gw - 1)
-    gy = min(max(int(y / cs), 0), gw - 1)
+    gx = min(max(int(x * inv_cs), 0), gw - 1)
+    gy = min(max(int(y * inv_cs), 0), gw - 1)
     n = 0
     for cy in range(max(gy - 1, 0), min(gy + 2, gw)):
         for cx in range(max(gx - 1, 0), min(gx + 2, gw)):
@@ -457,7 +457,7 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
 def shuffle_order(rng, order):
     """Fisher-Yates shuffle of the robots' update order from the run's seeded stream (Q23)."""
     for k in range(order.shape[0] - 1, 0, -1):
-        j = rng.integers(0, k + 1)
+        j = int(rng.random() * (k + 1))  # one double per draw; the bias is below 1e-13
         tmp = order[k]
         order[k] = order[j]
         order[j] = tmp

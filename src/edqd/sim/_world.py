@@ -268,7 +268,7 @@ def _param_vectors(c: SimConfig) -> tuple[np.ndarray, np.ndarray]:
     P[K.P_VMAX] = c.max_speed
     P[K.P_DV] = c.max_speed_delta
     P[K.P_ROTMAX] = c.max_rotation
-    P[K.P_CELL] = c.grid_cell
+    P[K.P_INV_CELL] = 1.0 / c.grid_cell
     P[K.P_GATHER] = (c.ray_reach + max(c.token_body_radius, c.robot_radius)) ** 2
     P[K.P_RADIO] = c.radio_radius
     P[K.P_TIX], P[K.P_TIY] = c.token_init_centre
