@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
-# Runs the test suite (the README's test command calls this after setting up .venv).
+# The test command of the README: sets up the environment if needed, then lint and the whole test suite
+# (unit, property and workflow tests, including the smoke workflow end to end).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+VENV="${EDQD_VENV:-.venv}"
+export PATH="$PWD/$VENV/bin:$PATH"
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$PWD/.numba_cache}"
 ruff check .
 python -m pytest -q

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The README's reproduce command: set up the environment, run the whole paper with Snakemake on 2 cores,
+# and render the HTML report. Extra arguments go to snakemake (e.g. --config preset=quick).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+VENV="${EDQD_VENV:-.venv}"
+export PATH="$PWD/$VENV/bin:$PATH"
+if [ ! -f Snakefile ]; then
+  echo "The workflow has not landed yet; running the simulator demo instead." >&2
+  edqd snapshot --seed 1 --iterations 300 --out results/arena.png
+  exit 0
+fi
+snakemake --cores 2 --workflow-profile workflow/profiles/default "$@"
+mkdir -p reports
+snakemake --cores 2 --workflow-profile workflow/profiles/default --report reports/report.html "$@"
