@@ -6,6 +6,5 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 VENV="${EDQD_VENV:-.venv}"
 export PATH="$PWD/$VENV/bin:$PATH"
-export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$PWD/.numba_cache}"
 ruff check .
 python -m pytest -q
