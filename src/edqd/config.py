@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from edqd._validate import check_types
 from edqd.evo import EvoConfig
 from edqd.sim import SimConfig
 
@@ -72,6 +73,8 @@ class RunConfig:
     log_every: int = 10  # generations between progress lines
 
     def __post_init__(self) -> None:
+        check_types(self, "run", ConfigFileError, skip=("sim", "evo"))
+
         def need(ok: bool, name: str, allowed: str) -> None:
             if not ok:
                 raise ConfigFileError(f"run.{name}: got {getattr(self, name)!r}, allowed: {allowed}")

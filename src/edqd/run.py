@@ -76,9 +76,12 @@ class Run:
         else:
             st = sw.state
             t0 = time.perf_counter()
-            # Q6: the paper's receivers hold a copy of each map as broadcast, i.e. before this boundary's inserts
-            received = None if self.config.evo.received_maps_live else ev.maps.copy()
             self._lifetime_end()
+            # Q6: the paper's receivers hold a copy of each map as broadcast. Alg. 1 adds the executed genome to
+            # the LocalMap at the end of the lifetime, before any robot selects, so the copy is taken after the
+            # inserts and before any selection: no receiver sees another robot's selection (M3's absorbed
+            # MemoryMap). A copy from before the inserts would leave every map empty at the first boundary.
+            received = None if self.config.evo.received_maps_live else ev.maps.copy()
             ev.select(st.order, sw.iteration, st.contact, st.contact_fit, st.genome, st.active, st.start, sw.robot_pos,
                       st.max_dist, received)
             self.seconds_evolution += time.perf_counter() - t0
@@ -231,7 +234,7 @@ def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
         "treatment": np.array(r.treatment.name),
         "seed": np.array(r.seed),
         "generations": np.array(r.generation),
-        "config_json": np.array(json.dumps(r.config.to_dict(), sort_keys=True)),
+        "config_json": np.array(json.dumps(r.config.simulation_dict(), sort_keys=True)),  # not the bookkeeping
     }
     for name, arr in sm.as_dict().items():
         arrays[f"swarm_map_{name}"] = arr[0]

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+from edqd._validate import check_types
 from edqd.evo._archive import TIE_BREAK_MODES
 from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES
 
@@ -82,6 +83,8 @@ class EvoConfig:
     mutation_bounds: str = "reflect"  # Q34
 
     def __post_init__(self) -> None:
+        check_types(self, "evo", EvoConfigError)
+
         def need(ok: bool, name: str, allowed: str) -> None:
             if not ok:
                 raise EvoConfigError(f"evo.{name}: got {getattr(self, name)!r}, allowed: {allowed}")
@@ -91,7 +94,8 @@ class EvoConfig:
         need(self.merge_fit_epsilon >= 0, "merge_fit_epsilon", ">= 0")
         need(self.tie_break in TIE_BREAK_MODES, "tie_break", str(tuple(TIE_BREAK_MODES)))
         need(self.dist_norm_radius > 0, "dist_norm_radius", "> 0")
-        need(self.bin_scale in (14.5, 15.0), "bin_scale", "14.5 (authors) or 15 (paper)")
+        need(self.bin_scale in (self.n_bins - 0.5, float(self.n_bins)), "bin_scale",
+             f"n_bins - 0.5 = {self.n_bins - 0.5} (authors) or n_bins = {self.n_bins} (paper)")
         need(0 <= self.ratio_when_no_tokens <= 1, "ratio_when_no_tokens", "in [0, 1]")
         need(self.fps_all_zero in FPS_ALL_ZERO, "fps_all_zero", str(FPS_ALL_ZERO))
         need(self.m3_mode in M3_MODES, "m3_mode", str(M3_MODES))

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from edqd._validate import check_types
+
 # Sensor layout of the authors' 12-sensor robot image (spec §4.1): origin as (forward, right) offsets
 # from the body centre in px, and the ray angle relative to the heading in degrees (positive = right,
 # screen coordinates with y pointing down).
@@ -111,6 +113,8 @@ class SimConfig:
     # --- validation ---------------------------------------------------------------------------
     def validate(self) -> None:
         """Raise ConfigError naming the field, the value given and what is allowed."""
+
+        check_types(self, "sim", ConfigError)
 
         def need(ok: bool, name: str, allowed: str) -> None:
             if not ok:

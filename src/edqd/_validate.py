@@ -1,0 +1,102 @@
+"""Type checks for the config dataclasses: a wrong type names the field, the value and what is allowed.
+
+Each dataclass field's annotation (a string under ``from __future__ import annotations``) says what
+is allowed: ``int``, ``float`` (an int is accepted and stored as float), ``bool``, ``str``,
+``X | None`` and tuples such as ``tuple[float, float]`` or ``tuple[float, ...]`` (a YAML list is
+accepted and stored as a tuple).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import fields
+from typing import Any
+
+_NUMBER = (int, float)
+
+
+def _is(kind: str, v: Any) -> bool:
+    if kind == "int":
+        return isinstance(v, int) and not isinstance(v, bool)
+    if kind == "float":
+        return isinstance(v, _NUMBER) and not isinstance(v, bool)
+    if kind == "bool":
+        return isinstance(v, bool)
+    if kind == "str":
+        return isinstance(v, str)
+    raise AssertionError(kind)
+
+
+def _convert(ann: str, v: Any) -> tuple[bool, Any]:
+    """(ok, value converted to the field's type)."""
+    ann = ann.strip()
+    if ann.endswith("| None"):
+        if v is None:
+            return True, None
+        return _convert(ann[: -len("| None")], v)
+    m = re.fullmatch(r"tuple\[(.*)\]", ann)
+    if m:
+        if not isinstance(v, list | tuple):
+            return False, v
+        inner = [p.strip() for p in _split(m.group(1))]
+        if len(inner) == 2 and inner[1] == "...":
+            inner = [inner[0]] * len(v)
+        if len(inner) != len(v):
+            return False, v
+        out = []
+        for a, x in zip(inner, v, strict=True):
+            ok, x = _convert(a, x)
+            if not ok:
+                return False, v
+            out.append(x)
+        return True, tuple(out)
+    if not _is(ann, v):
+        return False, v
+    return True, float(v) if ann == "float" else v
+
+
+def _split(s: str) -> list[str]:
+    """Split a type list at top-level commas."""
+    parts, depth, cur = [], 0, ""
+    for ch in s:
+        if ch == "[":
+            depth += 1
+        elif ch == "]":
+            depth -= 1
+        if ch == "," and depth == 0:
+            parts.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    parts.append(cur)
+    return parts
+
+
+_PLURAL = {"int": "integers", "float": "numbers", "bool": "true/false values", "str": "strings"}
+_WORDS = {"int": "an integer", "float": "a number", "bool": "true or false", "str": "a string"}
+
+
+def describe(ann: str) -> str:
+    """The annotation in words, for error messages."""
+    ann = ann.strip()
+    if ann.endswith("| None"):
+        return f"{describe(ann[: -len('| None')])} or null"
+    m = re.fullmatch(r"tuple\[(.*)\]", ann)
+    if m:
+        inner = [p.strip() for p in _split(m.group(1))]
+        if len(inner) == 2 and inner[1] == "...":
+            return f"a list of {_PLURAL.get(inner[0], inner[0])}"
+        return f"a list of {len(inner)}: [{', '.join(describe(p) for p in inner)}]"
+    return _WORDS.get(ann, ann)
+
+
+def check_types(obj: Any, section: str, error: type[Exception], skip: tuple[str, ...] = ()) -> None:
+    """Check every field of a frozen dataclass against its annotation; store converted values."""
+    for f in fields(obj):
+        if f.name in skip:
+            continue
+        v = getattr(obj, f.name)
+        ok, conv = _convert(str(f.type), v)
+        if not ok:
+            raise error(f"{section}.{f.name}: got {v!r}, allowed: {describe(str(f.type))}")
+        object.__setattr__(obj, f.name, conv)

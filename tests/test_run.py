@@ -1,0 +1,360 @@
+"""The run driver (edqd.run): determinism, checkpoints and resume, the two output files (design.md)."""
+
+from __future__ import annotations
+
+import json
+import logging
+import pickle
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from edqd import run as run_module
+from edqd.config import RunConfig
+from edqd.evo import EMPTY, EvoConfig
+from edqd.run import (
+    CHECKPOINT_FILE,
+    HISTORY_COLUMNS,
+    HISTORY_FILE,
+    RUN_FILE,
+    RUN_KEYS,
+    Run,
+    RunFileError,
+    load_run,
+    run,
+)
+from edqd.sim import SimConfig
+
+TREATMENTS = ("EDQD-R", "EDQD-M1", "EDQD-M2", "EDQD-M3", "mEDEA-fps")
+SIM = SimConfig(n_robots=6, token_counts=(4, 4), arena_radius=60.0, robot_init_area=(460, 460, 80, 80),
+                token_init_size=(120, 120))
+N, GENS = SIM.n_robots, 5
+
+
+def tiny(**run_kw) -> RunConfig:
+    kw = {"lifetime": 30, "generations": GENS, "checkpoint_every": 2, "log_every": 1, **run_kw}
+    evo = kw.pop("evo", {})
+    return RunConfig(sim=SIM, evo=EvoConfig(dist_norm_radius=60.0, **evo), **kw)
+
+
+def outputs(d) -> tuple[bytes, bytes]:
+    return (d / RUN_FILE).read_bytes(), (d / HISTORY_FILE).read_bytes()
+
+
+class Killed(RuntimeError):
+    pass
+
+
+def kill_at(monkeypatch, generation: int) -> None:
+    """Make Run.step_generation raise once the run has completed ``generation`` generations."""
+    real = Run.step_generation
+
+    def step(self):
+        if self.generation == generation:
+            raise Killed(f"killed after generation {generation}")
+        real(self)
+
+    monkeypatch.setattr(Run, "step_generation", step)
+
+
+def count_steps(monkeypatch) -> list[int]:
+    calls: list[int] = []
+    real = Run.step_generation
+
+    def step(self):
+        calls.append(self.generation)
+        real(self)
+
+    monkeypatch.setattr(Run, "step_generation", step)
+    return calls
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """One uninterrupted run of each treatment (seed 0) and its output bytes."""
+    out = {}
+    for name in TREATMENTS:
+        d = tmp_path_factory.mktemp(name)
+        run(tiny(), name, 0, d)
+        out[name] = (d, outputs(d))
+    return out
+
+
+# --------------------------------------------------------------------------------------------------
+# determinism
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", TREATMENTS)
+def test_same_config_treatment_and_seed_give_identical_bytes(tmp_path, reference, name):
+    path = run(tiny(), name, 0, tmp_path)
+    assert path == tmp_path / RUN_FILE
+    assert outputs(tmp_path) == reference[name][1]
+
+
+def test_another_seed_gives_another_run(tmp_path, reference):
+    run(tiny(), "EDQD-M2", 1, tmp_path)
+    npz, hist = outputs(tmp_path)
+    ref_npz, ref_hist = reference["EDQD-M2"][1]
+    assert npz != ref_npz
+    assert hist != ref_hist
+    a, b = load_run(tmp_path / RUN_FILE), load_run(reference["EDQD-M2"][0] / RUN_FILE)
+    assert int(a["seed"]) == 1
+    assert int(b["seed"]) == 0
+    assert not np.array_equal(a["genome"], b["genome"])
+
+
+def test_bookkeeping_settings_do_not_change_the_results(tmp_path, reference):
+    run(tiny(checkpoint_every=1, log_every=3), "EDQD-M3", 0, tmp_path)
+    assert outputs(tmp_path)[1] == reference["EDQD-M3"][1][1]
+    a, b = load_run(tmp_path / RUN_FILE), load_run(reference["EDQD-M3"][0] / RUN_FILE)
+    for k in RUN_KEYS:
+        if k != "config_json":  # which records checkpoint_every and log_every too
+            np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+# --------------------------------------------------------------------------------------------------
+# checkpoints
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", TREATMENTS)
+def test_killed_run_resumes_to_the_same_bytes(tmp_path, monkeypatch, caplog, reference, name):
+    with monkeypatch.context() as m:
+        kill_at(m, 3)
+        with pytest.raises(Killed):
+            run(tiny(), name, 0, tmp_path)
+    ckpt = tmp_path / CHECKPOINT_FILE
+    assert ckpt.exists()
+    assert not (tmp_path / RUN_FILE).exists()  # a killed run leaves nothing that looks finished
+    with open(ckpt, "rb") as fh:
+        assert pickle.load(fh)["generation"] == 2  # checkpoint_every = 2
+    calls = count_steps(monkeypatch)
+    with caplog.at_level(logging.INFO, logger="edqd.run"):
+        run(tiny(), name, 0, tmp_path)
+    assert calls == [2, 3, 4]  # it resumed, it did not start again
+    assert "resumed" in caplog.text
+    assert outputs(tmp_path) == reference[name][1]
+    assert not ckpt.exists()
+
+
+def test_checkpoint_resumes_under_other_bookkeeping_settings(tmp_path, monkeypatch, reference):
+    """checkpoint_every and log_every do not change the results, so they do not orphan a checkpoint."""
+    with monkeypatch.context() as m:
+        kill_at(m, 3)
+        with pytest.raises(Killed):
+            run(tiny(), "EDQD-M2", 0, tmp_path)
+    calls = count_steps(monkeypatch)
+    run(tiny(checkpoint_every=3, log_every=2), "EDQD-M2", 0, tmp_path)
+    assert calls == [2, 3, 4]
+    assert outputs(tmp_path)[1] == reference["EDQD-M2"][1][1]
+
+
+def test_state_dict_round_trip_continues_identically(tmp_path, reference):
+    """A Run saved by hand after two generations and restored into a fresh Run finishes identically."""
+    cfg = tiny()
+    a = Run(cfg, "EDQD-M2", 0)
+    for _ in range(2):
+        a.step_generation()
+    saved = pickle.loads(pickle.dumps(a.state_dict()))
+    b = Run(cfg, "EDQD-M2", 0)
+    b.load_state_dict(saved)
+    while b.generation < GENS:
+        b.step_generation()
+    run_module.write_outputs(b, b.finish(), tmp_path)
+    assert outputs(tmp_path) == reference["EDQD-M2"][1]
+
+
+def _foreign_checkpoint(tmp_path, monkeypatch, config: RunConfig, name: str, seed: int) -> None:
+    with monkeypatch.context() as m:
+        kill_at(m, 3)
+        with pytest.raises(Killed):
+            run(config, name, seed, tmp_path)
+    assert (tmp_path / CHECKPOINT_FILE).exists()
+
+
+@pytest.mark.parametrize(("config", "name", "seed"), [
+    (tiny(), "EDQD-M1", 1),  # another seed
+    (tiny(), "EDQD-M2", 0),  # another treatment
+    (tiny(lifetime=31), "EDQD-M1", 0),  # another config
+    (tiny(generations=GENS + 2), "EDQD-M1", 0),  # another length
+    (tiny(evo={"tie_break": "cell_centre"}), "EDQD-M1", 0),  # another evolution switch
+])
+def test_checkpoint_of_another_run_is_ignored(tmp_path, monkeypatch, caplog, reference, config, name, seed):
+    _foreign_checkpoint(tmp_path, monkeypatch, config, name, seed)
+    calls = count_steps(monkeypatch)
+    with caplog.at_level(logging.WARNING, logger="edqd.run"):
+        run(tiny(), "EDQD-M1", 0, tmp_path)
+    assert "ignoring checkpoint" in caplog.text
+    assert calls == list(range(GENS))  # started from generation 0
+    assert outputs(tmp_path) == reference["EDQD-M1"][1]
+    assert not (tmp_path / CHECKPOINT_FILE).exists()
+
+
+def test_unreadable_checkpoint_is_ignored(tmp_path, caplog, reference):
+    (tmp_path / CHECKPOINT_FILE).write_bytes(b"not a pickle at all")
+    with caplog.at_level(logging.WARNING, logger="edqd.run"):
+        run(tiny(), "EDQD-R", 0, tmp_path)
+    assert "ignoring unreadable checkpoint" in caplog.text
+    assert outputs(tmp_path) == reference["EDQD-R"][1]
+
+
+def test_finished_run_writes_no_checkpoint_at_its_last_generation(tmp_path, monkeypatch):
+    writes = []
+    real = run_module.save_pickle
+    monkeypatch.setattr(run_module, "save_pickle", lambda p, obj: (writes.append(obj["generation"]), real(p, obj)))
+    run(tiny(checkpoint_every=1), "EDQD-R", 0, tmp_path)
+    assert writes == [1, 2, 3, 4]
+    assert not (tmp_path / CHECKPOINT_FILE).exists()
+
+
+# --------------------------------------------------------------------------------------------------
+# history.csv
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", TREATMENTS)
+def test_history_has_one_sensible_row_per_generation(reference, name):
+    d = reference[name][0]
+    h = pd.read_csv(d / HISTORY_FILE)
+    assert tuple(h.columns) == HISTORY_COLUMNS
+    assert h["generation"].tolist() == list(range(GENS))
+    assert h.loc[0, "active"] == N  # every robot is active in generation 0
+    assert h["active"].between(0, N).all()
+    assert (h["n_occ"] <= h["active"]).all()
+    assert (h["n_occ"] >= 0).all()
+    assert ((h["n_occ"] > 0) == (h["active"] > 0)).all()
+    assert h["swarm_map_coverage"].between(0, 1).all()
+    assert h["swarm_map_coverage"].is_monotonic_increasing  # LocalMaps are never cleared
+    assert (h["qd_score"] >= 0).all()
+    alive = h[h["active"] > 0]
+    assert (alive["max_fitness"] >= alive["mean_fitness"]).all()
+    assert (alive["mean_fitness"] >= 0).all()
+    assert (h["tokens_group0"] >= 0).all()
+    assert (h["tokens_group1"] >= 0).all()
+    assert h.loc[0, "tokens_group0"] + h.loc[0, "tokens_group1"] > 0  # the tiny arena is crowded with tokens
+
+
+def test_history_agrees_with_run_npz(reference):
+    d = reference["EDQD-M3"][0]
+    h = pd.read_csv(d / HISTORY_FILE).iloc[-1]
+    z = load_run(d / RUN_FILE)
+    act = z["active"]
+    assert h["active"] == act.sum()
+    cells = z["behaviour_cell"][act]
+    assert h["n_occ"] == len({tuple(c) for c in cells})
+    assert h["swarm_map_coverage"] == pytest.approx((z["swarm_map_fitness"] != EMPTY).mean(), rel=1e-5)
+    sm = z["swarm_map_fitness"]
+    assert h["qd_score"] == pytest.approx(sm[sm != EMPTY].sum(), rel=1e-5)
+    tok = z["behaviour_tokens"]
+    assert (h["tokens_group0"], h["tokens_group1"]) == (tok[:, 0].sum(), tok[:, 1].sum())
+    if act.any():
+        assert h["max_fitness"] == z["behaviour_fitness"][act].max()
+
+
+# --------------------------------------------------------------------------------------------------
+# run.npz
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", TREATMENTS)
+def test_run_npz_holds_every_documented_key_with_its_shape(reference, name):
+    z = load_run(reference[name][0] / RUN_FILE)
+    assert set(z) == set(RUN_KEYS)
+    B, W = 15, SIM.n_weights
+    shapes = {"localmap_fitness": (N, B, B), "localmap_position": (N, B, B, 2), "active": (N,),
+              "behaviour_position": (N, 2), "behaviour_cell": (N, 2), "behaviour_fitness": (N,),
+              "behaviour_tokens": (N, 2), "swarm_map_fitness": (B, B), "swarm_map_position": (B, B, 2),
+              "swarm_map_genome": (B, B, W), "swarm_map_sigma": (B, B), "swarm_map_robot": (B, B),
+              "swarm_map_birth": (B, B), "genome": (N, W), "sigma": (N,), "treatment": (), "seed": (),
+              "generations": (), "config_json": ()}
+    assert {k: z[k].shape for k in RUN_KEYS} == shapes
+    assert z["active"].dtype == bool
+    assert np.issubdtype(z["behaviour_cell"].dtype, np.integer)
+    assert z["behaviour_cell"].min() >= 0
+    assert z["behaviour_cell"].max() < B
+    assert str(z["treatment"]) == name
+    assert int(z["seed"]) == 0
+    assert int(z["generations"]) == GENS
+    assert json.loads(str(z["config_json"])) == json.loads(json.dumps(tiny().simulation_dict()))
+    # every robot has inserted at least once; the swarm-map is the cell-wise best of the LocalMaps
+    assert np.all((z["localmap_fitness"] != EMPTY).any(axis=(1, 2)))
+    np.testing.assert_array_equal(z["swarm_map_fitness"], z["localmap_fitness"].max(axis=0))
+    filled = z["swarm_map_fitness"] != EMPTY
+    assert np.all(z["swarm_map_robot"][filled] >= 0)
+    assert np.all(np.abs(z["swarm_map_genome"]) <= 1)
+
+
+def test_load_run_names_a_truncated_file(tmp_path, reference):
+    data = reference["EDQD-R"][1][0]
+    bad = tmp_path / "cut" / RUN_FILE
+    bad.parent.mkdir()
+    bad.write_bytes(data[: len(data) // 2])
+    with pytest.raises(RunFileError, match=str(bad)):
+        load_run(bad)
+
+
+def test_load_run_names_a_missing_file_and_a_missing_key(tmp_path):
+    with pytest.raises(RunFileError, match=r"nowhere.*run\.npz.*missing"):
+        load_run(tmp_path / "nowhere" / RUN_FILE)
+    partial = tmp_path / "partial.npz"
+    np.savez(partial, localmap_fitness=np.zeros((1, 15, 15)))
+    with pytest.raises(RunFileError, match=r"partial\.npz.*lacks.*'active'"):
+        load_run(partial)
+
+
+def test_full_size_run_files_are_small(tmp_path):
+    """The paper's 200 robots: a short run, then the same outputs with every map cell filled."""
+    cfg = RunConfig(lifetime=50, generations=2)
+    run(cfg, "EDQD-M3", 0, tmp_path)
+    assert (tmp_path / RUN_FILE).stat().st_size < 5_000_000
+    assert (tmp_path / HISTORY_FILE).stat().st_size < 10_000
+    z = load_run(tmp_path / RUN_FILE)
+    assert z["localmap_fitness"].shape == (200, 15, 15)
+    assert z["genome"].shape == (200, 126)
+    # worst case for the size: every LocalMap full of incompressible values
+    r = Run(cfg, "EDQD-M3", 0)
+    r.step_generation()
+    rng = np.random.default_rng(0)
+    for arr in r.evolution.maps.arrays():
+        arr[...] = rng.random(arr.shape) * 10
+    full = tmp_path / "full"
+    run_module.write_outputs(r, r.finish(), full)
+    assert (full / RUN_FILE).stat().st_size < 5_000_000
+
+
+# --------------------------------------------------------------------------------------------------
+# bad input, before any work
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("name", "seed", "match"), [
+    ("EDQD-X", 0, r"treatment: got 'EDQD-X', allowed: \['EDQD-R'"),
+    ("edqd-r", 0, r"treatment: got 'edqd-r'"),
+    ("EDQD-R", -1, r"seed: got -1, allowed: an integer >= 0"),
+    ("EDQD-R", 1.5, r"seed: got 1\.5"),
+    ("EDQD-R", True, r"seed: got True"),
+    ("EDQD-R", "3", r"seed: got '3'"),
+])
+def test_bad_treatment_or_seed_is_refused_before_any_work(tmp_path, monkeypatch, name, seed, match):
+    def no_swarm(*a, **k):
+        raise AssertionError("the simulator was built before the input was checked")
+
+    monkeypatch.setattr(run_module, "Swarm", no_swarm)
+    out = tmp_path / "out"
+    with pytest.raises(ValueError, match=match):
+        run(tiny(), name, seed, out)
+    assert not out.exists()
+
+
+# --------------------------------------------------------------------------------------------------
+# Q6: received maps as copies (the paper's reading)
+# --------------------------------------------------------------------------------------------------
+
+
+def test_received_map_copies_keep_the_swarm_alive(tmp_path):
+    run(tiny(evo={"received_maps_live": False}), "EDQD-M1", 0, tmp_path)
+    h = pd.read_csv(tmp_path / HISTORY_FILE)
+    assert (h["active"] > 0).all()
+
