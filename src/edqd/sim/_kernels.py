@@ -132,6 +132,17 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist
     ns = sens.shape[1]
     x = opos[i, 0]
     y = opos[i, 1]
+    ax = P[P_CX] - x
+    ay = P[P_CY] - y
+    near_wall = math.sqrt(ax * ax + ay * ay) + P[P_REACH] >= P[P_R]
+    if ncand == 0 and not near_wall:  # the common case of an empty neighbourhood: every ray sees nothing
+        free = int(P[P_RANGE])
+        for k in range(ns):
+            sdist[i, k] = free
+            stype[i, k] = HIT_NONE
+            sid[i, k] = -1
+        ground[i] = -1
+        return
     limit = P[P_RANGE] * (1.0 + 1e-12)  # a hit exactly at the ray end still counts
     for k in range(ns):
         rbest[k] = limit
@@ -160,9 +171,7 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist
             rbest[k] = t if better else rbest[k]
             rhit[k] = o if better else rhit[k]
     ground[i] = g
-    ax = P[P_CX] - x
-    ay = P[P_CY] - y
-    if math.sqrt(ax * ax + ay * ay) + P[P_REACH] >= P[P_R]:  # the wall is within reach
+    if near_wall:
         wu = ax * ch + ay * sh
         ww = ay * ch - ax * sh
         r2w = P[P_R] * P[P_R]
