@@ -58,3 +58,32 @@ def test_respawns_follow_the_configured_distribution(scene):
         r = np.hypot(*(sw.token_pos - C).T)
         # the authors' centre-heavy draw has a median radius near 222 px; uniform near R / sqrt(2)
         assert lo < np.median(r) < hi, dist
+
+
+def test_a_removed_colour_never_appears_again_and_the_other_keeps_its_count():
+    from edqd.sim import SimConfig, Swarm
+
+    sw = Swarm(SimConfig(n_robots=40), 3)
+    assert sw.remove_token_group(1) == 150
+    st = sw.state
+    for _ in range(10):
+        sw.step(50)
+        assert not (st.tvis & (st.tgroup == 1)).any()
+        assert not (st.tpending & (st.tgroup == 1)).any()
+        assert (st.tvis | st.tpending).sum() == 150  # the 150 of group 0, some relocating
+    assert st.tokens[:, 1].sum() == 0  # nobody collected a vanished token
+    assert st.tokens[:, 0].sum() > 0
+
+
+def test_a_removed_colour_can_move_to_the_other():
+    from edqd.sim import HIT_TOKEN1, SimConfig, Swarm
+
+    sw = Swarm(SimConfig(n_robots=40), 3)
+    sw.remove_token_group(1, move_to_other=True)
+    sw.step(1)
+    st = sw.state
+    assert (st.tgroup == 0).all()
+    assert st.tvis.sum() + st.tpending.sum() == 300
+    sw.step(300)
+    assert HIT_TOKEN1 not in st.stype
+    assert st.tokens[:, 1].sum() == 0

@@ -228,6 +228,29 @@ class Swarm:
             self.end_boundary()
             self.step(lifetime - 1)
 
+    def remove_token_group(self, group: int, move_to_other: bool = False) -> int:
+        """A changed world: every token of ``group`` vanishes now and never respawns.
+
+        With ``move_to_other`` the vanished tokens come back as the other colour instead, placed by the
+        usual respawn rule at the next token step, so the total stays the same. Returns how many tokens
+        were removed (or moved). Used by the robustness experiment (the paper's "future proof" swarm).
+        """
+        if group not in (0, 1):
+            raise ValueError(f"group: got {group!r}, allowed: 0 or 1")
+        st, n = self.state, self.config.n_robots
+        ids = np.flatnonzero(st.tgroup == group)
+        for t in ids:
+            if st.tvis[t]:
+                K.grid_remove(n + int(t), st.head, st.nxt, st.ocell)
+            st.tvis[t] = False
+            st.tpending[t] = move_to_other  # a retired token is neither visible nor pending: never placed again
+            if move_to_other:
+                st.tgroup[t] = 1 - group
+                self.otype[n + t] = K.HIT_TOKEN0 + (1 - group)
+        # a ground reading of a vanished token must not count it later
+        st.ground[np.isin(st.ground, ids)] = -1
+        return len(ids)
+
     # ------------------------------------------------------------------ views
     @property
     def robot_pos(self) -> np.ndarray:
