@@ -1,8 +1,11 @@
 # edqd-repro: every parameter of the paper's experiment (Hart, Steyven, Paechter, GECCO 2018).
 # Defaults reproduce the authors' code (../shared/spec/authors-code.md); switches named Qn select the
 # paper's reading instead (docs/fidelity.md). Presets below change a few values:
-#   snakemake --cores 2 --config preset=smoke     (tiny, CI)
-#   snakemake --cores 2 --config preset=quick     (full swarm, fewer generations and seeds)
+#   snakemake --workflow-profile workflow/profiles/default --config preset=smoke   (tiny, CI)
+#   snakemake --workflow-profile workflow/profiles/default --config preset=quick   (full swarm, fewer generations)
+
+# Which preset of `presets` below to apply; "paper" applies none. Set it on the command line.
+preset: paper
 
 # The world (edqd.sim.SimConfig); every key and its default is listed in docs/fidelity.md.
 sim:
@@ -45,6 +48,13 @@ run:
 treatments: [EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3, mEDEA-fps]
 seeds: 30                # seeds 0..29
 
+# The analysis (edqd.analysis; definitions in docs/metrics.md).
+analysis:
+  alpha: 0.05            # one significance level for every test of the chain (paper, Experiments: "5%")
+  drawn_seed: 0          # the single run drawn in the map figures, Fig. 5 (b) and Table 3's "Count"
+  smoothing_span: 0.05   # Fig. 5: centred rolling mean over this fraction of the generations (paper: "smoothed")
+  dpi: 200               # resolution of the PNG figures
+
 presets:
   smoke:                 # the whole workflow in a few minutes (CI)
     sim: {n_robots: 20, arena_radius: 110.0, robot_init_area: [420, 420, 160, 160], token_counts: [15, 15],
@@ -52,6 +62,6 @@ presets:
     evo: {dist_norm_radius: 110.0}
     run: {lifetime: 200, generations: 8, checkpoint_every: 2, log_every: 2}
     seeds: 2
-  quick:                 # the full swarm, enough to see EDQD above mEDEA-fps in n_occ
-    run: {generations: 100}
+  quick:                 # the full swarm, enough to see EDQD above mEDEA-fps in n_occ (about 6 minutes)
+    run: {generations: 400}   # at 100 generations mEDEA-fps has not yet lost its diversity
     seeds: 5

@@ -106,7 +106,7 @@ def test_good_config_and_empty_sections_are_accepted():
 def test_presets_of_the_shipped_config_are_valid():
     assert RunConfig.from_dict(load_config(CONFIG_YAML)) == RunConfig()  # the paper preset = the defaults
     quick = RunConfig.from_dict(load_config(CONFIG_YAML, "quick"))
-    assert quick.generations == 100
+    assert quick.generations == 400
     assert quick.sim == RunConfig().sim
     smoke = RunConfig.from_dict(load_config(CONFIG_YAML, "smoke"))
     assert (smoke.sim.n_robots, smoke.generations, smoke.lifetime) == (20, 8, 200)

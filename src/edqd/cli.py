@@ -1,7 +1,17 @@
 """The ``edqd`` command: one run, pictures of the arena, and the analysis steps the workflow calls.
 
 Every subcommand checks its input before any simulation and exits with status 2 and a one-line
-message naming the bad field.
+message naming the bad field (or, for a damaged run file, the file).
+
+Analysis steps (the workflow's rules, in order; each writes exactly the files named by ``--out``, whose
+names say what they hold):
+    edqd optimum     run.npz of every run -> optimum.npz (best fitness per cell, docs/metrics.md)
+    edqd metrics     runs + histories + optimum -> runs.csv, n_occ_history.csv, maps.npz, localmaps.csv
+    edqd stats       runs.csv -> n_occ.csv, localmap_precision.csv, swarm_map_precision.csv, omnibus.csv
+    edqd tables      runs.csv + stats -> uniqB, numBehaviours, precisionLM, swarmP, paper_comparison
+                     (.csv, .tex, .html) and pairwise_tests.html
+    edqd figures     runs.csv + n_occ_history.csv + maps.npz -> the paper's figures (.png, .pdf)
+    edqd config-report   the resolved config -> config.yaml and config.html for the report
 """
 
 from __future__ import annotations
@@ -12,6 +22,7 @@ import logging
 import sys
 from pathlib import Path
 
+from edqd._io import RunFileError
 from edqd.config import ConfigFileError, RunConfig, load_config
 
 
@@ -52,8 +63,209 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     return 0
 
 
+# ------------------------------------------------------------------------------------------------------
+# analysis steps (called by the workflow's rules)
+# ------------------------------------------------------------------------------------------------------
+
+
+def _analysis_settings(args: argparse.Namespace) -> dict:
+    """The analysis settings of ``--config-json`` (a flat mapping), checked; errors name the key."""
+    try:
+        s = json.loads(args.config_json) if args.config_json else {}
+    except json.JSONDecodeError as e:
+        raise ConfigFileError(f"--config-json: not valid JSON ({e})") from e
+    if not isinstance(s, dict):
+        raise ConfigFileError(f"--config-json: must be a JSON object, got {type(s).__name__}")
+    from edqd.analysis import TREATMENTS
+
+    t = s.get("treatments", list(TREATMENTS))
+    if not isinstance(t, list) or not t or not all(isinstance(x, str) for x in t) or len(set(t)) != len(t):
+        raise ConfigFileError(f"treatments: got {t!r}, allowed: a list of distinct treatment names")
+    alpha = s.get("alpha", 0.05)
+    if isinstance(alpha, bool) or not isinstance(alpha, int | float) or not 0 < alpha < 1:
+        raise ConfigFileError(f"alpha: got {alpha!r}, allowed: a number in (0, 1)")
+    seed = s.get("drawn_seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ConfigFileError(f"drawn_seed: got {seed!r}, allowed: an integer >= 0")
+    return {**s, "treatments": t, "alpha": float(alpha), "drawn_seed": seed}
+
+
+def _out_names(paths: list[Path], allowed: dict[str, tuple[str, ...]]) -> dict[str, Path]:
+    """``--out`` files by stem; each stem must be one of ``allowed`` with one of its suffixes."""
+    out: dict[str, Path] = {}
+    for p in paths:
+        if p.stem not in allowed or p.suffix not in allowed[p.stem]:
+            names = sorted(f"{k}{x}" for k, v in allowed.items() for x in v)
+            raise ValueError(f"--out: {p.name}: not a file this step writes; allowed names: {names}")
+        out[p.stem] = p
+    return out
+
+
+def _read_csv(path: Path, what: str):
+    import pandas as pd
+
+    try:
+        return pd.read_csv(path)
+    except FileNotFoundError:
+        raise RunFileError(f"{path}: missing ({what})") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
+        raise RunFileError(f"{path}: unreadable {what} ({e})") from e
+
+
+def _read_stats(path: Path):
+    df = _read_csv(path, "pairwise statistics")
+    if "note" in df.columns:
+        df["note"] = df["note"].fillna("")
+    return df
+
+
+def cmd_optimum(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from edqd._io import save_npz
+    from edqd.analysis._aggregate import load_run_arrays, optimum_of_runs
+
+    runs = [load_run_arrays(p) for p in args.runs]
+    sizes = {d["localmap_fitness"].shape[1:] for d in runs}
+    if len(sizes) != 1:
+        raise ValueError(f"runs: maps of different sizes {sorted(sizes)}; all runs must share evo.n_bins")
+    opt = optimum_of_runs(runs)
+    save_npz(args.out, {"fitness": opt, "n_runs": np.array(len(runs)),
+                        "treatments": np.array(sorted({str(d["treatment"]) for d in runs}))})
+    logging.getLogger("edqd.analysis").info("optimum over %d runs: %d of %d cells filled -> %s", len(runs),
+                                            int((opt != -1).sum()), opt.size, args.out)
+    return 0
+
+
+def cmd_metrics(args: argparse.Namespace) -> int:
+    from edqd._io import atomic_write_bytes, load_npz, save_npz
+    from edqd.analysis._aggregate import metrics_tables
+
+    out = _out_names(args.out, {"runs": (".csv",), "n_occ_history": (".csv",), "maps": (".npz",),
+                                "localmaps": (".csv",)})
+    opt = load_npz(args.optimum, ("fitness",))["fitness"]
+    metrics, history, maps, localmaps = metrics_tables(args.runs, args.histories, opt)
+    if "runs" in out:
+        atomic_write_bytes(out["runs"], metrics.to_csv(index=False, float_format="%.10g").encode())
+    if "n_occ_history" in out:
+        atomic_write_bytes(out["n_occ_history"], history.to_csv(index=False, float_format="%.10g").encode())
+    if "maps" in out:
+        save_npz(out["maps"], maps)
+    if "localmaps" in out:
+        atomic_write_bytes(out["localmaps"], localmaps.to_csv(index=False, float_format="%.10g").encode())
+    return 0
+
+
+def cmd_stats(args: argparse.Namespace) -> int:
+    from edqd._io import atomic_write_bytes
+    from edqd.analysis._aggregate import PAIRWISE, omnibus_stats, pairwise_stats
+
+    s = _analysis_settings(args)
+    out = _out_names(args.out, {**{k: (".csv",) for k in PAIRWISE}, "omnibus": (".csv",)})
+    metrics = _read_csv(args.metrics, "metrics")
+    for name, path in out.items():
+        if name == "omnibus":
+            table = omnibus_stats(metrics, s["treatments"], s["alpha"])
+        else:
+            table = pairwise_stats(metrics, name, s["treatments"], s["alpha"])
+        atomic_write_bytes(path, table.to_csv(index=False, float_format="%.6g").encode())
+    return 0
+
+
+def cmd_tables(args: argparse.Namespace) -> int:
+    from edqd.analysis._aggregate import PAIRWISE
+    from edqd.analysis._tables import table_name, write_table
+
+    s = _analysis_settings(args)
+    for p in args.out:
+        table_name(p)  # check every name before writing anything
+    metrics = _read_csv(args.metrics, "metrics")
+    stats, omnibus = {}, None
+    for p in args.stats:
+        if p.stem in PAIRWISE:
+            stats[p.stem] = _read_stats(p)
+        elif p.stem == "omnibus":
+            omnibus = _read_csv(p, "omnibus statistics")
+        else:
+            raise ValueError(f"--stats: {p.name}: not a statistics file; allowed: "
+                             f"{sorted(f'{k}.csv' for k in [*PAIRWISE, 'omnibus'])}")
+    missing = sorted(set(PAIRWISE) - set(stats)) + ([] if omnibus is not None else ["omnibus"])
+    if missing:
+        raise ValueError(f"--stats: missing {[f'{m}.csv' for m in missing]}")
+    for p in args.out:
+        write_table(p, metrics, stats, omnibus, s["treatments"], s["drawn_seed"], s["alpha"])
+    return 0
+
+
+def cmd_figures(args: argparse.Namespace) -> int:
+    from edqd._io import load_npz
+    from edqd.analysis._figures import FigureData, figure_name, write_figures
+
+    s = _analysis_settings(args)
+    for p in args.out:
+        figure_name(p)  # check every name before drawing anything
+    span = s.get("smoothing_span", 0.05)
+    if isinstance(span, bool) or not isinstance(span, int | float) or not 0 <= span <= 1:
+        raise ConfigFileError(f"smoothing_span: got {span!r}, allowed: a number in [0, 1]")
+    dpi = s.get("dpi", 200)
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not 50 <= dpi <= 1200:
+        raise ConfigFileError(f"dpi: got {dpi!r}, allowed: an integer in [50, 1200]")
+    maps = load_npz(args.maps, ("treatment", "seed", "expressed", "swarm_map"))
+    data = FigureData(metrics=_read_csv(args.metrics, "metrics"), history=_read_csv(args.history, "history"),
+                      maps=maps, treatments=tuple(s["treatments"]), drawn_seed=s["drawn_seed"],
+                      smoothing_span=float(span), bin_scale=float(s.get("bin_scale", 14.5)))
+    write_figures(data, args.out, dpi=dpi)
+    return 0
+
+
+def cmd_config_report(args: argparse.Namespace) -> int:
+    import html
+
+    import yaml
+
+    from edqd._io import atomic_write_bytes
+
+    cfg = _read_config(args)
+    for p in args.out:
+        _out_names([p], {"config": (".yaml", ".html")})
+    class _Dumper(yaml.SafeDumper):  # lists of numbers or strings on one line, mappings as blocks
+        pass
+
+    def _list(dumper, data):
+        flow = all(not isinstance(x, dict | list) for x in data)
+        return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+    _Dumper.add_representer(list, _list)
+    text = yaml.dump(cfg, Dumper=_Dumper, sort_keys=False, default_flow_style=False, width=100)
+    for p in args.out:
+        if p.suffix == ".yaml":
+            atomic_write_bytes(p, text.encode())
+        else:
+            atomic_write_bytes(p, (
+                "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Configuration</title></head>"
+                "<body style=\"font-family: Helvetica, Arial, sans-serif; font-size: 14px\">"
+                "<h3>The configuration of this workflow run</h3><p>config.yaml with the preset "
+                f"<b>{html.escape(str(cfg.get('preset', 'paper')))}</b> and any --config values applied, "
+                "and the schema's defaults filled in (workflow/schemas/config.schema.yaml).</p>"
+                f"<pre style=\"font-size: 12px\">{html.escape(text)}</pre></body></html>\n").encode())
+    return 0
+
+
+def _analysis_step(fn):
+    """Run an analysis step, reporting a damaged or missing input file in one line (exit status 2)."""
+
+    def wrapper(args: argparse.Namespace) -> int:
+        try:
+            return fn(args)
+        except RunFileError as e:
+            print(f"edqd {args.command}: error: {e}", file=sys.stderr)
+            return 2
+
+    return wrapper
+
+
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="edqd", description=__doc__)
+    ap = argparse.ArgumentParser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
     sub = ap.add_subparsers(dest="command", required=True)
 
@@ -73,6 +285,48 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--zoom", type=float, nargs=3, metavar=("X", "Y", "HALF_WIDTH"), help="zoom on a square")
     p.add_argument("--out", type=Path, default=Path("arena.png"))
     p.set_defaults(func=cmd_snapshot)
+
+    p = sub.add_parser("optimum", help="best fitness per cell over every run of every treatment -> optimum.npz")
+    p.add_argument("--runs", required=True, nargs="+", type=Path, help="run.npz of every run")
+    p.add_argument("--out", required=True, type=Path, help="optimum.npz to write")
+    p.set_defaults(func=_analysis_step(cmd_optimum))
+
+    p = sub.add_parser("metrics", help="per-run metrics, the n_occ history and the maps of every run")
+    p.add_argument("--runs", required=True, nargs="+", type=Path, help="run.npz of every run")
+    p.add_argument("--histories", required=True, nargs="+", type=Path, help="history.csv of each run, same order")
+    p.add_argument("--optimum", required=True, type=Path, help="optimum.npz from `edqd optimum`")
+    p.add_argument("--out", required=True, nargs="+", type=Path,
+                   help="runs.csv, n_occ_history.csv, maps.npz, localmaps.csv")
+    p.set_defaults(func=_analysis_step(cmd_metrics))
+
+    p = sub.add_parser("stats", help="the paper's test chain for every pair of treatments, per metric")
+    p.add_argument("--metrics", required=True, type=Path, help="runs.csv from `edqd metrics`")
+    p.add_argument("--config-json", default=None, help='{"treatments": [...], "alpha": 0.05}')
+    p.add_argument("--out", required=True, nargs="+", type=Path,
+                   help="n_occ.csv, localmap_precision.csv, swarm_map_precision.csv, omnibus.csv")
+    p.set_defaults(func=_analysis_step(cmd_stats))
+
+    p = sub.add_parser("tables", help="the paper's tables (CSV, LaTeX, HTML) and the comparison with the paper")
+    p.add_argument("--metrics", required=True, type=Path, help="runs.csv from `edqd metrics`")
+    p.add_argument("--stats", required=True, nargs="+", type=Path, help="the CSV files of `edqd stats`")
+    p.add_argument("--config-json", default=None, help='{"treatments": [...], "alpha": 0.05, "drawn_seed": 0}')
+    p.add_argument("--out", required=True, nargs="+", type=Path,
+                   help="{uniqB,numBehaviours,precisionLM,swarmP,paper_comparison}.{csv,tex,html}, pairwise_tests.html")
+    p.set_defaults(func=_analysis_step(cmd_tables))
+
+    p = sub.add_parser("figures", help="the paper's figures (PNG, PDF)")
+    p.add_argument("--metrics", required=True, type=Path, help="runs.csv from `edqd metrics`")
+    p.add_argument("--history", required=True, type=Path, help="n_occ_history.csv from `edqd metrics`")
+    p.add_argument("--maps", required=True, type=Path, help="maps.npz from `edqd metrics`")
+    p.add_argument("--config-json", default=None,
+                   help='{"treatments": [...], "drawn_seed": 0, "smoothing_span": 0.05, "dpi": 200, "bin_scale": 14.5}')
+    p.add_argument("--out", required=True, nargs="+", type=Path, help="figure files, e.g. n_occ_violin.png")
+    p.set_defaults(func=_analysis_step(cmd_figures))
+
+    p = sub.add_parser("config-report", help="the resolved config as YAML and HTML, for the report")
+    _add_config_args(p)
+    p.add_argument("--out", required=True, nargs="+", type=Path, help="config.yaml and/or config.html")
+    p.set_defaults(func=cmd_config_report)
     return ap
 
 
@@ -82,7 +336,7 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError) as e:  # config, treatment, seed and file errors name their field
+    except (ValueError, FileNotFoundError, RunFileError) as e:  # config, treatment, seed, file errors name it
         print(f"edqd {args.command}: error: {e}", file=sys.stderr)
         return 2
 

@@ -24,9 +24,8 @@ import pandas as pd
 from edqd import __version__
 from edqd._io import RunFileError, atomic_write_bytes, load_npz, load_pickle, save_npz, save_pickle
 from edqd._rng import check_seed
-from edqd.analysis import coverage, n_occ, qd_score
 from edqd.config import RunConfig
-from edqd.evo import EMPTY, Behaviours, Evolution, LocalMaps, treatment
+from edqd.evo import EMPTY, Behaviours, Evolution, LocalMaps, coverage, n_occupied, qd_score, treatment
 from edqd.sim import SimState, Swarm
 
 log = logging.getLogger("edqd.run")
@@ -99,13 +98,13 @@ class Run:
         return {
             "generation": len(self.history),
             "active": int(b.active.sum()),
-            "n_occ": int(n_occ(b.cell, b.active, self.config.evo.n_bins)),
+            "n_occ": n_occupied(b.cell, b.active, self.config.evo.n_bins),
             "mean_fitness": float(fit.mean()) if len(fit) else float("nan"),
             "max_fitness": float(fit.max()) if len(fit) else float("nan"),
             "tokens_group0": int(b.tokens[:, 0].sum()),
             "tokens_group1": int(b.tokens[:, 1].sum()),
-            "swarm_map_coverage": float(coverage(sm, self.config.evo.n_bins)),
-            "qd_score": float(qd_score(sm, self.config.evo.n_bins)),
+            "swarm_map_coverage": coverage(sm) / self.config.evo.n_bins ** 2,
+            "qd_score": float(qd_score(sm)),
         }
 
     # ------------------------------------------------------------------ checkpoints

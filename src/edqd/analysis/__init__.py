@@ -4,9 +4,9 @@ Metrics (paper §5; definitions and interpretations in docs/metrics.md):
     EMPTY, N_BINS               the empty-cell sentinel (-1.0) and bins per dimension (15)
     expressed_map               map of the behaviours expressed by the active robots (Figs. 4-6)
     n_occ                       number of distinct cells they occupy (Fig. 3, Tables 2-3)
-    swarm_map                   cell-wise best over all LocalMaps of a run (Fig. 9)
+    swarm_map                   cell-wise best over all LocalMaps of a run (Fig. 8)
     optimum                     best fitness per cell over every map of every run (§5.2)
-    precision                   mean over filled cells of fitness / optimum (Figs. 7, 10)
+    precision                   mean over filled cells of fitness / optimum (Figs. 7, 9)
     median_localmap_precision   median over robots of their LocalMap precision (Fig. 7a, Table 4)
     coverage, qd_score          fraction of filled cells; sum of fitness over filled cells
 

@@ -11,12 +11,9 @@ from collections.abc import Iterable
 
 import numpy as np
 
-EMPTY: float = -1.0
-"""Fitness of an empty cell; the authors' code uses the same sentinel (spec §11, §16)."""
-
-N_BINS: int = 15
-"""Bins per feature dimension: 15 x 15 = 225 cells (paper, Experiments)."""
-
+from edqd.evo import EMPTY, N_BINS, n_occupied
+from edqd.evo import coverage as filled_cells
+from edqd.evo import qd_score as _qd_score
 
 # --------------------------------------------------------------------------------------------------------
 # validation helpers (public boundary; errors name the argument, the expected shape and what was given)
@@ -92,7 +89,7 @@ def expressed_map(
     (Alg. 2: a strictly higher fitness replaces the occupant), so a cell holds the highest fitness of the
     robots in it. The authors' epsilon rule (spec §11, Q4) is a quirk of the simulator's LocalMap insert,
     not of the analysis. Inactive robots are left out (paper footnote: they hold no genome). The paper
-    also uses this map as the "map-archive" of mEDEA-fps for precision (Figs. 7b and 8b).
+    also uses this map as the "map-archive" of mEDEA-fps for precision (Figs. 7b and 9b).
 
     Args:
         cells: ``(n_robots, 2)`` integer cell ``(i, j)`` of each robot's last executed behaviour; only the
@@ -149,12 +146,11 @@ def n_occ(cells: np.ndarray, active: np.ndarray, n_bins: int = N_BINS) -> int:
     """
     n_bins = _check_n_bins(n_bins)
     c, mask = _as_cells(cells, active, n_bins)
-    used = c[mask]
-    return int(np.unique(used[:, 0] * n_bins + used[:, 1]).size)
+    return n_occupied(c, mask, n_bins)
 
 
 def swarm_map(localmaps_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
-    """Swarm-map: the merge of every robot's LocalMap, i.e. the cell-wise best fitness (paper §5.3, Fig. 9).
+    """Swarm-map: the merge of every robot's LocalMap, i.e. the cell-wise best fitness (paper §5.3, Fig. 8).
 
     Merging (paper Alg. 3; spec §12, no epsilon) keeps the strictly fitter entry, so the merged fitness is
     the maximum over robots. Every robot's map counts, active or not: the paper collates "the LocalMaps
@@ -321,7 +317,7 @@ def coverage(map_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray | floa
     """
     n_bins = _check_n_bins(n_bins)
     m = _as_maps("map_fitness", map_fitness, n_bins)
-    return (m != EMPTY).sum(axis=(-2, -1)) / float(n_bins * n_bins)
+    return filled_cells(m) / float(n_bins * n_bins)
 
 
 def qd_score(map_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray | float:
@@ -341,5 +337,5 @@ def qd_score(map_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray | floa
         ValueError: the shape is wrong or a cell is neither EMPTY nor >= 0.
     """
     n_bins = _check_n_bins(n_bins)
-    m = _as_maps("map_fitness", map_fitness, n_bins).astype(np.float64)
-    return np.where(m != EMPTY, m, 0.0).sum(axis=(-2, -1))
+    m = _as_maps("map_fitness", map_fitness, n_bins)
+    return _qd_score(m)

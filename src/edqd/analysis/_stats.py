@@ -14,12 +14,13 @@ from itertools import combinations
 
 import numpy as np
 import pandas as pd
-import pingouin
 from scipy import stats
-from statsmodels.stats.multitest import multipletests
 
-TREATMENTS: tuple[str, ...] = ("EDQD-R", "EDQD-M1", "EDQD-M2", "EDQD-M3", "mEDEA-fps")
-"""The project's treatment names, in the paper's table order (Tables 2, 4, 5)."""
+from edqd.analysis._names import TREATMENTS
+
+# pingouin and statsmodels are imported where used: they take about 2 s to import, and every
+# `edqd run` process imports this package (run.py logs n_occ) without needing them.
+
 
 TEST_KRUSKAL = "kruskal"
 TEST_WELCH = "welch"
@@ -141,6 +142,8 @@ def _hedges_g(x: np.ndarray, y: np.ndarray) -> float:
     # pingouin treats ny == 1 as a one-sample test, so guard n < 2 here.
     if x.size < 2 or y.size < 2 or (np.all(x == x[0]) and np.all(y == y[0])):
         return float("nan")
+    import pingouin
+
     return float(pingouin.compute_effsize(x, y, paired=False, eftype="hedges"))
 
 
@@ -316,6 +319,8 @@ def pairwise_table(
             {"treatment_a": ta, "treatment_b": tb, **compare_pair(groups[ta], groups[tb], alpha).to_dict()}
         )
     table = pd.DataFrame(rows)
+    from statsmodels.stats.multitest import multipletests
+
     reject, p_holm, _, _ = multipletests(table["p"].to_numpy(dtype=np.float64), alpha=alpha, method="holm")
     table.insert(table.columns.get_loc("p_kruskal") + 1, "p_holm", p_holm)
     table.insert(table.columns.get_loc("p_holm") + 1, "significant_holm", reject.astype(bool))

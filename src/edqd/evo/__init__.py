@@ -20,7 +20,7 @@ Insert, merge, select (spec §11-13, quirks Q3-Q5):
     insert_all                 every robot's boundary insert into its own map (Numba)
     merge_row                  merge one map row into another (Numba)
     select_filled_cell         uniform pick among filled cells by rejection (Numba)
-    swarm_map, coverage, qd_score
+    swarm_map, coverage, qd_score, n_occupied
 
 Treatments and the generation boundary (``_config``, ``_evolution``, ``_boundary``; spec §9, §13-15):
     TREATMENTS, Treatment, treatment    the five treatments' keys (EDQD-R/M1/M2/M3, mEDEA-fps)
@@ -51,6 +51,7 @@ from edqd.evo._archive import (
     insert_entry,
     insert_one,
     merge_row,
+    n_occupied,
     qd_score,
     select_filled_cell,
     swarm_map,
@@ -117,6 +118,7 @@ __all__ = [
     "insert_one",
     "merge_row",
     "qd_score",
+    "n_occupied",
     "select_filled_cell",
     "swarm_map",
     "tie_mode_code",

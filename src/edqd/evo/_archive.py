@@ -30,6 +30,7 @@ __all__ = [
     "cell_of",
     "cells_of",
     "coverage",
+    "n_occupied",
     "descriptor_position",
     "descriptor_positions",
     "insert_all",
@@ -661,6 +662,16 @@ def swarm_map(
     for r in range(maps.n_robots):
         merge_row(*dst, 0, *src, r, float(fit_eps), bool(tie_break), int(tie_mode))
     return out
+
+
+def n_occupied(cells: np.ndarray, mask: np.ndarray, n_bins: int = N_BINS) -> int:
+    """Number of distinct cells among the rows of ``cells`` (R, 2) where ``mask`` is True.
+
+    The core of the paper's n_occ (edqd.analysis.n_occ validates and calls this; the run's history
+    calls it directly, so that the simulations depend on no analysis code).
+    """
+    used = np.asarray(cells)[np.asarray(mask, dtype=bool)]
+    return int(np.unique(used[:, 0] * n_bins + used[:, 1]).size)
 
 
 def coverage(fitness: np.ndarray) -> int | np.ndarray:

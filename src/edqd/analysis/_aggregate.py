@@ -1,0 +1,378 @@
+"""From finished runs to the workflow's tables of numbers: the experiment's optimum and per-run metrics.
+
+The workflow's ``optimum`` and ``metrics`` rules call these through ``edqd optimum`` and ``edqd metrics``.
+Everything is computed from the stored arrays of each run (design.md, "Run output"); the definitions are
+in docs/metrics.md. A missing, truncated or incomplete run file raises :class:`edqd._io.RunFileError`
+naming the file.
+
+    load_run_arrays        the arrays of one run.npz that the analysis reads, checked
+    load_history           one run's history.csv, checked against its run.npz
+    is_edqd                True for the four EDQD variants (they have LocalMaps in the paper's account)
+    optimum_of_runs        the experiment's optimum map (EDQD final LocalMaps, mEDEA-fps expressed maps)
+    run_metrics            one row of metrics for one run
+    METRIC_COLUMNS, HISTORY_COLUMNS_OUT   columns of the two CSV files
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from edqd._io import RunFileError, load_npz
+from edqd.analysis._metrics import (
+    EMPTY,
+    coverage,
+    expressed_map,
+    median_localmap_precision,
+    n_occ,
+    optimum,
+    precision,
+    qd_score,
+    swarm_map,
+)
+from edqd.analysis._names import TREATMENTS, is_edqd
+
+log = logging.getLogger("edqd.analysis")
+
+RUN_ARRAYS: tuple[str, ...] = (
+    "localmap_fitness",
+    "active",
+    "behaviour_cell",
+    "behaviour_fitness",
+    "swarm_map_fitness",
+    "treatment",
+    "seed",
+    "generations",
+)
+"""The keys of run.npz (edqd.run.RUN_KEYS) that the analysis reads."""
+
+METRIC_COLUMNS: tuple[str, ...] = (
+    "treatment",
+    "seed",
+    "generations",
+    "n_robots",
+    "n_active",
+    "n_occ",
+    "localmap_precision",
+    "expressed_precision",
+    "swarm_map_coverage",
+    "swarm_map_precision",
+    "swarm_map_qd_score",
+    "expressed_qd_score",
+    "mean_fitness",
+    "max_fitness",
+)
+"""Columns of results/metrics/runs.csv, one row per run (docs/metrics.md, "The workflow's metrics")."""
+
+HISTORY_COLUMNS_OUT: tuple[str, ...] = (
+    "treatment",
+    "seed",
+    "generation",
+    "active",
+    "n_occ",
+    "mean_fitness",
+    "swarm_map_coverage",
+    "qd_score",
+)
+"""Columns of results/metrics/n_occ_history.csv: history.csv of every run, in one long table."""
+
+LOCALMAP_COLUMNS: tuple[str, ...] = ("treatment", "seed", "robot", "active", "filled_cells", "precision")
+"""Columns of results/metrics/localmaps.csv: the precision of every LocalMap of every EDQD run."""
+
+_HISTORY_NEEDED = ("generation", "active", "n_occ", "mean_fitness", "swarm_map_coverage", "qd_score")
+
+
+def load_run_arrays(path: Path | str) -> dict[str, np.ndarray]:
+    """The arrays of one run.npz that the analysis reads, with their shapes checked.
+
+    Raises:
+        RunFileError: the file is missing, truncated, lacks a key, or its arrays disagree in shape.
+    """
+    d = load_npz(path, RUN_ARRAYS)
+    lm = d["localmap_fitness"]
+    if lm.ndim != 3 or lm.shape[1] != lm.shape[2]:
+        raise RunFileError(f"{path}: localmap_fitness must have shape (n_robots, n_bins, n_bins), got {lm.shape}")
+    n, b = lm.shape[0], lm.shape[1]
+    expect = {"active": (n,), "behaviour_cell": (n, 2), "behaviour_fitness": (n,), "swarm_map_fitness": (b, b)}
+    for key, shape in expect.items():
+        if d[key].shape != shape:
+            raise RunFileError(f"{path}: {key} must have shape {shape}, got {d[key].shape}")
+    d["treatment"] = np.array(str(d["treatment"]))
+    return d
+
+
+def load_history(path: Path | str, generations: int | None = None) -> pd.DataFrame:
+    """One run's history.csv; with ``generations``, checks that it has one row per generation.
+
+    Raises:
+        RunFileError: the file is missing or unreadable, lacks a column, or has the wrong number of rows.
+    """
+    path = Path(path)
+    try:
+        h = pd.read_csv(path)
+    except FileNotFoundError:
+        raise RunFileError(f"{path}: missing") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
+        raise RunFileError(f"{path}: unreadable ({e})") from e
+    missing = [c for c in _HISTORY_NEEDED if c not in h.columns]
+    if missing:
+        raise RunFileError(f"{path}: lacks columns {missing}; rerun the job that writes it")
+    if generations is not None and len(h) != generations:
+        raise RunFileError(f"{path}: {len(h)} rows, expected one per generation ({generations})")
+    return h
+
+
+def _expressed(d: dict[str, np.ndarray]) -> np.ndarray:
+    n_bins = d["localmap_fitness"].shape[-1]
+    return expressed_map(d["behaviour_cell"], d["behaviour_fitness"], d["active"], n_bins)
+
+
+def optimum_maps(d: dict[str, np.ndarray]) -> np.ndarray:
+    """The maps one run contributes to the optimum: its final LocalMaps (EDQD) or its expressed map (mEDEA-fps).
+
+    These are exactly the maps whose precision the paper reports (Figs. 7 and 9), so every precision is
+    in [0, 1]. An EDQD run's swarm-map is the cell-wise maximum of its LocalMaps and adds nothing.
+    """
+    if is_edqd(str(d["treatment"])):
+        return d["localmap_fitness"]
+    return _expressed(d)[None]
+
+
+def optimum_of_runs(runs: Iterable[dict[str, np.ndarray]]) -> np.ndarray:
+    """Best fitness per cell over every run of every treatment (paper §5.2): see :func:`optimum_maps`.
+
+    Raises:
+        ValueError: no run is given, or the runs' maps differ in size.
+    """
+    return optimum(optimum_maps(d) for d in runs)
+
+
+def run_metrics(d: dict[str, np.ndarray], opt: np.ndarray, path: Path | str = "run.npz") -> dict[str, object]:
+    """One row of :data:`METRIC_COLUMNS` for one run (definitions in docs/metrics.md).
+
+    n_occ, the expressed map's QD-score and the active robots' fitness are computed for every treatment.
+    LocalMap precision (the median over the swarm's LocalMaps) and the swarm-map's coverage, precision and
+    QD-score are EDQD-only (NaN for mEDEA-fps, which has no LocalMaps in the paper's account); the
+    precision of the expressed map is mEDEA-fps-only (NaN for EDQD, whose expressed maps are not part of
+    the optimum, so their precision could exceed 1).
+
+    Raises:
+        RunFileError: the stored swarm-map is not the cell-wise best of the stored LocalMaps.
+        ValueError: a map does not fit ``opt`` (the optimum was computed over other runs).
+    """
+    name = str(d["treatment"])
+    lm = d["localmap_fitness"]
+    n_bins = lm.shape[-1]
+    active = d["active"]
+    fit = d["behaviour_fitness"][active]
+    expressed = _expressed(d)
+    row: dict[str, object] = {
+        "treatment": name,
+        "seed": int(d["seed"]),
+        "generations": int(d["generations"]),
+        "n_robots": int(lm.shape[0]),
+        "n_active": int(active.sum()),
+        "n_occ": n_occ(d["behaviour_cell"], active, n_bins),
+        "localmap_precision": np.nan,
+        "expressed_precision": np.nan,
+        "swarm_map_coverage": np.nan,
+        "swarm_map_precision": np.nan,
+        "swarm_map_qd_score": np.nan,
+        "expressed_qd_score": float(qd_score(expressed, n_bins)),
+        "mean_fitness": float(fit.mean()) if fit.size else np.nan,
+        "max_fitness": float(fit.max()) if fit.size else np.nan,
+    }
+    if is_edqd(name):
+        sm = d["swarm_map_fitness"]
+        if not np.array_equal(sm, swarm_map(lm, n_bins)):
+            raise RunFileError(f"{path}: swarm_map_fitness is not the cell-wise best of localmap_fitness")
+        row["localmap_precision"] = median_localmap_precision(lm, opt, n_bins=n_bins)
+        row["swarm_map_coverage"] = float(coverage(sm, n_bins))
+        row["swarm_map_precision"] = float(precision(sm, opt, n_bins))
+        row["swarm_map_qd_score"] = float(qd_score(sm, n_bins))
+    else:
+        row["expressed_precision"] = float(precision(expressed, opt, n_bins))
+    return row
+
+
+def localmap_rows(d: dict[str, np.ndarray], opt: np.ndarray) -> pd.DataFrame:
+    """The precision of each LocalMap of one EDQD run (:data:`LOCALMAP_COLUMNS`); no rows for mEDEA-fps.
+
+    ``localmap_precision`` of :func:`run_metrics` is the median of the non-NaN ``precision`` values.
+    """
+    name = str(d["treatment"])
+    if not is_edqd(name):
+        return pd.DataFrame(columns=list(LOCALMAP_COLUMNS))
+    lm = d["localmap_fitness"]
+    n_bins = lm.shape[-1]
+    return pd.DataFrame({
+        "treatment": name,
+        "seed": int(d["seed"]),
+        "robot": np.arange(lm.shape[0]),
+        "active": d["active"].astype(bool),
+        "filled_cells": (lm != EMPTY).sum(axis=(1, 2)),
+        "precision": np.asarray(precision(lm, opt, n_bins), dtype=np.float64),
+    }, columns=list(LOCALMAP_COLUMNS))
+
+
+def metrics_tables(
+    run_paths: Sequence[Path | str], history_paths: Sequence[Path | str], opt: np.ndarray
+) -> tuple[pd.DataFrame, pd.DataFrame, dict[str, np.ndarray], pd.DataFrame]:
+    """Per-run metrics, the long n_occ history, the maps of every run and every LocalMap's precision.
+
+    Args:
+        run_paths: run.npz of every run.
+        history_paths: the history.csv of each run, in the same order.
+        opt: the optimum from :func:`optimum_of_runs` over the same runs.
+
+    Returns:
+        ``(metrics, history, maps, localmaps)``: the metrics in :data:`METRIC_COLUMNS`, sorted by treatment
+        and seed; the history in :data:`HISTORY_COLUMNS_OUT`; arrays ``treatment`` (n_runs,), ``seed``
+        (n_runs,), ``expressed`` and ``swarm_map`` (n_runs, n_bins, n_bins) fitness maps (the swarm-map is all
+        EMPTY for mEDEA-fps), in the order of ``metrics``; and :func:`localmap_rows` of every run.
+
+    Raises:
+        ValueError: the two lists differ in length, or two files hold the same treatment and seed.
+        RunFileError: a file is missing, truncated or inconsistent (its message names it).
+    """
+    if len(run_paths) != len(history_paths):
+        raise ValueError(f"history_paths: got {len(history_paths)} files for {len(run_paths)} runs")
+    if not run_paths:
+        raise ValueError("run_paths: no runs given")
+    rows, hists, maps, lms = [], [], [], []
+    seen: dict[tuple[str, int], Path | str] = {}
+    for rp, hp in zip(run_paths, history_paths, strict=True):
+        d = load_run_arrays(rp)
+        key = (str(d["treatment"]), int(d["seed"]))
+        if key in seen:
+            raise ValueError(f"runs: {rp} and {seen[key]} both hold {key[0]} seed {key[1]}")
+        seen[key] = rp
+        row = run_metrics(d, opt, rp)
+        h = load_history(hp, row["generations"])
+        if int(h["n_occ"].iloc[-1]) != row["n_occ"]:
+            log.warning("%s: last n_occ %d differs from %s (%d); was it written by other code?", hp,
+                        int(h["n_occ"].iloc[-1]), rp, row["n_occ"])
+        rows.append(row)
+        hists.append(h.assign(treatment=key[0], seed=key[1]))
+        sm = d["swarm_map_fitness"] if is_edqd(key[0]) else np.full_like(d["swarm_map_fitness"], EMPTY)
+        maps.append((key, _expressed(d), sm))
+        lms.append(localmap_rows(d, opt))
+    metrics = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
+    metrics = _sort_runs(metrics)
+    history = pd.concat(hists, ignore_index=True)[list(HISTORY_COLUMNS_OUT)]
+    history = _sort_runs(history, extra=("generation",))
+    order = {k: i for i, (k, _, _) in enumerate(maps)}
+    idx = [order[(t, s)] for t, s in zip(metrics["treatment"], metrics["seed"], strict=True)]
+    arrays = {
+        "treatment": np.array([maps[i][0][0] for i in idx]),
+        "seed": np.array([maps[i][0][1] for i in idx], dtype=np.int64),
+        "expressed": np.stack([maps[i][1] for i in idx]).astype(np.float32),
+        "swarm_map": np.stack([maps[i][2] for i in idx]).astype(np.float32),
+    }
+    nonempty = [x for x in lms if len(x)]
+    localmaps = pd.concat(nonempty, ignore_index=True) if nonempty else pd.DataFrame(columns=list(LOCALMAP_COLUMNS))
+    localmaps = _sort_runs(localmaps, extra=("robot",))
+    return metrics, history, arrays, localmaps
+
+
+def _sort_runs(df: pd.DataFrame, extra: tuple[str, ...] = ()) -> pd.DataFrame:
+    """Rows in the paper's treatment order, then by seed (and ``extra``)."""
+    rank = {t: i for i, t in enumerate(TREATMENTS)}
+    key = df["treatment"].map(lambda t: rank.get(t, len(rank)))
+    out = df.assign(_rank=key).sort_values(["_rank", "treatment", "seed", *extra], kind="stable")
+    return out.drop(columns="_rank").reset_index(drop=True)
+
+
+def drop_missing(metrics: pd.DataFrame, column: str, treatments: Sequence[str]) -> pd.DataFrame:
+    """The ``treatment``/``value`` table of one metric for ``treatments``, without NaN values (logged).
+
+    Raises:
+        ValueError: ``column`` is not a column of ``metrics``.
+    """
+    if column not in metrics.columns:
+        raise ValueError(f"metric {column!r} is not a column of the metrics table; columns: {list(metrics.columns)}")
+    sub = metrics.loc[metrics["treatment"].isin(list(treatments)), ["treatment", "seed", column]]
+    nan = sub[column].isna()
+    if nan.any():
+        log.warning("%s: leaving out %d runs with no value: %s", column, int(nan.sum()),
+                    ", ".join(f"{t} seed {s}" for t, s in sub.loc[nan, ["treatment", "seed"]].itertuples(index=False)))
+    return sub.loc[~nan].rename(columns={column: "value"}).reset_index(drop=True)
+
+
+# --------------------------------------------------------------------------------------------------------
+# statistics of the metrics table (the ``stats`` rule)
+# --------------------------------------------------------------------------------------------------------
+
+PAIRWISE: dict[str, tuple[str, bool, str]] = {
+    "n_occ": ("n_occ", False, "Table 2 (tab:uniqB)"),
+    "localmap_precision": ("localmap_precision", True, "Table 4 (tab:precisionLM)"),
+    "swarm_map_precision": ("swarm_map_precision", True, "Table 5 (tab:swarmP)"),
+}
+"""The pairwise comparisons: name -> (metrics column, EDQD variants only, the paper's table)."""
+
+
+def pairwise_columns() -> list[str]:
+    """Columns of a pairwise table (:func:`edqd.analysis.pairwise_table`), also when it has no rows."""
+    from dataclasses import fields
+
+    from edqd.analysis._stats import PairResult
+
+    cols = ["treatment_a", "treatment_b", *(f.name for f in fields(PairResult))]
+    k = cols.index("p_kruskal") + 1
+    return [*cols[:k], "p_holm", "significant_holm", *cols[k:]]
+
+
+def comparison_treatments(name: str, treatments: Sequence[str]) -> list[str]:
+    """The treatments of ``treatments`` that comparison ``name`` of :data:`PAIRWISE` covers, in order."""
+    if name not in PAIRWISE:
+        raise ValueError(f"comparison: got {name!r}, allowed: {list(PAIRWISE)}")
+    edqd_only = PAIRWISE[name][1]
+    return [t for t in treatments if is_edqd(t) or not edqd_only]
+
+
+def pairwise_stats(metrics: pd.DataFrame, name: str, treatments: Sequence[str], alpha: float) -> pd.DataFrame:
+    """The paper's test chain for every pair of treatments on one metric, with Holm and effect sizes.
+
+    Runs without a value (NaN) are left out and logged. With fewer than two treatments that have values,
+    the table has no rows (but all its columns).
+    """
+    from edqd.analysis._stats import pairwise_table
+
+    names = comparison_treatments(name, treatments)
+    values = drop_missing(metrics, PAIRWISE[name][0], names)
+    present = [t for t in names if t in set(values["treatment"])]
+    if len(present) < 2:
+        log.warning("%s: fewer than two treatments with values (%s); the table is empty", name, present)
+        return pd.DataFrame(columns=pairwise_columns())
+    table = pairwise_table(values[["treatment", "value"]], alpha=alpha, order=present)
+    table.insert(0, "metric", name)
+    return table[["metric", *pairwise_columns()]]
+
+
+def omnibus_stats(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float) -> pd.DataFrame:
+    """Kruskal-Wallis over all the treatments of each comparison at once (not in the paper; a summary).
+
+    Columns: metric, treatments (joined by ", "), n (runs), statistic (H; NaN when every value is equal),
+    p (1.0 when every value is equal), significant.
+    """
+    from scipy import stats
+
+    rows = []
+    for name, (column, _, _) in PAIRWISE.items():
+        values = drop_missing(metrics, column, comparison_treatments(name, treatments))
+        groups = [g.to_numpy(dtype=np.float64) for _, g in values.groupby("treatment", sort=False)["value"]]
+        if len(groups) < 2:
+            continue
+        allv = np.concatenate(groups)
+        if np.all(allv == allv[0]):
+            h, p = float("nan"), 1.0
+        else:
+            res = stats.kruskal(*groups)
+            h, p = float(res.statistic), float(res.pvalue)
+        rows.append({"metric": name, "treatments": ", ".join(pd.unique(values["treatment"])), "n": int(allv.size),
+                     "statistic": h, "p": p, "significant": bool(p < alpha)})
+    return pd.DataFrame(rows, columns=["metric", "treatments", "n", "statistic", "p", "significant"])

@@ -1,0 +1,229 @@
+"""The Snakemake workflow: formatting and lint, job counts of the presets, config errors, the smoke preset end to
+end with its report, and what reruns after an edit of the package (style.md 3.7, 3.8).
+
+The workflow runs in a copy (Snakefile, config.yaml, workflow/ and src/edqd for the source hashes) under a
+temporary directory, so the tests never touch results/ of the working tree, and a test may edit the copy's
+sources to see what reruns. The jobs themselves run the installed `edqd` package.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def copy_workflow(dest: Path) -> Path:
+    dest.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(ROOT / "Snakefile", dest / "Snakefile")
+    shutil.copy2(ROOT / "config.yaml", dest / "config.yaml")
+    shutil.copytree(ROOT / "workflow", dest / "workflow")
+    shutil.copytree(ROOT / "src" / "edqd", dest / "src" / "edqd",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc"))
+    return dest
+
+
+def snakemake(cwd: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    """``snakemake ARGS`` in ``cwd`` with this interpreter; stdout and stderr together in ``.stdout``."""
+    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True, timeout=timeout, check=False)
+
+
+def job_counts(output: str) -> dict[str, int]:
+    """The first "Job stats" table of a Snakemake run or dry run, as {rule: count} (no "total")."""
+    m = re.search(r"Job stats:\njob\s+count\n[- ]+\n(.*?)\ntotal\s+\d+", output, re.S)
+    if not m:
+        return {}
+    return {name: int(n) for name, n in (line.split() for line in m.group(1).strip().splitlines())}
+
+
+@pytest.fixture(scope="module")
+def workflow_copy(tmp_path_factory) -> Path:
+    return copy_workflow(tmp_path_factory.mktemp("workflow"))
+
+
+ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1,
+            "config_report": 1, "all": 1}
+FIGURES = ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
+           "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
+TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP", "paper_comparison"]
+OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
+           + [f"results/tables/{t}.{x}" for t in TABLES for x in ("csv", "tex", "html")]
+           + ["results/tables/pairwise_tests.html", "results/config.yaml", "results/config.html",
+              "results/optimum.npz", "results/metrics/runs.csv", "results/metrics/n_occ_history.csv",
+              "results/metrics/maps.npz", "results/metrics/localmaps.csv"] + [f"results/stats/{s}.csv" for s in
+                                             ("n_occ", "localmap_precision", "swarm_map_precision", "omnibus")])
+
+
+# ---------------------------------------------------------------------------------------------------------
+# static checks
+# ---------------------------------------------------------------------------------------------------------
+
+
+def test_snakefmt_check():
+    r = subprocess.run([sys.executable, "-m", "snakefmt", "--check", "Snakefile", "workflow/"], cwd=ROOT,
+                       capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_lint(workflow_copy):
+    r = snakemake(workflow_copy, "--lint")
+    assert r.returncode == 0, r.stdout
+
+
+def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
+    import yaml
+
+    prof = yaml.safe_load((ROOT / "workflow/profiles/slurm/config.yaml").read_text())
+    assert prof["executor"] == "slurm"
+    r = snakemake(workflow_copy, "--list-rules")
+    rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()} - {"all"}
+    assert rules == set(ANALYSIS) - {"all"} | {"simulate"}, r.stdout
+    for rule in rules:
+        assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
+
+
+# ---------------------------------------------------------------------------------------------------------
+# dry runs and config errors (no simulation)
+# ---------------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("args", "n_sim"), [((), 150), (("--config", "preset=smoke"), 10),
+                                             (("--config", "preset=quick"), 25),
+                                             (("--config", "preset=smoke", "seeds=3"), 15)],
+                         ids=["paper", "smoke", "quick", "command-line-beats-preset"])
+def test_dry_run_job_counts(workflow_copy, args, n_sim):
+    r = snakemake(workflow_copy, "-n", *args)
+    assert r.returncode == 0, r.stdout
+    assert job_counts(r.stdout) == {"simulate": n_sim, **ANALYSIS}
+
+
+@pytest.mark.parametrize(("override", "message"), [
+    (("--config", "seeds=0"), "seeds: 0 is less than the minimum of 1"),
+    (("--config", "treatments=[EDQD-R,EDQD-X]"), "treatments.1: 'EDQD-X' is not one of"),
+    (("--config", "seed=3"), "'seed' was unexpected"),
+    (("--config", "preset=smok"), "preset: got 'smok', allowed: ['paper', 'quick', 'smoke']"),
+    (("--config", "sim={n_robotz: 5}"), "sim: Additional properties are not allowed ('n_robotz' was unexpected)"),
+    ("run:\n  generations: 0\n", "run.generations: 0 is less than the minimum of 1"),
+    ("analysis:\n  alpha: 1.5\n", "analysis.alpha: 1.5 is greater than or equal to the maximum of 1"),
+    ("evo:\n  tie_break: middle\n", "evo.tie_break: 'middle' is not one of ['misscaled', 'cell_centre']"),
+    ("seeds: 2\nanalysis:\n  drawn_seed: 2\n", "analysis.drawn_seed: got 2, allowed: an integer below seeds (2)"),
+], ids=["range", "unknown-treatment", "unknown-key", "unknown-preset", "unknown-nested-key", "nested-range",
+        "exclusive-maximum", "enum", "drawn-seed"])
+def test_config_errors_stop_the_workflow_naming_the_field(workflow_copy, tmp_path, override, message):
+    if isinstance(override, str):  # nested values need a file (--config passes them as strings)
+        (tmp_path / "bad.yaml").write_text(override)
+        override = ("--configfile", str(tmp_path / "bad.yaml"))
+    r = snakemake(workflow_copy, "-n", *override)
+    assert r.returncode != 0
+    assert message in r.stdout, r.stdout[-2000:]
+    assert "simulate" not in job_counts(r.stdout)
+
+
+def test_schema_lists_exactly_the_config_fields():
+    """The schema's sim, evo and run keys are the fields of SimConfig, EvoConfig and RunConfig (defaults there)."""
+    from dataclasses import fields
+
+    import yaml
+
+    from edqd.config import RunConfig
+    from edqd.evo import EvoConfig
+    from edqd.sim import SimConfig
+
+    props = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())["properties"]
+    assert set(props["sim"]["properties"]) == {f.name for f in fields(SimConfig)}
+    assert set(props["evo"]["properties"]) == {f.name for f in fields(EvoConfig)}
+    run = {f.name: f.default for f in fields(RunConfig) if f.name not in ("sim", "evo")}
+    assert {k: v["default"] for k, v in props["run"]["properties"].items()} == run
+    for section in ("sim", "evo", "run", "analysis"):
+        assert props[section]["default"] == {}
+        assert props[section]["additionalProperties"] is False
+
+
+# ---------------------------------------------------------------------------------------------------------
+# the smoke preset end to end, its report, and what reruns after an edit
+# ---------------------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory) -> Path:
+    """The smoke preset run to the end in a fresh copy, then its report."""
+    wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
+    r = snakemake(wd, "--workflow-profile", "workflow/profiles/default", "--cores", "2", "--config", "preset=smoke")
+    assert r.returncode == 0, r.stdout[-5000:]
+    counts = job_counts(r.stdout)
+    assert counts == {"simulate": 10, **ANALYSIS}, r.stdout[-3000:]
+    r = snakemake(wd, "--report", "reports/report.html", "--config", "preset=smoke")
+    assert r.returncode == 0, r.stdout[-3000:]
+    return wd
+
+
+@pytest.mark.workflow
+def test_smoke_produces_every_table_figure_and_the_report(smoke):
+    for rel in OUTPUTS:
+        assert (smoke / rel).stat().st_size > 0, rel
+    assert (smoke / "results/figures/n_occ_violin.png").read_bytes().startswith(b"\x89PNG")
+    report = (smoke / "reports/report.html").read_text()
+    for name in [*FIGURES, *TABLES, "pairwise_tests", "config.html"]:
+        assert name in report, name
+    for text in ("Swarm diversity", "Paper comparison", "Configuration", "This run of the workflow",
+                 "preset <tt class=\\\"docutils literal\\\">smoke</tt>"):
+        assert text in report, text
+
+
+def _dry(wd: Path, *extra: str) -> dict[str, int]:
+    r = snakemake(wd, "-n", "--config", "preset=smoke", *extra)
+    assert r.returncode == 0, r.stdout[-3000:]
+    return job_counts(r.stdout)
+
+
+def _edited(wd: Path, rel: str):
+    """Context: append a comment to the copy's src/edqd/REL, restore it on exit."""
+    @contextlib.contextmanager
+    def cm():
+        path = wd / "src" / "edqd" / rel
+        text = path.read_text()
+        path.write_text(text + "\n# an edit\n")
+        try:
+            yield
+        finally:
+            path.write_text(text)
+
+    return cm()
+
+
+@pytest.mark.workflow
+def test_nothing_reruns_after_a_touch(smoke):
+    assert _dry(smoke) == {}
+    for f in (smoke / "src/edqd").rglob("*.py"):
+        f.touch()
+    assert _dry(smoke) == {}
+
+
+@pytest.mark.workflow
+@pytest.mark.parametrize(("rel", "expected"), [
+    ("analysis/_stats.py", {"stats": 1, "tables": 1, "paper_comparison": 1, "all": 1}),
+    ("analysis/_figures.py", {"figures": 1, "all": 1}),
+    ("analysis/_tables.py", {"tables": 1, "paper_comparison": 1, "all": 1}),
+    ("analysis/_metrics.py", {k: v for k, v in ANALYSIS.items() if k != "config_report"}),
+    ("sim/_kernels.py", {"simulate": 10, **{k: v for k, v in ANALYSIS.items() if k != "config_report"}}),
+    ("evo/_archive.py", {"simulate": 10, **{k: v for k, v in ANALYSIS.items() if k != "config_report"}}),
+    ("cli.py", ANALYSIS),
+], ids=["stats", "figures", "tables", "metrics", "sim", "evo", "cli"])
+def test_an_edit_reruns_its_stage_and_what_follows(smoke, rel, expected):
+    with _edited(smoke, rel):
+        assert _dry(smoke) == expected
+    assert _dry(smoke) == {}  # restored: the hash is of the content, so nothing is left to do
+
+
+@pytest.mark.workflow
+def test_a_figure_setting_reruns_only_the_figures(smoke, tmp_path):
+    (tmp_path / "dpi.yaml").write_text("analysis:\n  dpi: 100\n")
+    assert _dry(smoke, "--configfile", str(tmp_path / "dpi.yaml")) == {"figures": 1, "config_report": 1, "all": 1}

@@ -1,0 +1,18 @@
+# Default command-line options of this workflow (snakemake --help explains each key).
+# A top-level Snakefile does not load this profile by itself: name it, e.g.
+#   snakemake --workflow-profile workflow/profiles/default --config preset=smoke
+cores: all                 # one job per core; every rule is single-threaded (threads: 1)
+printshellcmds: true       # show the edqd command of each job
+show-failed-logs: true     # print the log of a failed job (each rule logs to logs/)
+rerun-incomplete: true     # a killed simulate job resumes from its checkpoint (results/runs/.../checkpoint.pkl)
+keep-going: true           # one failed run does not stop the other simulations
+latency-wait: 10           # seconds to wait for output files on a slow shared file system
+rerun-triggers:            # params carries the config of each step and a hash of its sources (common.smk)
+  - mtime
+  - params
+  - input
+  - software-env
+  - code
+default-resources:
+  mem_mb: 1024             # one run peaks well under 1 GiB (design.md)
+  runtime: 30              # minutes

@@ -1,0 +1,196 @@
+# Helpers of the workflow (style.md 3.2): the preset merge, validation, wildcard constraints, the
+# per-step config and source hashes (params), and the target list. Rule files hold only rules.
+import hashlib
+import json
+import os
+import re
+import shlex
+import shutil
+import sys
+from pathlib import Path
+
+import jsonschema
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from edqd.config import apply_preset, deep_merge
+
+SCHEMA = "../schemas/config.schema.yaml"
+ENV = "../envs/edqd.yaml"
+SRC = Path(workflow.basedir) / "src" / "edqd"
+
+
+# ---------------------------------------------------------------------------------------------------
+# configuration: config.yaml + --config, then the preset, then --config again (it wins), validated
+# ---------------------------------------------------------------------------------------------------
+def validated(cfg, what):
+    """Snakemake's validate (fills the schema's defaults), with an error of one line naming the field."""
+    try:
+        validate(cfg, SCHEMA)
+    except WorkflowError as e:
+        err = e.__context__
+        if not isinstance(err, jsonschema.ValidationError):
+            raise
+        field = ".".join(str(k) for k in err.absolute_path) or "(top level)"
+        raise WorkflowError(
+            f"invalid config ({what}): {field}: {err.message}"
+        ) from None
+    return cfg
+
+
+validated(config, "config.yaml and --config")
+_resolved = deep_merge(
+    apply_preset(config, config["preset"]),
+    workflow.config_settings.overwrite_config or {},
+)
+validated(_resolved, f"with preset {config['preset']!r}")
+_resolved.pop("presets", None)
+if _resolved["analysis"]["drawn_seed"] >= _resolved["seeds"]:
+    raise WorkflowError(
+        f"invalid config: analysis.drawn_seed: got {_resolved['analysis']['drawn_seed']}, "
+        f"allowed: an integer below seeds ({_resolved['seeds']})"
+    )
+config.clear()
+config.update(_resolved)
+
+TREATMENTS = list(config["treatments"])
+SEEDS = list(range(config["seeds"]))
+
+
+wildcard_constraints:
+    treatment="|".join(re.escape(t) for t in TREATMENTS),
+    seed=r"\d+",
+
+
+# `edqd` is the package's command; find it beside this interpreter when its bin/ is not on PATH
+# (e.g. `.venv/bin/snakemake` without an activated environment).
+if shutil.which("edqd") is None:
+    shell.prefix(
+        f"set -euo pipefail; PATH={shlex.quote(os.path.dirname(sys.executable))}:$PATH; "
+    )
+
+# `snakemake --report reports/report.html` needs reports/ to exist.
+Path("reports").mkdir(exist_ok=True)
+
+
+# ---------------------------------------------------------------------------------------------------
+# params: the config each step reads, and a hash of the sources it runs (style.md 3.7)
+# ---------------------------------------------------------------------------------------------------
+ANALYSIS_COMMON = ["analysis/__init__.py", "analysis/_names.py", "cli.py", "_io.py"]
+# What each step runs, under src/edqd (a folder: every .py file in it).
+STAGE_SOURCES = {
+    "simulate": ["sim", "evo", "run.py", "_rng.py", "config.py", "_io.py"],
+    "optimum": ["analysis/_metrics.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
+    "metrics": ["analysis/_metrics.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
+    "stats": ["analysis/_stats.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
+    "tables": ["analysis/_tables.py", "analysis/_paper.py", *ANALYSIS_COMMON],
+    "figures": ["analysis/_figures.py", *ANALYSIS_COMMON],
+    "report": ["cli.py", "_io.py"],
+}
+
+
+def source_hash(stage):
+    """SHA-256 (16 hex digits) of the .py files that `stage` runs, by path and content.
+
+    Snakemake does not rerun a job when a package its command imports changes; this param does. A touch
+    or a checkout changes nothing; an edit of one of these files reruns the stage (and what follows).
+    """
+    h = hashlib.sha256()
+    for part in STAGE_SOURCES[stage]:
+        root = SRC / part
+        files = sorted(root.rglob("*.py")) if root.is_dir() else [root]
+        for f in files:
+            if "__pycache__" in f.parts:
+                continue
+            h.update(f.relative_to(SRC).as_posix().encode() + b"\0")
+            h.update(f.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
+def _json(d):
+    return json.dumps(d, sort_keys=True, separators=(",", ":"))
+
+
+def run_dir(wildcards, output):
+    """The directory of one run: `edqd run --out DIR` writes DIR/run.npz and DIR/history.csv."""
+    return str(Path(output.run).parent)
+
+
+def run_config_json(wildcards=None):
+    """The config one run reads: sim, evo and run (edqd.config.RunConfig)."""
+    return _json({k: config[k] for k in ("sim", "evo", "run")})
+
+
+def stats_config_json(wildcards=None):
+    """What `edqd stats` reads: the treatments (table order) and the significance level."""
+    return _json(
+        {
+            "treatments": TREATMENTS,
+            "alpha": lookup(dpath="analysis/alpha", within=config),
+        }
+    )
+
+
+def tables_config_json(wildcards=None):
+    """What `edqd tables` reads: also the seed of the run drawn in Table 3's "Count"."""
+    return _json(
+        {
+            "treatments": TREATMENTS,
+            "alpha": lookup(dpath="analysis/alpha", within=config),
+            "drawn_seed": lookup(dpath="analysis/drawn_seed", within=config),
+        }
+    )
+
+
+def figures_config_json(wildcards=None):
+    """What `edqd figures` reads: the drawn run, the smoothing, the resolution and the bins' scale."""
+    return _json(
+        {
+            "treatments": TREATMENTS,
+            "drawn_seed": lookup(dpath="analysis/drawn_seed", within=config),
+            "smoothing_span": lookup(dpath="analysis/smoothing_span", within=config),
+            "dpi": lookup(dpath="analysis/dpi", within=config),
+            "bin_scale": lookup(dpath="evo/bin_scale", within=config, default=14.5),
+        }
+    )
+
+
+def full_config_json(wildcards=None):
+    """The whole resolved config, in config.yaml's order (for the report)."""
+    return json.dumps(config, separators=(",", ":"))
+
+
+# ---------------------------------------------------------------------------------------------------
+# inputs and targets
+# ---------------------------------------------------------------------------------------------------
+def all_runs(name):
+    return expand(
+        f"results/runs/{{treatment}}/{{seed}}/{name}", treatment=TREATMENTS, seed=SEEDS
+    )
+
+
+FIGURES = [
+    "n_occ_violin",
+    "expressed_map_occupancy",
+    "n_occ_generations",
+    "expressed_map_fitness",
+    "precision_localmap_violin",
+    "swarm_map_fitness",
+    "precision_swarm_map_violin",
+]
+TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP"]
+STATS = ["n_occ", "localmap_precision", "swarm_map_precision", "omnibus"]
+
+
+def get_final_output():
+    return [
+        *expand("results/figures/{figure}.{ext}", figure=FIGURES, ext=["png", "pdf"]),
+        *expand(
+            "results/tables/{table}.{ext}",
+            table=[*TABLES, "paper_comparison"],
+            ext=["csv", "tex", "html"],
+        ),
+        "results/tables/pairwise_tests.html",
+        "results/config.yaml",
+        "results/config.html",
+    ]

@@ -1,0 +1,19 @@
+# One run of one treatment and seed (edqd run): run.npz and history.csv (design.md, "Run output").
+rule simulate:
+    output:
+        run="results/runs/{treatment}/{seed}/run.npz",
+        history="results/runs/{treatment}/{seed}/history.csv",
+    log:
+        "logs/simulate/{treatment}/{seed}.log",
+    benchmark:
+        "benchmarks/simulate/{treatment}/{seed}.tsv"
+    conda:
+        ENV
+    threads: 1
+    params:
+        run_config=run_config_json,
+        out=run_dir,
+        code=source_hash("simulate"),
+    shell:
+        "edqd run --treatment {wildcards.treatment} --seed {wildcards.seed}"
+        " --config-json {params.run_config:q} --out {params.out:q} > {log} 2>&1"

@@ -1,0 +1,75 @@
+# The paper's test chain for every pair of treatments (paper §4), then the paper's tables.
+rule stats:
+    input:
+        metrics="results/metrics/runs.csv",
+    output:
+        expand("results/stats/{name}.csv", name=STATS),
+    log:
+        "logs/stats.log",
+    benchmark:
+        "benchmarks/workflow/stats.tsv"
+    conda:
+        ENV
+    threads: 1
+    params:
+        config=stats_config_json,
+        code=source_hash("stats"),
+    shell:
+        "edqd stats --metrics {input.metrics} --config-json {params.config:q}"
+        " --out {output} > {log} 2>&1"
+
+
+rule tables:
+    input:
+        metrics="results/metrics/runs.csv",
+        stats=expand("results/stats/{name}.csv", name=STATS),
+    output:
+        uniqB=report(
+            "results/tables/uniqB.html",
+            caption="../report/uniqB.rst",
+            category="Tables",
+            subcategory="Diversity",
+            labels={"table": "uniqB", "paper": "Table 2"},
+        ),
+        numBehaviours=report(
+            "results/tables/numBehaviours.html",
+            caption="../report/numBehaviours.rst",
+            category="Tables",
+            subcategory="Diversity",
+            labels={"table": "numBehaviours", "paper": "Table 3"},
+        ),
+        precisionLM=report(
+            "results/tables/precisionLM.html",
+            caption="../report/precisionLM.rst",
+            category="Tables",
+            subcategory="Quality",
+            labels={"table": "precisionLM", "paper": "Table 4"},
+        ),
+        swarmP=report(
+            "results/tables/swarmP.html",
+            caption="../report/swarmP.rst",
+            category="Tables",
+            subcategory="Swarm-map",
+            labels={"table": "swarmP", "paper": "Table 5"},
+        ),
+        details=report(
+            "results/tables/pairwise_tests.html",
+            caption="../report/pairwise_tests.rst",
+            category="Tables",
+            subcategory="All tests",
+            labels={"table": "pairwise tests", "paper": "-"},
+        ),
+        other=expand("results/tables/{table}.{ext}", table=TABLES, ext=["csv", "tex"]),
+    log:
+        "logs/tables.log",
+    benchmark:
+        "benchmarks/workflow/tables.tsv"
+    conda:
+        ENV
+    threads: 1
+    params:
+        config=tables_config_json,
+        code=source_hash("tables"),
+    shell:
+        "edqd tables --metrics {input.metrics} --stats {input.stats}"
+        " --config-json {params.config:q} --out {output} > {log} 2>&1"

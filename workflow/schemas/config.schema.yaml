@@ -1,0 +1,196 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >-
+  The workflow's configuration (config.yaml). Applied twice by workflow/rules/common.smk: to config.yaml with
+  the --config values, and again after the preset is merged. Every section has `default: {}` so that its nested
+  defaults are filled; `additionalProperties: false` makes a misspelt key an error. The sim and evo keys carry no
+  defaults here: their defaults live in edqd.sim.SimConfig and edqd.evo.EvoConfig (one source of truth; the
+  tests check that this schema lists exactly their fields), and docs/fidelity.md explains each switch (Qn).
+type: object
+additionalProperties: false
+properties:
+  preset:
+    type: string
+    default: paper
+    description: >-
+      Preset of `presets` to merge on top of the config: "paper" (none), "smoke" (CI), "quick". Values given with
+      --config win over the preset's.
+  presets:
+    type: object
+    default: {}
+    description: Named overrides; each is a partial config, validated once merged.
+    additionalProperties:
+      type: object
+      propertyNames:
+        enum: [sim, evo, run, treatments, seeds, analysis]
+  treatments:
+    type: array
+    default: [EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3, mEDEA-fps]
+    description: The treatments to run, in table order (paper, Experiments; the variants of Table 1).
+    minItems: 2
+    uniqueItems: true
+    items:
+      enum: [EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3, mEDEA-fps]
+  seeds:
+    type: integer
+    default: 30
+    minimum: 1
+    maximum: 10000
+    description: "Runs per treatment; seeds 0..seeds-1 (paper, Experiments: 30 independent runs)."
+  run:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: One run's length and bookkeeping (edqd.config.RunConfig).
+    properties:
+      lifetime:
+        type: integer
+        minimum: 2
+        default: 800
+        description: Iterations per generation (paper, Experiments; gEvaluationTime).
+      generations:
+        type: integer
+        minimum: 1
+        default: 1000
+        description: Generations per run; figures and tables are at the last (paper, Experiments; Q25).
+      checkpoint_every:
+        type: integer
+        minimum: 1
+        default: 50
+        description: Generations between checkpoints; a killed run resumes from its last one.
+      log_every:
+        type: integer
+        minimum: 1
+        default: 10
+        description: Generations between progress lines in the log.
+  analysis:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: The analysis of finished runs (edqd.analysis; docs/metrics.md).
+    properties:
+      alpha:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.05
+        description: Significance level of every step of the test chain (paper, Experiments; "5%").
+      drawn_seed:
+        type: integer
+        minimum: 0
+        default: 0
+        description: >-
+          Seed of the single run drawn in the map figures (Figs. 4, 6, 8), in Fig. 5 (b) and in Table 3's "Count";
+          must be below `seeds`.
+      smoothing_span:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.05
+        description: >-
+          Fig. 5: the centred rolling mean spans this fraction of the generations (at least 1; the paper: "lines
+          have been smoothed").
+      dpi:
+        type: integer
+        minimum: 50
+        maximum: 1200
+        default: 200
+        description: Resolution of the PNG figures (the PDFs are vector graphics).
+  sim:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: The world (edqd.sim.SimConfig; spec §1, §3-8). Unset keys take SimConfig's defaults.
+    properties:
+      n_robots: {type: integer, minimum: 1, description: "Swarm size (paper: 200)."}
+      world_size: {type: number, exclusiveMinimum: 0, description: "Side of the square world in px (1000)."}
+      arena_centre:
+        {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "Centre of the arena disc (px)."}
+      arena_radius:
+        type: number
+        exclusiveMinimum: 0
+        description: "Radius of the free disc (px; 479.5, the paper's 956 px diameter, spec §3.1)."
+      robot_radius: {type: number, exclusiveMinimum: 0, description: "Robot body radius (px; spec §3.3)."}
+      robot_init_area:
+        type: array
+        items: {type: number}
+        minItems: 4
+        maxItems: 4
+        description: "Box (x, y, width, height) of the robots' start positions (spec §3.4)."
+      robot_init_min_gap: {type: number, minimum: 0, description: "Smallest gap between two start positions (px)."}
+      placement_max_trials: {type: integer, minimum: 1, description: "Placement attempts per object."}
+      token_counts:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        description: "Tokens of group 0 and group 1 (paper: 150 and 150)."
+      group_names:
+        {type: array, items: {type: string}, minItems: 2, maxItems: 2, description: "Display names (Q22)."}
+      token_body_radius: {type: number, exclusiveMinimum: 0, description: "Token body radius (px; Q28)."}
+      token_footprint_radius:
+        {type: number, exclusiveMinimum: 0, description: "Collection radius around a token (px; Q28)."}
+      token_distribution:
+        enum: [gaussian_polar, uniform_disc]
+        description: "Token placement (Q27); uniform_disc is the paper's 'uniformly distributed'."
+      token_init_centre:
+        {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "Centre of token placement."}
+      token_init_size:
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        description: "Extent (width, height) of token placement (px)."
+      shared_token_credit: {type: boolean, description: "Two robots on one footprint both count the token (Q29)."}
+      sensor_range: {type: number, exclusiveMinimum: 0, description: "Ray length (px)."}
+      max_speed: {type: number, exclusiveMinimum: 0, description: "px per iteration."}
+      max_speed_delta: {type: number, exclusiveMinimum: 0, description: "Largest change of speed per iteration."}
+      max_rotation:
+        {type: number, exclusiveMinimum: 0, maximum: 180, description: "Degrees per iteration, in (0, 180]."}
+      collision_double_rotation: {type: boolean, description: "Q17."}
+      collision_skip_sensor_refresh: {type: boolean, description: "Q18."}
+      radio_mode: {enum: [sensor_rays, disc], description: "Who receives a broadcast (Q8)."}
+      radio_disc_radius:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        description: "Radio reach for radio_mode disc; null: the rays' reach."
+      floor_input: {enum: [token_id_colour, display_colour], description: "Ground sensor input (Q30)."}
+      max_dist_integer: {type: boolean, description: "Integer max distance (Q32)."}
+      sensor_origins:
+        type: array
+        minItems: 1
+        items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        description: "(forward, right) origin of each sensor ray (px; spec §4.1)."
+      sensor_angles:
+        {type: array, minItems: 1, items: {type: number}, description: "Angle of each ray (degrees; spec §4.1)."}
+  evo:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: Evolution (edqd.evo.EvoConfig; spec §10-15). Unset keys take EvoConfig's defaults.
+    properties:
+      n_bins: {type: integer, minimum: 2, description: "Bins per feature (paper: 15, so 225 cells)."}
+      insert_fit_epsilon: {type: number, minimum: 0, description: "Q4 gEDQDFitEpsilon; the paper's reading is 0."}
+      merge_fit_epsilon: {type: number, minimum: 0, description: "Q5."}
+      merge_tie_break: {type: boolean, description: "Q5."}
+      tie_break: {enum: [misscaled, cell_centre], description: "Q3; cell_centre is the paper's reading."}
+      dist_norm_from_end_position: {type: boolean, description: "Q1."}
+      dist_norm_radius: {type: number, exclusiveMinimum: 0, description: "Q2 gArenaRadius."}
+      bin_scale: {enum: [14.5, 15], description: "Q19: 14.5 (authors) or 15 (15 equal bins)."}
+      ratio_when_no_tokens: {type: number, minimum: 0, maximum: 1, description: "Q20."}
+      insert_fitness_lag: {type: boolean, description: "Q31."}
+      received_maps_live: {type: boolean, description: "Q6."}
+      inactive_insert_into_localmap: {type: boolean, description: "Q9."}
+      inactive_stale_distance: {type: boolean, description: "Q9."}
+      inactive_keep_sigma: {type: boolean, description: "Q11."}
+      fps_all_zero: {enum: [lowest_id, uniform], description: "Q12; uniform is the paper's reading."}
+      memory_map_requires_contact: {type: boolean, description: "Q14."}
+      m3_mode: {enum: [memory_into_local, paper], description: "Q15."}
+      include_local_map_in_select: {type: boolean, description: "Q15."}
+      sigma_ref: {type: number, exclusiveMinimum: 0, description: "Initial sigma (paper: 0.1)."}
+      sigma_min: {type: number, exclusiveMinimum: 0, description: "Smallest sigma."}
+      sigma_max: {type: number, exclusiveMinimum: 0, description: "Largest sigma."}
+      sigma_update_step:
+        {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "gUpdateSigmaStep, in (0, 1)."}
+      sigma_update_prob: {type: number, minimum: 0, maximum: 1, description: "Q24."}
+      init_weights: {enum: [discrete_800, uniform], description: "Q33."}
+      mutation_bounds: {enum: [reflect, clip], description: "Q34."}
