@@ -2,6 +2,7 @@
 # figures and tables. Usage (README):
 #   snakemake --workflow-profile workflow/profiles/default --config preset=smoke
 #   snakemake --report reports/report.html
+#   snakemake --workflow-profile workflow/profiles/default ablation   (the fidelity ablation, docs/fidelity.md §3)
 configfile: "config.yaml"
 
 
@@ -14,9 +15,16 @@ include: "workflow/rules/metrics.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/ablation.smk"
 
 
 rule all:
     default_target: True
     input:
         get_final_output(),
+
+
+# Not part of `all`: the quick preset as the authors' code behaves and as the paper's text reads (config.yaml).
+rule ablation:
+    input:
+        get_ablation_output(),

@@ -55,6 +55,37 @@ analysis:
   smoothing_span: 0.05   # Fig. 5: centred rolling mean over this fraction of the generations (paper: "smoothed")
   dpi: 200               # resolution of the PNG figures
 
+# The fidelity ablation (docs/fidelity.md §3), not part of the default target:
+#   snakemake --cores 2 --workflow-profile workflow/profiles/default ablation
+# runs the preset below twice, as the authors' code behaves (the sim and evo values above) and with the switches
+# of `paper_reading` on top (the paper's text), each through simulate -> optimum -> metrics -> stats under
+# results/ablation/{authors,paper}/, then compares the paper's conclusions under both (results/ablation/comparison.*).
+# Values given with --config or --configfile apply to both readings, as to the main workflow.
+ablation:
+  preset: quick          # the preset both readings run ("paper": none)
+  paper_reading:         # the paper's reading of every quirk that has a switch and a value in the paper's text
+    sim:
+      radio_mode: disc                     # Q8: "received ... by any robot within range"
+      token_distribution: uniform_disc     # Q27: tokens "uniformly distributed"
+      shared_token_credit: false           # Q29: a token is consumed by one robot
+      floor_input: display_colour          # Q30: "3 inputs for the RGB ground colour"
+      max_dist_integer: false              # Q32: "the maximum Euclidean distance from starting point"
+    evo:
+      dist_norm_from_end_position: false   # Q1: the distance from the starting point
+      dist_norm_radius: 478.0              # Q2: "the arena has a diameter of 956 pixels"
+      tie_break: cell_centre               # Q3: keep the behaviour closer to the cell centre
+      insert_fit_epsilon: 0.0              # Q4: replace only on strictly higher fitness (MAP-Elites)
+      merge_tie_break: false               # Q5: take the other entry only if strictly higher
+      received_maps_live: false            # Q6: a copy of the broadcast map
+      inactive_insert_into_localmap: false # Q9: an inactive robot holds no genome
+      inactive_stale_distance: false       # Q9
+      fps_all_zero: uniform                # Q12: fitness-proportionate, uniform without information
+      memory_map_requires_contact: false   # Q14: the MemoryMap "it can use to select a new genome from"
+      m3_mode: paper                       # Q15: SelectMap = merge(ReceivedMapList, LocalMap), no MemoryMap
+      bin_scale: 15.0                      # Q19: 15 equal bins per dimension
+    # Left out: Q20 (the paper leaves the ratio of no tokens undefined) and Q28 (no size or radius follows from
+    # "the same size as robots"); the other quirks have no switch or the paper says nothing (docs/fidelity.md §2).
+
 presets:
   smoke:                 # the whole workflow in a few minutes (CI)
     sim: {n_robots: 20, arena_radius: 110.0, robot_init_area: [420, 420, 160, 160], token_counts: [15, 15],

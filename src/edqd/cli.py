@@ -1,5 +1,7 @@
 """The ``edqd`` command: one run, pictures of the arena, and the analysis steps the workflow calls.
 
+Pictures: ``edqd snapshot`` (PNG of the arena) and ``edqd animate`` (GIF of one lifetime of a run).
+
 Every subcommand checks its input before any simulation and exits with status 2 and a one-line
 message naming the bad field (or, for a damaged run file, the file).
 
@@ -12,6 +14,8 @@ names say what they hold):
                      (.csv, .tex, .html) and pairwise_tests.html
     edqd figures     runs.csv + n_occ_history.csv + maps.npz -> the paper's figures (.png, .pdf)
     edqd config-report   the resolved config -> config.yaml and config.html for the report
+    edqd ablation-compare   runs.csv + stats of both readings of the fidelity ablation -> comparison
+                     (.csv, .html, .tex): the paper's conclusions under the authors' code and the paper's text
 """
 
 from __future__ import annotations
@@ -59,6 +63,16 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     sw.step(args.iterations)
     zoom = tuple(args.zoom) if args.zoom else None
     path = snapshot(sw, args.out, rays=args.rays, zoom=zoom)
+    print(path)
+    return 0
+
+
+def cmd_animate(args: argparse.Namespace) -> int:
+    from edqd.animate_run import animate_run
+
+    cfg = RunConfig.from_dict(_read_config(args))
+    path = animate_run(cfg, args.treatment, args.seed, args.out, generations=args.generations, state=args.state,
+                       every=args.every, fps=args.fps, dpi=args.dpi)
     print(path)
     return 0
 
@@ -251,6 +265,34 @@ def cmd_config_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_ablation_compare(args: argparse.Namespace) -> int:
+    from edqd.analysis._ablation import READINGS, ablation_comparison, write_comparison
+    from edqd.analysis._aggregate import PAIRWISE
+
+    s = _analysis_settings(args)
+    for p in args.out:  # check every name before reading anything
+        _out_names([p], {"comparison": (".csv", ".html", ".tex")})
+    metrics, stats = {}, {}
+    for reading, paths in zip(READINGS, (args.authors, args.paper), strict=True):
+        stats[reading] = {}
+        for p in paths:
+            if p.name == "runs.csv":
+                metrics[reading] = _read_csv(p, "metrics")
+            elif p.stem in PAIRWISE and p.suffix == ".csv":
+                stats[reading][p.stem] = _read_stats(p)
+            else:
+                raise ValueError(f"--{reading}: {p.name}: not an input of the comparison; allowed: runs.csv, "
+                                 f"{', '.join(f'{k}.csv' for k in PAIRWISE)}")
+        missing = ([] if reading in metrics else ["runs.csv"]) + [f"{k}.csv" for k in PAIRWISE
+                                                                 if k not in stats[reading]]
+        if missing:
+            raise ValueError(f"--{reading}: missing {missing}")
+    table = ablation_comparison(metrics, stats, s["treatments"])
+    for p in args.out:
+        write_comparison(p, table, s)
+    return 0
+
+
 def _analysis_step(fn):
     """Run an analysis step, reporting a damaged or missing input file in one line (exit status 2)."""
 
@@ -285,6 +327,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--zoom", type=float, nargs=3, metavar=("X", "Y", "HALF_WIDTH"), help="zoom on a square")
     p.add_argument("--out", type=Path, default=Path("arena.png"))
     p.set_defaults(func=cmd_snapshot)
+
+    p = sub.add_parser("animate", help="GIF (or MP4) of one lifetime of a run, robots coloured by behaviour cell")
+    _add_config_args(p)
+    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
+    p.add_argument("--seed", type=int, default=0, help="integer >= 0 (default: 0)")
+    p.add_argument("--out", type=Path, default=Path("anim.gif"), help=".gif, or .mp4 if ffmpeg is installed")
+    p.add_argument("--generations", type=int, default=None,
+                   help="generations to run before the animated lifetime (default: run.generations, or the "
+                        "checkpoint's with --state; 0: the first lifetime)")
+    p.add_argument("--state", type=Path, default=None,
+                   help="start from this checkpoint.pkl of `edqd run` (same config, treatment and seed)")
+    p.add_argument("--every", type=int, default=4, help="iterations between frames (default: 4)")
+    p.add_argument("--fps", type=float, default=20.0, help="frames per second (default: 20)")
+    p.add_argument("--dpi", type=int, default=100, help="resolution: 100 gives 880 x 700 px (default: 100)")
+    p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("optimum", help="best fitness per cell over every run of every treatment -> optimum.npz")
     p.add_argument("--runs", required=True, nargs="+", type=Path, help="run.npz of every run")
@@ -327,6 +384,18 @@ def build_parser() -> argparse.ArgumentParser:
     _add_config_args(p)
     p.add_argument("--out", required=True, nargs="+", type=Path, help="config.yaml and/or config.html")
     p.set_defaults(func=cmd_config_report)
+
+    p = sub.add_parser("ablation-compare",
+                       help="the fidelity ablation: the paper's conclusions under the authors' code and its text")
+    p.add_argument("--authors", required=True, nargs="+", type=Path,
+                   help="runs.csv and the pairwise stats CSVs of the authors' reading")
+    p.add_argument("--paper", required=True, nargs="+", type=Path,
+                   help="runs.csv and the pairwise stats CSVs of the paper's reading")
+    p.add_argument("--config-json", default=None,
+                   help='{"treatments": [...], "alpha": 0.05}, and for the captions "preset", "seeds", '
+                        '"generations", "paper_reading", "authors_reading"')
+    p.add_argument("--out", required=True, nargs="+", type=Path, help="comparison.csv, .html and/or .tex")
+    p.set_defaults(func=_analysis_step(cmd_ablation_compare))
     return ap
 
 

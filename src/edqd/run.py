@@ -69,24 +69,32 @@ class Run:
 
     def step_generation(self) -> None:
         """Run one more generation: for g >= 1 its boundary first (spec §9), then the lifetime."""
+        self.swarm.step(self.start_generation())
+
+    def start_generation(self) -> int:
+        """Begin the next generation; return how many ordinary iterations its lifetime has left.
+
+        Generation 0 has no boundary (``lifetime`` iterations left). Every later one starts with its
+        boundary iteration: collection and every robot's insert, selection and variation robot by robot,
+        then the controllers and moves (``lifetime - 1`` left). Counts the generation as begun.
+        """
         sw, ev, T = self.swarm, self.evolution, self.config.lifetime
-        if self.generation == 0:
-            sw.step(T)
-        else:
-            st = sw.state
-            t0 = time.perf_counter()
-            self._lifetime_end()
-            # Q6: the paper's receivers hold a copy of each map as broadcast. Alg. 1 adds the executed genome to
-            # the LocalMap at the end of the lifetime, before any robot selects, so the copy is taken after the
-            # inserts and before any selection: no receiver sees another robot's selection (M3's absorbed
-            # MemoryMap). A copy from before the inserts would leave every map empty at the first boundary.
-            received = None if self.config.evo.received_maps_live else ev.maps.copy()
-            ev.select(st.order, sw.iteration, st.contact, st.contact_fit, st.genome, st.active, st.start, sw.robot_pos,
-                      st.max_dist, received)
-            self.seconds_evolution += time.perf_counter() - t0
-            sw.end_boundary()
-            sw.step(T - 1)
         self.generation += 1
+        if self.generation == 1:
+            return T
+        st = sw.state
+        t0 = time.perf_counter()
+        self._lifetime_end()
+        # Q6: the paper's receivers hold a copy of each map as broadcast. Alg. 1 adds the executed genome to
+        # the LocalMap at the end of the lifetime, before any robot selects, so the copy is taken after the
+        # inserts and before any selection: no receiver sees another robot's selection (M3's absorbed
+        # MemoryMap). A copy from before the inserts would leave every map empty at the first boundary.
+        received = None if self.config.evo.received_maps_live else ev.maps.copy()
+        ev.select(st.order, sw.iteration, st.contact, st.contact_fit, st.genome, st.active, st.start, sw.robot_pos,
+                  st.max_dist, received)
+        self.seconds_evolution += time.perf_counter() - t0
+        sw.end_boundary()
+        return T - 1
 
     def finish(self) -> Behaviours:
         """After the last lifetime: its collection and inserts, no selection. Returns its behaviours."""

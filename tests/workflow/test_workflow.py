@@ -84,8 +84,9 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     prof = yaml.safe_load((ROOT / "workflow/profiles/slurm/config.yaml").read_text())
     assert prof["executor"] == "slurm"
     r = snakemake(workflow_copy, "--list-rules")
-    rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()} - {"all"}
-    assert rules == set(ANALYSIS) - {"all"} | {"simulate"}, r.stdout
+    rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()}
+    rules -= {"all", "ablation"}  # targets
+    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "ablation_compare"}, r.stdout
     for rule in rules:
         assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
 

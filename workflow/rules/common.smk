@@ -1,5 +1,6 @@
 # Helpers of the workflow (style.md 3.2): the preset merge, validation, wildcard constraints, the
 # per-step config and source hashes (params), and the target list. Rule files hold only rules.
+import copy
 import hashlib
 import json
 import os
@@ -13,7 +14,7 @@ import jsonschema
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-from edqd.config import apply_preset, deep_merge
+from edqd.config import ConfigFileError, RunConfig, apply_preset, deep_merge
 
 SCHEMA = "../schemas/config.schema.yaml"
 ENV = "../envs/edqd.yaml"
@@ -39,12 +40,14 @@ def validated(cfg, what):
 
 
 validated(config, "config.yaml and --config")
-_resolved = deep_merge(
-    apply_preset(config, config["preset"]),
-    workflow.config_settings.overwrite_config or {},
-)
+# config.yaml with --config and --configfile, before any preset (the ablation's readings start here)
+_given = copy.deepcopy(config)
+_overrides = workflow.config_settings.overwrite_config or {}
+_resolved = deep_merge(apply_preset(config, config["preset"]), _overrides)
 validated(_resolved, f"with preset {config['preset']!r}")
 _resolved.pop("presets", None)
+# the main workflow does not read the ablation's section (so results/config.yaml is as before)
+_resolved.pop("ablation", None)
 if _resolved["analysis"]["drawn_seed"] >= _resolved["seeds"]:
     raise WorkflowError(
         f"invalid config: analysis.drawn_seed: got {_resolved['analysis']['drawn_seed']}, "
@@ -54,12 +57,59 @@ config.clear()
 config.update(_resolved)
 
 TREATMENTS = list(config["treatments"])
-SEEDS = list(range(config["seeds"]))
+
+
+# ---------------------------------------------------------------------------------------------------
+# the fidelity ablation (docs/fidelity.md §3): the preset `ablation.preset` under two readings of the
+# quirks, "authors" (the configured sim and evo) and "paper" (`ablation.paper_reading` in their place)
+# ---------------------------------------------------------------------------------------------------
+ABLATION = _given["ablation"]
+READINGS = ["authors", "paper"]
+
+
+def ablation_reading_config(reading):
+    """The resolved config of one reading, resolved as the main workflow's with the ablation's preset.
+
+    The paper's reading is config.yaml with the switches of `ablation.paper_reading` in place of the
+    authors' values; the preset and --config then apply to both readings alike (so the smoke preset's
+    dist_norm_radius for its small arena wins over the paper's 478 px).
+    """
+    preset = ABLATION["preset"]
+    cfg = (
+        _given
+        if reading == "authors"
+        else deep_merge(_given, ABLATION["paper_reading"])
+    )
+    try:
+        cfg = apply_preset(cfg, preset)
+    except ConfigFileError as e:
+        raise WorkflowError(f"invalid config: ablation.{e}") from None
+    cfg = deep_merge(
+        cfg, {k: v for k, v in _overrides.items() if k not in ("preset", "ablation")}
+    )
+    cfg["preset"] = preset
+    validated(cfg, f"ablation, the {reading} reading with preset {preset!r}")
+    cfg.pop("presets", None)
+    cfg.pop("ablation", None)
+    return cfg
+
+
+# Every results path of the chain simulate -> optimum -> metrics -> stats reads results/{arm}...: the
+# wildcard `arm` is empty for the main workflow (results/runs/..., logs/simulate/..., as always) and
+# ablation/{reading}/ for a reading of the ablation; ARMS holds the config each arm runs.
+ARMS = {
+    "": config,
+    **{f"ablation/{r}/": ablation_reading_config(r) for r in READINGS},
+}
 
 
 wildcard_constraints:
-    treatment="|".join(re.escape(t) for t in TREATMENTS),
+    treatment="|".join(
+        re.escape(t)
+        for t in dict.fromkeys(t for c in ARMS.values() for t in c["treatments"])
+    ),
     seed=r"\d+",
+    arm="(ablation/(" + "|".join(READINGS) + ")/)?",
 
 
 # `edqd` is the package's command; find it beside this interpreter when its bin/ is not on PATH
@@ -86,6 +136,12 @@ STAGE_SOURCES = {
     "tables": ["analysis/_tables.py", "analysis/_paper.py", *ANALYSIS_COMMON],
     "figures": ["analysis/_figures.py", *ANALYSIS_COMMON],
     "report": ["cli.py", "_io.py"],
+    "ablation": [
+        "analysis/_ablation.py",
+        "analysis/_tables.py",
+        "analysis/_paper.py",
+        *ANALYSIS_COMMON,
+    ],
 }
 
 
@@ -116,17 +172,24 @@ def run_dir(wildcards, output):
     return str(Path(output.run).parent)
 
 
-def run_config_json(wildcards=None):
-    """The config one run reads: sim, evo and run (edqd.config.RunConfig)."""
-    return _json({k: config[k] for k in ("sim", "evo", "run")})
+def arm_config(wildcards):
+    """The config of the job's arm: the main workflow's, or one reading's of the ablation."""
+    return ARMS[wildcards.arm]
 
 
-def stats_config_json(wildcards=None):
+def run_config_json(wildcards):
+    """The config one run reads: sim, evo and run (edqd.config.RunConfig) of its arm."""
+    cfg = arm_config(wildcards)
+    return _json({k: cfg[k] for k in ("sim", "evo", "run")})
+
+
+def stats_config_json(wildcards):
     """What `edqd stats` reads: the treatments (table order) and the significance level."""
+    cfg = arm_config(wildcards)
     return _json(
         {
-            "treatments": TREATMENTS,
-            "alpha": lookup(dpath="analysis/alpha", within=config),
+            "treatments": list(cfg["treatments"]),
+            "alpha": lookup(dpath="analysis/alpha", within=cfg),
         }
     )
 
@@ -160,13 +223,46 @@ def full_config_json(wildcards=None):
     return json.dumps(config, separators=(",", ":"))
 
 
+def ablation_config_json(wildcards=None):
+    """What `edqd ablation-compare` reads: the analysis settings and, for the captions, what the readings ran."""
+    cfg = ARMS["ablation/paper/"]
+    return _json(
+        {
+            "treatments": list(cfg["treatments"]),
+            "alpha": lookup(dpath="analysis/alpha", within=cfg),
+            "preset": ABLATION["preset"],
+            "seeds": cfg["seeds"],
+            "generations": cfg["run"]["generations"],
+            "paper_reading": _switch_values(ARMS["ablation/paper/"]),
+            "authors_reading": _switch_values(ARMS["ablation/authors/"]),
+        }
+    )
+
+
+def _switch_values(cfg):
+    """The values that `cfg` runs (defaults included) of the switches the paper's reading sets."""
+    resolved = RunConfig.from_dict(cfg).to_dict()
+    return {
+        section: {k: resolved[section][k] for k in switches}
+        for section, switches in ABLATION["paper_reading"].items()
+    }
+
+
 # ---------------------------------------------------------------------------------------------------
 # inputs and targets
 # ---------------------------------------------------------------------------------------------------
 def all_runs(name):
-    return expand(
-        f"results/runs/{{treatment}}/{{seed}}/{name}", treatment=TREATMENTS, seed=SEEDS
-    )
+    """Input function: the file `name` of every run of the job's arm, in config order."""
+
+    def runs(wildcards):
+        cfg = arm_config(wildcards)
+        return expand(
+            f"results/{wildcards.arm}runs/{{treatment}}/{{seed}}/{name}",
+            treatment=cfg["treatments"],
+            seed=range(cfg["seeds"]),
+        )
+
+    return runs
 
 
 FIGURES = [
@@ -179,7 +275,8 @@ FIGURES = [
     "precision_swarm_map_violin",
 ]
 TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP"]
-STATS = ["n_occ", "localmap_precision", "swarm_map_precision", "omnibus"]
+PAIRWISE_STATS = ["n_occ", "localmap_precision", "swarm_map_precision"]
+STATS = [*PAIRWISE_STATS, "omnibus"]
 
 
 def get_final_output():
@@ -194,3 +291,15 @@ def get_final_output():
         "results/config.yaml",
         "results/config.html",
     ]
+
+
+def ablation_inputs(reading):
+    """What the comparison reads of one reading: its per-run metrics and its pairwise statistics."""
+    return [
+        f"results/ablation/{reading}/metrics/runs.csv",
+        *expand(f"results/ablation/{reading}/stats/{{name}}.csv", name=PAIRWISE_STATS),
+    ]
+
+
+def get_ablation_output():
+    return expand("results/ablation/comparison.{ext}", ext=["csv", "tex", "html"])

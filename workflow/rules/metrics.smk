@@ -1,13 +1,13 @@
-# The experiment's optimum, then the per-run metrics (docs/metrics.md).
+# The experiment's optimum, then the per-run metrics (docs/metrics.md); {arm} as in simulate.smk.
 rule optimum:
     input:
         runs=all_runs("run.npz"),
     output:
-        "results/optimum.npz",
+        "results/{arm}optimum.npz",
     log:
-        "logs/optimum.log",
+        "logs/{arm}optimum.log",
     benchmark:
-        "benchmarks/workflow/optimum.tsv"
+        "benchmarks/workflow/{arm}optimum.tsv"
     conda:
         ENV
     threads: 1
@@ -21,16 +21,16 @@ rule metrics:
     input:
         runs=all_runs("run.npz"),
         histories=all_runs("history.csv"),
-        optimum="results/optimum.npz",
+        optimum="results/{arm}optimum.npz",
     output:
-        runs="results/metrics/runs.csv",
-        history="results/metrics/n_occ_history.csv",
-        maps="results/metrics/maps.npz",
-        localmaps="results/metrics/localmaps.csv",
+        runs="results/{arm}metrics/runs.csv",
+        history="results/{arm}metrics/n_occ_history.csv",
+        maps="results/{arm}metrics/maps.npz",
+        localmaps="results/{arm}metrics/localmaps.csv",
     log:
-        "logs/metrics.log",
+        "logs/{arm}metrics.log",
     benchmark:
-        "benchmarks/workflow/metrics.tsv"
+        "benchmarks/workflow/{arm}metrics.tsv"
     conda:
         ENV
     threads: 1

@@ -1,12 +1,13 @@
 # One run of one treatment and seed (edqd run): run.npz and history.csv (design.md, "Run output").
+# {arm} is empty for the main workflow and ablation/{reading}/ for the fidelity ablation (common.smk).
 rule simulate:
     output:
-        run="results/runs/{treatment}/{seed}/run.npz",
-        history="results/runs/{treatment}/{seed}/history.csv",
+        run="results/{arm}runs/{treatment}/{seed}/run.npz",
+        history="results/{arm}runs/{treatment}/{seed}/history.csv",
     log:
-        "logs/simulate/{treatment}/{seed}.log",
+        "logs/{arm}simulate/{treatment}/{seed}.log",
     benchmark:
-        "benchmarks/simulate/{treatment}/{seed}.tsv"
+        "benchmarks/{arm}simulate/{treatment}/{seed}.tsv"
     conda:
         ENV
     threads: 1

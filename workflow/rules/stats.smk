@@ -1,13 +1,13 @@
-# The paper's test chain for every pair of treatments (paper §4), then the paper's tables.
+# The paper's test chain for every pair of treatments (paper §4; {arm} as in simulate.smk), then the paper's tables.
 rule stats:
     input:
-        metrics="results/metrics/runs.csv",
+        metrics="results/{arm}metrics/runs.csv",
     output:
-        expand("results/stats/{name}.csv", name=STATS),
+        expand("results/{{arm}}stats/{name}.csv", name=STATS),
     log:
-        "logs/stats.log",
+        "logs/{arm}stats.log",
     benchmark:
-        "benchmarks/workflow/stats.tsv"
+        "benchmarks/workflow/{arm}stats.tsv"
     conda:
         ENV
     threads: 1

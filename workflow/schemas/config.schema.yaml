@@ -95,6 +95,40 @@ properties:
         maximum: 1200
         default: 200
         description: Resolution of the PNG figures (the PDFs are vector graphics).
+  ablation:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: >-
+      The fidelity ablation (target `ablation`, docs/fidelity.md §3): the preset `preset` run twice, as the authors'
+      code behaves (sim and evo as configured) and with `paper_reading` merged on top (the paper's text).
+    properties:
+      preset:
+        type: string
+        default: quick
+        description: "The preset of `presets` that both readings run (\"paper\": none)."
+      paper_reading:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: >-
+          The quirk switches (docs/fidelity.md §2) set to the paper's reading; each name must be a quirk switch of
+          SimConfig or EvoConfig, each value is checked as in the sim and evo sections.
+        properties:
+          sim:
+            $ref: "#/properties/sim"
+            propertyNames:
+              enum: [radio_mode, radio_disc_radius, token_distribution, token_body_radius, token_footprint_radius,
+                     shared_token_credit, floor_input, max_dist_integer, collision_double_rotation,
+                     collision_skip_sensor_refresh, group_names]
+          evo:
+            $ref: "#/properties/evo"
+            propertyNames:
+              enum: [dist_norm_from_end_position, dist_norm_radius, tie_break, insert_fit_epsilon, merge_fit_epsilon,
+                     merge_tie_break, received_maps_live, inactive_insert_into_localmap, inactive_stale_distance,
+                     inactive_keep_sigma, fps_all_zero, memory_map_requires_contact, m3_mode,
+                     include_local_map_in_select, bin_scale, ratio_when_no_tokens, insert_fitness_lag,
+                     sigma_update_prob, init_weights, mutation_bounds]
   sim:
     type: object
     default: {}

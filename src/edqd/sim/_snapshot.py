@@ -3,6 +3,9 @@
 Screen coordinates as in the authors' images: x to the right, y pointing down, headings in degrees
 turning clockwise on screen. Only ``matplotlib.figure.Figure`` with the Agg canvas is used, so no
 pyplot state is created or changed.
+
+The drawing pieces (the arena axes, token and robot layers) are shared with the animation
+(``edqd.sim._animate``), which updates the same artists frame by frame instead of redrawing.
 """
 
 from __future__ import annotations
@@ -10,13 +13,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import EllipseCollection, LineCollection
+from matplotlib.colors import to_rgba, to_rgba_array
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 
 from edqd.sim import _kernels as K
+from edqd.sim._config import SimConfig
 from edqd.sim._world import Swarm
 
 _FORMATS = (".png", ".pdf", ".svg")
@@ -25,7 +31,9 @@ _FLOOR = "#fbfaf5"
 _ROBOT = "#1f4e9e"
 _ROBOT_EDGE = "#0b1e40"
 _INACTIVE = "#a8a8a8"
+_INACTIVE_EDGE = "#606060"
 _TOKEN = ("#1f9e3a", "#d62728")  # group 0 is displayed green, group 1 red (spec §1, Q22)
+_TOKEN_EDGE = "#202020"
 _RAY = {  # what the ray hit (kernels.HIT_*): colour
     K.HIT_NONE: "#b9b9b9",
     K.HIT_TOKEN0: _TOKEN[0],
@@ -35,6 +43,127 @@ _RAY = {  # what the ray hit (kernels.HIT_*): colour
 }
 
 
+# ---------------------------------------------------------------------- drawing pieces (snapshot, animation)
+def line_scale(view: float, pixels: float = 1000.0) -> tuple[float, float]:
+    """(px, lw) for a view ``view`` world px wide drawn ``pixels`` picture px wide.
+
+    ``px`` is about one picture pixel in world units (to size markers that must stay visible) and
+    ``lw`` a line width in points, thin for the whole arena and thicker when zoomed in.
+    """
+    px = view / pixels
+    return px, min(1.2, max(0.25, 0.6 / (px * 2.0)))
+
+
+def arena_axes(fig: Figure, rect: tuple[float, float, float, float], config: SimConfig,
+               bounds: tuple[float, float, float, float], lw: float) -> Axes:
+    """Square axes at ``rect`` showing world ``bounds`` (x0, x1, y0, y1), y down, wall around the floor."""
+    x0, x1, y0, y1 = bounds
+    ax = fig.add_axes(rect)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y1, y0)  # y down, as the authors' images
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_facecolor(_WALL)
+    for s in ax.spines.values():
+        s.set_visible(False)
+    ax.add_patch(Circle(config.arena_centre, config.arena_radius, facecolor=_FLOOR, edgecolor="#202020",
+                        linewidth=lw, zorder=0))
+    return ax
+
+
+def draw_discs(ax: Axes, p: np.ndarray, r: float, **kw) -> EllipseCollection | None:
+    """Discs of radius ``r`` (world units) at the rows of ``p``; None when there are none."""
+    if not len(p):
+        return None
+    d = np.full(len(p), 2.0 * r)
+    coll = EllipseCollection(d, d, np.zeros(len(p)), units="xy", offsets=p, offset_transform=ax.transData, **kw)
+    ax.add_collection(coll)
+    return coll
+
+
+def _rgba(colours: np.ndarray, alpha: np.ndarray | float) -> np.ndarray:
+    out = np.array(colours, dtype=float, copy=True)
+    out[:, 3] *= alpha
+    return out
+
+
+class TokenLayers:
+    """The tokens as two layers of discs (footprint: faint fill and ring; body), updatable in place.
+
+    Every token given is a disc for good; one not shown is made transparent, so an animation keeps
+    the same artists while tokens are collected, relocated or change group.
+    """
+
+    def __init__(self, ax: Axes, config: SimConfig, pos: np.ndarray, groups: np.ndarray, shown: np.ndarray,
+                 lw: float) -> None:
+        c = config
+        self._group_rgba = to_rgba_array(list(_TOKEN))
+        self._edge = np.array(to_rgba(_TOKEN_EDGE))
+        fill, ring, body, edge = self._colours(groups, shown)
+        self.layers = (
+            draw_discs(ax, pos, c.token_footprint_radius, facecolors=fill, edgecolors=ring, linewidths=0.7 * lw,
+                       zorder=1),
+            draw_discs(ax, pos, c.token_body_radius, facecolors=body, edgecolors=edge, linewidths=0.4 * lw,
+                       zorder=2),
+        )
+
+    def _colours(self, groups: np.ndarray, shown: np.ndarray) -> tuple[np.ndarray, ...]:
+        """RGBA of the footprint's fill and ring, the body and its edge; alpha 0 where not shown."""
+        g = self._group_rgba[np.asarray(groups, dtype=np.int64)]
+        a = np.asarray(shown, dtype=float)
+        return _rgba(g, 0.12 * a), _rgba(g, 0.55 * a), _rgba(g, a), _rgba(np.tile(self._edge, (len(a), 1)), a)
+
+    def update(self, pos: np.ndarray, groups: np.ndarray, shown: np.ndarray) -> None:
+        """Move the tokens and recolour them (``shown`` False: transparent)."""
+        foot, body = self.layers
+        if foot is None:
+            return
+        fill, ring, body_c, edge = self._colours(groups, shown)
+        for coll, face, line in ((foot, fill, ring), (body, body_c, edge)):
+            coll.set_offsets(pos)
+            coll.set_facecolor(face)
+            coll.set_edgecolor(line)
+
+
+def heading_segments(pos: np.ndarray, heading: np.ndarray, length: float) -> np.ndarray:
+    """(n, 2, 2) segments from each robot's centre ``length`` along its heading (degrees, y down)."""
+    h = np.radians(heading)
+    return np.stack([pos, pos + length * np.stack([np.cos(h), np.sin(h)], axis=1)], axis=1)
+
+
+class RobotLayer:
+    """The robots as discs with a heading tick, recolourable and movable in place."""
+
+    def __init__(self, ax: Axes, config: SimConfig, pos: np.ndarray, heading: np.ndarray, faces: np.ndarray,
+                 edges: np.ndarray, lw: float, px: float, radius: float | None = None) -> None:
+        """``radius``: the drawn radius, if not the robots' own (an animation enlarges them to be seen)."""
+        r = config.robot_radius if radius is None else radius
+        self.tick = max(1.5 * r, 8.0 * px)
+        self.discs = draw_discs(ax, pos, r, facecolors=faces, edgecolors=edges, linewidths=0.5 * lw, zorder=5)
+        self.ticks = None
+        if len(pos):
+            self.ticks = LineCollection(heading_segments(pos, heading, self.tick), colors="#000000",
+                                        linewidths=max(0.6, 1.3 * lw), zorder=6, capstyle="round")
+            ax.add_collection(self.ticks)
+
+    def update(self, pos: np.ndarray, heading: np.ndarray, faces: np.ndarray, edges: np.ndarray) -> None:
+        """Move the robots and recolour them."""
+        if self.discs is None:
+            return
+        self.discs.set_offsets(pos)
+        self.discs.set_facecolor(faces)
+        self.discs.set_edgecolor(edges)
+        self.ticks.set_segments(heading_segments(pos, heading, self.tick))
+
+
+def legend_mark(color: str, label: str, edge: str = _TOKEN_EDGE, marker: str = "o", ms: float = 6.0) -> Line2D:
+    """A legend handle of one marker."""
+    return Line2D([], [], linestyle="none", marker=marker, markersize=ms, markerfacecolor=color,
+                  markeredgecolor=edge, markeredgewidth=0.5, label=label)
+
+
+# ---------------------------------------------------------------------- the picture
 def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str | None = None, dpi: int = 150,
              zoom: tuple[float, float, float] | None = None) -> Path:
     """Draw the arena of ``swarm`` as it is now and write it to ``path`` (PNG, PDF or SVG by suffix).
@@ -65,7 +194,6 @@ def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str |
         raise ValueError(f"snapshot: path must end in one of {_FORMATS}, got {path.name!r}")
     c, st = swarm.config, swarm.state
     n = c.n_robots
-    cx, cy = c.arena_centre
     if zoom is None:
         x0, x1, y0, y1 = 0.0, c.world_size, 0.0, c.world_size
     else:
@@ -73,48 +201,25 @@ def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str |
         if not hw > 0:
             raise ValueError(f"snapshot: zoom half-width must be > 0, got {hw!r}")
         x0, x1, y0, y1 = zx - hw, zx + hw, zy - hw, zy + hw
-    view = x1 - x0
     # scale of the markers with the view: ~1 px of a 1000-px picture in data units
-    px = view / 1000.0
-    lw = min(1.2, max(0.25, 0.6 / (px * 2.0)))  # line width in points: thin for the whole arena
+    px, lw = line_scale(x1 - x0)
 
     fig = Figure(figsize=(6.8, 6.8), dpi=dpi)
     FigureCanvasAgg(fig)
     # the arena square above a strip that holds the counters (left) and the legend (right)
     top, bottom = (0.955 if title else 0.995), 0.095
     side = top - bottom
-    ax = fig.add_axes(((1.0 - side) / 2, bottom, side, side))
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y1, y0)  # y down, as the authors' images
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    ax.set_facecolor(_WALL)
-    for s in ax.spines.values():
-        s.set_visible(False)
+    ax = arena_axes(fig, ((1.0 - side) / 2, bottom, side, side), c, (x0, x1, y0, y1), lw)
     if title:
         fig.suptitle(title, y=0.995, va="top", fontsize=11)
-    ax.add_patch(Circle((cx, cy), c.arena_radius, facecolor=_FLOOR, edgecolor="#202020", linewidth=lw, zorder=0))
 
     def visible(p: np.ndarray, pad: float) -> np.ndarray:
         return (p[:, 0] > x0 - pad) & (p[:, 0] < x1 + pad) & (p[:, 1] > y0 - pad) & (p[:, 1] < y1 + pad)
 
-    def discs(p: np.ndarray, r: float, **kw) -> None:
-        if len(p):
-            d = np.full(len(p), 2.0 * r)
-            ax.add_collection(EllipseCollection(d, d, np.zeros(len(p)), units="xy", offsets=p,
-                                                offset_transform=ax.transData, **kw))
-
     # tokens: footprint ring, then the body
     tpos = st.opos[n:]
     tshow = st.tvis & visible(tpos, c.token_footprint_radius)
-    for g in (0, 1):
-        sel = tshow & (st.tgroup == g)
-        discs(tpos[sel], c.token_footprint_radius, facecolors=_TOKEN[g], edgecolors="none", alpha=0.12, zorder=1)
-        discs(tpos[sel], c.token_footprint_radius, facecolors="none", edgecolors=_TOKEN[g], alpha=0.55,
-              linewidths=0.7 * lw, zorder=1)
-        discs(tpos[sel], c.token_body_radius, facecolors=_TOKEN[g], edgecolors="#202020", linewidths=0.4 * lw,
-              zorder=2)
+    TokenLayers(ax, c, tpos[tshow], st.tgroup[tshow], np.ones(int(tshow.sum()), bool), lw)
 
     rpos = st.opos[:n]
     rshow = visible(rpos, c.ray_reach + 1.0)
@@ -140,31 +245,20 @@ def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str |
         if (~miss).any():
             ax.add_collection(LineCollection(seg[~miss], colors=list(cols[~miss]), linewidths=1.1 * lw, zorder=4))
             e = end.reshape(-1, 2)[~miss]
-            discs(e, 2.2 * px, facecolors=list(cols[~miss]), edgecolors="none",
-                  zorder=4)
+            draw_discs(ax, e, 2.2 * px, facecolors=list(cols[~miss]), edgecolors="none", zorder=4)
 
     # robots: body and heading tick
     act = st.active.astype(bool)
-    for sel, face in ((rshow & act, _ROBOT), (rshow & ~act, _INACTIVE)):
-        discs(rpos[sel], c.robot_radius, facecolors=face, edgecolors=_ROBOT_EDGE if face == _ROBOT else "#606060",
-              linewidths=0.5 * lw, zorder=5)
-    tick = max(1.5 * c.robot_radius, 8.0 * px)
-    sel = np.flatnonzero(rshow)
-    if len(sel):
-        seg = np.stack([rpos[sel], rpos[sel] + tick * fwd[sel]], axis=1)
-        ax.add_collection(LineCollection(seg, colors="#000000", linewidths=max(0.6, 1.3 * lw), zorder=6,
-                                         capstyle="round"))
+    shown = act[rshow]
+    faces = np.where(shown[:, None], to_rgba(_ROBOT), to_rgba(_INACTIVE))
+    edges = np.where(shown[:, None], to_rgba(_ROBOT_EDGE), to_rgba(_INACTIVE_EDGE))
+    RobotLayer(ax, c, rpos[rshow], st.heading[rshow], faces, edges, lw, px)
 
     # legend and counters
-    ms = 6.0
     names = c.group_names
-
-    def mark(color: str, label: str, edge: str = "#202020", marker: str = "o") -> Line2D:
-        return Line2D([], [], linestyle="none", marker=marker, markersize=ms, markerfacecolor=color,
-                      markeredgecolor=edge, markeredgewidth=0.5, label=label)
-
-    handles = [mark(_ROBOT, "active robot"), mark(_INACTIVE, "inactive robot", edge="#606060"),
-               mark(_TOKEN[0], f"{names[0]} token (group 0)"), mark(_TOKEN[1], f"{names[1]} token (group 1)")]
+    handles = [legend_mark(_ROBOT, "active robot"), legend_mark(_INACTIVE, "inactive robot", edge=_INACTIVE_EDGE),
+               legend_mark(_TOKEN[0], f"{names[0]} token (group 0)"),
+               legend_mark(_TOKEN[1], f"{names[1]} token (group 1)")]
     if rays:
         labels = {K.HIT_NONE: "ray: nothing", K.HIT_TOKEN0: f"ray: {names[0]} token",
                   K.HIT_TOKEN1: f"ray: {names[1]} token", K.HIT_ROBOT: "ray: robot", K.HIT_WALL: "ray: wall"}

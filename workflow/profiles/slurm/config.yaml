@@ -42,3 +42,6 @@ set-resources:
   config_report:
     runtime: 5
     mem_mb: 500
+  ablation_compare:        # the fidelity ablation's comparison (target `ablation`): two sets of stats CSVs
+    runtime: 5
+    mem_mb: 500

@@ -1,0 +1,428 @@
+"""An animation of the arena: robots moving and collecting tokens, coloured by their current behaviour.
+
+The picture is the snapshot's (``edqd.sim._snapshot``): the same arena axes, token layers and robot
+layer, created once and updated in place every frame; only what moves is redrawn (blitting). Each
+robot is coloured by the MAP-Elites cell of the behaviour it has expressed so far in this lifetime:
+hue from the token-ratio bin (red for a robot that collected only red tokens, through magenta, blue
+and cyan to green for only green ones), lightness from the distance bin (light: stayed near its
+start, dark: went far). A key beside the arena shows the colours of all cells and marks the cells
+the active robots occupy now.
+
+Written as an animated GIF with Pillow (always available) or as an MP4 when matplotlib finds ffmpeg.
+Only ``matplotlib.figure.Figure`` with the Agg canvas is used, so no pyplot state is created or changed.
+"""
+
+from __future__ import annotations
+
+import colorsys
+import contextlib
+import functools
+import math
+from collections.abc import Callable
+from io import BytesIO
+from pathlib import Path
+
+import matplotlib as mpl
+import numpy as np
+from matplotlib import animation
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgba
+from matplotlib.figure import Figure
+from PIL import Image
+
+from edqd._io import atomic_write_bytes
+from edqd.sim._config import SimConfig
+from edqd.sim._snapshot import (
+    _FLOOR,
+    _INACTIVE,
+    _INACTIVE_EDGE,
+    _TOKEN,
+    _TOKEN_EDGE,
+    _WALL,
+    RobotLayer,
+    TokenLayers,
+    arena_axes,
+    legend_mark,
+    line_scale,
+)
+from edqd.sim._world import Swarm
+
+N_BINS = 15  # bins per behaviour feature (evo.n_bins of the paper)
+_SUFFIXES = (".gif", ".mp4")
+# the colour key (HLS): hue of ratio 0 (only red tokens) and of ratio 1 (only green), going the long way
+# round through magenta, blue (ratio 0.5, and no token yet) and cyan, so mixed collectors differ from both
+_HUE_RED, _HUE_GREEN = 360.0, 120.0
+_LIGHT_NEAR, _LIGHT_FAR = 0.80, 0.22  # lightness of distance bin 0 (stayed near its start) and of the last
+_SATURATION = 0.78
+_RATIO_LIGHTNESS = 0.50  # lightness when robots are coloured by token ratio only
+# the figure (inches): the arena square on the left, the key and the counters on the right
+_FIG_W, _ARENA, _MARGIN, _TITLE = 8.8, 6.5, 0.1, 0.34  # 880 x 704 px at 100 dpi (670 without title)
+_ROBOT_MIN_PX = 4.0  # robots are drawn with at least this radius in picture pixels (their 2.5 px are tiny)
+_ROBOT_EDGE_A = "#1a1a1a"  # robot outline in the animation
+_TEXT = "#333333"
+_MAX_EXACT = 245  # GIF palette entries kept for exact colours (the fixed ones, the key); 10 are fitted
+
+
+# ---------------------------------------------------------------------- the colours of the cells
+def _hls_to_rgb(hue: np.ndarray, lightness: np.ndarray) -> np.ndarray:
+    """(..., 3) sRGB in [0, 1] of hues in degrees and lightnesses in [0, 1] at the key's saturation."""
+    hue, lightness = np.broadcast_arrays(np.asarray(hue, float), np.asarray(lightness, float))
+    rgb = [colorsys.hls_to_rgb((h / 360.0) % 1.0, li, _SATURATION)
+           for h, li in zip(hue.flat, lightness.flat, strict=True)]
+    return np.array(rgb, dtype=float).reshape(*hue.shape, 3)
+
+
+def _ratio_hue(ratio: np.ndarray) -> np.ndarray:
+    return _HUE_RED + (_HUE_GREEN - _HUE_RED) * np.asarray(ratio, float)
+
+
+def cell_colours(n_bins: int = N_BINS) -> np.ndarray:
+    """The colour key: ``key[i, j]`` is the RGB (in [0, 1]) of ratio bin ``i`` and distance bin ``j``.
+
+    Every cell has its own colour (hue from the ratio bin, lightness from the distance bin), so a
+    robot's colour names its cell; the same key is drawn beside the arena.
+    """
+    return _key(n_bins).copy()
+
+
+def _key(n_bins: int) -> np.ndarray:
+    """The key, computed once per size (read only)."""
+    if isinstance(n_bins, bool) or not isinstance(n_bins, int) or n_bins < 2:
+        raise ValueError(f"n_bins: got {n_bins!r}, allowed: an integer >= 2")
+    return _key_of(n_bins)
+
+
+@functools.cache
+def _key_of(n_bins: int) -> np.ndarray:
+    t = np.arange(n_bins) / (n_bins - 1)
+    key = _hls_to_rgb(_ratio_hue(t)[:, None], (_LIGHT_NEAR + (_LIGHT_FAR - _LIGHT_NEAR) * t)[None, :])
+    key.setflags(write=False)
+    return key
+
+
+def colour_of_cells(cells: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
+    """(N, 3) RGB of cells given as (N, 2) integer (ratio bin, distance bin) rows; see :func:`cell_colours`."""
+    key = _key(n_bins)
+    cells = np.asarray(cells)
+    if cells.ndim != 2 or cells.shape[1] != 2 or not np.issubdtype(cells.dtype, np.integer):
+        raise ValueError(f"cells must be an (N, 2) integer array, got shape {cells.shape} of {cells.dtype}")
+    if len(cells) and (cells.min() < 0 or cells.max() >= n_bins):
+        raise ValueError(f"cells must lie in [0, {n_bins - 1}], got {cells.min()}..{cells.max()}")
+    return key[cells[:, 0], cells[:, 1]]
+
+
+def colour_of_ratio(tokens: np.ndarray, ratio_when_no_tokens: float = 0.5) -> np.ndarray:
+    """(N, 3) RGB of each robot's token ratio n0 / (n0 + n1) alone (no tokens: ``ratio_when_no_tokens``)."""
+    tokens = np.asarray(tokens)
+    total = tokens.sum(axis=1)
+    ratio = np.where(total > 0, tokens[:, 0] / np.maximum(total, 1), ratio_when_no_tokens)
+    return _hls_to_rgb(_ratio_hue(ratio), _RATIO_LIGHTNESS)
+
+
+def frame_count(iterations: int, every: int) -> int:
+    """Frames :func:`animate` draws: the first state, then one after every ``every`` iterations and the last."""
+    return 1 + math.ceil(iterations / every)
+
+
+# ---------------------------------------------------------------------- writers
+class _GifWriter(animation.PillowWriter):
+    """Pillow's GIF writer with one fixed palette and no dithering.
+
+    The palette holds the key's colours exactly (so a robot's colour still names its cell) and the
+    first frame's other colours (floor, wall, tokens, text, edges). Flat, undithered colours that
+    keep their palette index from frame to frame compress far better than dithered ones; 255 colours
+    leave an index free, with which Pillow (``optimize``) makes unchanged pixels transparent, so only
+    the moving robots and the changed text are coded. Frames are kept as palette images, a quarter of
+    the memory of RGBA ones.
+    """
+
+    source: Callable[[], memoryview] | None = None  # the frame's RGBA pixels (blitted); None: savefig
+
+    def __init__(self, fps: float, colours: np.ndarray) -> None:
+        super().__init__(fps=fps)
+        rgb = np.round(np.clip(colours, 0, 1) * 255).astype(int).reshape(-1, 3)
+        _, first = np.unique(rgb, axis=0, return_index=True)  # distinct, in the order given
+        self._extra = [int(v) for v in rgb[np.sort(first)][:_MAX_EXACT].reshape(-1)]
+
+    def setup(self, fig: Figure, outfile: str, dpi: float | None = None) -> None:
+        super().setup(fig, outfile, dpi=dpi)
+        self._palette: Image.Image | None = None
+
+    def grab_frame(self, **savefig_kwargs) -> None:
+        if self.source is not None:
+            rgba = self.source()
+        else:
+            buf = BytesIO()
+            self.fig.savefig(buf, **{**savefig_kwargs, "format": "rgba", "dpi": self.dpi})
+            rgba = buf.getbuffer()
+        im = Image.frombuffer("RGBA", self.frame_size, rgba, "raw", "RGBA", 0, 1).convert("RGB")
+        if self._palette is None:
+            n = 255 - len(self._extra) // 3
+            base = im.quantize(colors=n, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+            self._palette = Image.new("P", (1, 1))
+            self._palette.putpalette(base.getpalette()[: 3 * n] + self._extra)
+        self._frames.append(im.quantize(palette=self._palette, dither=Image.Dither.NONE))
+
+    def finish(self) -> None:
+        buf = BytesIO()  # written whole or not at all
+        self._frames[0].save(buf, format="GIF", save_all=True, append_images=self._frames[1:],
+                             duration=round(1000 / self.fps), loop=0, optimize=True)
+        atomic_write_bytes(self.outfile, buf.getvalue())
+
+
+class _Mp4Writer(animation.FFMpegWriter):
+    """matplotlib's ffmpeg pipe, fed the frame's blitted RGBA pixels instead of a full redraw each frame."""
+
+    source: Callable[[], memoryview] | None = None
+
+    def grab_frame(self, **savefig_kwargs) -> None:
+        if self.source is None:
+            super().grab_frame(**savefig_kwargs)
+        else:
+            self._proc.stdin.write(self.source())
+
+
+def check_path(path: str | Path) -> Path:
+    """``path`` as a Path if :func:`animate` can write it (.gif; .mp4 when ffmpeg is found), else ValueError.
+
+    Callers that simulate first (``edqd.animate_run``) check before spending the time.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in _SUFFIXES:
+        raise ValueError(f"animate: path must end in one of {_SUFFIXES}, got {path.name!r}")
+    if suffix == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise ValueError(f"animate: {path.name}: writing MP4 needs ffmpeg, which matplotlib does not find; "
+                         "write a .gif instead")
+    return path
+
+
+def _writer(path: Path, fps: float, colours: np.ndarray) -> _GifWriter | _Mp4Writer:
+    """The writer of ``path``'s format; ``colours`` (RGB in [0, 1]) are kept exact in a GIF's palette, first first."""
+    if path.suffix.lower() == ".gif":
+        return _GifWriter(fps, colours)
+    return _Mp4Writer(fps=fps, codec="h264")  # matplotlib adds yuv420p and makes the size even
+
+
+# ---------------------------------------------------------------------- the animation
+def animate(swarm: Swarm, path: str | Path, *, iterations: int = 800, every: int = 4, fps: float = 20,
+            cell_of: Callable[[Swarm], np.ndarray] | None = None, title: str | None = None, dpi: int = 100,
+            n_bins: int = N_BINS) -> Path:
+    """Step ``swarm`` ``iterations`` times and write the animation of it to ``path`` (.gif, or .mp4 with ffmpeg).
+
+    Frames: the state as given, then one after every ``every`` iterations, and the final state
+    (:func:`frame_count` frames in all). The swarm is left ``iterations`` iterations on, exactly as
+    ``swarm.step(iterations)`` would leave it: drawing only reads it.
+
+    Args:
+        swarm: the arena to animate; it is stepped.
+        path: output file; .gif (Pillow) or .mp4 (needs ffmpeg). Parent folders are created.
+        iterations: iterations to run (>= 0); a lifetime after its boundary is ``lifetime - 1``.
+        every: iterations between frames (>= 1); 4 keeps a 200-robot lifetime's GIF at a few MB.
+        fps: frames per second of the file.
+        cell_of: the current behaviour's cell of every robot, ``cell_of(swarm) -> (N, 2)`` integer
+            (ratio bin, distance bin), called once per frame; robots are coloured by cell. None:
+            coloured by their token ratio alone.
+        title: text above the arena.
+        dpi: 100 gives 880 x 704 px frames (880 x 670 without a title).
+        n_bins: bins per feature of the cells ``cell_of`` returns (the key's size).
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: on a bad suffix, argument, or ``cell_of`` result; on .mp4 without ffmpeg. On an
+            error while animating, no file is written (the swarm may have been stepped part way).
+    """
+    path = check_path(path)
+    for name, v, lo in (("iterations", iterations, 0), ("every", every, 1), ("dpi", dpi, 10)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+            raise ValueError(f"animate: {name}: got {v!r}, allowed: an integer >= {lo}")
+    if isinstance(fps, bool) or not isinstance(fps, int | float) or not fps > 0:
+        raise ValueError(f"animate: fps: got {fps!r}, allowed: a number > 0")
+    frame = _Frame(swarm, cell_of, title, dpi, n_bins)
+    writer = _writer(path, fps, frame.key_colours)
+    writer.source = frame.rgba
+    path.parent.mkdir(parents=True, exist_ok=True)
+    writer.setup(frame.fig, str(path), dpi)
+    try:
+        with mpl.rc_context({"savefig.bbox": None}):  # a user's "tight" would change the frame size
+            done = 0
+            frame.update(done, iterations)
+            writer.grab_frame()
+            while done < iterations:
+                k = min(every, iterations - done)
+                swarm.step(k)
+                done += k
+                frame.update(done, iterations)
+                writer.grab_frame()
+    except BaseException:
+        if not isinstance(writer, _GifWriter):  # ffmpeg has started writing: stop it, remove the part
+            with contextlib.suppress(Exception):
+                writer.finish()
+            path.unlink(missing_ok=True)
+        raise
+    writer.finish()
+    return path
+
+
+def _fixed_colours() -> np.ndarray:
+    """RGB of the colours every frame draws: floor, wall, tokens (with their rings on the floor), greys, text."""
+    floor = np.array(to_rgba(_FLOOR)[:3])
+    plain = [_FLOOR, _WALL, "#ffffff", "#000000", _ROBOT_EDGE_A, _INACTIVE, _INACTIVE_EDGE, *_TOKEN, _TOKEN_EDGE,
+             _TEXT]
+    rgb = [to_rgba(x)[:3] for x in plain]
+    for t in _TOKEN:  # footprint fill and ring over the floor
+        tc = np.array(to_rgba(t)[:3])
+        rgb += [0.12 * tc + 0.88 * floor, 0.55 * tc + 0.45 * floor, 0.55 * tc + 0.45 * (0.12 * tc + 0.88 * floor)]
+    return np.array(rgb, dtype=float)
+
+
+class _Frame:
+    """The figure of one animation and the artists it updates each frame."""
+
+    def __init__(self, swarm: Swarm, cell_of: Callable[[Swarm], np.ndarray] | None, title: str | None, dpi: int,
+                 n_bins: int) -> None:
+        self.swarm, self.cell_of, self.n_bins = swarm, cell_of, n_bins
+        self.cells: np.ndarray | None = None
+        c, st = swarm.config, swarm.state
+        self.head = _TITLE if title else 0.0  # inches above the arena for the title
+        self.height = _ARENA + 2 * _MARGIN + self.head
+        self.fig = fig = Figure(figsize=(_FIG_W, self.height), dpi=dpi, facecolor="white")
+        FigureCanvasAgg(fig)
+        # the arena: its bounding square with a small margin of wall
+        cx, cy = c.arena_centre
+        half = 1.03 * c.arena_radius
+        px, lw = line_scale(2 * half, _ARENA * dpi)  # px: world px per picture px
+        ax = arena_axes(fig, self._rect(_MARGIN, self.head + _MARGIN, _ARENA, _ARENA), c,
+                        (cx - half, cx + half, cy - half, cy + half), max(lw, 0.45))
+        if title:
+            fig.text(*self._xy(_MARGIN, 0.08), title, ha="left", va="top", fontsize=11.5)
+        n = c.n_robots
+        self.tokens = TokenLayers(ax, c, st.opos[n:], st.tgroup, st.tvis, max(lw, 0.45))
+        grey = np.tile(np.array(to_rgba(_INACTIVE)), (n, 1))  # coloured by update(): cell_of once a frame
+        self.robots = RobotLayer(ax, c, st.opos[:n], st.heading, grey, grey, 1.0, px,
+                                 radius=max(c.robot_radius, _ROBOT_MIN_PX * px))
+        self._panel(fig, c)
+        # what changes between frames: drawn over a cached picture of the rest (blitting)
+        self.moving = [a for a in (*self.tokens.layers, self.robots.discs, self.robots.ticks, self.occupied,
+                                   self.info) if a is not None]
+        self.moving.sort(key=lambda a: a.get_zorder())
+        for a in self.moving:
+            a.set_animated(True)
+        self._background = None
+
+    def rgba(self) -> memoryview:
+        """The frame's RGBA pixels now: the static picture (drawn once) with the moving artists over it.
+
+        Redrawing only what moves is about three times faster than a full draw, whose time goes mostly
+        into the key's and the legend's text.
+        """
+        canvas = self.fig.canvas
+        size = tuple(int(v) for v in canvas.get_width_height())
+        if self._background is None or self._background[0] != size:  # first frame, or the writer resized it
+            canvas.draw()
+            self._background = (size, canvas.copy_from_bbox(self.fig.bbox))
+        canvas.restore_region(self._background[1])
+        for a in self.moving:
+            self.fig.draw_artist(a)
+        return canvas.buffer_rgba()
+
+    def _rect(self, left: float, top: float, width: float, height: float) -> tuple[float, float, float, float]:
+        """Figure fractions of a box given in inches from the figure's top-left corner."""
+        return left / _FIG_W, 1 - (top + height) / self.height, width / _FIG_W, height / self.height
+
+    def _xy(self, left: float, top: float) -> tuple[float, float]:
+        """Figure fractions of a point given in inches from the figure's top-left corner."""
+        return left / _FIG_W, 1 - top / self.height
+
+    def _panel(self, fig: Figure, c: SimConfig) -> None:
+        """The key, the legend and the counters on the right of the arena."""
+        x = 2 * _MARGIN + _ARENA + 0.12  # left edge of the panel's text, inches
+        kx, ks = x + 0.45, _FIG_W - x - 0.65  # the key leaves room for its tick labels
+        y = self.head + _MARGIN + 0.15
+        fig.text(*self._xy(x, y), "robot colour" if self.cell_of is None else "robot colour: its cell now",
+                 ha="left", va="top", fontsize=9.5, weight="bold")
+        y += 0.32
+        nb, names = self.n_bins, c.group_names
+        if self.cell_of is None:
+            key = _hls_to_rgb(_ratio_hue(np.linspace(0, 1, 101)), _RATIO_LIGHTNESS)
+            kax = fig.add_axes(self._rect(kx, y, ks, 0.3))
+            kax.imshow(key[None, :, :], extent=(0, 1, 0, 1), aspect="auto", interpolation="nearest")
+            kax.set_yticks([])
+            kax.set_xticks([0, 0.5, 1], ["0", "0.5", "1"])
+            kax.set_xlabel(f"token ratio {names[0]} / all", fontsize=8)
+            self.occupied = None
+            y += 0.3 + 0.65
+        else:
+            key = cell_colours(nb)
+            kax = fig.add_axes(self._rect(kx, y, ks, ks))
+            kax.imshow(key.transpose(1, 0, 2), origin="lower", extent=(-0.5, nb - 0.5, -0.5, nb - 0.5),
+                       interpolation="nearest")
+            ends = [0, nb // 2, nb - 1]
+            kax.set_xticks(ends, [f"0\n{names[1]}", str(nb // 2), f"{nb - 1}\n{names[0]}"])
+            kax.set_yticks(ends)
+            kax.set_xlabel("token-ratio bin", fontsize=8, labelpad=1)
+            kax.set_ylabel("distance bin", fontsize=8, labelpad=1)
+            self.occupied = kax.scatter([], [], s=7, marker="o", facecolors="#111111", edgecolors="white",
+                                        linewidths=0.5, zorder=3)
+            y += ks + 0.62
+            fig.text(*self._xy(x, y), "\u25cf  cell of an active robot now", fontsize=7.5, ha="left", va="top",
+                     color=_TEXT)
+            y += 0.33
+        kax.tick_params(labelsize=7.5, length=2)
+        # colours a GIF's palette must hold exactly: the fixed ones first, then the key's
+        self.key_colours = np.concatenate([_fixed_colours(), key.reshape(-1, 3)])
+        handles = [legend_mark(_TOKEN[0], f"{names[0]} token"), legend_mark(_TOKEN[1], f"{names[1]} token"),
+                   legend_mark(_INACTIVE, "inactive robot", edge=_INACTIVE_EDGE)]
+        fig.legend(handles=handles, loc="upper left", bbox_to_anchor=self._xy(x - 0.05, y), fontsize=8,
+                   frameon=False, handlelength=1.2, borderaxespad=0.0, labelspacing=0.5)
+        # the counters: labels drawn once, the numbers (right-aligned beside them) every frame
+        g0, g1 = (f"{name} tokens" for name in names)
+        labels = ["iteration", "animated", "active", "collected this lifetime:", g0, g1]
+        if self.occupied is not None:
+            labels.append("cells now")
+        text = {"ha": "left", "va": "top", "fontsize": 8.5, "linespacing": 1.55, "family": "DejaVu Sans Mono"}
+        fig.text(*self._xy(x, y + 0.95), "\n".join(labels), **text)
+        self.info = fig.text(*self._xy(_FIG_W - 0.12, y + 0.95), "", **{**text, "ha": "right", "ma": "right"})
+
+    def _colours(self) -> tuple[np.ndarray, np.ndarray]:
+        """Face and edge RGBA of every robot now; keeps the cells of ``cell_of`` for the key's marks."""
+        sw = self.swarm
+        n = sw.config.n_robots
+        act = sw.state.active.astype(bool)
+        self.cells = None
+        if self.cell_of is None:
+            rgb = colour_of_ratio(sw.state.tokens)
+        else:
+            cells = np.asarray(self.cell_of(sw))
+            if cells.shape != (n, 2):
+                raise ValueError(f"cell_of must return shape (n_robots, 2) = ({n}, 2), got {cells.shape}")
+            rgb = colour_of_cells(cells, self.n_bins)
+            self.cells = cells
+        faces = np.concatenate([rgb, np.ones((n, 1))], axis=1)
+        faces[~act] = to_rgba(_INACTIVE)
+        edges = np.tile(np.array(to_rgba(_ROBOT_EDGE_A)), (n, 1))
+        edges[~act] = to_rgba(_INACTIVE_EDGE)
+        return faces, edges
+
+    def update(self, done: int, iterations: int) -> None:
+        """Bring every artist to the swarm's state now, ``done`` of ``iterations`` iterations in."""
+        sw = self.swarm
+        c, st = sw.config, sw.state
+        n = c.n_robots
+        self.tokens.update(st.opos[n:], st.tgroup, st.tvis)
+        faces, edges = self._colours()
+        self.robots.update(st.opos[:n], st.heading, faces, edges)
+        act = st.active.astype(bool)
+        got = st.tokens.sum(axis=0)
+        lines = [f"{sw.iteration}", f"{done} / {iterations}", f"{int(act.sum())} / {n}", " ", f"{int(got[0])}",
+                 f"{int(got[1])}"]
+        if self.cells is not None:
+            occ = np.unique(self.cells[act], axis=0) if act.any() else np.zeros((0, 2), int)
+            self.occupied.set_offsets(occ.astype(float))
+            lines.append(f"{len(occ)} / {self.n_bins ** 2}")
+        self.info.set_text("\n".join(lines))
+
+
+__all__ = ["animate", "check_path", "cell_colours", "colour_of_cells", "colour_of_ratio", "frame_count", "N_BINS"]

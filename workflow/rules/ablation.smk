@@ -1,0 +1,28 @@
+# The fidelity ablation (docs/fidelity.md §3): the paper's conclusions under the authors' reading of the quirks
+# and under the paper's, from the stats of results/ablation/{authors,paper}/ (simulate -> optimum -> metrics ->
+# stats with arm = ablation/{reading}/, common.smk).
+rule ablation_compare:
+    input:
+        authors=ablation_inputs("authors"),
+        paper=ablation_inputs("paper"),
+    output:
+        html=report(
+            "results/ablation/comparison.html",
+            caption="../report/ablation_comparison.rst",
+            category="Fidelity ablation",
+            labels={"table": "authors' code vs paper's text", "paper": "Tables 2-5"},
+        ),
+        other=expand("results/ablation/comparison.{ext}", ext=["csv", "tex"]),
+    log:
+        "logs/ablation/comparison.log",
+    benchmark:
+        "benchmarks/workflow/ablation/comparison.tsv"
+    conda:
+        ENV
+    threads: 1
+    params:
+        config=ablation_config_json,
+        code=source_hash("ablation"),
+    shell:
+        "edqd ablation-compare --authors {input.authors} --paper {input.paper}"
+        " --config-json {params.config:q} --out {output} > {log} 2>&1"
