@@ -12,5 +12,8 @@ if [ ! -f Snakefile ]; then
   exit 0
 fi
 snakemake --cores 2 --workflow-profile workflow/profiles/default "$@"
+for a in "$@"; do  # a dry run makes nothing to report on
+  case "$a" in -n|--dry-run|--dryrun) exit 0 ;; esac
+done
 mkdir -p reports
 snakemake --cores 2 --workflow-profile workflow/profiles/default --report reports/report.html "$@"
