@@ -358,3 +358,25 @@ def test_received_map_copies_keep_the_swarm_alive(tmp_path):
     h = pd.read_csv(tmp_path / HISTORY_FILE)
     assert (h["active"] > 0).all()
 
+
+
+@pytest.mark.parametrize("name", ["EDQD-M3", "EDQD-M2", "mEDEA-fps"])
+def test_compact_maps_round_trip_exactly_and_store_shared_entries_once(name):
+    from edqd.evo import LocalMaps
+    from edqd.run import Run, _compact, _uncompact
+
+    r = Run(tiny(), name, 1)
+    for _ in range(4):
+        r.step_generation()
+    for maps in (r.evolution.maps, r.evolution.memory):
+        c = _compact(maps)
+        back = LocalMaps.empty(maps.n_robots, maps.n_weights, maps.n_bins)
+        _uncompact(back, c)
+        for k, v in maps.as_dict().items():
+            np.testing.assert_array_equal(back.as_dict()[k], v, err_msg=k)
+        n_filled = int((maps.fitness != -1).sum())
+        assert len(c["index"]) == n_filled
+        assert len(c["entries"]) <= n_filled
+    if name == "EDQD-M3":  # the LocalMaps hold copies of each other's elites
+        c = _compact(r.evolution.maps)
+        assert len(c["entries"]) < len(c["index"])

@@ -156,21 +156,38 @@ class Run:
 
 
 def _compact(maps: LocalMaps) -> dict[str, np.ndarray]:
-    """A LocalMaps with only its filled cells' entries (empty cells hold the defaults of ``empty``)."""
+    """A LocalMaps with each distinct entry of its filled cells stored once (empty cells: defaults).
+
+    Map entries spread by copying: in EDQD-M3 after 150 generations 44,800 filled cells hold 230
+    distinct entries. Each filled cell's fields other than fitness (all 4-byte values) form one row;
+    the distinct rows are kept with an index per filled cell, exactly (bit patterns, not values).
+    """
     filled = maps.fitness != EMPTY
-    out = {"fitness": maps.fitness.copy()}
-    for name, arr in maps.as_dict().items():
-        if name != "fitness":
-            out[name] = arr[filled].copy()
-    return out
+    n = int(filled.sum())
+    cols = [arr[filled].reshape(n, int(np.prod(arr.shape[3:], dtype=np.int64))).view(np.uint32)
+            for name, arr in maps.as_dict().items() if name != "fitness"]
+    rows = np.concatenate(cols, axis=1)
+    # distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows
+    mult = (np.arange(1, rows.shape[1] + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
+    h = (rows.astype(np.uint64) * mult).sum(axis=1, dtype=np.uint64)
+    _, first, index = np.unique(h, return_index=True, return_inverse=True)
+    entries = rows[first]
+    if not np.array_equal(entries[index.reshape(-1)], rows):
+        entries, index = np.unique(rows, axis=0, return_inverse=True)
+    return {"fitness": maps.fitness.copy(), "entries": entries, "index": index.reshape(-1).astype(np.int32)}
 
 
 def _uncompact(maps: LocalMaps, d: dict[str, np.ndarray]) -> None:
     filled = d["fitness"] != EMPTY
     maps.fitness[...] = d["fitness"]
+    rows = d["entries"][d["index"]]
+    k = 0
     for name, arr in maps.as_dict().items():
-        if name != "fitness":
-            arr[filled] = d[name]
+        if name == "fitness":
+            continue
+        width = int(np.prod(arr.shape[3:], dtype=np.int64))
+        arr[filled] = rows[:, k:k + width].view(arr.dtype).reshape((-1, *arr.shape[3:]))
+        k += width
 
 
 # ---------------------------------------------------------------------- the driver
