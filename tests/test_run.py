@@ -15,6 +15,7 @@ from edqd.config import RunConfig
 from edqd.evo import EMPTY, EvoConfig
 from edqd.run import (
     CHECKPOINT_FILE,
+    FINAL_STATE_FILE,
     HISTORY_COLUMNS,
     HISTORY_FILE,
     RUN_FILE,
@@ -22,6 +23,7 @@ from edqd.run import (
     Run,
     RunFileError,
     load_run,
+    load_state,
     run,
 )
 from edqd.sim import SimConfig
@@ -203,10 +205,42 @@ def test_unreadable_checkpoint_is_ignored(tmp_path, caplog, reference):
 def test_finished_run_writes_no_checkpoint_at_its_last_generation(tmp_path, monkeypatch):
     writes = []
     real = run_module.save_pickle
-    monkeypatch.setattr(run_module, "save_pickle", lambda p, obj: (writes.append(obj["generation"]), real(p, obj)))
+    monkeypatch.setattr(run_module, "save_pickle",
+                        lambda p, obj: (writes.append((p.name, obj["generation"])), real(p, obj)))
     run(tiny(checkpoint_every=1), "EDQD-R", 0, tmp_path)
-    assert writes == [1, 2, 3, 4]
+    assert writes == [(CHECKPOINT_FILE, g) for g in (1, 2, 3, 4)] + [(FINAL_STATE_FILE, GENS - 1)]
     assert not (tmp_path / CHECKPOINT_FILE).exists()
+    assert (tmp_path / FINAL_STATE_FILE).exists()
+
+
+@pytest.mark.parametrize("name", TREATMENTS)
+def test_final_state_replays_the_final_generation_exactly(reference, name):
+    """final_state.pkl is the state before the last generation: replayed, it gives run.npz's behaviours."""
+    d = reference[name][0]
+    r = Run(tiny(), name, 0)
+    load_state(r, d / FINAL_STATE_FILE)
+    assert r.generation == GENS - 1
+    r.step_generation()
+    b = r.finish()
+    ref = load_run(d / RUN_FILE)
+    np.testing.assert_array_equal(b.fitness, ref["behaviour_fitness"])
+    np.testing.assert_array_equal(b.cell, ref["behaviour_cell"])
+    np.testing.assert_array_equal(r.swarm.state.genome.astype(np.float32), ref["genome"])
+    hist = pd.read_csv(d / HISTORY_FILE)
+    assert r.history[-1]["mean_fitness"] == pytest.approx(hist["mean_fitness"].iloc[-1], rel=1e-5)
+    assert len(r.history) == len(hist) == GENS
+
+
+def test_load_state_refuses_another_run_and_names_a_foreign_file(tmp_path, reference):
+    d = reference["EDQD-M1"][0]
+    with pytest.raises(ValueError, match="treatment EDQD-M1 seed 0"):
+        load_state(Run(tiny(), "EDQD-M2", 0), d / FINAL_STATE_FILE)
+    bad = tmp_path / "x.pkl"
+    bad.write_bytes(pickle.dumps({"a": 1}))
+    with pytest.raises(RunFileError, match="not a run checkpoint"):
+        load_state(Run(tiny(), "EDQD-M1", 0), bad)
+    with pytest.raises(FileNotFoundError, match="no such file"):
+        load_state(Run(tiny(), "EDQD-M1", 0), tmp_path / "missing.pkl")
 
 
 # --------------------------------------------------------------------------------------------------

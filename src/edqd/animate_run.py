@@ -11,16 +11,14 @@ lifetime ended now.
 from __future__ import annotations
 
 import logging
-import pickle
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from edqd._io import RunFileError, load_pickle
 from edqd.config import RunConfig
 from edqd.evo import Evolution
-from edqd.run import Run
+from edqd.run import Run, load_state
 from edqd.sim import Swarm
 
 log = logging.getLogger("edqd.animate")
@@ -38,37 +36,6 @@ def behaviour_cells(evolution: Evolution) -> Callable[[Swarm], np.ndarray]:
         return evolution.behaviours(st.tokens, st.fitness, st.max_dist, st.active, swarm.robot_pos, st.start).cell
 
     return cell_of
-
-
-def load_state(r: Run, state: Path | str) -> None:
-    """Load a run driver's checkpoint into ``r``: same treatment and seed, arrays of the same shapes.
-
-    A checkpoint whose config digest differs is loaded with a warning rather than refused: the digest
-    also covers ``run.generations``, so a checkpoint of ``edqd run --generations N`` differs in it
-    from the config file it was run with.
-    """
-    state = Path(state)
-    try:
-        d = load_pickle(state)
-    except FileNotFoundError:
-        raise FileNotFoundError(f"--state: {state}: no such file") from None
-    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, ValueError, TypeError) as e:
-        raise RunFileError(f"{state}: not a readable checkpoint ({e})") from e
-    if not isinstance(d, dict) or not {"digest", "treatment", "seed", "sim", "generation"} <= set(d):
-        raise RunFileError(f"{state}: not a run checkpoint (checkpoint.pkl of `edqd run`)")
-    if (d["treatment"], d["seed"]) != (r.treatment.name, r.seed):
-        raise ValueError(f"--state: {state} is a checkpoint of treatment {d['treatment']} seed {d['seed']}, "
-                         f"not of {r.treatment.name} seed {r.seed}")
-    st = r.swarm.state
-    for name, value in d["sim"].items():
-        want = getattr(st, name, None)
-        if want is None or np.shape(value) != want.shape:
-            raise ValueError(f"--state: {state}: sim.{name} has shape {np.shape(value)}, this config's "
-                             f"{None if want is None else want.shape}: a checkpoint of another config")
-    if d["digest"] != r.config.digest():
-        log.warning("%s was written under config %s, not this config's %s (another run.generations, or "
-                    "another setting): animating with this config", state, d["digest"], r.config.digest())
-    r.load_state_dict(d)
 
 
 def start_lifetime(r: Run) -> int:

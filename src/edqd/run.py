@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import logging
+import pickle
 import time
 from dataclasses import fields
 from pathlib import Path
@@ -33,6 +34,7 @@ log = logging.getLogger("edqd.run")
 RUN_FILE = "run.npz"
 HISTORY_FILE = "history.csv"
 CHECKPOINT_FILE = "checkpoint.pkl"
+FINAL_STATE_FILE = "final_state.pkl"  # the state before the final generation (kept)
 HISTORY_COLUMNS = ("generation", "active", "n_occ", "mean_fitness", "max_fitness", "tokens_group0",
                    "tokens_group1", "swarm_map_coverage", "qd_score")
 RUN_KEYS = ("localmap_fitness", "localmap_position", "active", "behaviour_position", "behaviour_cell",
@@ -56,8 +58,12 @@ class Run:
         self.seconds_evolution = 0.0  # time spent between the two halves of the boundaries (benchmarks)
 
     # ------------------------------------------------------------------ the generation loop
-    def _lifetime_end(self) -> Behaviours:
-        """First half of a boundary: collection, then every robot's insert (spec §9 step 3)."""
+    def end_lifetime(self) -> Behaviours:
+        """First half of a boundary: collection, then every robot's insert (spec §9 step 3).
+
+        Appends the ended lifetime's history row and returns its behaviours. Between this and
+        ``begin_generation`` the world may be changed (the robustness experiment removes a colour).
+        """
         sw, ev = self.swarm, self.evolution
         st = sw.state
         lifetime_start = st.start.copy()
@@ -75,16 +81,26 @@ class Run:
         """Begin the next generation; return how many ordinary iterations its lifetime has left.
 
         Generation 0 has no boundary (``lifetime`` iterations left). Every later one starts with its
-        boundary iteration: collection and every robot's insert, selection and variation robot by robot,
-        then the controllers and moves (``lifetime - 1`` left). Counts the generation as begun.
+        boundary iteration: ``end_lifetime`` (collection, every robot's insert), then
+        ``begin_generation`` (selection and variation robot by robot, controllers and moves;
+        ``lifetime - 1`` left). Counts the generation as begun.
+        """
+        if self.generation == 0:
+            self.generation = 1
+            return self.config.lifetime
+        t0 = time.perf_counter()
+        self.end_lifetime()
+        self.seconds_evolution += time.perf_counter() - t0
+        return self.begin_generation()
+
+    def begin_generation(self) -> int:
+        """Second half of a boundary, after ``end_lifetime``: selection and variation, then the controllers
+        and moves of the boundary iteration. Counts the generation as begun; returns the iterations left.
         """
         sw, ev, T = self.swarm, self.evolution, self.config.lifetime
         self.generation += 1
-        if self.generation == 1:
-            return T
         st = sw.state
         t0 = time.perf_counter()
-        self._lifetime_end()
         # Q6: the paper's receivers hold a copy of each map as broadcast. Alg. 1 adds the executed genome to
         # the LocalMap at the end of the lifetime, before any robot selects, so the copy is taken after the
         # inserts and before any selection: no receiver sees another robot's selection (M3's absorbed
@@ -98,7 +114,7 @@ class Run:
 
     def finish(self) -> Behaviours:
         """After the last lifetime: its collection and inserts, no selection. Returns its behaviours."""
-        return self._lifetime_end()
+        return self.end_lifetime()
 
     def _history_row(self, b: Behaviours) -> dict[str, float]:
         fit = b.fitness[b.active]
@@ -190,12 +206,48 @@ def _uncompact(maps: LocalMaps, d: dict[str, np.ndarray]) -> None:
         k += width
 
 
+def load_state(r: Run, state: Path | str) -> None:
+    """Load a checkpoint.pkl or final_state.pkl of the run driver into ``r``.
+
+    It must be of the same treatment and seed, with arrays of the same shapes (else ValueError;
+    RunFileError for a file that is not a readable run state).
+
+    A checkpoint whose config digest differs is loaded with a warning rather than refused: the digest
+    also covers ``run.generations``, so a checkpoint of ``edqd run --generations N`` differs in it
+    from the config file it was run with.
+    """
+    state = Path(state)
+    try:
+        d = load_pickle(state)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"--state: {state}: no such file") from None
+    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, ValueError, TypeError) as e:
+        raise RunFileError(f"{state}: not a readable checkpoint ({e})") from e
+    if not isinstance(d, dict) or not {"digest", "treatment", "seed", "sim", "generation"} <= set(d):
+        raise RunFileError(f"{state}: not a run checkpoint (checkpoint.pkl of `edqd run`)")
+    if (d["treatment"], d["seed"]) != (r.treatment.name, r.seed):
+        raise ValueError(f"--state: {state} is a checkpoint of treatment {d['treatment']} seed {d['seed']}, "
+                         f"not of {r.treatment.name} seed {r.seed}")
+    st = r.swarm.state
+    for name, value in d["sim"].items():
+        want = getattr(st, name, None)
+        if want is None or np.shape(value) != want.shape:
+            raise ValueError(f"--state: {state}: sim.{name} has shape {np.shape(value)}, this config's "
+                             f"{None if want is None else want.shape}: a checkpoint of another config")
+    if d["digest"] != r.config.digest():
+        log.warning("%s was written under config %s, not this config's %s (another run.generations, or "
+                    "another setting): animating with this config", state, d["digest"], r.config.digest())
+    r.load_state_dict(d)
+
+
 # ---------------------------------------------------------------------- the driver
 def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> Path:
     """Perform one whole run into directory ``out`` and return the path of its run.npz.
 
     Resumes from ``out/checkpoint.pkl`` if one of the same run exists. Writes history.csv, then
     run.npz (both atomically; run.npz last, so it marks a finished run) and removes the checkpoint.
+    Keeps ``out/final_state.pkl``, the state before the final generation: with ``load_state`` and
+    ``step_generation`` it replays that lifetime exactly (animations, the robustness experiment).
     Raises ValueError for a bad treatment or seed before any simulation.
     """
     out = Path(out)
@@ -219,6 +271,8 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
              config.sim.n_robots, G, config.lifetime, config.digest())
     g_start, t_start = r.generation, time.perf_counter()
     while r.generation < G:
+        if r.generation == G - 1:  # kept: replaying the last lifetime from it continues the run exactly
+            save_pickle(out / FINAL_STATE_FILE, r.state_dict())
         r.step_generation()
         g = r.generation
         if g % config.checkpoint_every == 0 and g < G:
@@ -270,4 +324,5 @@ def load_run(path: Path | str) -> dict[str, np.ndarray]:
     return load_npz(path, RUN_KEYS)
 
 
-__all__ = ["Run", "RunConfig", "RunFileError", "run", "load_run", "write_outputs", "HISTORY_COLUMNS", "RUN_KEYS"]
+__all__ = ["Run", "RunConfig", "RunFileError", "run", "load_run", "load_state", "write_outputs", "FINAL_STATE_FILE",
+           "HISTORY_COLUMNS", "RUN_KEYS"]

@@ -1,9 +1,12 @@
-# One run of one treatment and seed (edqd run): run.npz and history.csv (design.md, "Run output").
+# One run of one treatment and seed (edqd run): run.npz and history.csv (design.md, "Run output"), and
+# final_state.pkl, the state before the final generation, from which the robustness experiment and the
+# report's animations replay the final lifetime exactly.
 # {arm} is empty for the main workflow and ablation/{reading}/ for the fidelity ablation (common.smk).
 rule simulate:
     output:
         run="results/{arm}runs/{treatment}/{seed}/run.npz",
         history="results/{arm}runs/{treatment}/{seed}/history.csv",
+        final_state="results/{arm}runs/{treatment}/{seed}/final_state.pkl",
     log:
         "logs/{arm}simulate/{treatment}/{seed}.log",
     benchmark:
