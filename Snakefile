@@ -3,6 +3,7 @@
 #   snakemake --workflow-profile workflow/profiles/default --config preset=smoke
 #   snakemake --report reports/report.html
 #   snakemake --workflow-profile workflow/profiles/default ablation   (the fidelity ablation, docs/fidelity.md §3)
+# The default target includes the robustness experiment (robustness.enabled) and the animations of the report.
 configfile: "config.yaml"
 
 
@@ -15,6 +16,7 @@ include: "workflow/rules/metrics.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/robustness.smk"
 include: "workflow/rules/ablation.smk"
 
 

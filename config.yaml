@@ -55,6 +55,26 @@ analysis:
   smoothing_span: 0.05   # Fig. 5: centred rolling mean over this fraction of the generations (paper: "smoothed")
   dpi: 200               # resolution of the PNG figures
 
+# The robustness experiment (beyond the paper; docs/metrics.md, "Robustness"): after every run, all tokens of one
+# colour vanish and never respawn, each colour in turn; evolution continues for `generations` (online adaptation)
+# and every genome of the final swarm-map (EDQD) or every expressed genome (mEDEA-fps) is evaluated once in the
+# changed world (library reuse). It reads the runs' final_state.pkl and never changes the runs' own outputs.
+robustness:
+  enabled: true          # part of the default target
+  vanish: [green, red]   # the changes, one at a time: the colour that vanishes (green: group 0, red: group 1)
+  move_to_other: false   # true: the vanished count respawns as the other colour (the total stays 300)
+  generations: 200       # K: generations of evolution after the change
+  recovery_fraction: 0.9 # recovered: the mean fitness reaches this fraction of its level before the change
+  baseline_window: 10    # the level before the change: mean over the run's last generations
+  plot_before: 50        # generations before the change in the fitness figure
+
+# Animations of one lifetime at the final generation (edqd animate), embedded in the report.
+animation:
+  treatments: [EDQD-M3, mEDEA-fps]   # of the drawn run (analysis.drawn_seed)
+  every: 8               # iterations between frames
+  fps: 15
+  dpi: 60
+
 # The fidelity ablation (docs/fidelity.md §3), not part of the default target:
 #   snakemake --cores 2 --workflow-profile workflow/profiles/default ablation
 # runs the preset below twice, as the authors' code behaves (the sim and evo values above) and with the switches
@@ -93,6 +113,8 @@ presets:
     evo: {dist_norm_radius: 110.0}
     run: {lifetime: 200, generations: 8, checkpoint_every: 2, log_every: 2}
     seeds: 2
+    robustness: {generations: 3, baseline_window: 2, plot_before: 4}
   quick:                 # the full swarm, enough to see EDQD above mEDEA-fps in n_occ (about 6 minutes)
     run: {generations: 400}   # at 100 generations mEDEA-fps has not yet lost its diversity
     seeds: 5
+    robustness: {generations: 100}

@@ -101,4 +101,18 @@ def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, 
                    title=title, dpi=dpi, n_bins=config.evo.n_bins)
 
 
-__all__ = ["animate_run", "behaviour_cells", "load_state", "start_lifetime"]
+def gif_html(path: Path | str) -> str:
+    """A self-contained HTML page showing the GIF at ``path`` (Snakemake's report shows no GIF by itself)."""
+    import base64
+    import html
+
+    path = Path(path)
+    if path.suffix.lower() != ".gif":
+        raise ValueError(f"--html: needs a .gif animation, got {path.name}")
+    data = base64.b64encode(path.read_bytes()).decode()
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{html.escape(path.stem)}</title></head>"
+            f"<body style=\"margin:0\"><img alt=\"{html.escape(path.name)}\" style=\"max-width:100%\" "
+            f"src=\"data:image/gif;base64,{data}\"></body></html>\n")
+
+
+__all__ = ["animate_run", "behaviour_cells", "gif_html", "load_state", "start_lifetime"]

@@ -16,6 +16,13 @@ names say what they hold):
     edqd config-report   the resolved config -> config.yaml and config.html for the report
     edqd ablation-compare   runs.csv + stats of both readings of the fidelity ablation -> comparison
                      (.csv, .html, .tex): the paper's conclusions under the authors' code and the paper's text
+
+The robustness experiment (a token colour vanishes after the run; docs/metrics.md, "Robustness"):
+    edqd robustness          a run's final state -> adaptation.csv, library.csv, experiment.json
+    edqd robustness-analyse  every experiment -> metrics.csv, curves.csv, stats.csv, a table per metric
+                             (.html) and summary.html (hypothesis, design and the result, from the data)
+    edqd robustness-figures  metrics.csv + curves.csv -> fitness_around_change, recovery_violin,
+                             library_best_violin (.png, .pdf)
 """
 
 from __future__ import annotations
@@ -73,6 +80,11 @@ def cmd_animate(args: argparse.Namespace) -> int:
     cfg = RunConfig.from_dict(_read_config(args))
     path = animate_run(cfg, args.treatment, args.seed, args.out, generations=args.generations, state=args.state,
                        every=args.every, fps=args.fps, dpi=args.dpi)
+    if args.html is not None:
+        from edqd._io import atomic_write_bytes
+        from edqd.animate_run import gif_html
+
+        atomic_write_bytes(args.html, gif_html(path).encode())
     print(path)
     return 0
 
@@ -293,6 +305,74 @@ def cmd_ablation_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_robustness(args: argparse.Namespace) -> int:
+    from edqd.robustness import check_group, robustness_run
+
+    cfg = RunConfig.from_dict(_read_config(args))
+    robustness_run(cfg, args.treatment, args.seed, args.run_dir, args.out, check_group(args.vanish),
+                   args.generations, args.move_to_other)
+    return 0
+
+
+def _robustness_settings(args: argparse.Namespace) -> dict:
+    """The analysis settings plus the robustness ones (recovery_fraction, baseline_window, ...), checked."""
+    raw = json.loads(args.config_json) if args.config_json else {}
+    s = _analysis_settings(args)
+    for key, lo, default in (("baseline_window", 1, 10), ("plot_before", 0, 50), ("dpi", 10, 200)):
+        v = raw.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+            raise ConfigFileError(f"{key}: got {v!r}, allowed: an integer >= {lo}")
+        s[key] = v
+    f = raw.get("recovery_fraction", 0.9)
+    if isinstance(f, bool) or not isinstance(f, int | float) or not 0 < f <= 1:
+        raise ConfigFileError(f"recovery_fraction: got {f!r}, allowed: a number in (0, 1]")
+    s["recovery_fraction"] = float(f)
+    return s
+
+
+def cmd_robustness_analyse(args: argparse.Namespace) -> int:
+    from edqd._io import atomic_write_bytes
+    from edqd.analysis._robustness import METRICS, collect, metric_html, robustness_stats, summary_html
+
+    s = _robustness_settings(args)
+    out = _out_names(args.out, {"metrics": (".csv",), "curves": (".csv",), "stats": (".csv",),
+                                "summary": (".html",), **{m: (".html",) for m in METRICS}})
+    jobs = []
+    for d in args.experiments:
+        try:
+            meta = json.loads((d / "experiment.json").read_text())
+        except FileNotFoundError:
+            raise RunFileError(f"{d / 'experiment.json'}: missing (run `edqd robustness` first)") from None
+        except json.JSONDecodeError as e:
+            raise RunFileError(f"{d / 'experiment.json'}: unreadable ({e})") from e
+        jobs.append((meta["treatment"], meta["seed"], meta["change"], Path(meta["run_dir"]), d))
+    metrics, curves = collect(jobs, s["recovery_fraction"], s["baseline_window"], s["plot_before"])
+    stats = robustness_stats(metrics, s["treatments"], s["alpha"])
+    settings = {**s, "generations": s.get("generations"), "seeds": s.get("seeds"),
+                "robustness_generations": int(metrics["horizon"].max()) if len(metrics) else 0,
+                "move_to_other": bool(s.get("move_to_other", False))}
+    for name, path in out.items():
+        if name in ("metrics", "curves", "stats"):
+            table = {"metrics": metrics, "curves": curves, "stats": stats}[name]
+            data = table.to_csv(index=False, float_format="%.6g").encode()
+        elif name == "summary":
+            data = summary_html(metrics, stats, settings).encode()
+        else:
+            data = metric_html(stats, name, s["alpha"]).encode()
+        atomic_write_bytes(path, data)
+    return 0
+
+
+def cmd_robustness_figures(args: argparse.Namespace) -> int:
+    from edqd.analysis._robustness import write_figures
+
+    s = _robustness_settings(args)
+    metrics = _read_csv(args.metrics, "robustness metrics")
+    curves = _read_csv(args.curves, "robustness curves")
+    write_figures(metrics, curves, s["treatments"], args.out, dpi=s["dpi"])
+    return 0
+
+
 def _analysis_step(fn):
     """Run an analysis step, reporting a damaged or missing input file in one line (exit status 2)."""
 
@@ -341,6 +421,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--every", type=int, default=4, help="iterations between frames (default: 4)")
     p.add_argument("--fps", type=float, default=20.0, help="frames per second (default: 20)")
     p.add_argument("--dpi", type=int, default=100, help="resolution: 100 gives 880 x 700 px (default: 100)")
+    p.add_argument("--html", type=Path, default=None, help="also write an HTML page with the GIF inside (reports)")
     p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("optimum", help="best fitness per cell over every run of every treatment -> optimum.npz")
@@ -396,6 +477,33 @@ def build_parser() -> argparse.ArgumentParser:
                         '"generations", "paper_reading", "authors_reading"')
     p.add_argument("--out", required=True, nargs="+", type=Path, help="comparison.csv, .html and/or .tex")
     p.set_defaults(func=_analysis_step(cmd_ablation_compare))
+
+    p = sub.add_parser("robustness", help="a run's final swarm in a world where one token colour vanished")
+    _add_config_args(p)
+    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
+    p.add_argument("--seed", required=True, type=int, help="integer >= 0")
+    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    p.add_argument("--vanish", required=True, help="the colour that vanishes: green (group 0) or red (group 1)")
+    p.add_argument("--generations", required=True, type=int, help="K: generations of evolution after the change")
+    p.add_argument("--move-to-other", action="store_true", help="the vanished count moves to the other colour")
+    p.add_argument("--out", required=True, type=Path, help="output directory of the experiment")
+    p.set_defaults(func=_analysis_step(cmd_robustness))
+
+    p = sub.add_parser("robustness-analyse", help="metrics, statistics and summary of the robustness experiment")
+    p.add_argument("--experiments", required=True, nargs="+", type=Path, help="directories of `edqd robustness`")
+    p.add_argument("--config-json", default=None,
+                   help='{"treatments": [...], "alpha": 0.05, "recovery_fraction": 0.9, "baseline_window": 10, '
+                        '"plot_before": 50, "generations": G, "seeds": n, "move_to_other": false}')
+    p.add_argument("--out", required=True, nargs="+", type=Path,
+                   help="metrics.csv, curves.csv, stats.csv, summary.html, {metric}.html")
+    p.set_defaults(func=_analysis_step(cmd_robustness_analyse))
+
+    p = sub.add_parser("robustness-figures", help="figures of the robustness experiment (PNG, PDF)")
+    p.add_argument("--metrics", required=True, type=Path, help="metrics.csv of `edqd robustness-analyse`")
+    p.add_argument("--curves", required=True, type=Path, help="curves.csv of `edqd robustness-analyse`")
+    p.add_argument("--config-json", default=None, help='{"treatments": [...], "dpi": 200}')
+    p.add_argument("--out", required=True, nargs="+", type=Path, help="e.g. fitness_around_change.png")
+    p.set_defaults(func=_analysis_step(cmd_robustness_figures))
     return ap
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+TREATMENTS = ("EDQD-R", "EDQD-M1", "EDQD-M2", "EDQD-M3", "mEDEA-fps")
 
 
 def copy_workflow(dest: Path) -> Path:
@@ -50,7 +51,15 @@ def workflow_copy(tmp_path_factory) -> Path:
 
 
 ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1,
-            "config_report": 1, "all": 1}
+            "config_report": 1, "robustness_analyse": 1, "robustness_figures": 1, "animate": 2, "all": 1}
+PAPER_ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1, "all": 1}
+ROBUSTNESS_ANALYSIS = {"robustness_analyse": 1, "robustness_figures": 1, "all": 1}
+
+
+def jobs(n_sim: int) -> dict[str, int]:
+    """Every job of the default target with ``n_sim`` runs: each run has two robustness experiments."""
+    return {"simulate": n_sim, "robustness": 2 * n_sim, **ANALYSIS}
+
 FIGURES = ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
 TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP", "paper_comparison"]
@@ -59,7 +68,16 @@ OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
            + ["results/tables/pairwise_tests.html", "results/config.yaml", "results/config.html",
               "results/optimum.npz", "results/metrics/runs.csv", "results/metrics/n_occ_history.csv",
               "results/metrics/maps.npz", "results/metrics/localmaps.csv"] + [f"results/stats/{s}.csv" for s in
-                                             ("n_occ", "localmap_precision", "swarm_map_precision", "omnibus")])
+                                             ("n_occ", "localmap_precision", "swarm_map_precision", "omnibus")]
+           + [f"results/robustness/{f}" for f in ("metrics.csv", "curves.csv", "stats.csv", "summary.html",
+                                                  "fitness_after_change.html", "recovery_generations.html",
+                                                  "fitness_auc.html", "library_best_fitness.html")]
+           + [f"results/robustness/{f}.{x}" for f in ("fitness_around_change", "recovery_violin",
+                                                     "library_best_violin") for x in ("png", "pdf")]
+           + [f"results/animations/{t}.{x}" for t in ("EDQD-M3", "mEDEA-fps") for x in ("gif", "html")]
+           + [f"results/runs/{t}/{s}/final_state.pkl" for t in TREATMENTS for s in (0, 1)]
+           + [f"results/robustness/{c}/{t}/{s}/{f}" for c in ("green", "red") for t in TREATMENTS for s in (0, 1)
+              for f in ("adaptation.csv", "library.csv", "experiment.json")])
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -103,7 +121,26 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
 def test_dry_run_job_counts(workflow_copy, args, n_sim):
     r = snakemake(workflow_copy, "-n", *args)
     assert r.returncode == 0, r.stdout
-    assert job_counts(r.stdout) == {"simulate": n_sim, **ANALYSIS}
+    assert job_counts(r.stdout) == jobs(n_sim)
+
+
+def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tmp_path):
+    """Switched off, the target has no robustness job, and every simulate command is the same as with it on."""
+    (tmp_path / "off.yaml").write_text("robustness:\n  enabled: false\n")
+    on = snakemake(workflow_copy, "-n", "-p", "--config", "preset=smoke")
+    off = snakemake(workflow_copy, "-n", "-p", "--config", "preset=smoke", "--configfile", str(tmp_path / "off.yaml"))
+    assert on.returncode == 0, on.stdout[-2000:]
+    assert off.returncode == 0, off.stdout[-2000:]
+    counts = job_counts(off.stdout)
+    assert "robustness" not in counts
+    assert "robustness_analyse" not in counts
+    assert counts["simulate"] == 10
+
+    def commands(out: str) -> list[str]:
+        return sorted(line for line in out.splitlines() if line.startswith("edqd run "))
+
+    assert len(commands(on.stdout)) == 10
+    assert commands(on.stdout) == commands(off.stdout)
 
 
 @pytest.mark.parametrize(("override", "message"), [
@@ -116,8 +153,12 @@ def test_dry_run_job_counts(workflow_copy, args, n_sim):
     ("analysis:\n  alpha: 1.5\n", "analysis.alpha: 1.5 is greater than or equal to the maximum of 1"),
     ("evo:\n  tie_break: middle\n", "evo.tie_break: 'middle' is not one of ['misscaled', 'cell_centre']"),
     ("seeds: 2\nanalysis:\n  drawn_seed: 2\n", "analysis.drawn_seed: got 2, allowed: an integer below seeds (2)"),
+    ("robustness:\n  vanish: [blue]\n", "robustness.vanish.0: 'blue' is not one of ['green', 'red']"),
+    ("robustness:\n  generations: 0\n", "robustness.generations: 0 is less than the minimum of 1"),
+    ("robustness:\n  recovery_fraction: 1.5\n", "robustness.recovery_fraction: 1.5 is greater than the maximum of 1"),
 ], ids=["range", "unknown-treatment", "unknown-key", "unknown-preset", "unknown-nested-key", "nested-range",
-        "exclusive-maximum", "enum", "drawn-seed"])
+        "exclusive-maximum", "enum", "drawn-seed", "robustness-colour", "robustness-generations",
+        "robustness-fraction"])
 def test_config_errors_stop_the_workflow_naming_the_field(workflow_copy, tmp_path, override, message):
     if isinstance(override, str):  # nested values need a file (--config passes them as strings)
         (tmp_path / "bad.yaml").write_text(override)
@@ -143,7 +184,7 @@ def test_schema_lists_exactly_the_config_fields():
     assert set(props["evo"]["properties"]) == {f.name for f in fields(EvoConfig)}
     run = {f.name: f.default for f in fields(RunConfig) if f.name not in ("sim", "evo")}
     assert {k: v["default"] for k, v in props["run"]["properties"].items()} == run
-    for section in ("sim", "evo", "run", "analysis"):
+    for section in ("sim", "evo", "run", "analysis", "robustness", "animation"):
         assert props[section]["default"] == {}
         assert props[section]["additionalProperties"] is False
 
@@ -160,7 +201,7 @@ def smoke(tmp_path_factory) -> Path:
     r = snakemake(wd, "--workflow-profile", "workflow/profiles/default", "--cores", "2", "--config", "preset=smoke")
     assert r.returncode == 0, r.stdout[-5000:]
     counts = job_counts(r.stdout)
-    assert counts == {"simulate": 10, **ANALYSIS}, r.stdout[-3000:]
+    assert counts == jobs(10), r.stdout[-3000:]
     r = snakemake(wd, "--report", "reports/report.html", "--config", "preset=smoke")
     assert r.returncode == 0, r.stdout[-3000:]
     return wd
@@ -172,9 +213,16 @@ def test_smoke_produces_every_table_figure_and_the_report(smoke):
         assert (smoke / rel).stat().st_size > 0, rel
     assert (smoke / "results/figures/n_occ_violin.png").read_bytes().startswith(b"\x89PNG")
     report = (smoke / "reports/report.html").read_text()
-    for name in [*FIGURES, *TABLES, "pairwise_tests", "config.html"]:
+    for name in [*FIGURES, *TABLES, "pairwise_tests", "config.html", "summary.html", "fitness_around_change",
+                 "recovery_violin", "library_best_violin", "EDQD-M3.html", "mEDEA-fps.html"]:
         assert name in report, name
-    for text in ("Swarm diversity", "Paper comparison", "Configuration", "This run of the workflow",
+    summary = (smoke / "results/robustness/summary.html").read_text()
+    for text in ("the hypothesis is", "green tokens vanish", "red tokens vanish"):
+        assert text in summary
+    assert b"data:image/gif;base64," in (smoke / "results/animations/EDQD-M3.html").read_bytes()
+    assert (smoke / "results/animations/EDQD-M3.gif").read_bytes().startswith(b"GIF8")
+    for text in ("Swarm diversity", "Paper comparison", "Configuration", "Robustness", "Animations",
+                 "This run of the workflow",
                  "preset <tt class=\\\"docutils literal\\\">smoke</tt>"):
         assert text in report, text
 
@@ -210,14 +258,18 @@ def test_nothing_reruns_after_a_touch(smoke):
 
 @pytest.mark.workflow
 @pytest.mark.parametrize(("rel", "expected"), [
-    ("analysis/_stats.py", {"stats": 1, "tables": 1, "paper_comparison": 1, "all": 1}),
-    ("analysis/_figures.py", {"figures": 1, "all": 1}),
-    ("analysis/_tables.py", {"tables": 1, "paper_comparison": 1, "all": 1}),
-    ("analysis/_metrics.py", {k: v for k, v in ANALYSIS.items() if k != "config_report"}),
-    ("sim/_kernels.py", {"simulate": 10, **{k: v for k, v in ANALYSIS.items() if k != "config_report"}}),
-    ("evo/_archive.py", {"simulate": 10, **{k: v for k, v in ANALYSIS.items() if k != "config_report"}}),
-    ("cli.py", ANALYSIS),
-], ids=["stats", "figures", "tables", "metrics", "sim", "evo", "cli"])
+    ("analysis/_stats.py", {"stats": 1, "tables": 1, "paper_comparison": 1, **ROBUSTNESS_ANALYSIS}),
+    ("analysis/_figures.py", {"figures": 1, "robustness_figures": 1, "all": 1}),
+    ("analysis/_tables.py", {"tables": 1, "paper_comparison": 1, **ROBUSTNESS_ANALYSIS}),
+    ("analysis/_metrics.py", PAPER_ANALYSIS),
+    ("analysis/_robustness.py", ROBUSTNESS_ANALYSIS),
+    ("robustness.py", {"robustness": 20, **ROBUSTNESS_ANALYSIS}),
+    ("animate_run.py", {"animate": 2, "all": 1}),
+    ("sim/_kernels.py", {k: v for k, v in jobs(10).items() if k != "config_report"}),
+    ("evo/_archive.py", {k: v for k, v in jobs(10).items() if k != "config_report"}),
+    ("cli.py", {k: v for k, v in ANALYSIS.items() if k != "animate"}),
+], ids=["stats", "figures", "tables", "metrics", "robustness-analysis", "robustness", "animate", "sim", "evo",
+        "cli"])
 def test_an_edit_reruns_its_stage_and_what_follows(smoke, rel, expected):
     with _edited(smoke, rel):
         assert _dry(smoke) == expected
@@ -227,4 +279,14 @@ def test_an_edit_reruns_its_stage_and_what_follows(smoke, rel, expected):
 @pytest.mark.workflow
 def test_a_figure_setting_reruns_only_the_figures(smoke, tmp_path):
     (tmp_path / "dpi.yaml").write_text("analysis:\n  dpi: 100\n")
-    assert _dry(smoke, "--configfile", str(tmp_path / "dpi.yaml")) == {"figures": 1, "config_report": 1, "all": 1}
+    assert _dry(smoke, "--configfile", str(tmp_path / "dpi.yaml")) == {"figures": 1, "robustness_figures": 1,
+                                                                         "config_report": 1, "all": 1}
+
+
+@pytest.mark.workflow
+def test_robustness_settings_rerun_only_the_robustness_steps(smoke, tmp_path):
+    (tmp_path / "r.yaml").write_text("robustness:\n  recovery_fraction: 0.5\n")
+    assert _dry(smoke, "--configfile", str(tmp_path / "r.yaml")) == {**ROBUSTNESS_ANALYSIS, "config_report": 1}
+    (tmp_path / "k.yaml").write_text("robustness:\n  generations: 2\n")
+    assert _dry(smoke, "--configfile", str(tmp_path / "k.yaml")) == {"robustness": 20, **ROBUSTNESS_ANALYSIS,
+                                                                     "config_report": 1}

@@ -109,6 +109,7 @@ wildcard_constraints:
         for t in dict.fromkeys(t for c in ARMS.values() for t in c["treatments"])
     ),
     seed=r"\d+",
+    change="green|red",
     arm="(ablation/(" + "|".join(READINGS) + ")/)?",
 
 
@@ -136,6 +137,36 @@ STAGE_SOURCES = {
     "tables": ["analysis/_tables.py", "analysis/_paper.py", *ANALYSIS_COMMON],
     "figures": ["analysis/_figures.py", *ANALYSIS_COMMON],
     "report": ["cli.py", "_io.py"],
+    "robustness": [
+        "robustness.py",
+        "sim",
+        "evo",
+        "run.py",
+        "_rng.py",
+        "config.py",
+        "_io.py",
+    ],
+    "robustness_analysis": [
+        "analysis/_robustness.py",
+        "analysis/_stats.py",
+        "analysis/_aggregate.py",
+        "analysis/_tables.py",
+        *ANALYSIS_COMMON,
+    ],
+    "robustness_figures": [
+        "analysis/_robustness.py",
+        "analysis/_figures.py",
+        *ANALYSIS_COMMON,
+    ],
+    "animate": [
+        "animate_run.py",
+        "sim",
+        "evo",
+        "run.py",
+        "_rng.py",
+        "config.py",
+        "_io.py",
+    ],
     "ablation": [
         "analysis/_ablation.py",
         "analysis/_tables.py",
@@ -179,8 +210,33 @@ def arm_config(wildcards):
 
 def run_config_json(wildcards):
     """The config one run reads: sim, evo and run (edqd.config.RunConfig) of its arm."""
-    cfg = arm_config(wildcards)
+    return _run_config(arm_config(wildcards))
+
+
+def main_run_config_json(wildcards=None):
+    """The run config of the main workflow (the robustness experiment and animations continue its runs)."""
+    return _run_config(config)
+
+
+def _run_config(cfg):
     return _json({k: cfg[k] for k in ("sim", "evo", "run")})
+
+
+def robustness_config_json(wildcards=None):
+    """What the robustness analysis reads: the analysis settings, its own, and for the summary the design."""
+    r = config["robustness"]
+    return _json(
+        {
+            "treatments": TREATMENTS,
+            "alpha": lookup(dpath="analysis/alpha", within=config),
+            "recovery_fraction": r["recovery_fraction"],
+            "baseline_window": r["baseline_window"],
+            "plot_before": r["plot_before"],
+            "move_to_other": r["move_to_other"],
+            "generations": config["run"]["generations"],
+            "seeds": config["seeds"],
+        }
+    )
 
 
 def stats_config_json(wildcards):
@@ -279,8 +335,59 @@ PAIRWISE_STATS = ["n_occ", "localmap_precision", "swarm_map_precision"]
 STATS = [*PAIRWISE_STATS, "omnibus"]
 
 
+ROBUSTNESS_METRICS = [
+    "fitness_after_change",
+    "recovery_generations",
+    "fitness_auc",
+    "library_best_fitness",
+]
+ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_violin", "library_best_violin"]
+
+
+def robustness_files(name):
+    """The file `name` of every robustness job: per change, treatment and seed, in config order."""
+    return expand(
+        f"results/robustness/{{change}}/{{treatment}}/{{seed}}/{name}",
+        change=config["robustness"]["vanish"],
+        treatment=TREATMENTS,
+        seed=range(config["seeds"]),
+    )
+
+
+def robustness_figures_config_json(wildcards=None):
+    """What the robustness figures read: the treatments (order, colours) and the resolution."""
+    return _json(
+        {
+            "treatments": TREATMENTS,
+            "dpi": lookup(dpath="analysis/dpi", within=config),
+        }
+    )
+
+
+def get_robustness_output():
+    if not config["robustness"]["enabled"]:
+        return []
+    return [
+        "results/robustness/summary.html",
+        *expand("results/robustness/{m}.html", m=ROBUSTNESS_METRICS),
+        *expand(
+            "results/robustness/{f}.{ext}", f=ROBUSTNESS_FIGURES, ext=["png", "pdf"]
+        ),
+    ]
+
+
+def get_animation_output():
+    return expand(
+        "results/animations/{treatment}.{ext}",
+        ext=["gif", "html"],
+        treatment=[t for t in config["animation"]["treatments"] if t in TREATMENTS],
+    )
+
+
 def get_final_output():
     return [
+        *get_robustness_output(),
+        *get_animation_output(),
         *expand("results/figures/{figure}.{ext}", figure=FIGURES, ext=["png", "pdf"]),
         *expand(
             "results/tables/{table}.{ext}",

@@ -47,3 +47,36 @@ rule config_report:
         code=source_hash("report"),
     shell:
         "edqd config-report --config-json {params.config:q} --out {output} > {log} 2>&1"
+
+
+# One lifetime of the drawn run at the final generation (edqd animate), replayed from its final_state.pkl. The
+# report shows images of a few types only, not GIF, so the GIF also comes inside a small HTML page.
+rule animate:
+    input:
+        state=lambda wildcards: f"results/runs/{wildcards.treatment}/{config['analysis']['drawn_seed']}/final_state.pkl",
+    output:
+        gif="results/animations/{treatment}.gif",
+        html=report(
+            "results/animations/{treatment}.html",
+            caption="../report/animation.rst",
+            category="Animations",
+            labels={"treatment": "{treatment}"},
+        ),
+    log:
+        "logs/animate/{treatment}.log",
+    benchmark:
+        "benchmarks/workflow/animate/{treatment}.tsv"
+    conda:
+        ENV
+    threads: 1
+    params:
+        run_config=main_run_config_json,
+        seed=lookup(dpath="analysis/drawn_seed", within=config),
+        every=lookup(dpath="animation/every", within=config),
+        fps=lookup(dpath="animation/fps", within=config),
+        dpi=lookup(dpath="animation/dpi", within=config),
+        code=source_hash("animate"),
+    shell:
+        "edqd animate --treatment {wildcards.treatment} --seed {params.seed} --state {input.state:q}"
+        " --every {params.every} --fps {params.fps} --dpi {params.dpi} --config-json {params.run_config:q}"
+        " --out {output.gif:q} --html {output.html:q} > {log} 2>&1"

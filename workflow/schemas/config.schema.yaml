@@ -21,7 +21,7 @@ properties:
     additionalProperties:
       type: object
       propertyNames:
-        enum: [sim, evo, run, treatments, seeds, analysis]
+        enum: [sim, evo, run, treatments, seeds, analysis, robustness, animation]
   treatments:
     type: array
     default: [EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3, mEDEA-fps]
@@ -95,6 +95,79 @@ properties:
         maximum: 1200
         default: 200
         description: Resolution of the PNG figures (the PDFs are vector graphics).
+  robustness:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: >-
+      The robustness experiment (docs/metrics.md, "Robustness"): a token colour vanishes after each run; online
+      adaptation for `generations` and library reuse.
+    properties:
+      enabled:
+        type: boolean
+        default: true
+        description: Part of the default target.
+      vanish:
+        type: array
+        items:
+          enum: [green, red]
+        uniqueItems: true
+        minItems: 1
+        default: [green, red]
+        description: The changes, one at a time; the colour that vanishes (green is token group 0, red group 1).
+      move_to_other:
+        type: boolean
+        default: false
+        description: The vanished count respawns as the other colour (the total stays the same).
+      generations:
+        type: integer
+        minimum: 1
+        default: 200
+        description: "K: generations of evolution after the change (recovery is censored at K)."
+      recovery_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.9
+        description: Recovered when the mean fitness reaches this fraction of its level before the change.
+      baseline_window:
+        type: integer
+        minimum: 1
+        default: 10
+        description: The level before the change is the mean fitness averaged over the run's last generations.
+      plot_before:
+        type: integer
+        minimum: 0
+        default: 50
+        description: Generations before the change shown in the fitness figure.
+  animation:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: Animations of the final lifetime of the drawn run (edqd animate), embedded in the report.
+    properties:
+      treatments:
+        type: array
+        items:
+          enum: [EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3, mEDEA-fps]
+        uniqueItems: true
+        default: [EDQD-M3, mEDEA-fps]
+        description: Treatments animated (empty for none); each must be one of `treatments`.
+      every:
+        type: integer
+        minimum: 1
+        default: 8
+        description: Iterations between frames.
+      fps:
+        type: number
+        exclusiveMinimum: 0
+        default: 15
+        description: Frames per second of the GIF.
+      dpi:
+        type: integer
+        minimum: 10
+        default: 60
+        description: Resolution of the frames (100 gives 880 x 700 px).
   ablation:
     type: object
     default: {}

@@ -372,6 +372,16 @@ def figure_name(path: Path | str) -> tuple[str, str]:
     return p.stem, p.suffix.lower()
 
 
+def save_figure(fig: Figure, path: Path, dpi: int) -> None:
+    """Save under a temporary name, then rename: a killed job leaves no finished-looking file. PDFs carry
+    no creation date and PNGs no software tag, so the same data give the same bytes."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    meta = {"CreationDate": None} if path.suffix.lower() == ".pdf" else {"Software": None}
+    fig.savefig(tmp, dpi=dpi, metadata=meta)
+    tmp.replace(path)
+
+
 def write_figures(data: FigureData, paths: Sequence[Path | str], dpi: int = 200) -> None:
     """Draw each figure named in ``paths`` once and save it in every format asked for.
 
@@ -386,10 +396,6 @@ def write_figures(data: FigureData, paths: Sequence[Path | str], dpi: int = 200)
         with plt.rc_context(STYLE):
             fig = FIGURES[stem](data)
             for f in files:
-                f.parent.mkdir(parents=True, exist_ok=True)
-                tmp = f.with_name(f".{f.stem}.tmp{f.suffix}")
-                meta = {"CreationDate": None} if f.suffix.lower() == ".pdf" else {"Software": None}
-                fig.savefig(tmp, dpi=dpi, metadata=meta)
-                tmp.replace(f)
+                save_figure(fig, f, dpi)
             plt.close(fig)
         log.info("figure %s: %s", stem, ", ".join(map(str, files)))

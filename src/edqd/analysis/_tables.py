@@ -162,6 +162,11 @@ def _html_doc(title: str, body: str) -> str:
 
 def pairwise_html(stats: pd.DataFrame, stem: str, alpha: float) -> str:
     """The pairwise table in HTML; each cell also shows the test used, the Holm-adjusted p and A12."""
+    return _html_doc(TABLES[stem], pairwise_table_html(stats, _CAPTIONS[stem], alpha))
+
+
+def pairwise_table_html(stats: pd.DataFrame, caption: str, alpha: float) -> str:
+    """The ``<table>`` of :func:`pairwise_html` under any caption (also the robustness experiment's)."""
     rows, cols, cells = pairwise_layout(stats)
     head = "<tr><th></th>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>"
     body = []
@@ -178,12 +183,11 @@ def pairwise_html(stats: pd.DataFrame, stem: str, alpha: float) -> str:
                       f"A12 {_fmt(c['a12'], 2)}; n {c['n_a']}/{c['n_b']}")
             tds.append(f"<td>{main}<br><span class=\"detail\">{html.escape(detail)}</span></td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
-    caption = (f"{_CAPTIONS[stem]} Direction reads row &lt;direction&gt; column; bold: significant at "
+    caption = (f"{caption} Direction reads row &lt;direction&gt; column; bold: significant at "
                f"{_fmt(alpha)} (unadjusted, as the paper). Below each p: the test of the paper's chain, the "
                "Holm-adjusted p over this table, and Vargha-Delaney A12 (P(row &gt; column)).")
-    table = (f"<table><caption>{caption}</caption><thead>{head}</thead><tbody>{''.join(body)}</tbody></table>"
-             if cols else "<p>No pairs: fewer than two treatments with values.</p>")
-    return _html_doc(TABLES[stem], table)
+    return (f"<table><caption>{caption}</caption><thead>{head}</thead><tbody>{''.join(body)}</tbody></table>"
+            if cols else "<p>No pairs: fewer than two treatments with values.</p>")
 
 
 def num_behaviours(metrics: pd.DataFrame, treatments: Sequence[str], drawn_seed: int) -> pd.DataFrame:

@@ -45,3 +45,15 @@ set-resources:
   ablation_compare:        # the fidelity ablation's comparison (target `ablation`): two sets of stats CSVs
     runtime: 5
     mem_mb: 500
+  robustness:              # one run's final swarm after a change: 200 generations (a fifth of a run) and the library
+    runtime: 15
+    mem_mb: 1024
+  robustness_analyse:      # reads the 300 experiments and the 150 runs
+    runtime: 10
+    mem_mb: 2000
+  robustness_figures:
+    runtime: 10
+    mem_mb: 1000
+  animate:                 # one lifetime drawn frame by frame
+    runtime: 15
+    mem_mb: 1000

@@ -1,0 +1,210 @@
+"""The robustness experiment: a run's final swarm in a changed world (the paper's "future proof" swarm).
+
+The paper evolves diversity so that the swarm copes when, say, one token colour disappears, and names
+that test as its next step (Discussion). After a run ends, every token of one colour vanishes and never
+respawns (optionally its count moves to the other colour). Two responses are measured:
+
+1. Online adaptation: evolution goes on from the run's final state for K generations in the changed
+   world. The run's ``final_state.pkl`` is the state before its final generation; replaying that
+   generation gives the run's last history row exactly (checked), its boundary's first half
+   (collection, inserts) follows, then the change, then selection and the K lifetimes after it.
+2. Library reuse: every genome of the final swarm-map (EDQD) or every expressed genome (mEDEA-fps) is
+   evaluated for one lifetime in the changed world, with no evolution: in batches of swarm size, each
+   robot running one genome of the library, on a freshly placed arena. A short last batch is filled up
+   with genomes from the library's start whose results are not counted, so the density stays the same.
+
+Nothing here writes into the run's directory: the normal outputs are the same with or without it.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from edqd._io import atomic_write_bytes, load_npz
+from edqd.config import RunConfig
+from edqd.evo import EMPTY
+from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, RUN_FILE, Run, load_state
+
+log = logging.getLogger("edqd.robustness")
+
+ADAPTATION_FILE = "adaptation.csv"
+LIBRARY_FILE = "library.csv"
+EXPERIMENT_FILE = "experiment.json"
+GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red (spec §3.3)
+ADAPTATION_COLUMNS = ("generation", "since_change", *(c for c in HISTORY_COLUMNS if c != "generation"))
+LIBRARY_COLUMNS = ("genome", "source", "cell", "fitness_before", "fitness", "tokens_group0", "tokens_group1")
+
+
+class ReplayError(RuntimeError):
+    """A final state that does not replay the run's final generation (another simulator or config)."""
+
+
+def check_group(group: object) -> int:
+    """The token group that vanishes: 0 (green) or 1 (red); a name of GROUP_NAMES is accepted too."""
+    if isinstance(group, str) and group in GROUP_NAMES:
+        return GROUP_NAMES.index(group)
+    if isinstance(group, bool) or not isinstance(group, int | np.integer) or group not in (0, 1):
+        raise ValueError(f"vanish: got {group!r}, allowed: 0, 1, {GROUP_NAMES[0]!r} or {GROUP_NAMES[1]!r}")
+    return int(group)
+
+
+def _check_generations(k: object) -> int:
+    if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
+        raise ValueError(f"generations: got {k!r}, allowed: an integer >= 1")
+    return int(k)
+
+
+# --------------------------------------------------------------------------------------------- adaptation
+def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, group: int, generations: int,
+          move_to_other: bool = False) -> pd.DataFrame:
+    """Online adaptation: evolution continues for ``generations`` lifetimes after ``group`` vanishes.
+
+    Returns one row per lifetime after the change (ADAPTATION_COLUMNS): ``generation`` continues the
+    run's numbering, ``since_change`` counts from 0 (the first lifetime in the changed world).
+
+    Raises:
+        ValueError: bad group or generations, or a final state of another treatment or seed.
+        ReplayError: the final state does not replay the run's last generation.
+        RunFileError / FileNotFoundError: a missing or unreadable final_state.pkl or history.csv.
+    """
+    group, generations = check_group(group), _check_generations(generations)
+    run_dir = Path(run_dir)
+    r = Run(config, treatment, seed)
+    load_state(r, run_dir / FINAL_STATE_FILE)
+    g_last = r.generation  # index of the run's final lifetime
+    r.step_generation()
+    r.end_lifetime()
+    _check_replay(r.history[-1], run_dir / HISTORY_FILE, g_last)
+    removed = r.swarm.remove_token_group(group, move_to_other)
+    log.info("%s seed %d: after generation %d, %d %s tokens vanish%s; %d generations of evolution follow",
+             r.treatment.name, r.seed, g_last, removed, GROUP_NAMES[group],
+             " (their count moves to the other colour)" if move_to_other else "", generations)
+    t0 = time.perf_counter()
+    r.swarm.step(r.begin_generation())
+    for k in range(1, generations):
+        r.step_generation()
+        if k % max(1, generations // 10) == 0:
+            h = r.history[-1]
+            log.info("adaptation %d/%d: generation %d mean fitness %.2f, active %d, n_occ %d; elapsed %.1fs", k,
+                     generations, h["generation"], h["mean_fitness"], h["active"], h["n_occ"],
+                     time.perf_counter() - t0)
+    r.finish()
+    rows = pd.DataFrame(r.history[g_last + 1:], columns=list(HISTORY_COLUMNS))
+    rows.insert(1, "since_change", np.arange(len(rows)))
+    assert len(rows) == generations
+    return rows[list(ADAPTATION_COLUMNS)]
+
+
+def _check_replay(row: dict[str, float], history_path: Path, generation: int) -> None:
+    """The replayed final lifetime must be the run's: same active count, n_occ and fitness."""
+    hist = pd.read_csv(history_path)
+    if len(hist) != generation + 1:
+        raise ReplayError(f"{history_path}: {len(hist)} rows, but the final state is before generation {generation}")
+    ref = hist.iloc[-1]
+    same = (int(ref["active"]) == row["active"] and int(ref["n_occ"]) == row["n_occ"]
+            and math.isclose(float(ref["mean_fitness"]), row["mean_fitness"], rel_tol=1e-5, abs_tol=1e-9))
+    if not same:
+        raise ReplayError(f"{history_path.parent}: replaying the final state gives generation {generation} with "
+                          f"active {row['active']}, n_occ {row['n_occ']}, mean fitness {row['mean_fitness']:.6g}; "
+                          f"the run had {int(ref['active'])}, {int(ref['n_occ'])}, {float(ref['mean_fitness']):.6g}. "
+                          "Was the run made by another simulator version or config?")
+
+
+# --------------------------------------------------------------------------------------------- the library
+def library(run_arrays: dict[str, np.ndarray]) -> tuple[np.ndarray, pd.DataFrame]:
+    """The genomes a swarm could fall back on: (genomes, one row per genome: source, cell, fitness_before).
+
+    EDQD: every filled cell of the final swarm-map (its best genome per cell). mEDEA-fps, which keeps no
+    map: every expressed genome, i.e. the genome of every robot active in the final lifetime. ``cell``
+    is the flat index of the 15 x 15 map (row-major); genomes are run.npz's float32 copies.
+    """
+    if str(run_arrays["treatment"]).startswith("EDQD"):
+        fit = run_arrays["swarm_map_fitness"].reshape(-1)
+        cells = np.flatnonzero(fit != EMPTY)
+        genomes = run_arrays["swarm_map_genome"].reshape(len(fit), -1)[cells]
+        meta = pd.DataFrame({"source": "swarm-map", "cell": cells, "fitness_before": fit[cells]})
+    else:
+        robots = np.flatnonzero(run_arrays["active"])
+        genomes = run_arrays["genome"][robots]
+        n_bins = run_arrays["swarm_map_fitness"].shape[-1]
+        ij = run_arrays["behaviour_cell"][robots]
+        meta = pd.DataFrame({"source": "expressed", "cell": ij[:, 0] * n_bins + ij[:, 1],
+                             "fitness_before": run_arrays["behaviour_fitness"][robots]})
+    return np.asarray(genomes, np.float64), meta
+
+
+def _batch_seed(seed: int, group: int, batch: int) -> int:
+    """A seed of its own for each batch's arena, apart from every run's streams."""
+    return int(np.random.SeedSequence((seed, 0x11B, group, batch)).generate_state(1)[0])
+
+
+def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.ndarray, group: int,
+                     move_to_other: bool = False) -> np.ndarray:
+    """Fitness and tokens per group of each genome over one lifetime in the changed world, (L, 3).
+
+    Fitness as the run defines it (``Evolution.behaviours``). Batches of ``n_robots`` genomes; the
+    last batch is filled up with genomes from the start of the library, whose results are dropped.
+    """
+    group = check_group(group)
+    n, L = config.sim.n_robots, len(genomes)
+    out = np.zeros((L, 3))
+    for b, lo in enumerate(range(0, L, n)):
+        idx = np.arange(lo, lo + n) % L
+        r = Run(config, treatment, _batch_seed(seed, group, b))
+        st = r.swarm.state
+        st.genome[:] = genomes[idx]
+        r.swarm.remove_token_group(group, move_to_other)
+        r.swarm.step(config.lifetime)
+        beh = r.end_lifetime()
+        k = min(n, L - lo)
+        out[lo:lo + k, 0] = beh.fitness[:k]
+        out[lo:lo + k, 1:] = beh.tokens[:k]
+    return out
+
+
+def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, group: int,
+                 move_to_other: bool = False) -> pd.DataFrame:
+    """The library of the run in ``run_dir``, each genome evaluated in the changed world (LIBRARY_COLUMNS)."""
+    arrays = load_npz(Path(run_dir) / RUN_FILE, ("treatment", "swarm_map_fitness", "swarm_map_genome", "active",
+                                                 "genome", "behaviour_cell", "behaviour_fitness"))
+    genomes, meta = library(arrays)
+    res = evaluate_library(config, treatment, seed, genomes, group, move_to_other)
+    meta.insert(0, "genome", np.arange(len(meta)))
+    meta["fitness"] = res[:, 0]
+    meta["tokens_group0"] = res[:, 1].astype(np.int64)
+    meta["tokens_group1"] = res[:, 2].astype(np.int64)
+    return meta[list(LIBRARY_COLUMNS)]
+
+
+# --------------------------------------------------------------------------------------------- the job
+def robustness_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, out: Path | str,
+                   group: int, generations: int, move_to_other: bool = False) -> tuple[Path, Path, Path]:
+    """One run's whole experiment for one change: out/adaptation.csv, out/library.csv and, last,
+    out/experiment.json (what was run, for the analysis), each written atomically."""
+    group, generations = check_group(group), _check_generations(generations)
+    out = Path(out)
+    t0 = time.perf_counter()
+    lib = library_rows(config, treatment, seed, run_dir, group, move_to_other)
+    log.info("library of %d genomes evaluated in %.1fs: best fitness %.1f, median %.1f", len(lib),
+             time.perf_counter() - t0, lib["fitness"].max(), lib["fitness"].median())
+    ada = adapt(config, treatment, seed, run_dir, group, generations, move_to_other)
+    paths = out / ADAPTATION_FILE, out / LIBRARY_FILE, out / EXPERIMENT_FILE
+    atomic_write_bytes(paths[1], lib.to_csv(index=False, float_format="%.6g").encode())
+    atomic_write_bytes(paths[0], ada.to_csv(index=False, float_format="%.6g").encode())
+    meta = {"treatment": treatment, "seed": int(seed), "change": GROUP_NAMES[group], "run_dir": str(run_dir),
+            "generations": generations, "move_to_other": bool(move_to_other)}
+    atomic_write_bytes(paths[2], (json.dumps(meta, indent=1) + "\n").encode())
+    log.info("done in %.1fs: %s, %s, %s", time.perf_counter() - t0, *paths)
+    return paths
+
+
+__all__ = ["adapt", "library", "evaluate_library", "library_rows", "robustness_run", "check_group", "ReplayError",
+           "GROUP_NAMES", "ADAPTATION_COLUMNS", "LIBRARY_COLUMNS", "ADAPTATION_FILE", "LIBRARY_FILE",
+           "EXPERIMENT_FILE"]
