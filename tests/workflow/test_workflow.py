@@ -104,7 +104,7 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     r = snakemake(workflow_copy, "--list-rules")
     rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()}
     rules -= {"all", "ablation"}  # targets
-    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "ablation_compare"}, r.stdout
+    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"}, r.stdout
     for rule in rules:
         assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
 
@@ -137,7 +137,8 @@ def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tm
     assert counts["simulate"] == 10
 
     def commands(out: str) -> list[str]:
-        return sorted(line for line in out.splitlines() if line.startswith("edqd run "))
+        return sorted(line.removeprefix("Shell command: ") for line in out.splitlines()
+                      if line.removeprefix("Shell command: ").startswith("edqd run "))
 
     assert len(commands(on.stdout)) == 10
     assert commands(on.stdout) == commands(off.stdout)

@@ -1,0 +1,130 @@
+"""The generated parts of docs/reproduction.md, from a finished workflow's results/ and benchmarks/.
+
+Prints Markdown: the paper's Table 3 beside ours, every pairwise conclusion of Tables 2, 4 and 5 beside ours,
+the robustness medians and verdict, and the job times from Snakemake's benchmark files. With --figures DIR
+it also writes small copies (half size) of the paper's figures and the robustness figures into DIR.
+
+    python scripts/reproduction_record.py [--root .] [--figures docs/figures] > /tmp/record.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+from pathlib import Path
+
+import pandas as pd
+
+FIGURES = ["n_occ_violin", "n_occ_generations", "expressed_map_occupancy", "expressed_map_fitness",
+           "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
+ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_violin", "library_best_violin"]
+
+
+def md_table(df: pd.DataFrame) -> str:
+    cols = [str(c) for c in df.columns]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(str(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def table3(comp: pd.DataFrame) -> str:
+    t3 = comp.loc[comp["table"].str.startswith("Table 3")].copy()
+    t3["treatment"] = t3["item"].str.split(":").str[0]
+    t3["kind"] = t3["item"].str.contains("single").map({True: "single", False: "median"})
+    wide = t3.pivot_table(index="treatment", columns="kind", values=["paper", "ours"], aggfunc="first", sort=False)
+    out = pd.DataFrame({
+        "treatment": wide.index,
+        "paper: single run": wide[("paper", "single")].to_numpy(),
+        "ours: drawn run (seed 0)": wide[("ours", "single")].to_numpy(),
+        "paper: median of 30": wide[("paper", "median")].to_numpy(),
+        "ours: median of 30": wide[("ours", "median")].to_numpy(),
+    })
+    return md_table(out)
+
+
+def pairs(comp: pd.DataFrame) -> str:
+    rows = comp.loc[~comp["table"].str.startswith("Table 3")].copy()
+    rows["agree"] = rows["agree"].map({"yes": "✓", "no": "✗"}).fillna("")
+    parts = []
+    for table, sub in rows.groupby("table", sort=False):
+        n, k = len(sub), int((sub["agree"] == "✓").sum())
+        parts.append(f"**{table}**: {k} of {n} conclusions agree.\n\n"
+                     + md_table(sub[["item", "paper", "ours", "agree"]].rename(
+                         columns={"item": "pair", "paper": "paper", "ours": "ours", "agree": "agree"})))
+    return "\n\n".join(parts)
+
+
+def robustness(root: Path) -> str:
+    m = pd.read_csv(root / "results/robustness/metrics.csv")
+    cols = {"relative_fitness_after_change": "fitness after / before", "recovery_generations": "generations to recover",
+            "recovered": "runs recovered", "fitness_auc": "area under curve (1 = no loss)",
+            "library_best_fitness": "library best fitness", "library_above_median": "library genomes above median"}
+    g = m.groupby(["change", "treatment"], sort=False)
+    out = g[list(cols)].median().reset_index()
+    out["recovered"] = g["recovered"].sum().to_numpy().astype(int)
+    out["recovered"] = [f"{r}/{n}" for r, n in zip(out["recovered"], g.size().to_numpy(), strict=True)]
+    for c in ("relative_fitness_after_change", "fitness_auc"):
+        out[c] = out[c].map(lambda x: f"{x:.2f}")
+    for c in ("recovery_generations", "library_best_fitness", "library_above_median"):
+        out[c] = out[c].map(lambda x: f"{x:g}")
+    summary = (root / "results/robustness/summary.html").read_text()
+    para = re.search(r"<h4>Result</h4><p>(.*?)</p>", summary, re.S)
+    text = para.group(1).replace("&#x27;", "'") if para else ""
+    return md_table(out.rename(columns={"change": "vanished", **cols})) + "\n\n> " + text
+
+
+def timings(root: Path) -> str:
+    rows = []
+    for f in sorted((root / "benchmarks").rglob("*.tsv")):
+        rel = f.relative_to(root / "benchmarks").parts
+        rule = rel[0] if rel[0] not in ("workflow",) else Path(rel[1]).stem if len(rel) == 2 else rel[1]
+        if rel[0] == "ablation":
+            continue
+        s = pd.read_csv(f, sep="\t")
+        rows.append({"rule": rule, "s": float(s["s"].iloc[0]), "max_rss_mb": float(s["max_rss"].iloc[0])})
+    df = pd.DataFrame(rows)
+    agg = df.groupby("rule", sort=False).agg(jobs=("s", "size"), total_s=("s", "sum"), median_s=("s", "median"),
+                                             max_s=("s", "max"), max_rss_mb=("max_rss_mb", "max"))
+    agg = agg.sort_values("total_s", ascending=False).reset_index()
+    for c in ("total_s", "median_s", "max_s", "max_rss_mb"):
+        agg[c] = agg[c].map(lambda x: f"{x:.1f}")
+    return md_table(agg)
+
+
+def small_figures(root: Path, dest: Path) -> list[Path]:
+    from PIL import Image
+
+    dest.mkdir(parents=True, exist_ok=True)
+    written = []
+    for folder, names, prefix in (("results/figures", FIGURES, "full_"),
+                                  ("results/robustness", ROBUSTNESS_FIGURES, "full_robustness_")):
+        for name in names:
+            src = root / folder / f"{name}.png"
+            if not src.exists():
+                continue
+            im = Image.open(src)
+            im = im.resize((im.width // 2, im.height // 2), Image.LANCZOS)
+            out = dest / f"{prefix}{name}.png"
+            im.save(out, optimize=True)
+            written.append(out)
+    return written
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--root", type=Path, default=Path("."))
+    ap.add_argument("--figures", type=Path, default=None)
+    args = ap.parse_args()
+    comp = pd.read_csv(args.root / "results/tables/paper_comparison.csv")
+    print("## Table 3 (numBehaviours): n_occ\n\n" + table3(comp) + "\n")
+    print("## The pairwise conclusions (Tables 2, 4, 5)\n\n" + pairs(comp) + "\n")
+    if (args.root / "results/robustness/metrics.csv").exists():
+        print("## Robustness\n\n" + robustness(args.root) + "\n")
+    print("## Job times (benchmarks/)\n\n" + timings(args.root) + "\n")
+    if args.figures:
+        for p in small_figures(args.root, args.figures):
+            print(f"<!-- wrote {p} -->")
+
+
+if __name__ == "__main__":
+    main()
