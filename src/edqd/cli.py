@@ -316,14 +316,13 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
 def _robustness_settings(args: argparse.Namespace) -> dict:
     """The analysis settings plus the robustness ones (recovery_fraction, baseline_window, ...), checked."""
-    raw = json.loads(args.config_json) if args.config_json else {}
-    s = _analysis_settings(args)
+    s = _analysis_settings(args)  # keeps every other key of --config-json as given
     for key, lo, default in (("baseline_window", 1, 10), ("plot_before", 0, 50), ("dpi", 10, 200)):
-        v = raw.get(key, default)
+        v = s.get(key, default)
         if isinstance(v, bool) or not isinstance(v, int) or v < lo:
             raise ConfigFileError(f"{key}: got {v!r}, allowed: an integer >= {lo}")
         s[key] = v
-    f = raw.get("recovery_fraction", 0.9)
+    f = s.get("recovery_fraction", 0.9)
     if isinstance(f, bool) or not isinstance(f, int | float) or not 0 < f <= 1:
         raise ConfigFileError(f"recovery_fraction: got {f!r}, allowed: a number in (0, 1]")
     s["recovery_fraction"] = float(f)
@@ -348,8 +347,7 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
         jobs.append((meta["treatment"], meta["seed"], meta["change"], Path(meta["run_dir"]), d))
     metrics, curves = collect(jobs, s["recovery_fraction"], s["baseline_window"], s["plot_before"])
     stats = robustness_stats(metrics, s["treatments"], s["alpha"])
-    settings = {**s, "generations": s.get("generations"), "seeds": s.get("seeds"),
-                "robustness_generations": int(metrics["horizon"].max()) if len(metrics) else 0,
+    settings = {**s, "robustness_generations": int(metrics["horizon"].max()) if len(metrics) else 0,
                 "move_to_other": bool(s.get("move_to_other", False))}
     for name, path in out.items():
         if name in ("metrics", "curves", "stats"):
