@@ -2,7 +2,7 @@
 
 Metrics (paper §5; definitions and interpretations in docs/metrics.md):
     EMPTY, N_BINS               the empty-cell sentinel (-1.0) and bins per dimension (15)
-    expressed_map               map of the behaviours expressed by the active robots (Figs. 4-6)
+    expressed_map               map of the behaviours expressed by the active robots (Figs. 4, 6)
     n_occ                       number of distinct cells they occupy (Fig. 3, Tables 2-3)
     swarm_map                   cell-wise best over all LocalMaps of a run (Fig. 8)
     optimum                     best fitness per cell over every map of every run (§5.2)

@@ -83,7 +83,7 @@ def _as_cells(cells: object, active: object, n_bins: int) -> tuple[np.ndarray, n
 def expressed_map(
     cells: np.ndarray, fitness: np.ndarray, active: np.ndarray, n_bins: int = N_BINS
 ) -> np.ndarray:
-    """Map of the behaviours the active robots express at the end of a run (paper §5.1, Fig. 4-6).
+    """Map of the behaviours the active robots express at the end of a run (paper §5.1, Figs. 4 and 6).
 
     Each active robot's last executed behaviour is placed in its cell with the paper's MAP-Elites update
     (Alg. 2: a strictly higher fitness replaces the occupant), so a cell holds the highest fitness of the
