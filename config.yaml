@@ -1,5 +1,5 @@
 # edqd-repro: every parameter of the paper's experiment (Hart, Steyven, Paechter, GECCO 2018).
-# Defaults reproduce the authors' code (../shared/spec/authors-code.md); switches named Qn select the
+# Defaults reproduce the authors' code (docs/authors-code.md); switches named Qn select the
 # paper's reading instead (docs/fidelity.md). Presets below change a few values:
 #   snakemake --workflow-profile workflow/profiles/default --config preset=smoke   (tiny, CI)
 #   snakemake --workflow-profile workflow/profiles/default --config preset=quick   (full swarm, fewer generations)
@@ -10,7 +10,7 @@ preset: paper
 # The world (edqd.sim.SimConfig); every key and its default is listed in docs/fidelity.md.
 sim:
   n_robots: 200
-  arena_radius: 479.5            # equivalent radius of the authors' circular arena image (spec §3.1)
+  arena_radius: 479.5            # equivalent radius of the authors' circular arena image (authors-code §3.1)
   token_counts: [150, 150]       # group 0 (displayed green), group 1 (red)
   token_distribution: gaussian_polar   # Q27; uniform_disc is the paper's "uniformly distributed"
   sensor_range: 16

@@ -1,4 +1,4 @@
-"""Bad input is refused before any work, naming the field and the value (design.md); the `edqd` command."""
+"""Bad input is refused before any work, naming the field and the value; the `edqd` command."""
 
 from __future__ import annotations
 

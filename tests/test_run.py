@@ -1,4 +1,4 @@
-"""The run driver (edqd.run): determinism, checkpoints and resume, the two output files (design.md)."""
+"""The run driver (edqd.run): determinism, checkpoints and resume, the two output files."""
 
 from __future__ import annotations
 

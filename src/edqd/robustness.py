@@ -37,7 +37,7 @@ log = logging.getLogger("edqd.robustness")
 ADAPTATION_FILE = "adaptation.csv"
 LIBRARY_FILE = "library.csv"
 EXPERIMENT_FILE = "experiment.json"
-GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red (spec §3.3)
+GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red (authors-code §1, Q22)
 ADAPTATION_COLUMNS = ("generation", "since_change", *(c for c in HISTORY_COLUMNS if c != "generation"))
 LIBRARY_COLUMNS = ("genome", "source", "cell", "fitness_before", "fitness", "tokens_group0", "tokens_group1")
 

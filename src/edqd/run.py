@@ -1,6 +1,6 @@
 """One run: (config, treatment, seed) -> run.npz + history.csv, resumable, identical bytes every time.
 
-The generation loop follows spec §9. Generation 0 is iterations 0..lifetime-1. Every later
+The generation loop follows authors-code §9. Generation 0 is iterations 0..lifetime-1. Every later
 generation starts with a boundary iteration, split in the middle: the simulator's token step,
 update order and token collection; then every robot's LocalMap insert and, robot by robot in that
 order, selection and variation; then the simulator's controllers and moves. After the last
@@ -59,7 +59,7 @@ class Run:
 
     # ------------------------------------------------------------------ the generation loop
     def end_lifetime(self) -> Behaviours:
-        """First half of a boundary: collection, then every robot's insert (spec §9 step 3).
+        """First half of a boundary: collection, then every robot's insert (authors-code §9 step 3).
 
         Appends the ended lifetime's history row and returns its behaviours. Between this and
         ``begin_generation`` the world may be changed (the robustness experiment removes a colour).
@@ -74,7 +74,7 @@ class Run:
         return b
 
     def step_generation(self) -> None:
-        """Run one more generation: for g >= 1 its boundary first (spec §9), then the lifetime."""
+        """Run one more generation: for g >= 1 its boundary first (authors-code §9), then the lifetime."""
         self.swarm.step(self.start_generation())
 
     def start_generation(self) -> int:
@@ -294,7 +294,7 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
 
 
 def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
-    """history.csv and run.npz of the design's run contract (design.md)."""
+    """history.csv and run.npz, the two output files of a run (README, "One run")."""
     hist = pd.DataFrame(r.history, columns=list(HISTORY_COLUMNS))
     atomic_write_bytes(out / HISTORY_FILE, hist.to_csv(index=False, float_format="%.6g").encode())
     ev, st = r.evolution, r.swarm.state

@@ -17,7 +17,7 @@ B = 15
 
 def _make_run(treatment: str, seed: int, *, localmaps=None, cells=None, fitness=None, active=None,
              generations: int = 3) -> dict[str, np.ndarray]:
-    """A run's arrays as run.npz holds them (design.md), 3 robots unless given, every map empty unless given.
+    """A run's arrays as run.npz holds them, 3 robots unless given, every map empty unless given.
 
     ``localmaps`` is a list of (robot, i, j, fitness); the swarm-map is their cell-wise best.
     """

@@ -1,9 +1,10 @@
 """The paper's published numbers (edqd.analysis._paper) against the paper's LaTeX source, where it is available.
 
-The source lives in the shared folder beside the repository (shared/paper/edqd-gecco2018.tex); without it the
-comparison is skipped and only the tables' shapes are checked.
+The source (edqd-gecco2018.tex) is not part of the repository: set EDQD_PAPER_TEX to its path to check every entry;
+without it the comparison is skipped and only the tables' shapes are checked.
 """
 
+import os
 import re
 from itertools import combinations
 from pathlib import Path
@@ -13,10 +14,8 @@ import pytest
 from edqd.analysis import TREATMENTS
 from edqd.analysis._paper import NUM_BEHAVIOURS, PAIRWISE_TABLES, PRECISION_LM, SWARM_P, UNIQ_B
 
-ROOT = Path(__file__).resolve().parents[2]
-CANDIDATES = [ROOT.parent / "shared" / "paper" / "edqd-gecco2018.tex", ROOT / "shared" / "paper" / "edqd-gecco2018.tex"]
-TEX = next((p for p in CANDIDATES if p.exists()), None)
-needs_tex = pytest.mark.skipif(TEX is None, reason="the paper's LaTeX source (shared/paper) is not here")
+TEX = Path(os.environ["EDQD_PAPER_TEX"]) if os.environ.get("EDQD_PAPER_TEX") else None
+needs_tex = pytest.mark.skipif(TEX is None, reason="EDQD_PAPER_TEX (the paper's LaTeX source) is not set")
 
 CELL = re.compile(r"\$([<>=])\$\s*(\\textbf\{)?([0-9.]+e[-+][0-9]+)")
 

@@ -1,4 +1,4 @@
-"""Tests of the map archive: descriptor and binning (spec §10), insert (§11), merge (§12), select (§13.2)."""
+"""Tests of the map archive: descriptor and binning (authors-code §10), insert (§11), merge (§12), select (§13.2)."""
 
 import math
 
@@ -57,7 +57,7 @@ def maps_with_one_elite(tie_mode: int = TIE_MISSCALED) -> tuple[LocalMaps, tuple
 
 def insert_via(how: str, maps: LocalMaps, r: int, f: float, p: tuple[float, float], genome: np.ndarray,
                sigma: float, rid: int, bd: int, eps: float = 1.0, tie_mode: int = TIE_MISSCALED) -> bool:
-    """Insert through one of the three insert paths (the twins must agree, style 1.3)."""
+    """Insert through one of the three insert paths (the twins must agree)."""
     if how == "one":
         return insert_one(maps, r, f, p, genome, sigma, rid, bd, eps, tie_mode)
     if how == "entry":
@@ -137,7 +137,7 @@ def test_copy_is_independent():
 
 
 # --------------------------------------------------------------------------------------------------
-# behaviour descriptor and binning (spec §10, Q19, Q20)
+# behaviour descriptor and binning (authors-code §10, Q19, Q20)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -196,7 +196,7 @@ def test_distance_above_14_is_moved_to_14_5_still_bin_14():
 
 
 def test_distance_ratio_above_one_clamps_to_bin_14():
-    # end-position normaliser: start at the rim, end at the centre (spec §10.2)
+    # end-position normaliser: start at the rim, end at the centre (authors-code §10.2)
     _, p1 = descriptor_position(1, 1, 959, 500.0)
     assert p1 == 14.5
     assert cell_of(0.0, p1)[1] == 14
@@ -243,7 +243,7 @@ def test_descriptor_positions_match_scalar_and_stay_in_range(rows, scale):
 
 
 # --------------------------------------------------------------------------------------------------
-# tie-break (spec §11, Q3)
+# tie-break (authors-code §11, Q3)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -283,7 +283,7 @@ def test_tiebreak_matches_single_precision_reference(p0, p1):
 
 
 # --------------------------------------------------------------------------------------------------
-# insert (spec §11, Q4), each rule through all three insert paths
+# insert (authors-code §11, Q4), each rule through all three insert paths
 # --------------------------------------------------------------------------------------------------
 
 
@@ -414,7 +414,7 @@ def test_insert_all_puts_each_candidate_in_its_own_map():
 
 
 # --------------------------------------------------------------------------------------------------
-# merge (spec §12, Q5)
+# merge (authors-code §12, Q5)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -528,7 +528,7 @@ def test_coverage_and_qd_score_per_map():
 
 
 # --------------------------------------------------------------------------------------------------
-# selection (spec §13.2)
+# selection (authors-code §13.2)
 # --------------------------------------------------------------------------------------------------
 
 

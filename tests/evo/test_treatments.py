@@ -1,4 +1,4 @@
-"""The five treatments at the generation boundary (spec §9, §13-§15; quirks Q1, Q9, Q11, Q12, Q14-Q16).
+"""The five treatments at the generation boundary (authors-code §9, §13-§15; quirks Q1, Q9, Q11, Q12, Q14-Q16).
 
 Most tests drive ``Evolution.select`` directly on hand-made contact matrices and maps. Every
 parent genome is a constant vector (all genes equal to a label value) and mutation is tiny
@@ -100,7 +100,7 @@ def frac(xs, value) -> float:
 
 
 # --------------------------------------------------------------------------------------------------
-# EDQD-R: one received map, then one of its filled cells (spec §13.2)
+# EDQD-R: one received map, then one of its filled cells (authors-code §13.2)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -141,7 +141,7 @@ def test_r_can_pick_an_entry_that_a_merge_would_hide():
 
 
 # --------------------------------------------------------------------------------------------------
-# EDQD-M1: a fresh merged map every generation (spec §13.3)
+# EDQD-M1: a fresh merged map every generation (authors-code §13.3)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -182,7 +182,7 @@ def test_m1_keeps_no_map_between_generations():
 
 
 # --------------------------------------------------------------------------------------------------
-# EDQD-M2: the persistent MemoryMap (spec §13.4, Q14)
+# EDQD-M2: the persistent MemoryMap (authors-code §13.4, Q14)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -262,7 +262,7 @@ def test_paper_m3_has_no_memory_map_to_keep_a_robot_active():
 
 
 # --------------------------------------------------------------------------------------------------
-# EDQD-M3: the MemoryMap joins the LocalMap after selection (spec §13.5, Q15, Q16)
+# EDQD-M3: the MemoryMap joins the LocalMap after selection (authors-code §13.5, Q15, Q16)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -329,7 +329,7 @@ def test_m3_selection_is_sequential_in_the_update_order(order, can_get_b):
 
 
 # --------------------------------------------------------------------------------------------------
-# mEDEA-fps: fitness-proportionate choice among the received genomes (spec §13.7, Q12)
+# mEDEA-fps: fitness-proportionate choice among the received genomes (authors-code §13.7, Q12)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -384,16 +384,16 @@ def test_fps_child_sigma_comes_from_the_chosen_sender():
     ev.sigma[:] = [0.01, 0.3, 0.2]
     o = select(ev, 3, [(1, 0)], fit={(0, 1): 2.0}, genome=_sender_genomes(3, {1: A}))
     assert o.active[0]
-    assert ev.sigma[0] == pytest.approx(0.3)  # sigma travels with the genome (spec §14)
+    assert ev.sigma[0] == pytest.approx(0.3)  # sigma travels with the genome (authors-code §14)
 
 
 # --------------------------------------------------------------------------------------------------
-# inactive robots and re-activation (spec §9 step 4, §15, Q9, Q11)
+# inactive robots and re-activation (authors-code §9 step 4, §15, Q9, Q11)
 # --------------------------------------------------------------------------------------------------
 
 
 def _on_init_grid(g: np.ndarray) -> bool:
-    """Values of the authors' initial weights: k / 400 - 1, k in 0..799 (spec §14)."""
+    """Values of the authors' initial weights: k / 400 - 1, k in 0..799 (authors-code §14)."""
     k = (g + 1.0) * 400.0
     return bool(np.all(np.abs(k - np.round(k)) < 1e-9) and np.all(g >= -1.0) and np.all(g < 1.0))
 
@@ -463,7 +463,7 @@ def test_received_map_that_is_empty_gives_nothing_to_select():
 
 
 # --------------------------------------------------------------------------------------------------
-# the LocalMap insert at the boundary (spec §9 step 3, §11, Q9)
+# the LocalMap insert at the boundary (authors-code §9 step 3, §11, Q9)
 # --------------------------------------------------------------------------------------------------
 
 

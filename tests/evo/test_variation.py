@@ -1,4 +1,4 @@
-"""Tests of variation: sigma update (spec §14, Q24), reflection (Q34), mutation, initial weights (Q33)."""
+"""Tests of variation: sigma update (authors-code §14, Q24), reflection (Q34), mutation, initial weights (Q33)."""
 
 import numpy as np
 import pytest
@@ -32,7 +32,7 @@ def authors_sigma(sigma: float, rng: np.random.Generator) -> float:
 
 
 # --------------------------------------------------------------------------------------------------
-# reflect (spec §14, Q34)
+# reflect (authors-code §14, Q34)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -66,7 +66,7 @@ def test_reflect_stays_in_range_is_odd_and_has_period_4(v):
 
 
 # --------------------------------------------------------------------------------------------------
-# sigma update (spec §14, Q24)
+# sigma update (authors-code §14, Q24)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -112,7 +112,7 @@ def test_update_sigma_draws_one_integer_when_unchanged():
 
 
 # --------------------------------------------------------------------------------------------------
-# mutation (spec §14, Q34)
+# mutation (authors-code §14, Q34)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -166,7 +166,7 @@ def test_mode_codes():
 
 
 # --------------------------------------------------------------------------------------------------
-# initial weights (spec §14, Q33)
+# initial weights (authors-code §14, Q33)
 # --------------------------------------------------------------------------------------------------
 
 

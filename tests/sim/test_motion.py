@@ -1,4 +1,4 @@
-"""Dynamics and collisions (spec §6) and radio contacts (spec §8)."""
+"""Dynamics and collisions (authors-code §6) and radio contacts (authors-code §8)."""
 
 from __future__ import annotations
 

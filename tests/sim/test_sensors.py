@@ -1,4 +1,4 @@
-"""Proximity and ground sensors on scenes whose readings can be computed by hand (spec §4, §5.1)."""
+"""Proximity and ground sensors on scenes whose readings can be computed by hand (authors-code §4, §5.1)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Token collection and respawn (spec §3.5, §7)."""
+"""Token collection and respawn (authors-code §3.5, §7)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """The Snakemake workflow: formatting and lint, job counts of the presets, config errors, the smoke preset end to
-end with its report, and what reruns after an edit of the package (style.md 3.7, 3.8).
+end with its report, and what reruns after an edit of the package.
 
 The workflow runs in a copy (Snakefile, config.yaml, workflow/ and src/edqd for the source hashes) under a
 temporary directory, so the tests never touch results/ of the working tree, and a test may edit the copy's

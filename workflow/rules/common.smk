@@ -1,4 +1,4 @@
-# Helpers of the workflow (style.md 3.2): the preset merge, validation, wildcard constraints, the
+# Helpers of the workflow: the preset merge, validation, wildcard constraints, the
 # per-step config and source hashes (params), and the target list. Rule files hold only rules.
 import copy
 import hashlib
@@ -125,7 +125,7 @@ Path("reports").mkdir(exist_ok=True)
 
 
 # ---------------------------------------------------------------------------------------------------
-# params: the config each step reads, and a hash of the sources it runs (style.md 3.7)
+# params: the config each step reads, and a hash of the sources it runs (an edit reruns it)
 # ---------------------------------------------------------------------------------------------------
 ANALYSIS_COMMON = ["analysis/__init__.py", "analysis/_names.py", "cli.py", "_io.py"]
 # What each step runs, under src/edqd (a folder: every .py file in it).

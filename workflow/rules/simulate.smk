@@ -1,4 +1,4 @@
-# One run of one treatment and seed (edqd run): run.npz and history.csv (design.md, "Run output"), and
+# One run of one treatment and seed (edqd run): run.npz and history.csv (README, "One run"), and
 # final_state.pkl, the state before the final generation, from which the robustness experiment and the
 # report's animations replay the final lifetime exactly.
 # {arm} is empty for the main workflow and ablation/{reading}/ for the fidelity ablation (common.smk).

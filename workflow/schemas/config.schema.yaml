@@ -206,7 +206,7 @@ properties:
     type: object
     default: {}
     additionalProperties: false
-    description: The world (edqd.sim.SimConfig; spec §1, §3-8). Unset keys take SimConfig's defaults.
+    description: The world (edqd.sim.SimConfig; authors-code §1, §3-8). Unset keys take SimConfig's defaults.
     properties:
       n_robots: {type: integer, minimum: 1, description: "Swarm size (paper: 200)."}
       world_size: {type: number, exclusiveMinimum: 0, description: "Side of the square world in px (1000)."}
@@ -215,14 +215,14 @@ properties:
       arena_radius:
         type: number
         exclusiveMinimum: 0
-        description: "Radius of the free disc (px; 479.5, the paper's 956 px diameter, spec §3.1)."
-      robot_radius: {type: number, exclusiveMinimum: 0, description: "Robot body radius (px; spec §3.3)."}
+        description: "Radius of the free disc (px; 479.5, the paper's 956 px diameter, authors-code §3.1)."
+      robot_radius: {type: number, exclusiveMinimum: 0, description: "Robot body radius (px; authors-code §3.3)."}
       robot_init_area:
         type: array
         items: {type: number}
         minItems: 4
         maxItems: 4
-        description: "Box (x, y, width, height) of the robots' start positions (spec §3.4)."
+        description: "Box (x, y, width, height) of the robots' start positions (authors-code §3.4)."
       robot_init_min_gap: {type: number, minimum: 0, description: "Smallest gap between two start positions (px)."}
       placement_max_trials: {type: integer, minimum: 1, description: "Placement attempts per object."}
       token_counts:
@@ -266,14 +266,14 @@ properties:
         type: array
         minItems: 1
         items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
-        description: "(forward, right) origin of each sensor ray (px; spec §4.1)."
+        description: "(forward, right) origin of each sensor ray (px; authors-code §4.1)."
       sensor_angles:
-        {type: array, minItems: 1, items: {type: number}, description: "Angle of each ray (degrees; spec §4.1)."}
+        {type: array, minItems: 1, items: {type: number}, description: "Ray angles (degrees; authors-code §4.1)."}
   evo:
     type: object
     default: {}
     additionalProperties: false
-    description: Evolution (edqd.evo.EvoConfig; spec §10-15). Unset keys take EvoConfig's defaults.
+    description: Evolution (edqd.evo.EvoConfig; authors-code §10-15). Unset keys take EvoConfig's defaults.
     properties:
       n_bins: {type: integer, minimum: 2, description: "Bins per feature (paper: 15, so 225 cells)."}
       insert_fit_epsilon: {type: number, minimum: 0, description: "Q4 gEDQDFitEpsilon; the paper's reading is 0."}

@@ -1,7 +1,7 @@
 """From finished runs to the workflow's tables of numbers: the experiment's optimum and per-run metrics.
 
 The workflow's ``optimum`` and ``metrics`` rules call these through ``edqd optimum`` and ``edqd metrics``.
-Everything is computed from the stored arrays of each run (design.md, "Run output"); the definitions are
+Everything is computed from the stored arrays of each run (run.npz; README, "One run"); the definitions are
 in docs/metrics.md. A missing, truncated or incomplete run file raises :class:`edqd._io.RunFileError`
 naming the file.
 

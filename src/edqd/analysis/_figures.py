@@ -12,7 +12,7 @@ Each figure matches one of the paper's (Results section; the paper's LaTeX label
 
 The workflow's ``figures`` rule calls :func:`write_figures` through ``edqd figures``; a file's name says
 which figure it holds and its suffix the format. Map axes are the paper's two traits in their own units,
-with the authors' bin edges (bin 14 is half as wide with the 14.5 scale, spec §10, quirk Q19).
+with the authors' bin edges (bin 14 is half as wide with the 14.5 scale, authors-code §10, quirk Q19).
 """
 
 from __future__ import annotations

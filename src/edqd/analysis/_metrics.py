@@ -1,6 +1,6 @@
 """Per-run metrics of the paper's Results section: n_occ, precision, swarm-map, optimum, coverage, QD-score.
 
-Every function is pure and reads the stored arrays of a run (design.md, "Run output"): a map is a fitness
+Every function is pure and reads the stored arrays of a run (run.npz; README, "One run"): a map is a fitness
 array of shape ``(..., n_bins, n_bins)`` where an empty cell holds ``EMPTY`` (-1.0) and a filled cell holds
 its elite's fitness (a token count, >= 0). Interpretations of the paper are listed in docs/metrics.md.
 """
@@ -87,7 +87,7 @@ def expressed_map(
 
     Each active robot's last executed behaviour is placed in its cell with the paper's MAP-Elites update
     (Alg. 2: a strictly higher fitness replaces the occupant), so a cell holds the highest fitness of the
-    robots in it. The authors' epsilon rule (spec §11, Q4) is a quirk of the simulator's LocalMap insert,
+    robots in it. The authors' epsilon rule (authors-code §11, Q4) is a quirk of the simulator's LocalMap insert,
     not of the analysis. Inactive robots are left out (paper footnote: they hold no genome). The paper
     also uses this map as the "map-archive" of mEDEA-fps for precision (Figs. 7b and 9b).
 
@@ -152,7 +152,7 @@ def n_occ(cells: np.ndarray, active: np.ndarray, n_bins: int = N_BINS) -> int:
 def swarm_map(localmaps_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
     """Swarm-map: the merge of every robot's LocalMap, i.e. the cell-wise best fitness (paper §5.3, Fig. 8).
 
-    Merging (paper Alg. 3; spec §12, no epsilon) keeps the strictly fitter entry, so the merged fitness is
+    Merging (paper Alg. 3; authors-code §12, no epsilon) keeps the strictly fitter entry, so the merged fitness is
     the maximum over robots. Every robot's map counts, active or not: the paper collates "the LocalMaps
     held by the 200 individual robots". Use it to check a stored swarm-map.
 
@@ -272,7 +272,7 @@ def median_localmap_precision(
     """Median over robots of the precision of each robot's LocalMap: one value per run (paper §5.2, Fig. 7a).
 
     The paper takes "the median precision of the 200 local-maps", so by default every robot's LocalMap
-    counts, inactive robots included (their LocalMaps still exist, spec §15). Pass ``active`` to restrict
+    counts, inactive robots included (their LocalMaps still exist, authors-code §15). Pass ``active`` to restrict
     the median to active robots. A LocalMap with no filled cell has no precision and is left out.
 
     Args:
@@ -323,7 +323,7 @@ def coverage(map_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray | floa
 def qd_score(map_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray | float:
     """QD-score: the sum of fitness over the map's filled cells (Pugh et al. 2016; logged in history.csv).
 
-    Not a metric of the paper; the project logs it per generation (design.md). Fitness is a token count
+    Not a metric of the paper; the project logs it per generation (history.csv). Fitness is a token count
     (>= 0), so no offset is needed; an empty map scores 0.
 
     Args:

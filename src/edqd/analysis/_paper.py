@@ -1,6 +1,6 @@
 """The paper's published numbers (Hart, Steyven & Paechter, GECCO 2018), for the report's comparison table.
 
-Transcribed by hand from the LaTeX source (shared/paper/edqd-gecco2018.tex, section "Results");
+Transcribed by hand from the paper's LaTeX source (edqd-gecco2018.tex, section "Results");
 tests/analysis/test_paper.py parses the same tables from the source where it is available and checks
 every entry. Pairs read "row <direction> column", as in the paper's tables.
 

@@ -1,18 +1,18 @@
-"""EDQD's evolutionary machinery: the map archive and variation (spec §10-14).
+"""EDQD's evolutionary machinery: the map archive and variation (authors-code §10-14).
 
-Import these names from ``edqd.evo``, never from the private modules (style 1.1).
+Import these names from ``edqd.evo``, never from the private modules.
 
 Map storage (``_archive``):
     LocalMaps                  every robot's LocalMap as one structure of arrays (R, B, B, ...)
     EMPTY, N_BINS, FIELDS      empty-cell fitness sentinel, bins per dimension, field order
 
-Behaviour descriptor and binning (spec §10, quirks Q19-Q21):
+Behaviour descriptor and binning (authors-code §10, quirks Q19-Q21):
     token_ratio                feature 0, n0 / (n0 + n1); 0.5 for no token
     descriptor_position(s)     scaled features (p0, p1) with the authors' 14.5 scale and clamps
     cell_of                    (floor(p0), floor(p1)) clamped to the grid
     BIN_SCALE_AUTHORS          14.5
 
-Insert, merge, select (spec §11-13, quirks Q3-Q5):
+Insert, merge, select (authors-code §11-13, quirks Q3-Q5):
     tiebreak                   "misscaled" (authors) or "cell_centre" (paper) tie-break value
     TIE_MISSCALED, TIE_CELL_CENTRE, TIE_BREAK_MODES, tie_mode_code
     insert_one                 readable single insert (plain Python)
@@ -22,12 +22,12 @@ Insert, merge, select (spec §11-13, quirks Q3-Q5):
     select_filled_cell         uniform pick among filled cells by rejection (Numba)
     swarm_map, coverage, qd_score, n_occupied
 
-Treatments and the generation boundary (``_config``, ``_evolution``, ``_boundary``; spec §9, §13-15):
+Treatments and the generation boundary (``_config``, ``_evolution``, ``_boundary``; authors-code §9, §13-15):
     TREATMENTS, Treatment, treatment    the five treatments' keys (EDQD-R/M1/M2/M3, mEDEA-fps)
     EvoConfig, EvoConfigError           evolution parameters and quirk switches, validated
     Evolution, Behaviours               one run's maps and state; insert and select at a boundary
 
-Variation (``_variation``; spec §14, quirks Q24, Q33, Q34):
+Variation (``_variation``; authors-code §14, quirks Q24, Q33, Q34):
     update_sigma, reflect, mutate, vary, init_weights
     BOUNDS_REFLECT, BOUNDS_CLIP, MUTATION_BOUNDS_MODES, bounds_mode_code
     INIT_DISCRETE_800, INIT_UNIFORM, INIT_WEIGHTS_MODES, init_mode_code

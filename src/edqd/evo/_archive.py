@@ -1,13 +1,13 @@
-"""The map archive: behaviour descriptor, binning, LocalMap insert, merge, selection (spec §10-13).
+"""The map archive: behaviour descriptor, binning, LocalMap insert, merge, selection (authors-code §10-13).
 
 One concept, one home: every robot's LocalMap is a row of one structure of arrays
 (:class:`LocalMaps`), the cell of an entry is always ``cell_of(position)``, and a cell is empty
-exactly when its fitness is :data:`EMPTY` (style 1.2). A single map (a MemoryMap, the merged map
+exactly when its fitness is :data:`EMPTY`. A single map (a MemoryMap, the merged map
 of EDQD-M1, the swarm-map) is a :class:`LocalMaps` with one row.
 
 The Numba kernels take the raw field arrays in :data:`FIELDS` order, so a caller writes
 ``insert_entry(*maps.arrays(), r, ...)`` and ``merge_row(*dst.arrays(), i, *src.arrays(), j)``.
-Kernels trust their inputs; the plain-Python functions validate them (style 1.5).
+Kernels trust their inputs; the plain-Python functions validate them.
 """
 
 from __future__ import annotations
@@ -46,13 +46,13 @@ __all__ = [
 ]
 
 EMPTY = -1.0
-"""Fitness of an empty cell, as in the authors' code (spec §11). Real fitness is a token count >= 0."""
+"""Fitness of an empty cell, as in the authors' code (authors-code §11). Real fitness is a token count >= 0."""
 
 N_BINS = 15
-"""Intervals per feature dimension, ``gEDQDNbOfIntervals`` (spec §1): 15 x 15 = 225 cells."""
+"""Intervals per feature dimension, ``gEDQDNbOfIntervals`` (authors-code §1): 15 x 15 = 225 cells."""
 
 BIN_SCALE_AUTHORS = N_BINS - 0.5
-"""The authors' feature scale N - 0.5 = 14.5 (spec §10, quirk Q19). The paper's reading is N = 15."""
+"""The authors' feature scale N - 0.5 = 14.5 (authors-code §10, quirk Q19). The paper's reading is N = 15."""
 
 TIE_MISSCALED = 0
 """Tie-break as the authors' code computes it: distance to the nearest multiple of 1/14 (Q3)."""
@@ -82,7 +82,7 @@ def tie_mode_code(name: str) -> int:
 
 @dataclass(frozen=True, slots=True)
 class LocalMaps:
-    """Every robot's LocalMap; ``[r, i, j]`` is robot r's elite in cell (i, j) (spec §10-11).
+    """Every robot's LocalMap; ``[r, i, j]`` is robot r's elite in cell (i, j) (authors-code §10-11).
 
     Shapes use R = number of maps (robots), B = bins per dimension, G = genome length. An empty cell
     has ``fitness == EMPTY``; its other fields hold the fill values of :meth:`empty` (position 0,
@@ -91,9 +91,9 @@ class LocalMaps:
 
     Attributes:
         fitness: (R, B, B) float32, the fitness recorded by the robot that ran the genome.
-        position: (R, B, B, 2) float32, the scaled features (p0, p1) in [0, bin_scale] (spec §10.3).
+        position: (R, B, B, 2) float32, the scaled features (p0, p1) in [0, bin_scale] (authors-code §10.3).
         genome: (R, B, B, G) float32.
-        sigma: (R, B, B) float32, the mutation step size that travels with the genome (spec §14).
+        sigma: (R, B, B) float32, the mutation step size that travels with the genome (authors-code §14).
         robot: (R, B, B) int32, id of the robot that ran the genome.
         birth: (R, B, B) int32, birth iteration of that genome (with ``robot``, the authors' id pair).
     """
@@ -106,7 +106,7 @@ class LocalMaps:
     birth: np.ndarray
 
     def __post_init__(self) -> None:
-        """Check dtypes and that every field shares the leading (R, B, B) axes (style 1.2, 1.5)."""
+        """Check dtypes and that every field shares the leading (R, B, B) axes."""
         expected = {"fitness": np.float32, "position": np.float32, "genome": np.float32,
                     "sigma": np.float32, "robot": np.int32, "birth": np.int32}
         for name, dtype in expected.items():
@@ -126,7 +126,7 @@ class LocalMaps:
 
     @classmethod
     def empty(cls, n_robots: int, n_weights: int, n_bins: int = N_BINS) -> LocalMaps:
-        """Return ``n_robots`` empty maps of ``n_bins`` x ``n_bins`` cells (spec §9: all start empty).
+        """Return ``n_robots`` empty maps of ``n_bins`` x ``n_bins`` cells (authors-code §9: all start empty).
 
         A single map (MemoryMap, merged map, swarm-map) is ``LocalMaps.empty(1, n_weights)``.
 
@@ -185,7 +185,7 @@ class LocalMaps:
         return dict(zip(FIELDS, self.arrays(), strict=True))
 
     def copy(self) -> LocalMaps:
-        """Deep copy (a merge copies whole entries; received maps are read live, spec §8)."""
+        """Deep copy (a merge copies whole entries; received maps are read live, authors-code §8)."""
         return LocalMaps(*(a.copy() for a in self.arrays()))
 
     def row(self, r: int) -> LocalMaps:
@@ -204,13 +204,13 @@ def _check_row(r: int, n: int, name: str) -> None:
 
 
 # --------------------------------------------------------------------------------------------------
-# Behaviour descriptor and binning (spec §10)
+# Behaviour descriptor and binning (authors-code §10)
 # --------------------------------------------------------------------------------------------------
 
 
 @njit(cache=True)
 def token_ratio(n0: int, n1: int, ratio_when_no_tokens: float = 0.5) -> float:
-    """Feature 0: fraction of group-0 tokens, n0 / (n0 + n1) (spec §10.1, quirks Q20, Q21).
+    """Feature 0: fraction of group-0 tokens, n0 / (n0 + n1) (authors-code §10.1, quirks Q20, Q21).
 
     The authors' code tests n1 first, so n0 = 0 < n1 gives 0, and n0 > 0 = n1 gives 1. No token at
     all gives ``ratio_when_no_tokens`` (0.5, i.e. bin 7 under either scale).
@@ -231,7 +231,7 @@ def _descriptor_position(n0, n1, max_dist, norm, bin_scale, n_bins, ratio_when_n
         if p1 < 0.0:
             p1 = 0.0
         if bin_scale < n_bins:
-            # authors (spec §10.2): anything above the last bin's lower edge goes to 14.5
+            # authors (authors-code §10.2): anything above the last bin's lower edge goes to 14.5
             if p1 > n_bins - 1:
                 p1 = bin_scale
         elif p1 > bin_scale:
@@ -259,7 +259,7 @@ def descriptor_position(
     n_bins: int = N_BINS,
     ratio_when_no_tokens: float = 0.5,
 ) -> tuple[float, float]:
-    """Scaled behaviour features (p0, p1) of one lifetime, as stored in a map entry (spec §10).
+    """Scaled behaviour features (p0, p1) of one lifetime, as stored in a map entry (authors-code §10).
 
     p0 = bin_scale x token ratio. For the distance, the authors' code (``bin_scale`` = 14.5) does:
     d > 0: p1 = d / D x 14.5, p1 < 0 -> 0, p1 > 14 -> 14.5; d = 0: p1 = 0. So bin 14 of both
@@ -269,7 +269,7 @@ def descriptor_position(
 
     Args:
         n0, n1: tokens of group 0 and group 1 collected in the lifetime.
-        max_dist: maximum (integer) distance from the start point (spec §10.2, Q32).
+        max_dist: maximum (integer) distance from the start point (authors-code §10.2, Q32).
         norm: the normaliser D = |P - c| + radius (> 0; Q1, Q2).
         bin_scale: 14.5 (authors, default) or 15 (paper), quirk Q19.
         n_bins: bins per dimension.
@@ -334,7 +334,7 @@ def descriptor_positions(
 
 @njit(cache=True)
 def cell_of(p0: float, p1: float, n_bins: int = N_BINS) -> tuple[int, int]:
-    """Cell (i, j) = (floor(p0), floor(p1)), each clamped to [0, n_bins - 1] (spec §10.3, Q19).
+    """Cell (i, j) = (floor(p0), floor(p1)), each clamped to [0, n_bins - 1] (authors-code §10.3, Q19).
 
     The clamp matters only under the paper's 15-scale, where p = 15 (ratio 1, or d/D >= 1) goes
     to bin 14; under the authors' 14.5-scale floor already gives at most 14.
@@ -363,7 +363,7 @@ def cells_of(position: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
 
 @njit(cache=True)
 def tiebreak(p0: float, p1: float, mode: int = TIE_MISSCALED, n_bins: int = N_BINS) -> float:
-    """Tie-break value of a position; of two entries the smaller one wins (spec §11, quirk Q3).
+    """Tie-break value of a position; of two entries the smaller one wins (authors-code §11, quirk Q3).
 
     ``TIE_MISSCALED`` (authors): sum over d of (p_d - round(14 p_d) / 14)^2, the sferes2 formula for
     [0, 1] features applied to [0, 14.5]: the distance to the nearest multiple of 1/14, an arbitrary
@@ -389,7 +389,7 @@ def tiebreak(p0: float, p1: float, mode: int = TIE_MISSCALED, n_bins: int = N_BI
 
 
 # --------------------------------------------------------------------------------------------------
-# Insert (spec §11)
+# Insert (authors-code §11)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -399,7 +399,7 @@ def insert_entry(
     birth: np.ndarray, r: int, f: float, p0: float, p1: float, g: np.ndarray, s: float, rid: int, bd: int,
     eps: float, tie_mode: int,
 ) -> bool:
-    """Numba kernel: insert one candidate into row ``r`` of the maps (spec §11, quirks Q3, Q4).
+    """Numba kernel: insert one candidate into row ``r`` of the maps (authors-code §11, quirks Q3, Q4).
 
     Arguments are the six field arrays (:data:`FIELDS` order), the row, then the candidate's
     fitness, position (p0, p1), genome (G,), sigma, robot id and birth iteration, then epsilon and
@@ -453,7 +453,7 @@ def insert_one(
 ) -> bool:
     """Insert one candidate into robot ``r``'s LocalMap; readable twin of :func:`insert_entry`.
 
-    The authors' rule (spec §11): store if the cell is empty, or f - g > eps, or |f - g| <= eps
+    The authors' rule (authors-code §11): store if the cell is empty, or f - g > eps, or |f - g| <= eps
     and tiebreak(new) < tiebreak(old), strictly. eps = ``gEDQDFitEpsilon`` = 1 lets fitness g - 1
     replace g (quirk Q4); eps = 0 with ``TIE_CELL_CENTRE`` is the paper's rule.
 
@@ -533,7 +533,7 @@ def insert_all(
     tie_mode: int = TIE_MISSCALED,
     mask: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Insert robot r's candidate into robot r's own LocalMap, for every r (spec §9 step 3, §11).
+    """Insert robot r's candidate into robot r's own LocalMap, for every r (authors-code §9 step 3, §11).
 
     The boundary insert of every robot, run by one Numba kernel (:func:`insert_entry` per row).
     Rows are independent, so the order does not matter.
@@ -578,7 +578,7 @@ def insert_all(
 
 
 # --------------------------------------------------------------------------------------------------
-# Merge (spec §12)
+# Merge (authors-code §12)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -590,7 +590,7 @@ def merge_row(
     src_robot: np.ndarray, src_birth: np.ndarray, src_r: int,
     fit_eps: float = 0.0, tie_break: bool = True, tie_mode: int = TIE_MISSCALED,
 ) -> int:
-    """Numba kernel: merge source row ``src_r`` into target row ``dst_r``, cell by cell (spec §12).
+    """Numba kernel: merge source row ``src_r`` into target row ``dst_r``, cell by cell (authors-code §12).
 
     A filled source cell replaces the target cell if the target is empty or ranks below it. With
     diff = source fitness - target fitness, the target ranks below if diff > ``fit_eps``, or if
@@ -647,7 +647,7 @@ def swarm_map(
 ) -> LocalMaps:
     """The swarm-map: all robots' LocalMaps merged into one empty map in ascending robot order.
 
-    Uses the merge rule of spec §12 (defaults: the authors' ranking, Q5), so on a full tie the
+    Uses the merge rule of authors-code §12 (defaults: the authors' ranking, Q5), so on a full tie the
     lowest robot id's entry is kept.
 
     Returns:
@@ -689,13 +689,13 @@ def qd_score(fitness: np.ndarray) -> float | np.ndarray:
 
 
 # --------------------------------------------------------------------------------------------------
-# Selection (spec §13.2)
+# Selection (authors-code §13.2)
 # --------------------------------------------------------------------------------------------------
 
 
 @njit(cache=True)
 def select_filled_cell(fitness_row: np.ndarray, rng: np.random.Generator) -> tuple[int, int]:
-    """Numba kernel: a cell drawn uniformly among the filled cells of one (B, B) map (spec §13.2).
+    """Numba kernel: a cell drawn uniformly among the filled cells of one (B, B) map (authors-code §13.2).
 
     As the authors' code: i = trunc(U x B), then j = trunc(U x B), two ``rng.random()`` draws,
     repeated until the cell is filled (rejection sampling, uniform over filled cells). The map is

@@ -1,9 +1,9 @@
-"""The generation boundary (spec §9): every robot's insert, then selection and variation in order.
+"""The generation boundary (authors-code §9): every robot's insert, then selection and variation in order.
 
 The simulator records, per generation, who reached whom (a boolean contact matrix [sender,
 receiver]) and, for mEDEA-fps, the sender's fitness at the last contact. Because a LocalMap changes
 only at boundaries, "receiving a map" needs no copy: the receiver reads its senders' maps here, at its
-own selection time (design.md). This module turns that into the five treatments of spec §13.
+own selection time (authors-code §8). This module turns that into the five treatments of authors-code §13.
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ def select_all(order, it, contact, contact_fit, genome_prev, sigma_prev, L, R, M
     """Selection, variation and (in)activation of every robot, one at a time in the update order.
 
     Args:
-        order: (N,) the boundary's shuffled order (spec §2); M3's choices depend on it (Q16).
+        order: (N,) the boundary's shuffled order (authors-code §2); M3's choices depend on it (Q16).
         it: the boundary iteration, the birth date of every genome loaded here.
         contact: (N, N) bool [sender, receiver] of the generation that ended; cleared here.
         contact_fit: (N, N) float32 [receiver, sender], the sender's fitness at the last contact.
@@ -90,7 +90,7 @@ def select_all(order, it, contact, contact_fit, genome_prev, sigma_prev, L, R, M
                     total += contact_fit[i, senders[s]]
                 if total == 0.0 and opt[O_FPS_UNIFORM] != 0:
                     pick = senders[rng_sel.integers(0, ns)]
-                else:  # spec §13.7: the first sender whose running total reaches U x sum
+                else:  # authors-code §13.7: the first sender whose running total reaches U x sum
                     target = rng_sel.random() * total
                     run = np.float32(0.0)
                     pick = senders[ns - 1]
@@ -146,7 +146,7 @@ def select_all(order, it, contact, contact_fit, genome_prev, sigma_prev, L, R, M
             if opt[O_M3_INTO_LOCAL] != 0:  # EDQD-M3: after selection the MemoryMap joins the LocalMap
                 merge_row(L[0], L[1], L[2], L[3], L[4], L[5], i, M[0], M[1], M[2], M[3], M[4], M[5], i, eps,
                           mtie, tie)
-        elif active[i]:  # nothing received: a fresh random genome, inactive until contacted (spec §15)
+        elif active[i]:  # nothing received: a fresh random genome, inactive until contacted (authors-code §15)
             init_weights(rng_init, g, genome[i], opt[O_INIT])
             if opt[O_KEEP_SIGMA] == 0:
                 sigma[i] = xopt[X_SIGMA_REF]

@@ -1,4 +1,4 @@
-"""Evolution parameters: the five treatments and every switch of the authors' code (spec §1, §13, §19).
+"""Evolution parameters: the five treatments and every switch of the authors' code (authors-code §1, §13, §19).
 
 Defaults reproduce the authors' code; each switch named after a quirk (Qn) has the paper's reading as
 its alternative, so the fidelity ablation can measure what each changes.
@@ -16,7 +16,7 @@ from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES
 
 @dataclass(frozen=True, slots=True)
 class Treatment:
-    """The six per-treatment keys of the authors' configs (spec §1, §13.1)."""
+    """The six per-treatment keys of the authors' configs (authors-code §1, §13.1)."""
 
     name: str
     map_selection: bool  # gEDQDMapSelection: broadcast maps (EDQD) or genomes (mEDEA)

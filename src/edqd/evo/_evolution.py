@@ -2,7 +2,7 @@
 
 ``Evolution`` owns what the simulator does not: the maps and the per-purpose random streams of
 selection, mutation and initial genomes. At every generation boundary the run driver calls
-``insert`` (spec §9 step 3) and then ``select`` (spec §9 step 4) between the simulator's two halves
+``insert`` (authors-code §9 step 3) and then ``select`` (authors-code §9 step 4) between the simulator's two halves
 of the boundary iteration.
 """
 
@@ -87,14 +87,14 @@ class Evolution:
         self.opt, self.xopt = opt, xopt
 
     def initial_genomes(self, n_robots: int, n_weights: int) -> np.ndarray:
-        """The random genomes of iteration 0 (spec §14), from the controller-init stream."""
+        """The random genomes of iteration 0 (authors-code §14), from the controller-init stream."""
         g = np.zeros((n_robots, n_weights))
         _init_all(self.rng_init, g, int(self.opt[B.O_INIT]))
         return g
 
     def behaviours(self, tokens: np.ndarray, fitness: np.ndarray, max_dist: np.ndarray, active: np.ndarray,
                    position: np.ndarray, lifetime_start: np.ndarray) -> Behaviours:
-        """Behaviour descriptors of the lifetime that just ended (spec §10).
+        """Behaviour descriptors of the lifetime that just ended (authors-code §10).
 
         The distance normaliser D = |P - c| + ``dist_norm_radius`` uses the end position P by default,
         as the authors' code does (Q1), or the lifetime's start position.
@@ -109,7 +109,7 @@ class Evolution:
         return Behaviours(pos, cells, np.asarray(fit, float).copy(), active.copy(), tokens.copy())
 
     def insert(self, b: Behaviours, genome: np.ndarray) -> np.ndarray:
-        """Every robot inserts its genome into its own LocalMap (spec §9 step 3, §11; Q4, Q9)."""
+        """Every robot inserts its genome into its own LocalMap (authors-code §9 step 3, §11; Q4, Q9)."""
         c = self.config
         mask = None if c.inactive_insert_into_localmap else b.active
         return insert_all(self.maps, b.fitness, b.position, genome, self.sigma, np.arange(len(genome)),
@@ -118,7 +118,7 @@ class Evolution:
     def select(self, order: np.ndarray, it: int, contact: np.ndarray, contact_fit: np.ndarray, genome: np.ndarray,
                active: np.ndarray, start: np.ndarray, position: np.ndarray, max_dist: np.ndarray,
                received: LocalMaps | None = None) -> None:
-        """Selection and variation of every robot in ``order`` (spec §9 step 4, §13-§15).
+        """Selection and variation of every robot in ``order`` (authors-code §9 step 4, §13-§15).
 
         ``received`` is the maps receivers read: None means the live LocalMaps (Q6); the run driver
         passes a copy taken before the inserts for the paper's reading. Clears ``contact``.

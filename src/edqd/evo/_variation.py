@@ -1,8 +1,8 @@
-"""Variation: self-adaptive sigma, Gaussian mutation with reflection, initial weights (spec §14).
+"""Variation: self-adaptive sigma, Gaussian mutation with reflection, initial weights (authors-code §14).
 
 Every reproduction first updates sigma, then mutates every gene with the updated sigma
 (:func:`vary`). All functions are Numba kernels that take their ``numpy.random.Generator`` as an
-argument (style 2.3) and write into a caller's ``out`` array; the draws are the same as the
+argument and write into a caller's ``out`` array; the draws are the same as the
 same calls on the Generator from Python, so one seed gives one stream.
 """
 
@@ -77,7 +77,7 @@ def update_sigma(
     sigma_min: float = 0.001,
     sigma_max: float = 0.5,
 ) -> float:
-    """The authors' sigma update: rarely x (1 + step) or x (1 - step), clamped (spec §14, Q24).
+    """The authors' sigma update: rarely x (1 + step) or x (1 - step), clamped (authors-code §14, Q24).
 
     The code draws dice = (integer mod 100) / 100 and changes sigma if dice <= gProbaMutation = 0,
     i.e. only on dice 0: probability 1/100. Here the change happens if ``rng.integers(0, 100)`` <
@@ -101,7 +101,7 @@ def update_sigma(
 
 @njit(cache=True)
 def reflect(v: float) -> float:
-    """Reflect a value back into [-1, 1] at the walls +-1, modulo a period of 4 (spec §14, Q34).
+    """Reflect a value back into [-1, 1] at the walls +-1, modulo a period of 4 (authors-code §14, Q34).
 
     As the code: below -1, overflow o = -(v + 1) reduced by 4 x trunc(o / 4); o < 2 gives -1 + o,
     otherwise 3 - o. Above +1 the mirror image: o = v - 1, reduced; o < 2 gives 1 - o, otherwise
@@ -122,7 +122,7 @@ def reflect(v: float) -> float:
 def mutate(
     genome_in: np.ndarray, sigma: float, rng: np.random.Generator, out: np.ndarray, bounds_mode: int = 0
 ) -> None:
-    """Gaussian mutation of every gene: v = gene + sigma x N(0, 1), then bounded (spec §14, Q34).
+    """Gaussian mutation of every gene: v = gene + sigma x N(0, 1), then bounded (authors-code §14, Q34).
 
     One ``rng.standard_normal()`` per gene, in gene order. ``bounds_mode`` ``BOUNDS_REFLECT``
     (authors) applies :func:`reflect`, ``BOUNDS_CLIP`` clips to [-1, 1]. ``out`` may be
@@ -156,7 +156,7 @@ def vary(
     sigma_max: float = 0.5,
     bounds_mode: int = 0,
 ) -> float:
-    """One reproduction: :func:`update_sigma`, then :func:`mutate` with the new sigma (spec §14).
+    """One reproduction: :func:`update_sigma`, then :func:`mutate` with the new sigma (authors-code §14).
 
     The mutation-rate check (1.0 > U) of the code always passes, so it draws nothing here.
 
@@ -170,7 +170,7 @@ def vary(
 
 @njit(cache=True)
 def init_weights(rng: np.random.Generator, n_weights: int, out: np.ndarray, mode: int = 0) -> None:
-    """Random initial genome, also the fresh genome of a robot going inactive (spec §14, §15, Q33).
+    """Random initial genome, also the fresh genome of a robot going inactive (authors-code §14, §15, Q33).
 
     ``INIT_DISCRETE_800`` (authors): ``rng.integers(0, 800)`` / 400 - 1, 800 values of step 1/400
     in [-1, 1). ``INIT_UNIFORM``: 2 ``rng.random()`` - 1, in [-1, 1); a value that would round to 1

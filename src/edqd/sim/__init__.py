@@ -1,4 +1,4 @@
-"""The Numba swarm simulator of the authors' foraging arena (spec §1-§8).
+"""The Numba swarm simulator of the authors' foraging arena (authors-code §1-§8).
 
 Public API:
     SimConfig, ConfigError    the world's parameters (authors' values by default) and their errors

@@ -1,7 +1,7 @@
 """The simulator's configuration: every world parameter of the authors' setup, in one object.
 
-Defaults are the values of the authors' GECCO 2018 configs (spec §1, §3-§8); the switches marked
-"Qn" select between the authors' code (default) and the paper's text (spec §19).
+Defaults are the values of the authors' GECCO 2018 configs (authors-code §1, §3-§8); the switches marked
+"Qn" select between the authors' code (default) and the paper's text (authors-code §19).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import numpy as np
 
 from edqd._validate import check_types
 
-# Sensor layout of the authors' 12-sensor robot image (spec §4.1): origin as (forward, right) offsets
+# Sensor layout of the authors' 12-sensor robot image (authors-code §4.1): origin as (forward, right) offsets
 # from the body centre in px, and the ray angle relative to the heading in degrees (positive = right,
 # screen coordinates with y pointing down).
 SENSOR_ORIGINS: tuple[tuple[float, float], ...] = (
@@ -41,13 +41,13 @@ class SimConfig:
     n_robots: int = 200
     world_size: float = 1000.0
     arena_centre: tuple[float, float] = (500.0, 500.0)
-    arena_radius: float = 479.5  # equivalent radius of the free disc of env_circle1000 (spec §3.1)
-    robot_radius: float = 2.5  # 5 x 5 diamond mask (spec §3.3)
-    # robots start at integer positions in this box (x, y, width, height), spec §3.4
+    arena_radius: float = 479.5  # equivalent radius of the free disc of env_circle1000 (authors-code §3.1)
+    robot_radius: float = 2.5  # 5 x 5 diamond mask (authors-code §3.3)
+    # robots start at integer positions in this box (x, y, width, height), authors-code §3.4
     robot_init_area: tuple[float, float, float, float] = (200.0, 200.0, 600.0, 600.0)
     robot_init_min_gap: float = 6.0  # reject a start within a 6-px box of an earlier robot
     placement_max_trials: int = 1000  # gLocationFinderMaxNbOfTrials
-    token_counts: tuple[int, int] = (150, 150)  # group 0 (displayed green), group 1 (red); spec §1
+    token_counts: tuple[int, int] = (150, 150)  # group 0 (displayed green), group 1 (red); authors-code §1
     group_names: tuple[str, str] = ("green", "red")  # Q22, cosmetic
     token_body_radius: float = 4.0  # Q28: solid body, an obstacle
     token_footprint_radius: float = 8.0  # Q28: collection when the robot centre is inside
@@ -78,12 +78,12 @@ class SimConfig:
 
     @property
     def n_inputs(self) -> int:
-        """5 values per sensor (distance and four object flags) and 3 ground values (spec §5.1)."""
+        """5 values per sensor (distance and four object flags) and 3 ground values (authors-code §5.1)."""
         return 5 * self.n_sensors + 3
 
     @property
     def n_weights(self) -> int:
-        """Perceptron with 2 tanh outputs and no bias (spec §5.2, Q26)."""
+        """Perceptron with 2 tanh outputs and no bias (authors-code §5.2, Q26)."""
         return 2 * self.n_inputs
 
     @property

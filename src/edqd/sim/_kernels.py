@@ -4,7 +4,7 @@ Objects share one index space: robots are 0..N-1 and token t is object N+t, so o
 ``opos`` (N+T, 2), one radius array ``orad`` and one uniform grid (linked lists per cell) serve
 sensing, collisions and token placement alike. Kernels trust their inputs; ``_world.Swarm`` checks them.
 
-The order of one iteration follows the authors' world loop (spec §2): token step, agent step
+The order of one iteration follows the authors' world loop (authors-code §2): token step, agent step
 (collection), controller step (broadcast, distance sample, network), moves (dynamics, collision,
 ray casts, ground read), each robot pass in the same shuffled order.
 """
@@ -15,7 +15,7 @@ import math
 
 from numba import njit
 
-# --- what a ray hit (spec §4.2, §5.1); the code is also the position of the input flag --------
+# --- what a ray hit (authors-code §4.2, §5.1); the code is also the position of the input flag --------
 HIT_NONE = 0
 HIT_TOKEN0 = 1
 HIT_TOKEN1 = 2
@@ -31,7 +31,7 @@ F_DOUBLE_ROT, F_SKIP_REFRESH, F_RADIO_DISC, F_FLOOR_DISPLAY, F_MAXDIST_INT = ran
 F_SHARED_CREDIT, F_TOKEN_UNIFORM, F_GRID_W, F_N_ROBOTS = range(5, 9)
 N_FLAGS = 9
 
-TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (spec §3.5); we stop and retry next step
+TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
 
 DEG = math.pi / 180.0
 
@@ -115,7 +115,7 @@ def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
 # ============================================================================== sensing
 @njit(cache=True, error_model="numpy", inline="always")
 def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground, rbest, rhit):
-    """Refresh robot ``i``'s proximity sensors and its ground sensor (spec §4).
+    """Refresh robot ``i``'s proximity sensors and its ground sensor (authors-code §4).
 
     Each ray starts at its sensor origin on the body (heading cos/sin ``ch``, ``sh``), runs
     ``sensor_range`` px, and reports only its first hit: the integer part of the distance, and what
@@ -193,7 +193,7 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _collides(i, x, y, cand, ncand, opos, orad, P):
-    """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body? (spec §6.2)"""
+    """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body? (authors-code §6.2)"""
     rr = P[P_RR]
     ax = x - P[P_CX]
     ay = y - P[P_CY]
@@ -226,7 +226,7 @@ def refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, 
 @njit(cache=True, error_model="numpy", inline="always")
 def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
                sdist, stype, sid, ground, rbest, rhit):
-    """One move of robot ``i`` (spec §6): dynamics, collision, then ray casts and the ground read.
+    """One move of robot ``i`` (authors-code §6): dynamics, collision, then ray casts and the ground read.
 
     Speed approaches the desired speed by at most ``max_speed_delta`` and is clamped; the rotation is
     applied at once and the displacement uses the new heading. On a collision the robot stays where it
@@ -263,7 +263,7 @@ def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, 
                 _grid_moved(i, opos, head, nxt, ocell, P, FL)
             cast_rays(i, ch, sh, cand, n, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground, rbest, rhit)
             return
-        # collision: stay, desired speed 0, speed one step towards 0 (spec §6.2)
+        # collision: stay, desired speed 0, speed one step towards 0 (authors-code §6.2)
         des_v[i] = 0.0
         if v > 0.0:
             v = max(v - 1.0, 0.0)
@@ -284,7 +284,7 @@ def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, 
 # ============================================================================== tokens
 @njit(cache=True, error_model="numpy")
 def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
-    """Draw token ``t`` a new place with the authors' distribution and rejection rules (spec §3.5).
+    """Draw token ``t`` a new place with the authors' distribution and rejection rules (authors-code §3.5).
 
     Accepted only if its footprint lies in the arena, clear of every robot body and every other
     token's footprint (so footprints never overlap and no robot starts on a new footprint).
@@ -335,7 +335,7 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
 
 @njit(cache=True, error_model="numpy")
 def token_step(rng, opos, tvis, tpending, head, nxt, ocell, P, FL, cand):
-    """Relocate the tokens collected in the previous iteration, in id order (spec §2 step 1)."""
+    """Relocate the tokens collected in the previous iteration, in id order (authors-code §2 step 1)."""
     for t in range(tvis.shape[0]):
         if tpending[t]:
             if place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
@@ -344,7 +344,7 @@ def token_step(rng, opos, tvis, tpending, head, nxt, ocell, P, FL, cand):
 
 @njit(cache=True, error_model="numpy")
 def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL):
-    """Token collection from each robot's last ground reading (spec §7), in the shuffled order.
+    """Token collection from each robot's last ground reading (authors-code §7), in the shuffled order.
 
     A collected token is hidden at once and relocates at the next token step. With shared credit
     (Q29) a second robot on the same footprint in the same step counts the token too.
@@ -374,7 +374,7 @@ def _tanh(x):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
-    """The 63-input, 2-output tanh perceptron without bias (spec §5); returns (v, rotation) desired.
+    """The 63-input, 2-output tanh perceptron without bias (authors-code §5); returns (v, rotation) desired.
 
     Inputs per sensor: distance / range and four flags (token group 0, token group 1, robot, wall);
     then the three ground values. The weight from input ii to output j is genome[2 ii + j].
@@ -401,7 +401,7 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
         cr = 1.0 if tgroup[g] == 1 else 0.0
         cg = 1.0 if tgroup[g] == 0 else 0.0
         cb = 0.0
-    else:  # the footprint colour encodes the token id + 1 (spec §4.3)
+    else:  # the footprint colour encodes the token id + 1 (authors-code §4.3)
         code = g + 1
         cr = ((code >> 16) & 255) / 255.0
         cg = ((code >> 8) & 255) / 255.0
@@ -415,7 +415,7 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
 @njit(cache=True, error_model="numpy")
 def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot,
                     sdist, stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand):
-    """The controllers of all robots (spec §8, §9 step 4, §10.2).
+    """The controllers of all robots (authors-code §8, §9 step 4, §10.2).
 
     Between boundaries an active robot broadcasts to the robots its rays hit first (or, in disc mode,
     to every robot within the radio radius), samples its distance from the start, runs its network and
@@ -475,7 +475,7 @@ def shuffle_order(rng, order):
 @njit(cache=True, error_model="numpy")
 def moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
           sdist, stype, sid, ground, rbest, rhit):
-    """All robots move one after the other; each sees the earlier ones at their new places (spec §2)."""
+    """All robots move one after the other; each sees the earlier ones at their new places (authors-code §2)."""
     for k in range(order.shape[0]):
         move_robot(order[k], opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL,
                    cand, sdist, stype, sid, ground, rbest, rhit)
@@ -485,7 +485,7 @@ def moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, n
 def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, otype, oid, heading, speed, des_v, des_rot,
                    active, genome, tokens, fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis,
                    tpending, contact, contact_fit, head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
-    """Run ``n_iter`` whole iterations that are not generation boundaries (spec §2)."""
+    """Run ``n_iter`` whole iterations that are not generation boundaries (authors-code §2)."""
     for _ in range(n_iter):
         token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
         shuffle_order(rng_order, order)

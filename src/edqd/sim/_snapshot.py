@@ -32,7 +32,7 @@ _ROBOT = "#1f4e9e"
 _ROBOT_EDGE = "#0b1e40"
 _INACTIVE = "#a8a8a8"
 _INACTIVE_EDGE = "#606060"
-_TOKEN = ("#1f9e3a", "#d62728")  # group 0 is displayed green, group 1 red (spec §1, Q22)
+_TOKEN = ("#1f9e3a", "#d62728")  # group 0 is displayed green, group 1 red (authors-code §1, Q22)
 _TOKEN_EDGE = "#202020"
 _RAY = {  # what the ray hit (kernels.HIT_*): colour
     K.HIT_NONE: "#b9b9b9",

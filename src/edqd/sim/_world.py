@@ -52,7 +52,7 @@ class Swarm:
 
     A generation is ``lifetime`` iterations. Iteration 0 of the run is an ordinary iteration; every
     later generation starts with a boundary iteration, split in two so that evolution can run between
-    the agent step and the controllers (spec §9): ``begin_boundary()``, evolution, ``end_boundary()``,
+    the agent step and the controllers (authors-code §9): ``begin_boundary()``, evolution, ``end_boundary()``,
     then ``step(lifetime - 1)``.
     """
 
@@ -79,7 +79,7 @@ class Swarm:
         orad[n:] = config.token_body_radius
         if genomes is None:
             rng = stream(seed, "controller_init")
-            genomes = rng.integers(0, 800, size=(n, config.n_weights)) / 400.0 - 1.0  # spec §14
+            genomes = rng.integers(0, 800, size=(n, config.n_weights)) / 400.0 - 1.0  # authors-code §14
         genomes = np.ascontiguousarray(genomes, dtype=np.float64)
         if genomes.shape != (n, config.n_weights):
             raise ValueError(f"genomes must have shape (n_robots, n_weights) = ({n}, {config.n_weights}), "
@@ -129,7 +129,7 @@ class Swarm:
             sw.refresh_sensors(i)
         return sw
 
-    # ------------------------------------------------------------------ placement (spec §3.4-3.5)
+    # ------------------------------------------------------------------ placement (authors-code §3.4-3.5)
     def _place(self, rng: np.random.Generator) -> None:
         """Tokens first (their draw-and-reject routine), then robots at integer positions."""
         c, st = self.config, self.state
@@ -206,14 +206,14 @@ class Swarm:
         self.iteration += 1
 
     def controller_phase(self, boundary: bool = False) -> None:
-        """Only the controllers of one iteration (spec §2 step 4): broadcast, distance, network."""
+        """Only the controllers of one iteration (authors-code §2 step 4): broadcast, distance, network."""
         st = self.state
         K.controller_step(boundary, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
                           st.des_v, st.des_rot, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.contact,
                           st.contact_fit, st.head, st.nxt, self.P, self.FL, self.cand)
 
     def move_phase(self) -> None:
-        """Only the moves of one iteration, in the current order (spec §2 step 5)."""
+        """Only the moves of one iteration, in the current order (authors-code §2 step 5)."""
         st = self.state
         K.moves(st.order, st.opos, st.orad, self.otype, self.oid, st.heading, st.speed, st.des_v, st.des_rot, st.head,
                 st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground,
@@ -261,7 +261,7 @@ class Swarm:
         return self.state.opos[self.config.n_robots:]
 
     def inputs(self, i: int) -> np.ndarray:
-        """Robot ``i``'s 63 controller inputs in the authors' order (spec §5.1), for tests and plots."""
+        """Robot ``i``'s 63 controller inputs in the authors' order (authors-code §5.1), for tests and plots."""
         c, st = self.config, self.state
         x = np.zeros(c.n_inputs)
         for k in range(c.n_sensors):

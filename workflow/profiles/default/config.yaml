@@ -14,5 +14,5 @@ rerun-triggers:            # params carries the config of each step and a hash o
   - software-env
   - code
 default-resources:
-  mem_mb: 1024             # one run peaks well under 1 GiB (design.md)
+  mem_mb: 1024             # one run peaks well under 1 GiB (README, "Speed")
   runtime: 30              # minutes

@@ -19,8 +19,8 @@ default-resources:
   cpus_per_task: 1         # every rule is single-threaded (threads: 1)
 set-resources:
   simulate:                # one run: 200 robots x 800 iterations x 1000 generations, under a minute at the
-    runtime: 30            #   design's 3 M robot-steps/s; 30 min leaves room for slower nodes
-    mem_mb: 1024           #   peak memory well under 1 GiB (design.md)
+    runtime: 30            #   about 3 M robot-steps/s; 30 min leaves room for slower nodes
+    mem_mb: 1024           #   peak memory well under 1 GiB (README, "Speed")
   optimum:                 # reads all 150 run.npz files
     runtime: 10
     mem_mb: 2000
