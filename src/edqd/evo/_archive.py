@@ -599,7 +599,7 @@ def merge_row(
     The authors' code is ``fit_eps`` = 0, ``tie_break`` = True: a strict fitness comparison and the
     mis-scaled tie-break on exact ties only (quirk Q5). The paper's reading is ``fit_eps`` = 0,
     ``tie_break`` = False: strictly higher fitness only, a tie keeps the target. With ``fit_eps`` > 0
-    the rule is the insert rule of §11 (not the authors' merge): a source up to ``fit_eps`` worse can
+    the rule is the insert rule of authors-code §11 (not the authors' merge): a source up to ``fit_eps`` worse can
     win the tie-break, and without ``tie_break`` a source must be more than ``fit_eps`` better.
 
     The whole entry is copied and fitness is not re-evaluated. An empty source cell is never
