@@ -101,18 +101,26 @@ def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, 
                    title=title, dpi=dpi, n_bins=config.evo.n_bins)
 
 
-def gif_html(path: Path | str) -> str:
-    """A self-contained HTML page showing the GIF at ``path`` (Snakemake's report shows no GIF by itself)."""
+def gif_svg(path: Path | str) -> str:
+    """A self-contained SVG showing the GIF at ``path``, for Snakemake's report.
+
+    The report shows no GIF by itself (only PNG, JPEG and SVG as images), and an HTML page holding the
+    GIF reaches it as an iframe whose data: URL is longer than Chromium accepts (2 MB) for a full-size
+    lifetime. An image's data: URL has no such limit, and an animated GIF inside an SVG plays when the
+    SVG is shown as an image, in the report and in any browser.
+    """
     import base64
     import html
 
     path = Path(path)
-    if path.suffix.lower() != ".gif":
-        raise ValueError(f"--html: needs a .gif animation, got {path.name}")
-    data = base64.b64encode(path.read_bytes()).decode()
-    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{html.escape(path.stem)}</title></head>"
-            f"<body style=\"margin:0\"><img alt=\"{html.escape(path.name)}\" style=\"max-width:100%\" "
-            f"src=\"data:image/gif;base64,{data}\"></body></html>\n")
+    data = path.read_bytes()
+    if path.suffix.lower() != ".gif" or data[:6] not in (b"GIF87a", b"GIF89a"):
+        raise ValueError(f"--svg: needs a .gif animation, got {path.name}")
+    width, height = int.from_bytes(data[6:8], "little"), int.from_bytes(data[8:10], "little")
+    return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
+            f'viewBox="0 0 {width} {height}"><title>{html.escape(path.stem)}</title>'
+            f'<image width="{width}" height="{height}" href="data:image/gif;base64,'
+            f'{base64.b64encode(data).decode()}"/></svg>\n')
 
 
-__all__ = ["animate_run", "behaviour_cells", "gif_html", "load_state", "start_lifetime"]
+__all__ = ["animate_run", "behaviour_cells", "gif_svg", "load_state", "start_lifetime"]

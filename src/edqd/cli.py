@@ -77,14 +77,16 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 def cmd_animate(args: argparse.Namespace) -> int:
     from edqd.animate_run import animate_run
 
+    if args.svg is not None and args.out.suffix.lower() != ".gif":
+        raise ConfigFileError(f"--svg: needs --out to be a .gif, got {args.out.name}")
     cfg = RunConfig.from_dict(_read_config(args))
     path = animate_run(cfg, args.treatment, args.seed, args.out, generations=args.generations, state=args.state,
                        every=args.every, fps=args.fps, dpi=args.dpi)
-    if args.html is not None:
+    if args.svg is not None:
         from edqd._io import atomic_write_bytes
-        from edqd.animate_run import gif_html
+        from edqd.animate_run import gif_svg
 
-        atomic_write_bytes(args.html, gif_html(path).encode())
+        atomic_write_bytes(args.svg, gif_svg(path).encode())
     print(path)
     return 0
 
@@ -419,7 +421,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--every", type=int, default=4, help="iterations between frames (default: 4)")
     p.add_argument("--fps", type=float, default=20.0, help="frames per second (default: 20)")
     p.add_argument("--dpi", type=int, default=100, help="resolution: 100 gives 880 x 700 px (default: 100)")
-    p.add_argument("--html", type=Path, default=None, help="also write an HTML page with the GIF inside (reports)")
+    p.add_argument("--svg", type=Path, default=None,
+                   help="also write an SVG with the GIF inside (it plays in Snakemake's report and any browser)")
     p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("optimum", help="best fitness per cell over every run of every treatment -> optimum.npz")

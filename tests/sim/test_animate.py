@@ -268,14 +268,44 @@ def test_animate_run_refuses_a_checkpoint_of_another_run(tmp_path):
 
 
 def test_cli_animate_writes_a_gif_with_the_smoke_preset(tmp_path, capsys):
-    out = tmp_path / "anim.gif"
+    out, svg = tmp_path / "anim.gif", tmp_path / "anim.svg"
     rc = cli.main(["animate", "--config", str(CONFIG_YAML), "--preset", "smoke", "--treatment", "EDQD-M3", "--seed",
-                   "0", "--out", str(out), "--generations", "1", "--every", "20", "--fps", "10", "--dpi", "40"])
+                   "0", "--out", str(out), "--generations", "1", "--every", "20", "--fps", "10", "--dpi", "40",
+                   "--svg", str(svg)])
     assert rc == 0
     assert capsys.readouterr().out.strip() == str(out)
     im = _gif(out)
     assert im.n_frames == frame_count(200 - 1, 20)  # the smoke preset's lifetime is 200
     assert im.info["duration"] == 100
+    _check_svg_holds(svg, out)
+
+
+def _check_svg_holds(svg: Path, gif: Path) -> None:
+    """The SVG is one image element of the GIF's pixel size whose data: URL decodes to the GIF's bytes."""
+    import base64
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(svg.read_text())
+    assert root.tag == "{http://www.w3.org/2000/svg}svg"
+    (image,) = root.findall("{http://www.w3.org/2000/svg}image")
+    w, h = _gif(gif).size
+    assert (root.get("width"), root.get("height"), image.get("width"), image.get("height")) == (str(w), str(h)) * 2
+    prefix = "data:image/gif;base64,"
+    assert image.get("href").startswith(prefix)
+    assert base64.b64decode(image.get("href")[len(prefix):]) == gif.read_bytes()
+
+
+def test_gif_svg_refuses_what_is_not_a_gif(tmp_path):
+    from edqd.animate_run import gif_svg
+
+    png = tmp_path / "a.png"
+    Image.new("RGB", (3, 2)).save(png)
+    with pytest.raises(ValueError, match="needs a .gif"):
+        gif_svg(png)
+    fake = tmp_path / "b.gif"
+    fake.write_bytes(png.read_bytes())
+    with pytest.raises(ValueError, match="needs a .gif"):
+        gif_svg(fake)
 
 
 @pytest.mark.parametrize(("extra", "match"), [
@@ -285,6 +315,7 @@ def test_cli_animate_writes_a_gif_with_the_smoke_preset(tmp_path, capsys):
     (["--treatment", "EDQD-M3", "--generations", "-2"], "generations: got -2"),
     (["--treatment", "EDQD-M3", "--out", "anim.png"], "end in"),
     (["--treatment", "EDQD-M3", "--state", "missing.pkl"], "missing.pkl"),
+    (["--treatment", "EDQD-M3", "--out", "anim.mp4", "--svg", "anim.svg"], "--svg: needs --out to be a .gif"),
 ])
 def test_cli_animate_refuses_bad_input_with_status_2(tmp_path, capsys, monkeypatch, extra, match):
     monkeypatch.chdir(tmp_path)

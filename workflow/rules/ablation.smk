@@ -10,7 +10,7 @@ rule ablation_compare:
             "results/ablation/comparison.html",
             caption="../report/ablation_comparison.rst",
             category="Fidelity ablation",
-            labels={"table": "authors' code vs paper's text", "paper": "Tables 2-5"},
+            labels={"table": "Tables 2-5: authors' code vs paper's text"},
         ),
         other=expand("results/ablation/comparison.{ext}", ext=["csv", "tex"]),
     log:

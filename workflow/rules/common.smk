@@ -379,7 +379,7 @@ def get_robustness_output():
 def get_animation_output():
     return expand(
         "results/animations/{treatment}.{ext}",
-        ext=["gif", "html"],
+        ext=["gif", "svg"],
         treatment=[t for t in config["animation"]["treatments"] if t in TREATMENTS],
     )
 

@@ -1,4 +1,6 @@
 # The paper's figures, PNG and PDF (edqd.analysis._figures; one colour per treatment).
+# One label per item: the report turns a second label with exactly two values in a subcategory into a toggle,
+# and its menu page then fails to render (Snakemake 9.27); the paper's number leads the label instead.
 rule figures:
     input:
         metrics="results/metrics/runs.csv",
@@ -10,49 +12,49 @@ rule figures:
             caption="../report/n_occ_violin.rst",
             category="Figures",
             subcategory="Diversity",
-            labels={"figure": "n_occ violin", "paper": "Fig. 3"},
+            labels={"figure": "Fig. 3: n_occ violin"},
         ),
         expressed_map_occupancy=report(
             "results/figures/expressed_map_occupancy.png",
             caption="../report/expressed_map_occupancy.rst",
             category="Figures",
             subcategory="Diversity",
-            labels={"figure": "expressed map, occupancy", "paper": "Fig. 4"},
+            labels={"figure": "Fig. 4: expressed map, occupancy"},
         ),
         n_occ_generations=report(
             "results/figures/n_occ_generations.png",
             caption="../report/n_occ_generations.rst",
             category="Figures",
             subcategory="Diversity",
-            labels={"figure": "n_occ over generations", "paper": "Fig. 5"},
+            labels={"figure": "Fig. 5: n_occ over generations"},
         ),
         expressed_map_fitness=report(
             "results/figures/expressed_map_fitness.png",
             caption="../report/expressed_map_fitness.rst",
             category="Figures",
             subcategory="Quality",
-            labels={"figure": "expressed map, fitness", "paper": "Fig. 6"},
+            labels={"figure": "Fig. 6: expressed map, fitness"},
         ),
         precision_localmap_violin=report(
             "results/figures/precision_localmap_violin.png",
             caption="../report/precision_localmap_violin.rst",
             category="Figures",
             subcategory="Quality",
-            labels={"figure": "LocalMap precision", "paper": "Fig. 7"},
+            labels={"figure": "Fig. 7: LocalMap precision"},
         ),
         swarm_map_fitness=report(
             "results/figures/swarm_map_fitness.png",
             caption="../report/swarm_map_fitness.rst",
             category="Figures",
             subcategory="Swarm-map",
-            labels={"figure": "swarm-map, fitness", "paper": "Fig. 8"},
+            labels={"figure": "Fig. 8: swarm-map, fitness"},
         ),
         precision_swarm_map_violin=report(
             "results/figures/precision_swarm_map_violin.png",
             caption="../report/precision_swarm_map_violin.rst",
             category="Figures",
             subcategory="Swarm-map",
-            labels={"figure": "swarm-map precision", "paper": "Fig. 9"},
+            labels={"figure": "Fig. 9: swarm-map precision"},
         ),
         pdf=expand("results/figures/{figure}.pdf", figure=FIGURES),
     log:

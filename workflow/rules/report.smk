@@ -8,7 +8,7 @@ rule paper_comparison:
             "results/tables/paper_comparison.html",
             caption="../report/paper_comparison.rst",
             category="Paper comparison",
-            labels={"table": "paper vs ours", "paper": "Tables 2-5"},
+            labels={"table": "Tables 2-5: paper vs ours"},
         ),
         other=expand("results/tables/paper_comparison.{ext}", ext=["csv", "tex"]),
     log:
@@ -50,14 +50,14 @@ rule config_report:
 
 
 # One lifetime of the drawn run at the final generation (edqd animate), replayed from its final_state.pkl. The
-# report shows images of a few types only, not GIF, so the GIF also comes inside a small HTML page.
+# report shows PNG, JPEG and SVG images but no GIF, so the GIF also comes inside an SVG (edqd.animate_run.gif_svg).
 rule animate:
     input:
         state=lambda wildcards: f"results/runs/{wildcards.treatment}/{config['analysis']['drawn_seed']}/final_state.pkl",
     output:
         gif="results/animations/{treatment}.gif",
-        html=report(
-            "results/animations/{treatment}.html",
+        svg=report(
+            "results/animations/{treatment}.svg",
             caption="../report/animation.rst",
             category="Animations",
             labels={"treatment": "{treatment}"},
@@ -79,4 +79,4 @@ rule animate:
     shell:
         "edqd animate --treatment {wildcards.treatment} --seed {params.seed} --state {input.state:q}"
         " --every {params.every} --fps {params.fps} --dpi {params.dpi} --config-json {params.run_config:q}"
-        " --out {output.gif:q} --html {output.html:q} > {log} 2>&1"
+        " --out {output.gif:q} --svg {output.svg:q} > {log} 2>&1"
