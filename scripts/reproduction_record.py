@@ -17,7 +17,7 @@ import pandas as pd
 
 FIGURES = ["n_occ_violin", "n_occ_generations", "expressed_map_occupancy", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
-ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_violin", "library_best_violin"]
+ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_survival", "library_best_violin"]
 
 
 def md_table(df: pd.DataFrame) -> str:

@@ -254,8 +254,20 @@ def test_figures_are_written(tmp_path):
     m = _metrics({"EDQD-M3": [1.0, 2.0, 3.0, 4.0, 5.0], "mEDEA-fps": [2.0, 2.0, 3.0, 3.0, 6.0]})
     curves = pd.DataFrame({"treatment": "EDQD-M3", "seed": np.repeat([0, 1], 6), "change": "green",
                            "since_change": np.tile(np.arange(-3, 3), 2), "mean_fitness": np.arange(12.0)})
-    paths = [tmp_path / f"{f}.png" for f in R.FIGURES] + [tmp_path / "recovery_violin.pdf"]
+    paths = [tmp_path / f"{f}.png" for f in R.FIGURES] + [tmp_path / "recovery_survival.pdf"]
     R.write_figures(m, curves, ["EDQD-M3", "mEDEA-fps"], paths, dpi=50)
     assert all(p.stat().st_size > 1000 for p in paths)
     with pytest.raises(ValueError, match="allowed"):
         R.write_figures(m, curves, ["EDQD-M3"], [tmp_path / "nope.png"])
+
+
+def test_not_recovered_counts_a_run_from_its_recovery_on_and_keeps_censored_runs():
+    m = pd.DataFrame({"change": "green", "treatment": "EDQD-M3", "seed": [0, 1, 2],
+                      "recovery_generations": [0, 3, 5], "recovered": [True, True, False]})
+    c = R.not_recovered(m, horizon=5)
+    assert list(c["generation"]) == [0, 1, 2, 3, 4, 5]
+    np.testing.assert_allclose(c["not_recovered"], [2 / 3, 2 / 3, 2 / 3, 1 / 3, 1 / 3, 1 / 3])
+    assert set(c["runs"]) == {3}
+    # a run recovered exactly at K is recovered at K; a censored one at K is not
+    m2 = m.assign(recovered=[False, False, True])
+    np.testing.assert_allclose(R.not_recovered(m2, horizon=5)["not_recovered"], [1, 1, 1, 1, 1, 2 / 3])

@@ -21,7 +21,7 @@ The robustness experiment (a token colour vanishes after the run; docs/metrics.m
     edqd robustness          a run's final state -> adaptation.csv, library.csv, experiment.json
     edqd robustness-analyse  every experiment -> metrics.csv, curves.csv, stats.csv, a table per metric
                              (.html) and summary.html (hypothesis, design and the result, from the data)
-    edqd robustness-figures  metrics.csv + curves.csv -> fitness_around_change, recovery_violin,
+    edqd robustness-figures  metrics.csv + curves.csv -> fitness_around_change, recovery_survival,
                              library_best_violin (.png, .pdf)
 """
 

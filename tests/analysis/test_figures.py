@@ -13,6 +13,7 @@ from edqd.analysis._figures import (
     bin_edges,
     colour,
     figure_name,
+    fitness_scale,
     write_figures,
 )
 
@@ -99,3 +100,20 @@ def test_bin_edges_follow_the_authors_scale():
 def test_figure_name_errors(name, message):
     with pytest.raises(ValueError, match=message):
         figure_name(name)
+
+
+def test_fitness_scale_clips_an_outlier_at_the_percentile_and_keeps_the_maximum():
+    a = np.full((15, 15), EMPTY)
+    a[:10, :10] = np.arange(100, dtype=np.float64).reshape(10, 10)  # fitness 0..99
+    b = np.full((15, 15), EMPTY)
+    b[0, 0] = 1000.0  # one outstanding cell in another map
+    values = np.concatenate([np.arange(100.0), [1000.0]])
+    top, largest = fitness_scale([a, None, b], percentile=95)
+    assert top == pytest.approx(np.percentile(values, 95))
+    assert top < 100 < largest == 1000.0
+    assert fitness_scale([a], percentile=100) == (99.0, 99.0)  # nothing clipped at the 100th
+
+
+@pytest.mark.parametrize("maps", [[], [None], [np.full((15, 15), EMPTY)]])
+def test_fitness_scale_of_no_filled_cell_is_a_unit_scale(maps):
+    assert fitness_scale(maps) == (1.0, 1.0)

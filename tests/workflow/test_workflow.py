@@ -72,7 +72,7 @@ OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
            + [f"results/robustness/{f}" for f in ("metrics.csv", "curves.csv", "stats.csv", "summary.html",
                                                   "fitness_after_change.html", "recovery_generations.html",
                                                   "fitness_auc.html", "library_best_fitness.html")]
-           + [f"results/robustness/{f}.{x}" for f in ("fitness_around_change", "recovery_violin",
+           + [f"results/robustness/{f}.{x}" for f in ("fitness_around_change", "recovery_survival",
                                                      "library_best_violin") for x in ("png", "pdf")]
            + [f"results/animations/{t}.{x}" for t in ("EDQD-M3", "mEDEA-fps") for x in ("gif", "svg")]
            + [f"results/runs/{t}/{s}/final_state.pkl" for t in TREATMENTS for s in (0, 1)]
@@ -215,7 +215,7 @@ def test_smoke_produces_every_table_figure_and_the_report(smoke):
     assert (smoke / "results/figures/n_occ_violin.png").read_bytes().startswith(b"\x89PNG")
     report = (smoke / "reports/report.html").read_text()
     for name in [*FIGURES, *TABLES, "pairwise_tests", "config.html", "summary.html", "fitness_around_change",
-                 "recovery_violin", "library_best_violin", "EDQD-M3.svg", "mEDEA-fps.svg"]:
+                 "recovery_survival", "library_best_violin", "EDQD-M3.svg", "mEDEA-fps.svg"]:
         assert name in report, name
     summary = (smoke / "results/robustness/summary.html").read_text()
     for text in ("the hypothesis is", "green tokens vanish", "red tokens vanish"):

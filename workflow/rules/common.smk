@@ -341,7 +341,7 @@ ROBUSTNESS_METRICS = [
     "fitness_auc",
     "library_best_fitness",
 ]
-ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_violin", "library_best_violin"]
+ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_survival", "library_best_violin"]
 
 
 def robustness_files(name):

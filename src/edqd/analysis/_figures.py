@@ -195,9 +195,22 @@ def _draw_map(ax, m: np.ndarray | None, bin_scale: float, *, cmap, norm) -> obje
     return mesh
 
 
-def _fitness_norm(maps: Sequence[np.ndarray | None]) -> Normalize:
-    top = max([float(m.max()) for m in maps if m is not None] + [1.0])
-    return Normalize(vmin=0.0, vmax=top)
+FITNESS_CLIP_PERCENTILE = 95.0
+"""The colour scale of the fitness maps ends at this percentile of the filled cells' fitness (all maps of a
+figure together): one outstanding cell (a swarm-map keeps the best of 200 LocalMaps) would otherwise leave
+every other cell in the darkest colour. Cells above it take the top colour; the colour bar says where it
+was clipped and what the maximum is."""
+
+
+def fitness_scale(maps: Sequence[np.ndarray | None], percentile: float = FITNESS_CLIP_PERCENTILE
+                  ) -> tuple[float, float]:
+    """(top of the colour scale, largest fitness) of the filled cells of ``maps``; (1, 1) when none is filled."""
+    values = np.concatenate([np.asarray(m, dtype=np.float64)[np.asarray(m) != EMPTY].ravel()
+                             for m in maps if m is not None] or [np.zeros(0)])
+    if values.size == 0 or values.max() <= 0:
+        return 1.0, float(values.max()) if values.size else 1.0
+    top = float(np.percentile(values, percentile))
+    return (top if top > 0 else float(values.max())), float(values.max())
 
 
 def _smooth(y: np.ndarray, window: int) -> np.ndarray:
@@ -226,7 +239,8 @@ def _map_row(data: FigureData, treatments: Sequence[str], key: str, *, fitness: 
     fig, axes = plt.subplots(1, n, figsize=(1.75 * n + (0.5 if fitness else 0), 2.25), squeeze=False,
                              layout="constrained")
     maps = [data.drawn_map(t, key) for t in treatments]
-    norm = _fitness_norm(maps) if fitness else Normalize(0, 1)
+    top, largest = fitness_scale(maps) if fitness else (1.0, 1.0)
+    norm = Normalize(0.0, top)
     mesh = None
     for k, (ax, t, m) in enumerate(zip(axes[0], treatments, maps, strict=False)):
         cmap = plt.get_cmap(FITNESS_CMAP) if fitness else ListedColormap([colour(t)])
@@ -241,8 +255,10 @@ def _map_row(data: FigureData, treatments: Sequence[str], key: str, *, fitness: 
     if not treatments:
         axes[0, 0].text(0.5, 0.5, "no treatment to show", ha="center", va="center", color="0.5")
     if fitness and mesh is not None:
-        cb = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.85, pad=0.02)
-        cb.set_label(LABELS["fitness"])
+        clipped = largest > top
+        cb = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.85, pad=0.02, extend="max" if clipped else "neither")
+        cb.set_label(LABELS["fitness"] + (f"\nscale clipped at {top:.3g} ({FITNESS_CLIP_PERCENTILE:g}th pct.),"
+                                          f" max {largest:.3g}" if clipped else ""))
         cb.outline.set_linewidth(0.5)
     return fig
 

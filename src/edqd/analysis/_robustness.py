@@ -375,10 +375,66 @@ def fig_violins(metrics: pd.DataFrame, treatments: Sequence[str], column: str, y
     return fig
 
 
+def not_recovered(metrics: pd.DataFrame, horizon: int) -> pd.DataFrame:
+    """The share of runs not yet recovered after g = 0..horizon generations, per change and treatment.
+
+    A run recovered at ``recovery_generations`` = k counts as recovered from g = k on; a censored run (never
+    recovered within K, ``recovered`` False) stays unrecovered to the end. Columns: change, treatment,
+    generation, not_recovered, runs.
+    """
+    rows = []
+    g = np.arange(horizon + 1)
+    for (change, treatment), sub in metrics.groupby(["change", "treatment"], sort=False):
+        rec = sub["recovered"].to_numpy(dtype=bool)
+        k = sub["recovery_generations"].to_numpy(dtype=np.float64)
+        done = rec[None, :] & (k[None, :] <= g[:, None])
+        rows.append(pd.DataFrame({"change": change, "treatment": treatment, "generation": g,
+                                  "not_recovered": 1.0 - done.mean(axis=1), "runs": len(sub)}))
+    cols = ["change", "treatment", "generation", "not_recovered", "runs"]
+    return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=cols)
+
+
+def fig_recovery_survival(metrics: pd.DataFrame, treatments: Sequence[str]):
+    """Share of runs not yet recovered over the generations since the change (a survival curve), per change.
+
+    Recovery times are censored at K, the adaptation's length: a violin of them says nothing when most
+    runs never recover, while this curve shows both how soon runs recover and how many never do.
+    """
+    import matplotlib.pyplot as plt
+
+    from edqd.analysis._figures import colour
+
+    changes = [c for c in CHANGES if c in set(metrics["change"])] or list(CHANGES[:1])
+    horizon = int(metrics["recovery_generations"].max()) if len(metrics) else 1
+    curves = not_recovered(metrics, horizon)
+    fig, axes = plt.subplots(1, len(changes), figsize=(3.5 * len(changes), 2.6), sharey=True, squeeze=False,
+                             layout="constrained")
+    for ax, change in zip(axes[0], changes, strict=True):
+        sub = curves.loc[curves["change"] == change]
+        for k, t in enumerate(treatments):
+            one = sub.loc[sub["treatment"] == t]
+            if one.empty:
+                continue
+            # a small vertical offset per treatment keeps overlapping curves (e.g. all at 1) apart
+            ax.step(one["generation"], one["not_recovered"] + 0.012 * (k - (len(treatments) - 1) / 2),
+                    where="post", color=colour(t), label=t)
+        never = metrics.loc[metrics["change"] == change, "recovered"]
+        note = " (no run recovered)" if len(never) and not never.any() else ""
+        ax.set_title(f"{change} tokens vanish{note}", loc="left")
+        ax.set_xlabel(f"generations since the change (K = {horizon})")
+        ax.set_ylim(-0.05, 1.05)
+        ax.grid(color="0.92", linewidth=0.5)
+        ax.set_axisbelow(True)
+    axes[0][0].set_ylabel("runs not yet recovered")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    if handles:
+        axes[0][-1].legend(handles, labels, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+    return fig
+
+
 FIGURES = {
     "fitness_around_change": lambda m, c, t: fig_fitness_around_change(c, t),
-    "recovery_violin": lambda m, c, t: fig_violins(m, t, "recovery_generations",
-                                                   "generations to recover (censored at K)"),
+    "recovery_survival": lambda m, c, t: fig_recovery_survival(m, t),
     "library_best_violin": lambda m, c, t: fig_violins(m, t, "library_best_fitness",
                                                        "library's best fitness (changed world)"),
 }
@@ -404,4 +460,4 @@ def write_figures(metrics: pd.DataFrame, curves: pd.DataFrame, treatments: Seque
 
 __all__ = ["CHANGES", "METRICS", "RUN_COLUMNS", "recovery_generations", "fitness_auc", "baseline_fitness",
            "run_metrics", "collect", "robustness_stats", "baseline_comparisons", "verdict", "summary_paragraph",
-           "summary_html", "metric_html", "write_figures"]
+           "summary_html", "metric_html", "not_recovered", "write_figures"]
