@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The test command of the README: sets up the environment if needed, then lint and the whole test suite
-# (unit, property and workflow tests, including the smoke workflow end to end).
+# (unit, property and workflow tests, including the smoke workflow end to end and its report in Chromium).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+bash scripts/install-browser.sh || echo "test.sh: the report's browser test will be skipped (CI=true: it fails)" >&2
 VENV="${EDQD_VENV:-.venv}"
 export PATH="$PWD/$VENV/bin:$PATH"
 ruff check .

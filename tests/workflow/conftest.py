@@ -1,7 +1,39 @@
-"""Registers the ``workflow`` marker of the end-to-end tests (tests/workflow/test_workflow.py)."""
+"""The ``workflow`` marker and the smoke preset run once for the session (tests/workflow/test_workflow.py and
+test_report_browser.py both read it)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
 
 
 def pytest_configure(config):
     config.addinivalue_line(
         "markers", "workflow: runs the smoke preset of the workflow end to end (about a minute; -m 'not workflow')"
     )
+
+
+@pytest.fixture(scope="session")
+def smoke(tmp_path_factory) -> Path:
+    """The smoke preset run to the end in a fresh copy, then its report.
+
+    EDQD_SMOKE_DIR names a finished smoke run (with its report) to use instead, for working on the tests that
+    read one; the tests of the run itself (its job counts, its terminal output) then read that run's.
+    """
+    import os
+
+    from test_workflow import copy_workflow, job_counts, jobs, snakemake
+
+    if os.environ.get("EDQD_SMOKE_DIR"):
+        return Path(os.environ["EDQD_SMOKE_DIR"])
+
+    wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
+    r = snakemake(wd, "--workflow-profile", "workflow/profiles/default", "--cores", "2", "--config", "preset=smoke")
+    assert r.returncode == 0, r.stdout[-5000:]
+    (wd / "snakemake-run.txt").write_text(r.stdout)  # what the terminal showed (test_workflow reads it)
+    counts = job_counts(r.stdout)
+    assert counts == jobs(10), r.stdout[-3000:]
+    r = snakemake(wd, "--report", "reports/report.html", "--config", "preset=smoke")
+    assert r.returncode == 0, r.stdout[-3000:]
+    return wd
