@@ -1,6 +1,7 @@
 """The ``edqd`` command: one run, pictures of the arena, and the analysis steps the workflow calls.
 
 Pictures: ``edqd snapshot`` (PNG of the arena) and ``edqd animate`` (GIF of one lifetime of a run).
+Progress of a workflow run (in a second terminal): ``edqd progress`` (``--watch 30`` to follow it).
 
 Every subcommand checks its input before any simulation and exits with status 2 and a one-line
 message naming the bad field (or, for a damaged run file, the file).
@@ -37,19 +38,31 @@ from edqd._io import RunFileError
 from edqd.config import ConfigFileError, RunConfig, load_config
 
 
+def _config_json(args: argparse.Namespace) -> object:
+    """``--config-json``, parsed: inline JSON, or ``@FILE`` for JSON in a file (the workflow writes one per step)."""
+    text = args.config_json
+    if text.startswith("@"):
+        try:
+            text = Path(text[1:]).read_text()
+        except OSError as e:
+            raise ConfigFileError(f"--config-json: cannot read {text[1:]} ({e.strerror or e})") from e
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ConfigFileError(f"--config-json: not valid JSON ({e})") from e
+
+
 def _read_config(args: argparse.Namespace) -> dict:
     if getattr(args, "config_json", None):
-        try:
-            return json.loads(args.config_json)
-        except json.JSONDecodeError as e:
-            raise ConfigFileError(f"--config-json: not valid JSON ({e})") from e
+        return _config_json(args)
     return load_config(args.config, args.preset)
 
 
 def _add_config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", default="config.yaml", help="YAML config (default: config.yaml)")
     p.add_argument("--preset", default=None, help="preset of the config to apply: smoke, quick, ... (default: paper)")
-    p.add_argument("--config-json", default=None, help="the resolved config as JSON (used by the workflow)")
+    p.add_argument("--config-json", default=None,
+                   help="the resolved config as JSON, or @FILE for JSON in a file (used by the workflow)")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -98,10 +111,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
 
 def _analysis_settings(args: argparse.Namespace) -> dict:
     """The analysis settings of ``--config-json`` (a flat mapping), checked; errors name the key."""
-    try:
-        s = json.loads(args.config_json) if args.config_json else {}
-    except json.JSONDecodeError as e:
-        raise ConfigFileError(f"--config-json: not valid JSON ({e})") from e
+    s = _config_json(args) if args.config_json else {}
     if not isinstance(s, dict):
         raise ConfigFileError(f"--config-json: must be a JSON object, got {type(s).__name__}")
     from edqd.analysis import TREATMENTS
@@ -307,6 +317,25 @@ def cmd_ablation_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_progress(args: argparse.Namespace) -> int:
+    import time
+
+    from edqd.progress import latest_log, parse_log, report
+
+    log = latest_log(args.dir)
+    if log is None:
+        raise ConfigFileError(f"--dir: {args.dir} has no Snakemake log (.snakemake/log/): the workflow has not run "
+                              "there")
+    while True:
+        p = parse_log(log.read_text(errors="replace"))
+        p.log = log
+        print(report(p, args.dir), flush=True)
+        if args.watch is None or sum(p.done(r) for r in p.planned) == sum(p.planned.values()):
+            return 0
+        time.sleep(args.watch)
+        print()
+
+
 def cmd_robustness(args: argparse.Namespace) -> int:
     from edqd.robustness import check_group, robustness_run
 
@@ -478,6 +507,12 @@ def build_parser() -> argparse.ArgumentParser:
                         '"generations", "paper_reading", "authors_reading"')
     p.add_argument("--out", required=True, nargs="+", type=Path, help="comparison.csv, .html and/or .tex")
     p.set_defaults(func=_analysis_step(cmd_ablation_compare))
+
+    p = sub.add_parser("progress", help="where the latest workflow run stands: jobs done, runs going, time left")
+    p.add_argument("--dir", type=Path, default=Path("."), help="the workflow's directory (default: .)")
+    p.add_argument("--watch", type=float, default=None, metavar="SECONDS",
+                   help="print again every SECONDS until the run is done")
+    p.set_defaults(func=cmd_progress)
 
     p = sub.add_parser("robustness", help="a run's final swarm in a world where one token colour vanished")
     _add_config_args(p)
