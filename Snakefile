@@ -26,6 +26,12 @@ rule all:
         get_final_output(),
 
 
+# The paper's part of `all` (its figures, tables, the comparison with the paper), for an early report.
+rule paper:
+    input:
+        get_paper_output(),
+
+
 # Not part of `all`: the quick preset as the authors' code behaves and as the paper's text reads (config.yaml).
 rule ablation:
     input:

@@ -11,9 +11,21 @@ if [ ! -f Snakefile ]; then
   edqd snapshot --seed 1 --iterations 300 --out results/arena.png
   exit 0
 fi
-snakemake --cores 2 --workflow-profile workflow/profiles/default "$@"
+dry=0
 for a in "$@"; do  # a dry run makes nothing to report on
-  case "$a" in -n|--dry-run|--dryrun) exit 0 ;; esac
+  case "$a" in -n|--dry-run|--dryrun) dry=1 ;; esac
 done
+profile=(--cores 2 --workflow-profile workflow/profiles/default)
 mkdir -p reports
-snakemake --cores 2 --workflow-profile workflow/profiles/default --report reports/report.html "$@"
+# The paper first (its 150 runs, figures, tables and the comparison), with a report of it; then the rest of the
+# default target (the robustness experiment, the animations) and the whole report.
+echo "reproduce.sh: the paper's runs and analysis; '.venv/bin/edqd progress --watch 60' in another terminal shows where they stand" >&2
+snakemake "${profile[@]}" paper "$@"
+if [ "$dry" = 0 ]; then
+  snakemake "${profile[@]}" --report reports/report.html paper "$@"
+  echo "reproduce.sh: the paper's part is in reports/report.html; now the robustness experiment and animations" >&2
+fi
+snakemake "${profile[@]}" "$@"
+[ "$dry" = 1 ] && exit 0
+snakemake "${profile[@]}" --report reports/report.html "$@"
+echo "reproduce.sh: done; the whole report is reports/report.html" >&2

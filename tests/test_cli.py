@@ -195,10 +195,25 @@ def test_cli_generations_override_and_config_json_give_the_same_run(tmp_path, ca
     rc, err = run_cli(capsys, "--config-json", json.dumps(with_value("run", "generations", 3)),
                       "--treatment", "mEDEA-fps", "--seed", 3, "--out", b)
     assert rc == 0, err
+    settings = tmp_path / "run-settings.json"  # the workflow's form: the same JSON in a file
+    settings.write_text(json.dumps(with_value("run", "generations", 3)))
+    rc, err = run_cli(capsys, "--config-json", f"@{settings}", "--treatment", "mEDEA-fps", "--seed", 3,
+                      "--out", tmp_path / "c")
+    assert rc == 0, err
     za, zb = load_run(a / RUN_FILE), load_run(b / RUN_FILE)
     assert int(za["generations"]) == 3
     for k in za:
         np.testing.assert_array_equal(za[k], zb[k], err_msg=k)
+    for name in (RUN_FILE, HISTORY_FILE):
+        assert (b / name).read_bytes() == (tmp_path / "c" / name).read_bytes(), name
+
+
+def test_cli_names_a_missing_config_json_file(tmp_path, capsys, no_simulation):
+    rc, err = run_cli(capsys, "--config-json", f"@{tmp_path / 'absent.json'}", "--treatment", "EDQD-R", "--seed", 0,
+                      "--out", tmp_path / "out")
+    assert rc == 2
+    assert "--config-json: cannot read" in err
+    assert "absent.json" in err
 
 
 # --------------------------------------------------------------------------------------------------

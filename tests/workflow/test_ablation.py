@@ -84,7 +84,9 @@ def test_paper_reading_resolves_to_valid_run_configs_for_every_treatment(ablatio
     by_arm: dict[tuple[str, str], RunConfig] = {}
     for cmd in _simulate_commands(r.stdout):
         arm = _arg(cmd, "--out").split("/")[2]
-        rc = RunConfig.from_dict(json.loads(_arg(cmd, "--config-json")))
+        settings = _arg(cmd, "--config-json")
+        assert settings.startswith("@results/settings/run-"), settings  # a settings file, not inline JSON
+        rc = RunConfig.from_dict(json.loads((ablation_copy / settings[1:]).read_text()))
         key = (arm, _arg(cmd, "--treatment"))
         assert by_arm.setdefault(key, rc) == rc  # the same config for every seed
     assert set(by_arm) == {(a, t) for a in ("authors", "paper") for t in TREATMENTS}

@@ -103,7 +103,7 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     assert prof["executor"] == "slurm"
     r = snakemake(workflow_copy, "--list-rules")
     rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()}
-    rules -= {"all", "ablation"}  # targets
+    rules -= {"all", "paper", "ablation"}  # targets
     assert rules == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"}, r.stdout
     for rule in rules:
         assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
@@ -195,19 +195,6 @@ def test_schema_lists_exactly_the_config_fields():
 # ---------------------------------------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def smoke(tmp_path_factory) -> Path:
-    """The smoke preset run to the end in a fresh copy, then its report."""
-    wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
-    r = snakemake(wd, "--workflow-profile", "workflow/profiles/default", "--cores", "2", "--config", "preset=smoke")
-    assert r.returncode == 0, r.stdout[-5000:]
-    counts = job_counts(r.stdout)
-    assert counts == jobs(10), r.stdout[-3000:]
-    r = snakemake(wd, "--report", "reports/report.html", "--config", "preset=smoke")
-    assert r.returncode == 0, r.stdout[-3000:]
-    return wd
-
-
 @pytest.mark.workflow
 def test_smoke_produces_every_table_figure_and_the_report(smoke):
     for rel in OUTPUTS:
@@ -226,6 +213,24 @@ def test_smoke_produces_every_table_figure_and_the_report(smoke):
                  "This run of the workflow",
                  "preset <tt class=\\\"docutils literal\\\">smoke</tt>"):
         assert text in report, text
+
+
+@pytest.mark.workflow
+def test_the_paper_comes_first_and_each_job_is_one_short_line(smoke):
+    """Simulations before the robustness jobs they make ready, then the paper's analysis before the rest."""
+    out = (smoke / "snakemake-run.txt").read_text()
+    started = re.findall(r"^Job \d+: (\w+): (.*)$", out, re.M)
+    assert len(started) == sum(jobs(10).values()) - 1, out[-3000:]  # every job but the target `all`
+    order = [rule for rule, _ in started]
+    last = {rule: max(i for i, r in enumerate(order) if r == rule) for rule in order}
+    first = {rule: min(i for i, r in enumerate(order) if r == rule) for rule in order}
+    assert last["simulate"] < first["robustness"]
+    for paper in ("optimum", "metrics", "stats", "tables", "figures", "paper_comparison"):
+        assert first[paper] < last["robustness"], paper
+    assert "(progress: logs/simulate/EDQD-M3/0.log)" in out
+    assert '{"evo"' not in out  # no settings JSON on the terminal
+    assert "Shell command" not in out  # nor the commands, by default
+    assert len(out) / len(started) < 400, f"{len(out) / len(started):.0f} characters of terminal output per job"
 
 
 def _dry(wd: Path, *extra: str) -> dict[str, int]:

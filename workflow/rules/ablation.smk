@@ -21,8 +21,10 @@ rule ablation_compare:
         ENV
     threads: 1
     params:
-        config=ablation_config_json,
+        config=ablation_settings,
         code=source_hash("ablation"),
+    message:
+        "ablation_compare: the paper's conclusions under both readings -> results/ablation/"
     shell:
         "edqd ablation-compare --authors {input.authors} --paper {input.paper}"
-        " --config-json {params.config:q} --out {output} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output} > {log} 2>&1"

@@ -194,8 +194,24 @@ def source_hash(stage):
     return h.hexdigest()[:16]
 
 
-def _json(d):
-    return json.dumps(d, sort_keys=True, separators=(",", ":"))
+SETTINGS = Path("results/settings")
+
+
+def _settings(name, d, sort_keys=True):
+    """Write the settings `d` of one step to results/settings/NAME-HASH.json and return that path.
+
+    A job reads its settings from this small file (`--config-json @FILE`) instead of a command line of a kilobyte
+    of JSON. The name carries a hash of the content, so the path changes exactly when the settings do: it is the
+    job's `params` entry, and Snakemake's params trigger reruns the job then, and only then.
+    """
+    text = json.dumps(d, sort_keys=sort_keys, separators=(",", ":"))
+    path = SETTINGS / f"{name}-{hashlib.sha256(text.encode()).hexdigest()[:16]}.json"
+    if not path.is_file() or path.read_text() != text:
+        SETTINGS.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    return str(path)
 
 
 def run_dir(wildcards, output):
@@ -208,24 +224,25 @@ def arm_config(wildcards):
     return ARMS[wildcards.arm]
 
 
-def run_config_json(wildcards):
+def run_settings(wildcards):
     """The config one run reads: sim, evo and run (edqd.config.RunConfig) of its arm."""
     return _run_config(arm_config(wildcards))
 
 
-def main_run_config_json(wildcards=None):
+def main_run_settings(wildcards=None):
     """The run config of the main workflow (the robustness experiment and animations continue its runs)."""
     return _run_config(config)
 
 
 def _run_config(cfg):
-    return _json({k: cfg[k] for k in ("sim", "evo", "run")})
+    return _settings("run", {k: cfg[k] for k in ("sim", "evo", "run")})
 
 
-def robustness_config_json(wildcards=None):
+def robustness_analysis_settings(wildcards=None):
     """What the robustness analysis reads: the analysis settings, its own, and for the summary the design."""
     r = config["robustness"]
-    return _json(
+    return _settings(
+        "robustness_analysis",
         {
             "treatments": TREATMENTS,
             "alpha": lookup(dpath="analysis/alpha", within=config),
@@ -235,54 +252,58 @@ def robustness_config_json(wildcards=None):
             "move_to_other": r["move_to_other"],
             "generations": config["run"]["generations"],
             "seeds": config["seeds"],
-        }
+        },
     )
 
 
-def stats_config_json(wildcards):
+def stats_settings(wildcards):
     """What `edqd stats` reads: the treatments (table order) and the significance level."""
     cfg = arm_config(wildcards)
-    return _json(
+    return _settings(
+        "stats",
         {
             "treatments": list(cfg["treatments"]),
             "alpha": lookup(dpath="analysis/alpha", within=cfg),
-        }
+        },
     )
 
 
-def tables_config_json(wildcards=None):
+def tables_settings(wildcards=None):
     """What `edqd tables` reads: also the seed of the run drawn in Table 3's "Count"."""
-    return _json(
+    return _settings(
+        "tables",
         {
             "treatments": TREATMENTS,
             "alpha": lookup(dpath="analysis/alpha", within=config),
             "drawn_seed": lookup(dpath="analysis/drawn_seed", within=config),
-        }
+        },
     )
 
 
-def figures_config_json(wildcards=None):
+def figures_settings(wildcards=None):
     """What `edqd figures` reads: the drawn run, the smoothing, the resolution and the bins' scale."""
-    return _json(
+    return _settings(
+        "figures",
         {
             "treatments": TREATMENTS,
             "drawn_seed": lookup(dpath="analysis/drawn_seed", within=config),
             "smoothing_span": lookup(dpath="analysis/smoothing_span", within=config),
             "dpi": lookup(dpath="analysis/dpi", within=config),
             "bin_scale": lookup(dpath="evo/bin_scale", within=config, default=14.5),
-        }
+        },
     )
 
 
-def full_config_json(wildcards=None):
+def full_config_settings(wildcards=None):
     """The whole resolved config, in config.yaml's order (for the report)."""
-    return json.dumps(config, separators=(",", ":"))
+    return _settings("config", config, sort_keys=False)
 
 
-def ablation_config_json(wildcards=None):
+def ablation_settings(wildcards=None):
     """What `edqd ablation-compare` reads: the analysis settings and, for the captions, what the readings ran."""
     cfg = ARMS["ablation/paper/"]
-    return _json(
+    return _settings(
+        "ablation",
         {
             "treatments": list(cfg["treatments"]),
             "alpha": lookup(dpath="analysis/alpha", within=cfg),
@@ -291,7 +312,7 @@ def ablation_config_json(wildcards=None):
             "generations": cfg["run"]["generations"],
             "paper_reading": _switch_values(ARMS["ablation/paper/"]),
             "authors_reading": _switch_values(ARMS["ablation/authors/"]),
-        }
+        },
     )
 
 
@@ -341,7 +362,11 @@ ROBUSTNESS_METRICS = [
     "fitness_auc",
     "library_best_fitness",
 ]
-ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_survival", "library_best_violin"]
+ROBUSTNESS_FIGURES = [
+    "fitness_around_change",
+    "recovery_survival",
+    "library_best_violin",
+]
 
 
 def robustness_files(name):
@@ -354,13 +379,14 @@ def robustness_files(name):
     )
 
 
-def robustness_figures_config_json(wildcards=None):
+def robustness_figures_settings(wildcards=None):
     """What the robustness figures read: the treatments (order, colours) and the resolution."""
-    return _json(
+    return _settings(
+        "robustness_figures",
         {
             "treatments": TREATMENTS,
             "dpi": lookup(dpath="analysis/dpi", within=config),
-        }
+        },
     )
 
 
@@ -384,10 +410,14 @@ def get_animation_output():
     )
 
 
-def get_final_output():
+# The order of work (`priority:` of each rule): the simulations before the robustness jobs they make ready, and
+# the paper's analysis as soon as the last simulation ends, so that the paper's figures and tables come first.
+PRIORITY = {"paper": 100, "simulate": 50}
+
+
+def get_paper_output():
+    """The paper's part of the default target, the target `paper`: figures, tables, comparison, config."""
     return [
-        *get_robustness_output(),
-        *get_animation_output(),
         *expand("results/figures/{figure}.{ext}", figure=FIGURES, ext=["png", "pdf"]),
         *expand(
             "results/tables/{table}.{ext}",
@@ -398,6 +428,10 @@ def get_final_output():
         "results/config.yaml",
         "results/config.html",
     ]
+
+
+def get_final_output():
+    return [*get_paper_output(), *get_robustness_output(), *get_animation_output()]
 
 
 def ablation_inputs(reading):

@@ -61,12 +61,15 @@ rule figures:
         "logs/figures.log",
     benchmark:
         "benchmarks/workflow/figures.tsv"
+    priority: PRIORITY["paper"]
     conda:
         ENV
     threads: 1
     params:
-        config=figures_config_json,
+        config=figures_settings,
         code=source_hash("figures"),
+    message:
+        "figures: the paper's Figs. 3-9 -> results/figures/"
     shell:
         "edqd figures --metrics {input.metrics} --history {input.history} --maps {input.maps}"
-        " --config-json {params.config:q} --out {output} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output} > {log} 2>&1"

@@ -8,11 +8,14 @@ rule optimum:
         "logs/{arm}optimum.log",
     benchmark:
         "benchmarks/workflow/{arm}optimum.tsv"
+    priority: PRIORITY["paper"]
     conda:
         ENV
     threads: 1
     params:
         code=source_hash("optimum"),
+    message:
+        "optimum: {wildcards.arm}the best fitness of every cell over all runs"
     shell:
         "edqd optimum --runs {input.runs} --out {output} > {log} 2>&1"
 
@@ -31,11 +34,14 @@ rule metrics:
         "logs/{arm}metrics.log",
     benchmark:
         "benchmarks/workflow/{arm}metrics.tsv"
+    priority: PRIORITY["paper"]
     conda:
         ENV
     threads: 1
     params:
         code=source_hash("metrics"),
+    message:
+        "metrics: {wildcards.arm}n_occ, precision and the maps of every run"
     shell:
         "edqd metrics --runs {input.runs} --histories {input.histories}"
         " --optimum {input.optimum} --out {output} > {log} 2>&1"

@@ -15,15 +15,18 @@ rule paper_comparison:
         "logs/paper_comparison.log",
     benchmark:
         "benchmarks/workflow/paper_comparison.tsv"
+    priority: PRIORITY["paper"]
     conda:
         ENV
     threads: 1
     params:
-        config=tables_config_json,
+        config=tables_settings,
         code=source_hash("tables"),
+    message:
+        "paper_comparison: the paper's tables beside ours -> results/tables/paper_comparison.html"
     shell:
         "edqd tables --metrics {input.metrics} --stats {input.stats}"
-        " --config-json {params.config:q} --out {output} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output} > {log} 2>&1"
 
 
 rule config_report:
@@ -39,14 +42,17 @@ rule config_report:
         "logs/config_report.log",
     benchmark:
         "benchmarks/workflow/config_report.tsv"
+    priority: PRIORITY["paper"]
     conda:
         ENV
     threads: 1
     params:
-        config=full_config_json,
+        config=full_config_settings,
         code=source_hash("report"),
+    message:
+        "config_report: the resolved config -> results/config.yaml"
     shell:
-        "edqd config-report --config-json {params.config:q} --out {output} > {log} 2>&1"
+        "edqd config-report --config-json @{params.config:q} --out {output} > {log} 2>&1"
 
 
 # One lifetime of the drawn run at the final generation (edqd animate), replayed from its final_state.pkl. The
@@ -70,13 +76,15 @@ rule animate:
         ENV
     threads: 1
     params:
-        run_config=main_run_config_json,
+        run_config=main_run_settings,
         seed=lookup(dpath="analysis/drawn_seed", within=config),
         every=lookup(dpath="animation/every", within=config),
         fps=lookup(dpath="animation/fps", within=config),
         dpi=lookup(dpath="animation/dpi", within=config),
         code=source_hash("animate"),
+    message:
+        "animate: one lifetime of {wildcards.treatment} -> {output.gif}"
     shell:
         "edqd animate --treatment {wildcards.treatment} --seed {params.seed} --state {input.state:q}"
-        " --every {params.every} --fps {params.fps} --dpi {params.dpi} --config-json {params.run_config:q}"
+        " --every {params.every} --fps {params.fps} --dpi {params.dpi} --config-json @{params.run_config:q}"
         " --out {output.gif:q} --svg {output.svg:q} > {log} 2>&1"

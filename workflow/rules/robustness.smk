@@ -18,7 +18,7 @@ rule robustness:
         ENV
     threads: 1
     params:
-        run_config=main_run_config_json,
+        run_config=main_run_settings,
         run_dir=lambda wildcards, input: str(Path(input.run).parent),
         out=lambda wildcards, output: str(Path(output.meta).parent),
         generations=lookup(dpath="robustness/generations", within=config),
@@ -26,10 +26,12 @@ rule robustness:
             "--move-to-other" if config["robustness"]["move_to_other"] else ""
         ),
         code=source_hash("robustness"),
+    message:
+        "robustness: {wildcards.treatment} seed {wildcards.seed}, {wildcards.change} tokens vanish (log: {log})"
     shell:
         "edqd robustness --treatment {wildcards.treatment} --seed {wildcards.seed}"
         " --run-dir {params.run_dir:q} --vanish {wildcards.change} --generations {params.generations}"
-        " {params.move} --config-json {params.run_config:q} --out {params.out:q} > {log} 2>&1"
+        " {params.move} --config-json @{params.run_config:q} --out {params.out:q} > {log} 2>&1"
 
 
 rule robustness_analyse:
@@ -72,14 +74,16 @@ rule robustness_analyse:
         ENV
     threads: 1
     params:
-        config=robustness_config_json,
+        config=robustness_analysis_settings,
         experiments=lambda wildcards, input: [
             str(Path(p).parent) for p in input.experiments
         ],
         code=source_hash("robustness_analysis"),
+    message:
+        "robustness_analyse: metrics, tests and summary -> results/robustness/"
     shell:
         "edqd robustness-analyse --experiments {params.experiments:q}"
-        " --config-json {params.config:q} --out {output} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output} > {log} 2>&1"
 
 
 rule robustness_figures:
@@ -106,8 +110,10 @@ rule robustness_figures:
         ENV
     threads: 1
     params:
-        config=robustness_figures_config_json,
+        config=robustness_figures_settings,
         code=source_hash("robustness_figures"),
+    message:
+        "robustness_figures: fitness around the change, recovery, library best -> results/robustness/"
     shell:
         "edqd robustness-figures --metrics {input.metrics} --curves {input.curves}"
-        " --config-json {params.config:q} --out {output} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output} > {log} 2>&1"

@@ -11,13 +11,16 @@ rule simulate:
         "logs/{arm}simulate/{treatment}/{seed}.log",
     benchmark:
         "benchmarks/{arm}simulate/{treatment}/{seed}.tsv"
+    priority: PRIORITY["simulate"]
     conda:
         ENV
     threads: 1
     params:
-        run_config=run_config_json,
+        run_config=run_settings,
         out=run_dir,
         code=source_hash("simulate"),
+    message:
+        "simulate: {wildcards.arm}{wildcards.treatment} seed {wildcards.seed} (progress: {log})"
     shell:
         "edqd run --treatment {wildcards.treatment} --seed {wildcards.seed}"
-        " --config-json {params.run_config:q} --out {params.out:q} > {log} 2>&1"
+        " --config-json @{params.run_config:q} --out {params.out:q} > {log} 2>&1"

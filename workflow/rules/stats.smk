@@ -8,14 +8,17 @@ rule stats:
         "logs/{arm}stats.log",
     benchmark:
         "benchmarks/workflow/{arm}stats.tsv"
+    priority: PRIORITY["paper"]
     conda:
         ENV
     threads: 1
     params:
-        config=stats_config_json,
+        config=stats_settings,
         code=source_hash("stats"),
+    message:
+        "stats: {wildcards.arm}the paper's test chain for every pair of treatments"
     shell:
-        "edqd stats --metrics {input.metrics} --config-json {params.config:q}"
+        "edqd stats --metrics {input.metrics} --config-json @{params.config:q}"
         " --out {output} > {log} 2>&1"
 
 
@@ -64,12 +67,15 @@ rule tables:
         "logs/tables.log",
     benchmark:
         "benchmarks/workflow/tables.tsv"
+    priority: PRIORITY["paper"]
     conda:
         ENV
     threads: 1
     params:
-        config=tables_config_json,
+        config=tables_settings,
         code=source_hash("tables"),
+    message:
+        "tables: the paper's Tables 2-5 -> results/tables/"
     shell:
         "edqd tables --metrics {input.metrics} --stats {input.stats}"
-        " --config-json {params.config:q} --out {output} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output} > {log} 2>&1"

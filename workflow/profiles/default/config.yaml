@@ -2,7 +2,8 @@
 # A top-level Snakefile does not load this profile by itself: name it, e.g.
 #   snakemake --workflow-profile workflow/profiles/default --config preset=smoke
 cores: all                 # one job per core; every rule is single-threaded (threads: 1)
-printshellcmds: true       # show the edqd command of each job
+printshellcmds: false      # one line per job (its message: what it makes, where its log is); -p shows commands
+quiet: [host, reason]      # no host banner, no "reason" block per job
 show-failed-logs: true     # print the log of a failed job (each rule logs to logs/)
 rerun-incomplete: true     # a killed simulate job resumes from its checkpoint (results/runs/.../checkpoint.pkl)
 keep-going: true           # one failed run does not stop the other simulations
