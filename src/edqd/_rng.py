@@ -18,10 +18,17 @@ PURPOSES: dict[str, int] = {
 }
 
 
-def check_seed(seed: object) -> int:
-    """Return ``seed`` as an int, or raise ValueError naming what was given and what is allowed."""
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ValueError(f"seed: got {seed!r}, allowed: an integer >= 0")
+SEED_MAX = 2**63 - 1
+"""The largest seed: run.npz and the analysis tables store a seed as int64 (SeedSequence would take more)."""
+
+
+def check_seed(seed: object, name: str = "seed") -> int:
+    """Return ``seed`` as an int, or raise ValueError naming ``name``, what was given and what is allowed.
+
+    The one seed rule of the package: the CLI's ``--seed`` flags, the runs and the analysis settings use it.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or not 0 <= seed <= SEED_MAX:
+        raise ValueError(f"{name}: got {seed!r}, allowed: an integer >= 0 and < 2**63")
     return int(seed)
 
 

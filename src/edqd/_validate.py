@@ -4,10 +4,14 @@ Each dataclass field's annotation (a string under ``from __future__ import annot
 is allowed: ``int``, ``float`` (an int is accepted and stored as float), ``bool``, ``str``,
 ``X | None`` and tuples such as ``tuple[float, float]`` or ``tuple[float, ...]`` (a YAML list is
 accepted and stored as a tuple).
+
+Every ``float`` must be finite: YAML's ``.inf`` and ``.nan`` (JSON's ``Infinity``, ``NaN``) pass range
+checks such as ``> 0`` and fail only deep in a run, so they are refused here, for every field at once.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import fields
 from typing import Any
@@ -19,12 +23,19 @@ def _is(kind: str, v: Any) -> bool:
     if kind == "int":
         return isinstance(v, int) and not isinstance(v, bool)
     if kind == "float":
-        return isinstance(v, _NUMBER) and not isinstance(v, bool)
+        return isinstance(v, _NUMBER) and not isinstance(v, bool) and _finite(v)
     if kind == "bool":
         return isinstance(v, bool)
     if kind == "str":
         return isinstance(v, str)
     raise AssertionError(kind)
+
+
+def _finite(v: int | float) -> bool:
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:  # an int beyond the float range
+        return False
 
 
 def _convert(ann: str, v: Any) -> tuple[bool, Any]:
@@ -72,8 +83,8 @@ def _split(s: str) -> list[str]:
     return parts
 
 
-_PLURAL = {"int": "integers", "float": "numbers", "bool": "true/false values", "str": "strings"}
-_WORDS = {"int": "an integer", "float": "a number", "bool": "true or false", "str": "a string"}
+_PLURAL = {"int": "integers", "float": "finite numbers", "bool": "true/false values", "str": "strings"}
+_WORDS = {"int": "an integer", "float": "a finite number", "bool": "true or false", "str": "a string"}
 
 
 def describe(ann: str) -> str:

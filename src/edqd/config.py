@@ -25,6 +25,46 @@ class ConfigFileError(ValueError):
     """The configuration file or one of its values is wrong; the message names the field."""
 
 
+# The keys a config may hold, as the workflow's schema (workflow/schemas/config.schema.yaml) allows them, so that
+# `edqd run --config` refuses a misspelt key as the workflow does (a test checks that the two agree). None: the
+# section's keys are checked elsewhere (sim, evo, run by their dataclasses) or it has none (a value).
+CONFIG_KEYS: dict[str, tuple[str, ...] | None] = {
+    "preset": None,
+    "presets": None,
+    "treatments": None,
+    "seeds": None,
+    "run": None,
+    "analysis": ("alpha", "drawn_seed", "smoothing_span", "dpi"),
+    "robustness": ("enabled", "vanish", "move_to_other", "generations", "recovery_fraction", "baseline_window",
+                   "plot_before"),
+    "animation": ("treatments", "every", "fps", "dpi"),
+    "ablation": ("preset", "paper_reading"),
+    "sim": None,
+    "evo": None,
+}
+PRESET_KEYS = ("sim", "evo", "run", "treatments", "seeds", "analysis", "robustness", "animation")
+
+
+def _unknown(keys: object, allowed: tuple[str, ...] | list[str], where: str) -> None:
+    unknown = sorted(str(k) for k in keys if k not in allowed)
+    if unknown:
+        raise ConfigFileError(f"{where}: unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+
+
+def check_keys(cfg: dict[str, Any], where: str = "config") -> None:
+    """Refuse a key the workflow's schema does not know: at the top level, in a preset, in a workflow section."""
+    _unknown(cfg, list(CONFIG_KEYS), where)
+    for section, keys in CONFIG_KEYS.items():
+        value = cfg.get(section)
+        if keys is not None and isinstance(value, dict):
+            _unknown(value, keys, section)
+    presets = cfg.get("presets")
+    if isinstance(presets, dict):
+        for name, preset in presets.items():
+            if isinstance(preset, dict):
+                _unknown(preset, PRESET_KEYS, f"presets.{name}")
+
+
 def deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     """``base`` with ``over`` merged in, recursively for mappings; neither input is changed."""
     out = copy.deepcopy(base)
@@ -39,11 +79,15 @@ def deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
 def apply_preset(cfg: dict[str, Any], preset: str | None) -> dict[str, Any]:
     """The config with preset ``preset`` merged in (None or "paper": unchanged), presets removed."""
     presets = cfg.get("presets", {}) or {}
+    if not isinstance(presets, dict):
+        raise ConfigFileError(f"presets: must be a mapping of names to partial configs, got {presets!r}")
     base = {k: v for k, v in cfg.items() if k != "presets"}
     if preset in (None, "", "paper"):
         return base
     if preset not in presets:
-        raise ConfigFileError(f"preset: got {preset!r}, allowed: {['paper', *sorted(presets)]}")
+        raise ConfigFileError(f"preset: got {preset!r}, allowed: {['paper', *sorted(map(str, presets))]}")
+    if not isinstance(presets[preset], dict):
+        raise ConfigFileError(f"presets.{preset}: must be a mapping (a partial config), got {presets[preset]!r}")
     return deep_merge(base, presets[preset])
 
 
@@ -58,7 +102,10 @@ def load_config(path: Path | str, preset: str | None = None) -> dict[str, Any]:
         raise ConfigFileError(f"config: {path} is not valid YAML: {e}") from e
     if not isinstance(cfg, dict):
         raise ConfigFileError(f"config: {path} must hold a mapping, got {type(cfg).__name__}")
-    return apply_preset(cfg, preset)
+    check_keys(cfg)
+    cfg = apply_preset(cfg, preset)
+    check_keys(cfg)
+    return cfg
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,7 +132,10 @@ class RunConfig:
 
     @classmethod
     def from_dict(cls, cfg: dict[str, Any]) -> RunConfig:
-        """From the ``sim``, ``evo`` and ``run`` sections of a loaded config (other sections ignored)."""
+        """From the ``sim``, ``evo`` and ``run`` sections of a loaded config (other known sections ignored)."""
+        if not isinstance(cfg, dict):
+            raise ConfigFileError(f"config: must be a mapping, got {cfg!r}")
+        _unknown(cfg, list(CONFIG_KEYS), "config")
         for section in ("sim", "evo", "run"):
             if section not in cfg:
                 raise ConfigFileError(f"config: missing section {section!r} (it may be empty: {section}: {{}})")

@@ -145,7 +145,35 @@ class SimConfig:
         need(len(self.sensor_origins) == len(self.sensor_angles) >= 1, "sensor_origins",
              "one (forward, right) origin per sensor angle")
         need(self.placement_max_trials >= 1, "placement_max_trials", ">= 1")
+        need(self.robot_init_min_gap >= 0, "robot_init_min_gap", ">= 0")
+        need(all(v >= 0 for v in self.token_init_size), "token_init_size", "two numbers >= 0")
+        self._check_robots_fit(need)
         need(self.radio_disc_radius is None or self.radio_disc_radius > 0, "radio_disc_radius", "None or > 0")
+
+    def _check_robots_fit(self, need) -> None:
+        """The swarm must fit its start box (spec §3.4), else placement would fail only once a run starts.
+
+        Starts are the integer offsets 5 .. ceil(w - 10) + 4 inside the box (x, y, w, h), and two starts must
+        differ by more than ``robot_init_min_gap`` in x or y. In ceil(n / d) strips of d = floor(gap) + 1
+        consecutive columns, each holds at most ceil(n_y / d) starts: the most that can fit, before the arena
+        disc and the tokens take their share (random placement may still fail below it: PlacementError).
+        """
+        x0, y0, w, h = self.robot_init_area
+        need(w > 10 and h > 10, "robot_init_area",
+             "(x, y, width, height) with width and height > 10 (robots start 5 px inside the box)")
+        nx, ny = math.ceil(w - 10), math.ceil(h - 10)
+        d = math.floor(self.robot_init_min_gap) + 1
+        most = math.ceil(nx / d) * math.ceil(ny / d)
+        need(self.n_robots <= most, "n_robots",
+             f"at most {most} robots in sim.robot_init_area {self.robot_init_area} with starts more than "
+             f"sim.robot_init_min_gap ({self.robot_init_min_gap}) px apart")
+        # the start nearest to the arena's centre must lie inside the free disc
+        cx, cy = self.arena_centre
+        px = x0 + 5 + min(max(round(cx - x0 - 5), 0), nx - 1)
+        py = y0 + 5 + min(max(round(cy - y0 - 5), 0), ny - 1)
+        need(math.hypot(px - cx, py - cy) <= self.arena_radius - self.robot_radius, "robot_init_area",
+             f"a box that overlaps the arena disc (centre {self.arena_centre}, radius {self.arena_radius} "
+             f"less robot_radius {self.robot_radius})")
 
     # --- conversion ---------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

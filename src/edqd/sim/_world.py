@@ -9,11 +9,14 @@ import numpy as np
 
 from edqd._rng import stream
 from edqd.sim import _kernels as K
-from edqd.sim._config import SimConfig
+from edqd.sim._config import ConfigError, SimConfig
 
 
-class PlacementError(RuntimeError):
-    """The initial robots or tokens could not be placed within the configured number of trials."""
+class PlacementError(ConfigError):
+    """The initial robots or tokens could not be placed within the configured number of trials.
+
+    A ValueError (a ConfigError): the config asks for more than fits, and the message names the field.
+    """
 
 
 @dataclass(slots=True)
@@ -136,8 +139,8 @@ class Swarm:
         n = c.n_robots
         for t in range(c.n_tokens):
             if not K.place_token(t, rng, st.opos, st.tvis, st.head, st.nxt, st.ocell, self.P, self.FL, self.cand):
-                raise PlacementError(f"token {t}: no free place in {K.TOKEN_MAX_TRIALS} draws; "
-                                     "too many tokens for the arena (sim.token_counts)")
+                raise PlacementError(f"sim.token_counts: got {c.token_counts}, allowed: as many tokens as fit the "
+                                     f"arena (token {t} found no free place in {K.TOKEN_MAX_TRIALS} draws)")
         x0, y0, w, h = c.robot_init_area
         cx, cy = c.arena_centre
         tok = st.opos[n:]
@@ -158,8 +161,9 @@ class Swarm:
                 placed[i] = px, py
                 break
             else:
-                raise PlacementError(f"robot {i}: no free start in {c.placement_max_trials} trials "
-                                     "(sim.n_robots too large for sim.robot_init_area?)")
+                raise PlacementError(f"sim.n_robots: got {n}, allowed: as many robots as find a start in "
+                                     f"sim.robot_init_area (robot {i} found none in sim.placement_max_trials = "
+                                     f"{c.placement_max_trials} trials)")
         st.opos[:n] = placed
         st.start[:] = placed
         st.heading[:] = rng.uniform(-180.0, 180.0, size=n)
