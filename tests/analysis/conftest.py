@@ -61,9 +61,13 @@ def _write_run(root: Path, run: dict[str, np.ndarray], n_occ_per_gen=None) -> tu
 
     final = n_occ(run["behaviour_cell"], run["active"])
     occ = list(n_occ_per_gen) if n_occ_per_gen is not None else [final] * g
+    fit = run["behaviour_fitness"][run["active"]]
+    sm = run["swarm_map_fitness"]
+    # the last row is the lifetime run.npz holds, as `edqd run` writes it (edqd metrics checks that)
     h = pd.DataFrame({"generation": range(g), "active": int(run["active"].sum()), "n_occ": occ,
-                      "mean_fitness": 1.0, "max_fitness": 2.0, "tokens_group0": 1, "tokens_group1": 1,
-                      "swarm_map_coverage": 0.1, "qd_score": 3.0})
+                      "mean_fitness": float(fit.mean()) if fit.size else np.nan, "max_fitness": 2.0,
+                      "tokens_group0": 1, "tokens_group1": 1, "swarm_map_coverage": float((sm != EMPTY).mean()),
+                      "qd_score": float(sm[sm != EMPTY].sum())})
     h.to_csv(d / "history.csv", index=False)
     return d / "run.npz", d / "history.csv"
 

@@ -194,12 +194,23 @@ def test_history_must_have_one_row_per_generation(tmp_path, make_run, write_run)
         load_history(hist)
 
 
-def test_a_history_that_disagrees_with_run_npz_is_logged(tmp_path, caplog, make_run, write_run):
+def test_a_history_that_disagrees_with_run_npz_is_refused(tmp_path, make_run, write_run):
     run = make_run("EDQD-R", 0, cells=[(0, 0), (1, 1), (2, 2)])
     rp, hp = write_run(tmp_path, run, n_occ_per_gen=[3, 3, 2])  # run.npz says 3 at the end
-    with caplog.at_level(logging.WARNING, logger="edqd.analysis"):
+    with pytest.raises(RunFileError, match=rf"{hp}: not the history of {rp}: its last n_occ is 2, the run's 3"):
         metrics_tables([rp], [hp], optimum_of_runs([run]))
-    assert "last n_occ 2 differs" in caplog.text
+
+
+@pytest.mark.parametrize("column", ["active", "n_occ", "mean_fitness", "swarm_map_coverage", "qd_score"])
+def test_histories_in_another_order_than_their_runs_are_refused(experiment, column):
+    """Each compared value alone tells two runs' histories apart (here: made to differ only in it)."""
+    runs, run_paths, history_paths = experiment
+    metrics_tables(run_paths, history_paths, optimum_of_runs(runs))  # in order: accepted
+    h = pd.read_csv(history_paths[1])
+    h.loc[h.index[-1], column] += 1
+    h.to_csv(history_paths[1], index=False)
+    with pytest.raises(RunFileError, match=rf"not the history of {run_paths[1]}: its last {column}"):
+        metrics_tables(run_paths, history_paths, optimum_of_runs(runs))
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -236,7 +247,7 @@ def test_pairwise_stats_precision_leaves_out_medea_and_missing_values(experiment
 def test_pairwise_stats_with_fewer_than_two_treatments_is_empty(experiment):
     table = pairwise_stats(_metrics(experiment), "swarm_map_precision", ["EDQD-R", "mEDEA-fps"], 0.05)
     assert table.empty
-    assert list(table.columns) == pairwise_columns()
+    assert list(table.columns) == ["metric", *pairwise_columns()]  # the same columns as a full table
 
 
 def test_pairwise_stats_of_constant_groups_does_not_crash():

@@ -126,6 +126,36 @@ def load_history(path: Path | str, generations: int | None = None) -> pd.DataFra
     return h
 
 
+def check_history_of_run(h: pd.DataFrame, d: dict[str, np.ndarray], history_path: Path | str,
+                         run_path: Path | str) -> None:
+    """A history.csv must be its run's: its last row is the lifetime that run.npz holds (run.py writes both).
+
+    Compared: the active robots, n_occ, their mean fitness, the swarm-map's coverage and QD-score (floats as
+    history.csv rounds them, to 6 significant digits). Histories given in another order than their runs, or
+    of another run, differ in these; a metric computed from mismatched files would be silently wrong.
+
+    Raises:
+        RunFileError: naming both files and the first value that differs.
+    """
+    active = d["active"].astype(bool)
+    fit = np.asarray(d["behaviour_fitness"], dtype=np.float64)[active]
+    sm = d["swarm_map_fitness"]
+    filled = sm != EMPTY
+    expect = {
+        "active": int(active.sum()),
+        "n_occ": n_occ(d["behaviour_cell"], active, sm.shape[-1]),
+        "mean_fitness": float(fit.mean()) if fit.size else np.nan,
+        "swarm_map_coverage": float(filled.mean()),
+        "qd_score": float(sm[filled].sum(dtype=np.float64)),
+    }
+    last = h.iloc[-1]
+    for column, want in expect.items():
+        got = float(last[column])
+        if not np.isclose(got, want, rtol=1e-5, atol=1e-6, equal_nan=True):
+            raise RunFileError(f"{history_path}: not the history of {run_path}: its last {column} is {got:g}, "
+                               f"the run's {want:g} (give --histories in the order of --runs)")
+
+
 def _expressed(d: dict[str, np.ndarray]) -> np.ndarray:
     n_bins = d["localmap_fitness"].shape[-1]
     return expressed_map(d["behaviour_cell"], d["behaviour_fitness"], d["active"], n_bins)
@@ -253,9 +283,7 @@ def metrics_tables(
         seen[key] = rp
         row = run_metrics(d, opt, rp)
         h = load_history(hp, row["generations"])
-        if int(h["n_occ"].iloc[-1]) != row["n_occ"]:
-            log.warning("%s: last n_occ %d differs from %s (%d); was it written by other code?", hp,
-                        int(h["n_occ"].iloc[-1]), rp, row["n_occ"])
+        check_history_of_run(h, d, hp, rp)
         rows.append(row)
         hists.append(h.assign(treatment=key[0], seed=key[1]))
         sm = d["swarm_map_fitness"] if is_edqd(key[0]) else np.full_like(d["swarm_map_fitness"], EMPTY)
@@ -347,7 +375,7 @@ def pairwise_stats(metrics: pd.DataFrame, name: str, treatments: Sequence[str], 
     present = [t for t in names if t in set(values["treatment"])]
     if len(present) < 2:
         log.warning("%s: fewer than two treatments with values (%s); the table is empty", name, present)
-        return pd.DataFrame(columns=pairwise_columns())
+        return pd.DataFrame(columns=["metric", *pairwise_columns()])
     table = pairwise_table(values[["treatment", "value"]], alpha=alpha, order=present)
     table.insert(0, "metric", name)
     return table[["metric", *pairwise_columns()]]
