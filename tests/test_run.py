@@ -183,22 +183,27 @@ def _foreign_checkpoint(tmp_path, monkeypatch, config: RunConfig, name: str, see
     (tiny(generations=GENS + 2), "EDQD-M1", 0),  # another length
     (tiny(evo={"tie_break": "cell_centre"}), "EDQD-M1", 0),  # another evolution switch
 ])
-def test_checkpoint_of_another_run_is_ignored(tmp_path, monkeypatch, caplog, reference, config, name, seed):
+def test_checkpoint_of_another_run_is_refused_and_kept(tmp_path, monkeypatch, config, name, seed):
+    """A checkpoint is another run's work: the run stops before any simulation and leaves it as it was."""
     _foreign_checkpoint(tmp_path, monkeypatch, config, name, seed)
+    before = (tmp_path / CHECKPOINT_FILE).read_bytes()
     calls = count_steps(monkeypatch)
-    with caplog.at_level(logging.WARNING, logger="edqd.run"):
+    with pytest.raises(run_module.OutputDirError, match=rf"holds checkpoint\.pkl of {name} seed {seed} "
+                                                        rf"\(config {config.digest()}\), not of EDQD-M1 seed 0"):
         run(tiny(), "EDQD-M1", 0, tmp_path)
-    assert "ignoring checkpoint" in caplog.text
-    assert calls == list(range(GENS))  # started from generation 0
-    assert outputs(tmp_path) == reference["EDQD-M1"][1]
-    assert not (tmp_path / CHECKPOINT_FILE).exists()
+    assert calls == []
+    assert (tmp_path / CHECKPOINT_FILE).read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == [CHECKPOINT_FILE]
 
 
-def test_unreadable_checkpoint_is_ignored(tmp_path, caplog, reference):
+def test_unreadable_checkpoint_is_ignored_with_one_warning(tmp_path, caplog, reference):
     (tmp_path / CHECKPOINT_FILE).write_bytes(b"not a pickle at all")
     with caplog.at_level(logging.WARNING, logger="edqd.run"):
         run(tiny(), "EDQD-R", 0, tmp_path)
-    assert "ignoring unreadable checkpoint" in caplog.text
+    warnings = [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
+    assert len(warnings) == 1, warnings
+    assert "checkpoint.pkl: unreadable" in warnings[0]
+    assert "starts from generation 0" in warnings[0]
     assert outputs(tmp_path) == reference["EDQD-R"][1]
 
 

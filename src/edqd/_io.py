@@ -18,16 +18,102 @@ class RunFileError(RuntimeError):
     """A run file is missing, truncated or corrupt; the message names it."""
 
 
+def _nearest_existing(path: Path) -> Path:
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def check_out_dir(path: Path | str, name: str = "--out") -> Path:
+    """``path`` as a directory that can be created or written to, else a ValueError naming ``name``.
+
+    Checked before any work: a run that fails at its first checkpoint has lost that time.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{name}: got {str(path)!r}, allowed: a directory (that is a file)")
+    return _check_writable(path, name, "a directory")
+
+
+def check_out_file(path: Path | str, name: str = "--out") -> Path:
+    """``path`` as a file that can be written (not a directory, in a writable one), else a ValueError."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{name}: got {str(path)!r}, allowed: a file name (that is a directory)")
+    return _check_writable(path.parent if str(path.parent) else Path("."), name, "a file", shown=path)
+
+
+def _check_writable(path: Path, name: str, what: str, shown: Path | None = None) -> Path:
+    shown = path if shown is None else shown
+    base = _nearest_existing(path.absolute())
+    if not base.is_dir():
+        raise ValueError(f"{name}: got {str(shown)!r}, allowed: {what} in a directory ({base} is a file)")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise ValueError(f"{name}: got {str(shown)!r}, allowed: {what} where this user may write ({base} is "
+                         "not writable)")
+    return shown
+
+
+def tmp_name(path: Path, pid: int | None = None) -> Path:
+    """The temporary file beside ``path`` that ``atomic_write_bytes`` of process ``pid`` writes first."""
+    return path.with_name(f".{path.name}.tmp{os.getpid() if pid is None else pid}")
+
+
+def remove_stale_tmp(path: Path) -> list[Path]:
+    """Remove the temporary files of ``path`` left by killed writers (not by a live process); return them."""
+    removed = []
+    for tmp in path.parent.glob(f".{path.name}.tmp*"):
+        pid = tmp.name.removeprefix(f".{path.name}.tmp")
+        if pid.isdigit() and int(pid) != os.getpid() and _alive(int(pid)):
+            continue  # another process is writing it now
+        tmp.unlink(missing_ok=True)
+        removed.append(tmp)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, under another user
+        return True
+    return True
+
+
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
     """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp = tmp_name(path)
+    test_exit = _test_exit_point(path)
     with open(tmp, "wb") as fh:
         fh.write(data)
         fh.flush()
         os.fsync(fh.fileno())
+    if test_exit == "tmp":
+        os._exit(TEST_EXIT_STATUS)
     os.replace(tmp, path)
+    if test_exit == "done":
+        os._exit(TEST_EXIT_STATUS)
+
+
+# Tests only (tests/test_kill_resume.py): EDQD_TEST_EXIT=NAME:N:WHEN ends the process at once, as kill -9
+# would (no cleanup, no exception), at its N-th write of a file called NAME: WHEN "tmp" once the temporary
+# file is written and before the rename (a kill during the write), "done" just after the rename.
+TEST_EXIT_STATUS = 86
+_writes: dict[str, int] = {}
+
+
+def _test_exit_point(path: Path) -> str | None:
+    spec = os.environ.get("EDQD_TEST_EXIT")
+    if not spec:
+        return None
+    name, n, when = spec.split(":")
+    if path.name != name:
+        return None
+    _writes[name] = _writes.get(name, 0) + 1
+    return when if _writes[name] == int(n) else None
 
 
 def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
@@ -64,8 +150,23 @@ def load_npz(path: Path | str, required: tuple[str, ...] = ()) -> dict[str, np.n
     return out
 
 
+def pickle_bytes(obj: Any) -> bytes:
+    """``obj`` pickled so that the bytes follow from its content alone, not from which objects it shares.
+
+    The pickle memo writes an object met twice (a string, a dtype) once and refers back to it, so equal
+    content that shares differently pickles differently: a resumed run's history rows have keys unpickled
+    from its checkpoint, an uninterrupted run's share the literals of one function. Fast mode keeps no memo
+    (about 2 % larger; the state holds no reference cycles, which fast mode cannot write).
+    """
+    buf = io.BytesIO()
+    p = pickle.Pickler(buf, protocol=pickle.HIGHEST_PROTOCOL)
+    p.fast = True
+    p.dump(obj)
+    return buf.getvalue()
+
+
 def save_pickle(path: Path | str, obj: Any) -> None:
-    atomic_write_bytes(path, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+    atomic_write_bytes(path, pickle_bytes(obj))
 
 
 def load_pickle(path: Path | str) -> Any:

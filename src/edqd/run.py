@@ -11,6 +11,7 @@ the ones those genomes expressed.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import pickle
@@ -23,7 +24,16 @@ import numpy as np
 import pandas as pd
 
 from edqd import __version__
-from edqd._io import RunFileError, atomic_write_bytes, load_npz, load_pickle, save_npz, save_pickle
+from edqd._io import (
+    RunFileError,
+    atomic_write_bytes,
+    check_out_dir,
+    load_npz,
+    load_pickle,
+    remove_stale_tmp,
+    save_npz,
+    save_pickle,
+)
 from edqd._rng import check_seed
 from edqd.config import RunConfig
 from edqd.evo import EMPTY, Behaviours, Evolution, LocalMaps, coverage, n_occupied, qd_score, treatment
@@ -240,32 +250,106 @@ def load_state(r: Run, state: Path | str) -> None:
     r.load_state_dict(d)
 
 
+# ---------------------------------------------------------------------- whose outputs a directory holds
+OUTPUT_FILES = (RUN_FILE, HISTORY_FILE, FINAL_STATE_FILE, CHECKPOINT_FILE)
+"""Every file ``run`` writes into its directory (and, while writing, a temporary file beside each)."""
+
+
+class OutputDirError(ValueError):
+    """``--out`` holds outputs of another run (or ones that say not whose they are); the message says which."""
+
+
+def _owner_of_npz(path: Path) -> tuple[str, int, str]:
+    """(treatment, seed, config digest) that a run.npz records: its config_json is what the digest hashes."""
+    z = load_npz(path, ("treatment", "seed", "config_json"))
+    return str(z["treatment"]), int(z["seed"]), hashlib.sha256(str(z["config_json"]).encode()).hexdigest()[:16]
+
+
+def _owner_of_state(path: Path) -> tuple[str, int, str]:
+    """(treatment, seed, config digest) of a checkpoint.pkl or final_state.pkl; RunFileError if unreadable."""
+    try:
+        d = load_pickle(path)
+    except Exception as e:  # any damage: truncated, not a pickle, a pickle of something else
+        raise RunFileError(f"{path}: unreadable ({type(e).__name__}: {e})") from e
+    if not isinstance(d, dict) or not {"digest", "treatment", "seed"} <= set(d):
+        raise RunFileError(f"{path}: not a run state of `edqd run`")
+    return str(d["treatment"]), int(d["seed"]), str(d["digest"])
+
+
+def _describe(owner: tuple[str, int, str]) -> str:
+    return f"{owner[0]} seed {owner[1]} (config {owner[2]})"
+
+
+def check_out(out: Path, this: tuple[str, int, str]) -> tuple[bool, bool]:
+    """Refuse, before any work, a directory holding another run's outputs; say what it holds of this run.
+
+    The files record whose they are: run.npz its treatment, seed and config (the config digest is the hash
+    of its ``config_json``), checkpoint.pkl and final_state.pkl the same in their state; history.csv is
+    vouched for by the others. Returns ``(complete, resumable)``: this run's run.npz, history.csv and
+    final_state.pkl are all there; a checkpoint of this run is there. An unreadable checkpoint is only lost
+    time (one warning, it is replaced); an unreadable run.npz or final_state.pkl might be anyone's (refused).
+
+    Raises:
+        OutputDirError: a file of another run, an unreadable run.npz or final_state.pkl, or a history.csv
+            that no file beside it says is this run's.
+    """
+    owners: dict[str, tuple[str, int, str]] = {}
+    for name in (RUN_FILE, FINAL_STATE_FILE, CHECKPOINT_FILE):
+        path = out / name
+        if not path.exists():
+            continue
+        try:
+            owners[name] = _owner_of_npz(path) if name == RUN_FILE else _owner_of_state(path)
+        except RunFileError as e:
+            if name == CHECKPOINT_FILE:
+                log.warning("ignoring %s; this run starts from generation 0 and replaces it", e)
+                continue
+            raise OutputDirError(f"--out {out}: {e}; it may be another run's, so it is left alone: remove it to "
+                                 f"run {_describe(this)} there, or choose another --out") from None
+    others = {name: o for name, o in owners.items() if o != this}
+    if others:
+        held = "; ".join(f"{name} of {_describe(o)}" for name, o in others.items())
+        hint = ("rerun with that config to resume or keep it" if {o[:2] for o in others.values()} == {this[:2]}
+                else "choose another --out")
+        remove = [*others, *([HISTORY_FILE] if (out / HISTORY_FILE).exists() else [])]
+        raise OutputDirError(f"--out {out}: holds {held}, not of {_describe(this)}: {hint}, or remove "
+                             f"{', '.join(remove)} to replace it")
+    if (out / HISTORY_FILE).exists() and not owners:
+        raise OutputDirError(f"--out {out}: holds a {HISTORY_FILE} that no {RUN_FILE}, {FINAL_STATE_FILE} or "
+                             f"{CHECKPOINT_FILE} says is of {_describe(this)}: choose another --out, or remove it")
+    complete = {RUN_FILE, FINAL_STATE_FILE} <= set(owners) and (out / HISTORY_FILE).exists()
+    return complete, CHECKPOINT_FILE in owners
+
+
 # ---------------------------------------------------------------------- the driver
 def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> Path:
     """Perform one whole run into directory ``out`` and return the path of its run.npz.
 
-    Resumes from ``out/checkpoint.pkl`` if one of the same run exists. Writes history.csv, then
-    run.npz (both atomically; run.npz last, so it marks a finished run) and removes the checkpoint.
-    Keeps ``out/final_state.pkl``, the state before the final generation: with ``load_state`` and
-    ``step_generation`` it replays that lifetime exactly (animations, the robustness experiment).
-    Raises ValueError for a bad treatment or seed before any simulation.
+    Resumes from ``out/checkpoint.pkl`` if one of the same run exists; does nothing if the run is
+    complete there. Writes history.csv, then run.npz (both atomically; run.npz last, so it marks a
+    finished run) and removes the checkpoint. Keeps ``out/final_state.pkl``, the state before the final
+    generation: with ``load_state`` and ``step_generation`` it replays that lifetime exactly (animations,
+    the robustness experiment). Before any simulation: ValueError for a bad treatment or seed or an
+    unusable ``out``, OutputDirError if ``out`` holds another run's outputs (see ``check_out``); temporary
+    files that killed writes of this run left behind are removed.
     """
-    out = Path(out)
     t0 = time.perf_counter()
-    r = Run(config, treatment_name, seed)  # validates treatment and seed, places the swarm
+    this = (treatment(treatment_name).name, check_seed(seed), config.digest())
+    out = check_out_dir(out)
+    complete, resumable = check_out(out, this)
+    for name in OUTPUT_FILES:
+        for tmp in remove_stale_tmp(out / name):
+            log.info("removed %s, left by a killed write", tmp)
     ckpt = out / CHECKPOINT_FILE
-    if ckpt.exists():
-        try:
-            d = load_pickle(ckpt)
-            same = (d.get("digest"), d.get("treatment"), d.get("seed")) == (config.digest(), r.treatment.name, r.seed)
-        except Exception as e:  # a damaged checkpoint is only lost time
-            log.warning("ignoring unreadable checkpoint %s (%s)", ckpt, e)
-            same = False
-        if same:
-            r.load_state_dict(d)
-            log.info("resumed %s seed %d from %s at generation %d", r.treatment.name, r.seed, ckpt, r.generation)
-        else:
-            log.warning("ignoring checkpoint %s: it belongs to another config, treatment or seed", ckpt)
+    if complete:
+        ckpt.unlink(missing_ok=True)  # this run's, left if it was killed after writing run.npz
+        log.info("%s seed %d is complete in %s: nothing to do (remove %s to run it again)", this[0], this[1],
+                 out, RUN_FILE)
+        return out / RUN_FILE
+    r = Run(config, treatment_name, seed)  # places the swarm
+    if resumable:
+        r.load_state_dict(load_pickle(ckpt))
+        log.info("resumed %s seed %d from %s at generation %d", r.treatment.name, r.seed, ckpt, r.generation)
     G = config.generations
     log.info("run %s seed %d: %d robots, %d generations of %d iterations, config %s", r.treatment.name, r.seed,
              config.sim.n_robots, G, config.lifetime, config.digest())
@@ -324,5 +408,5 @@ def load_run(path: Path | str) -> dict[str, np.ndarray]:
     return load_npz(path, RUN_KEYS)
 
 
-__all__ = ["Run", "RunConfig", "RunFileError", "run", "load_run", "load_state", "write_outputs", "FINAL_STATE_FILE",
-           "HISTORY_COLUMNS", "RUN_KEYS"]
+__all__ = ["Run", "RunConfig", "RunFileError", "OutputDirError", "check_out", "OUTPUT_FILES", "run", "load_run",
+           "load_state", "write_outputs", "FINAL_STATE_FILE", "HISTORY_COLUMNS", "RUN_KEYS"]
