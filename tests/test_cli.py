@@ -141,13 +141,14 @@ def run_cli(capsys, *args) -> tuple[int, str]:
 
 @pytest.mark.parametrize(("cfg", "args", "match"), [
     (TINY, ("--treatment", "EDQD-X", "--seed", 0), r"treatment: got 'EDQD-X'"),
-    (TINY, ("--treatment", "EDQD-R", "--seed", -1), r"seed: got -1"),
+    (TINY, ("--treatment", "EDQD-R", "--seed", -1), r"argument --seed: got -1, allowed: an integer >= 0"),
     (with_value("sim", "n_robots", 0), ("--treatment", "EDQD-R", "--seed", 0), r"sim\.n_robots: got 0"),
     (with_value("evo", "bin_scale", 13), ("--treatment", "EDQD-R", "--seed", 0), r"evo\.bin_scale: got 13"),
     (with_value("run", "lifetime", 1), ("--treatment", "EDQD-R", "--seed", 0), r"run\.lifetime: got 1"),
     (with_value("run", "colour", 1), ("--treatment", "EDQD-R", "--seed", 0), r"run: unknown key\(s\) \['colour'\]"),
     ({"sim": {}, "evo": {}}, ("--treatment", "EDQD-R", "--seed", 0), r"missing section 'run'"),
-    (TINY, ("--treatment", "EDQD-R", "--seed", 0, "--generations", 0), r"run\.generations: got 0"),
+    (TINY, ("--treatment", "EDQD-R", "--seed", 0, "--generations", 0),
+     r"argument --generations: got 0, allowed: an integer >= 1"),
     (TINY, ("--treatment", "EDQD-R", "--seed", 0, "--preset", "fast"), r"preset: got 'fast'"),
 ])
 def test_cli_refuses_bad_input_with_status_2(tmp_path, capsys, no_simulation, cfg, args, match):

@@ -30,10 +30,13 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import sys
+import traceback
 from pathlib import Path
 
-from edqd._io import RunFileError
+from edqd._io import RunFileError, check_out_dir, check_out_file
+from edqd._rng import check_seed
 from edqd.config import ConfigFileError, RunConfig, load_config
 
 
@@ -110,9 +113,7 @@ def _analysis_settings(args: argparse.Namespace) -> dict:
     alpha = s.get("alpha", 0.05)
     if isinstance(alpha, bool) or not isinstance(alpha, int | float) or not 0 < alpha < 1:
         raise ConfigFileError(f"alpha: got {alpha!r}, allowed: a number in (0, 1)")
-    seed = s.get("drawn_seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ConfigFileError(f"drawn_seed: got {seed!r}, allowed: an integer >= 0")
+    seed = check_seed(s.get("drawn_seed", 0), "drawn_seed")
     return {**s, "treatments": t, "alpha": float(alpha), "drawn_seed": seed}
 
 
@@ -131,11 +132,14 @@ def _read_csv(path: Path, what: str):
     import pandas as pd
 
     try:
-        return pd.read_csv(path)
+        df = pd.read_csv(path)
     except FileNotFoundError:
         raise RunFileError(f"{path}: missing ({what})") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
         raise RunFileError(f"{path}: unreadable {what} ({e})") from e
+    if what == "metrics" and df.empty:  # `edqd metrics` writes a row per run and refuses no runs
+        raise RunFileError(f"{path}: no runs in the metrics table; rerun `edqd metrics`")
+    return df
 
 
 def _read_stats(path: Path):
@@ -384,61 +388,139 @@ def _analysis_step(fn):
     return wrapper
 
 
+# ------------------------------------------------------------------------------------------------------
+# arguments: each flag's value is checked as it is parsed; an error is one line naming the flag
+# ------------------------------------------------------------------------------------------------------
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors in one line (``edqd run: error: argument --seed: ...``), status 2, no usage."""
+
+    def error(self, message: str) -> None:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _arg(check, allowed: str):
+    """An argparse type: ``check(text)`` gives the value or raises ValueError; the message says what is allowed."""
+
+    def parse(text: str):
+        try:
+            return check(text)
+        except (ValueError, OverflowError):
+            shown = text if _is_number(text) else repr(text)  # -1 as in the config's messages, 'x' quoted
+            raise argparse.ArgumentTypeError(f"got {shown}, allowed: {allowed}") from None
+
+    parse.__name__ = allowed  # argparse names the type in some messages
+    return parse
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return text.strip() == text
+
+
+def _int_at_least(lo: int):
+    def check(text: str) -> int:
+        v = int(text)
+        if v < lo:
+            raise ValueError(text)
+        return v
+
+    return _arg(check, f"an integer >= {lo}")
+
+
+def _finite(lo_exclusive: float | None = None):
+    def check(text: str) -> float:
+        v = float(text)
+        if not math.isfinite(v) or (lo_exclusive is not None and not v > lo_exclusive):
+            raise ValueError(text)
+        return v
+
+    return _arg(check, "a finite number" + ("" if lo_exclusive is None else f" > {lo_exclusive:g}"))
+
+
+def _seed_text(text: str) -> int:
+    return check_seed(int(text))
+
+
+def _out(check, allowed: str):
+    """An argparse type for an output path: ``check`` (edqd._io) refuses a path that cannot be written."""
+
+    def parse(text: str) -> Path:
+        try:
+            return check(text, "")
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(str(e).removeprefix(": ")) from None
+
+    parse.__name__ = allowed
+    return parse
+
+
+_SEED = _arg(_seed_text, "an integer >= 0 and < 2**63")
+_OUT_DIR = _out(check_out_dir, "a writable directory")
+_OUT_FILE = _out(check_out_file, "a writable file")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = _Parser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    sub = ap.add_subparsers(dest="command", required=True)
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("run", help="one run of one treatment and seed: run.npz and history.csv")
     _add_config_args(p)
     p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
-    p.add_argument("--seed", required=True, type=int, help="integer >= 0")
-    p.add_argument("--out", required=True, type=Path, help="output directory of the run")
-    p.add_argument("--generations", type=int, default=None, help="override run.generations")
+    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
+    p.add_argument("--out", required=True, type=_OUT_DIR, help="output directory of the run")
+    p.add_argument("--generations", type=_int_at_least(1), default=None, help="override run.generations")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("snapshot", help="PNG of the arena after some iterations with random controllers")
     _add_config_args(p)
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--iterations", type=int, default=300)
+    p.add_argument("--seed", type=_SEED, default=1)
+    p.add_argument("--iterations", type=_int_at_least(0), default=300)
     p.add_argument("--rays", action="store_true", help="draw the 12 sensor rays of every robot")
-    p.add_argument("--zoom", type=float, nargs=3, metavar=("X", "Y", "HALF_WIDTH"), help="zoom on a square")
-    p.add_argument("--out", type=Path, default=Path("arena.png"))
+    p.add_argument("--zoom", type=_finite(), nargs=3, metavar=("X", "Y", "HALF_WIDTH"), help="zoom on a square")
+    p.add_argument("--out", type=_OUT_FILE, default="arena.png")
     p.set_defaults(func=cmd_snapshot)
 
     p = sub.add_parser("animate", help="GIF (or MP4) of one lifetime of a run, robots coloured by behaviour cell")
     _add_config_args(p)
     p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
-    p.add_argument("--seed", type=int, default=0, help="integer >= 0 (default: 0)")
-    p.add_argument("--out", type=Path, default=Path("anim.gif"), help=".gif, or .mp4 if ffmpeg is installed")
-    p.add_argument("--generations", type=int, default=None,
+    p.add_argument("--seed", type=_SEED, default=0, help="integer >= 0 (default: 0)")
+    p.add_argument("--out", type=_OUT_FILE, default="anim.gif", help=".gif, or .mp4 if ffmpeg is installed")
+    p.add_argument("--generations", type=_int_at_least(0), default=None,
                    help="generations to run before the animated lifetime (default: run.generations, or the "
                         "checkpoint's with --state; 0: the first lifetime)")
     p.add_argument("--state", type=Path, default=None,
                    help="start from this checkpoint.pkl of `edqd run` (same config, treatment and seed)")
-    p.add_argument("--every", type=int, default=4, help="iterations between frames (default: 4)")
-    p.add_argument("--fps", type=float, default=20.0, help="frames per second (default: 20)")
-    p.add_argument("--dpi", type=int, default=100, help="resolution: 100 gives 880 x 700 px (default: 100)")
-    p.add_argument("--html", type=Path, default=None, help="also write an HTML page with the GIF inside (reports)")
+    p.add_argument("--every", type=_int_at_least(1), default=4, help="iterations between frames (default: 4)")
+    p.add_argument("--fps", type=_finite(0), default=20.0, help="frames per second (default: 20)")
+    p.add_argument("--dpi", type=_int_at_least(10), default=100,
+                   help="resolution: 100 gives 880 x 700 px (default: 100)")
+    p.add_argument("--html", type=_OUT_FILE, default=None,
+                   help="also write an HTML page with the GIF inside (reports)")
     p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("optimum", help="best fitness per cell over every run of every treatment -> optimum.npz")
     p.add_argument("--runs", required=True, nargs="+", type=Path, help="run.npz of every run")
-    p.add_argument("--out", required=True, type=Path, help="optimum.npz to write")
+    p.add_argument("--out", required=True, type=_OUT_FILE, help="optimum.npz to write")
     p.set_defaults(func=_analysis_step(cmd_optimum))
 
     p = sub.add_parser("metrics", help="per-run metrics, the n_occ history and the maps of every run")
     p.add_argument("--runs", required=True, nargs="+", type=Path, help="run.npz of every run")
     p.add_argument("--histories", required=True, nargs="+", type=Path, help="history.csv of each run, same order")
     p.add_argument("--optimum", required=True, type=Path, help="optimum.npz from `edqd optimum`")
-    p.add_argument("--out", required=True, nargs="+", type=Path,
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE,
                    help="runs.csv, n_occ_history.csv, maps.npz, localmaps.csv")
     p.set_defaults(func=_analysis_step(cmd_metrics))
 
     p = sub.add_parser("stats", help="the paper's test chain for every pair of treatments, per metric")
     p.add_argument("--metrics", required=True, type=Path, help="runs.csv from `edqd metrics`")
     p.add_argument("--config-json", default=None, help='{"treatments": [...], "alpha": 0.05}')
-    p.add_argument("--out", required=True, nargs="+", type=Path,
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE,
                    help="n_occ.csv, localmap_precision.csv, swarm_map_precision.csv, omnibus.csv")
     p.set_defaults(func=_analysis_step(cmd_stats))
 
@@ -446,7 +528,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--metrics", required=True, type=Path, help="runs.csv from `edqd metrics`")
     p.add_argument("--stats", required=True, nargs="+", type=Path, help="the CSV files of `edqd stats`")
     p.add_argument("--config-json", default=None, help='{"treatments": [...], "alpha": 0.05, "drawn_seed": 0}')
-    p.add_argument("--out", required=True, nargs="+", type=Path,
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE,
                    help="{uniqB,numBehaviours,precisionLM,swarmP,paper_comparison}.{csv,tex,html}, pairwise_tests.html")
     p.set_defaults(func=_analysis_step(cmd_tables))
 
@@ -456,12 +538,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--maps", required=True, type=Path, help="maps.npz from `edqd metrics`")
     p.add_argument("--config-json", default=None,
                    help='{"treatments": [...], "drawn_seed": 0, "smoothing_span": 0.05, "dpi": 200, "bin_scale": 14.5}')
-    p.add_argument("--out", required=True, nargs="+", type=Path, help="figure files, e.g. n_occ_violin.png")
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="figure files, e.g. n_occ_violin.png")
     p.set_defaults(func=_analysis_step(cmd_figures))
 
     p = sub.add_parser("config-report", help="the resolved config as YAML and HTML, for the report")
     _add_config_args(p)
-    p.add_argument("--out", required=True, nargs="+", type=Path, help="config.yaml and/or config.html")
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="config.yaml and/or config.html")
     p.set_defaults(func=cmd_config_report)
 
     p = sub.add_parser("ablation-compare",
@@ -473,18 +555,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config-json", default=None,
                    help='{"treatments": [...], "alpha": 0.05}, and for the captions "preset", "seeds", '
                         '"generations", "paper_reading", "authors_reading"')
-    p.add_argument("--out", required=True, nargs="+", type=Path, help="comparison.csv, .html and/or .tex")
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="comparison.csv, .html and/or .tex")
     p.set_defaults(func=_analysis_step(cmd_ablation_compare))
 
     p = sub.add_parser("robustness", help="a run's final swarm in a world where one token colour vanished")
     _add_config_args(p)
     p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
-    p.add_argument("--seed", required=True, type=int, help="integer >= 0")
+    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
     p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
     p.add_argument("--vanish", required=True, help="the colour that vanishes: green (group 0) or red (group 1)")
-    p.add_argument("--generations", required=True, type=int, help="K: generations of evolution after the change")
+    p.add_argument("--generations", required=True, type=_int_at_least(1),
+                   help="K: generations of evolution after the change")
     p.add_argument("--move-to-other", action="store_true", help="the vanished count moves to the other colour")
-    p.add_argument("--out", required=True, type=Path, help="output directory of the experiment")
+    p.add_argument("--out", required=True, type=_OUT_DIR, help="output directory of the experiment")
     p.set_defaults(func=_analysis_step(cmd_robustness))
 
     p = sub.add_parser("robustness-analyse", help="metrics, statistics and summary of the robustness experiment")
@@ -492,7 +575,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config-json", default=None,
                    help='{"treatments": [...], "alpha": 0.05, "recovery_fraction": 0.9, "baseline_window": 10, '
                         '"plot_before": 50, "generations": G, "seeds": n, "move_to_other": false}')
-    p.add_argument("--out", required=True, nargs="+", type=Path,
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE,
                    help="metrics.csv, curves.csv, stats.csv, summary.html, {metric}.html")
     p.set_defaults(func=_analysis_step(cmd_robustness_analyse))
 
@@ -500,20 +583,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--metrics", required=True, type=Path, help="metrics.csv of `edqd robustness-analyse`")
     p.add_argument("--curves", required=True, type=Path, help="curves.csv of `edqd robustness-analyse`")
     p.add_argument("--config-json", default=None, help='{"treatments": [...], "dpi": 200}')
-    p.add_argument("--out", required=True, nargs="+", type=Path, help="e.g. fitness_around_change.png")
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="e.g. fitness_around_change.png")
     p.set_defaults(func=_analysis_step(cmd_robustness_figures))
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """The ``edqd`` command. Every error is one line on stderr (the traceback too with ``-v``).
+
+    Status 2: a bad input (a config value, a flag, an input or output file; the message names it), also
+    when a system error (OSError) names the file. Status 1: an error the checks did not foresee, a bug to
+    report with the output of ``-v``.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as e:  # a bad flag (one line on stderr, status 2) or --help (status 0)
+        return e.code if isinstance(e.code, int) else 2
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError, RunFileError) as e:  # config, treatment, seed, file errors name it
-        print(f"edqd {args.command}: error: {e}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"edqd {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, OSError, RunFileError) as e:  # config, treatment, seed, file errors name it
+        if args.verbose:
+            traceback.print_exc()
+        print(f"edqd {args.command}: error: {_one_line(e)}", file=sys.stderr)
         return 2
+    except Exception as e:  # unforeseen: still one line; -v shows where
+        if args.verbose:
+            traceback.print_exc()
+        print(f"edqd {args.command}: error: unexpected {type(e).__name__}: {_one_line(e)} (edqd -v {args.command} "
+              "... shows the traceback)", file=sys.stderr)
+        return 1
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
 
 
 if __name__ == "__main__":
