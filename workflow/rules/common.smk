@@ -3,6 +3,7 @@
 import copy
 import hashlib
 import json
+import math
 import os
 import re
 import shlex
@@ -24,8 +25,13 @@ SRC = Path(workflow.basedir) / "src" / "edqd"
 # ---------------------------------------------------------------------------------------------------
 # configuration: config.yaml + --config, then the preset, then --config again (it wins), validated
 # ---------------------------------------------------------------------------------------------------
-def validated(cfg, what):
-    """Snakemake's validate (fills the schema's defaults), with an error of one line naming the field."""
+def validated(cfg, what, run_config=True):
+    """Snakemake's validate (fills the schema's defaults), with an error of one line naming the field.
+
+    Then what the schema cannot say: every number finite (YAML's .inf passes `minimum`), and, for a
+    resolved config (`run_config`), every check of `edqd run` (edqd.config.RunConfig: ranges that
+    involve two fields, robots that fit the arena), so a bad value stops the workflow before any job.
+    """
     try:
         validate(cfg, SCHEMA)
     except WorkflowError as e:
@@ -36,10 +42,32 @@ def validated(cfg, what):
         raise WorkflowError(
             f"invalid config ({what}): {field}: {err.message}"
         ) from None
+    for field, value in _numbers(cfg):
+        if not math.isfinite(value):
+            raise WorkflowError(
+                f"invalid config ({what}): {field}: got {value}, allowed: a finite number"
+            )
+    if run_config:
+        try:
+            RunConfig.from_dict(cfg)
+        except ValueError as e:
+            raise WorkflowError(f"invalid config ({what}): {e}") from None
     return cfg
 
 
-validated(config, "config.yaml and --config")
+def _numbers(value, field=""):
+    """(dotted field, value) of every float in a config, nested in mappings and lists."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _numbers(v, f"{field}.{k}" if field else str(k))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            yield from _numbers(v, f"{field}.{i}")
+    elif isinstance(value, float):
+        yield field, value
+
+
+validated(config, "config.yaml and --config", run_config=False)
 # config.yaml with --config and --configfile, before any preset (the ablation's readings start here)
 _given = copy.deepcopy(config)
 _overrides = workflow.config_settings.overwrite_config or {}
