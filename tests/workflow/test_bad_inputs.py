@@ -1,0 +1,65 @@
+"""Bad inputs through the workflow, a config file per case: each stops `snakemake` at parse with one message
+naming the field, before any job, and changes no file (the `edqd` side: tests/test_bad_inputs.py).
+
+The classes: a non-finite number anywhere (the schema's ``minimum`` lets YAML's .inf through), a value that
+`edqd run` refuses although the schema allows it (ranges across fields, a swarm that does not fit), unknown
+keys, counts out of range. A missing ``--configfile`` is Snakemake's own: it reads the file before the
+workflow, so the workflow cannot word the error; the test pins that the last line names the file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import pytest
+from test_workflow import copy_workflow, job_counts, snakemake
+
+pytestmark = pytest.mark.workflow
+
+
+def tree(root: Path) -> dict[str, str]:
+    """md5 of every file under ``root`` but Snakemake's own bookkeeping (.snakemake/, its log of each call)."""
+    return {str(p.relative_to(root)): hashlib.md5(p.read_bytes()).hexdigest() for p in sorted(root.rglob("*"))
+            if p.is_file() and ".snakemake" not in p.relative_to(root).parts}
+
+
+@pytest.fixture(scope="module")
+def workflow_copy(tmp_path_factory) -> Path:
+    return copy_workflow(tmp_path_factory.mktemp("bad-inputs"))
+
+
+CASES = {
+    "inf-in-sim": ("sim:\n  sensor_range: .inf\n", "sim.sensor_range: got inf, allowed: a finite number"),
+    "nan-in-animation": ("animation:\n  fps: .nan\n", "animation.fps: got nan, allowed: a finite number"),
+    "inf-in-a-list": ("sim:\n  arena_centre: [500, .inf]\n", "sim.arena_centre.1: got inf, allowed: a finite number"),
+    "inf-in-the-ablation": ("ablation:\n  paper_reading:\n    evo:\n      dist_norm_radius: .inf\n",
+                            "ablation.paper_reading.evo.dist_norm_radius: got inf"),
+    "robots-do-not-fit": ("sim:\n  n_robots: 100000\n", "sim.n_robots: got 100000, allowed: at most"),
+    "range-across-fields": ("evo:\n  sigma_ref: 0.9\n", "evo.sigma_ref: got 0.9, allowed: sigma_min"),
+    "unknown-top-level-key": ("sims:\n  n_robots: 5\n", "'sims' was unexpected"),
+    "too-many-seeds": ("seeds: 100000\n", "seeds: 100000 is greater than the maximum of 10000"),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_a_bad_config_file_stops_the_workflow_at_parse(workflow_copy, tmp_path, case):
+    text, message = CASES[case]
+    (tmp_path / "bad.yaml").write_text(text)
+    before = tree(workflow_copy)
+    r = snakemake(workflow_copy, "-n", "--configfile", str(tmp_path / "bad.yaml"), "--config", "preset=smoke")
+    assert r.returncode != 0
+    assert message in r.stdout, r.stdout[-2000:]
+    assert "Traceback" not in r.stdout
+    assert job_counts(r.stdout) == {}
+    assert tree(workflow_copy) == before
+
+
+def test_a_missing_config_file_is_named(workflow_copy, tmp_path):
+    before = tree(workflow_copy)
+    r = snakemake(workflow_copy, "-n", "--configfile", str(tmp_path / "missing.yaml"))
+    assert r.returncode != 0
+    last = [line for line in r.stdout.splitlines() if line.strip()][-1]
+    assert "missing.yaml" in last, r.stdout[-2000:]
+    assert "No such file" in last
+    assert tree(workflow_copy) == before
