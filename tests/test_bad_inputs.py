@@ -5,7 +5,7 @@ The classes (issue 15): non-finite numbers and wrong types in any config field (
 EvoConfig and the run section, generated from the dataclasses); seeds and numeric flags out of range;
 an ``--out`` that cannot be written; unknown keys anywhere the workflow's schema would refuse them; a
 swarm that does not fit its arena; a directory holding another run's outputs; histories that are not
-their runs'; an empty metrics table. The workflow's side: tests/workflow/test_bad_inputs.py.
+their runs'; an empty metrics table. The workflow's side: tests/workflow/test_workflow_bad_inputs.py.
 """
 
 from __future__ import annotations
