@@ -107,6 +107,19 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     assert rules == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"}, r.stdout
     for rule in rules:
         assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
+    assert set(prof["groups"]) == rules, "every rule's jobs go to the cluster in a group (docs/cluster.md)"
+    assert prof["slurm-status-command"] == "squeue"  # works with and without SLURM accounting
+
+
+@pytest.mark.parametrize(("args", "n_run_groups"), [(("--config", "preset=smoke"), 2), ((), 30)],
+                         ids=["smoke", "paper"])
+def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(workflow_copy, args, n_run_groups):
+    """A dry run with the SLURM profile (no cluster needed): five runs with their robustness jobs per SLURM job,
+    and the analysis steps in two more (docs/cluster.md)."""
+    r = snakemake(workflow_copy, "-n", "--workflow-profile", "workflow/profiles/slurm", *args)
+    assert r.returncode == 0, r.stdout
+    groups = re.findall(r"Group job (\w+) \(jobs in lexicogr. order\)", r.stdout)
+    assert sorted(groups) == ["analysis", "report"] + ["run"] * n_run_groups, r.stdout[-3000:]
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -1,15 +1,46 @@
 # Run the same workflow on a SLURM cluster (needs: pip install snakemake-executor-plugin-slurm):
 #   snakemake --workflow-profile workflow/profiles/slurm
 #   snakemake --workflow-profile workflow/profiles/slurm --config preset=quick
-# Every job is submitted with sbatch; the resources below are per job (one rule's one job).
+# Jobs are grouped (below), and each group job is submitted with sbatch: one CPU, running its jobs one after
+# another; the resources below are per Snakemake job, and a group job asks for their sum (runtime) or
+# maximum (memory). docs/cluster.md: the settings your cluster may need, and what was tested.
 executor: slurm
-jobs: 150                  # at most this many jobs queued or running at once: the 150 simulations at once
+jobs: 150                  # at most this many SLURM jobs queued or running at once
 printshellcmds: true       # show the edqd command of each job
 show-failed-logs: true     # print the log of a failed job
 rerun-incomplete: true     # a simulate job killed by the scheduler resumes from its checkpoint
 keep-going: true           # one failed run does not stop the others
 retries: 1                 # resubmit a failed job once (e.g. after a node failure); runs resume from checkpoints
 latency-wait: 60           # seconds to wait for outputs on the cluster's shared file system
+# Job status from squeue, which works with and without SLURM accounting: the plugin's default, sacct, fails
+# on a cluster without slurmdbd and the workflow then waits forever. squeue sees a finished job for the
+# cluster's MinJobAge (300 s by default; `scontrol show config | grep MinJobAge`), which must be 120 s at
+# least; below that the plugin falls back to sacct by itself where sacct works (docs/cluster.md).
+slurm-status-command: squeue
+# Grouping: every SLURM job starts Snakemake twice (about 10 s) and waits for the scheduler, which would be
+# most of the time of a robustness job (about 20 s in the paper's setup) or of any job of the smoke preset.
+# So one run's simulation and its robustness experiments form one component, five such runs one SLURM job
+# (the paper: 30 jobs of about 8 minutes instead of 450 of 10-60 s), and the analysis steps two more.
+groups:
+  simulate: run
+  robustness: run
+  optimum: analysis          # the paper's metrics, tests, tables and figures
+  metrics: analysis
+  stats: analysis
+  tables: analysis
+  figures: analysis
+  paper_comparison: analysis
+  ablation_compare: analysis
+  robustness_analyse: report # the robustness analysis, the animations and the config page: independent of
+  robustness_figures: report #   the analysis group, so the two SLURM jobs run side by side
+  animate: report
+  config_report: report
+group-components:
+  run: 5                     # five runs (each with its robustness experiments) per SLURM job
+  analysis: 10               # everything of the group in one SLURM job
+  report: 10
+cores: 1                     # a group job's width: its jobs run one after another on one CPU (this limits
+                             #   the width of a group only, not how many jobs run on the cluster at once)
 rerun-triggers: [mtime, params, input, software-env, code]
 default-resources:
   # slurm_partition: ""    # uncomment and set to your cluster's partition
@@ -19,7 +50,7 @@ default-resources:
   cpus_per_task: 1         # every rule is single-threaded (threads: 1)
 set-resources:
   simulate:                # one run: 200 robots x 800 iterations x 1000 generations, under a minute at the
-    runtime: 30            #   design's 3 M robot-steps/s; 30 min leaves room for slower nodes
+    runtime: 10            #   design's 3 M robot-steps/s; 10 min leaves room for slower nodes
     mem_mb: 1024           #   peak memory well under 1 GiB (design.md)
   optimum:                 # reads all 150 run.npz files
     runtime: 10
@@ -46,7 +77,7 @@ set-resources:
     runtime: 5
     mem_mb: 500
   robustness:              # one run's final swarm after a change: 200 generations (a fifth of a run) and the library
-    runtime: 15
+    runtime: 5
     mem_mb: 1024
   robustness_analyse:      # reads the 300 experiments and the 150 runs
     runtime: 10
