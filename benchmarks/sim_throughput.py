@@ -1,43 +1,66 @@
-"""Simulator throughput: 200 robots x 800 iterations x a few generations, random controllers, one core.
+"""Simulator throughput: random controllers, one core, at one or more swarm sizes at the paper's density.
 
-Prints the compile (first-call) time on its own line, one line per repetition, and as its last line
-``robot_steps_per_s=<median>``. Run: ``python benchmarks/sim_throughput.py [--generations 3] [--reps 5]``.
+``--robots 50 200 1000 5000`` runs each size in its own process (so each peak RSS is its own) in the
+world of ``_workloads.scaled_config``: every arena length scaled by sqrt(n / 200), token counts by n / 200
+(200 robots is the paper's arena). Each size: an untimed warm-up (compile or cache load), then ``--reps``
+repetitions of ``--generations`` lifetimes of ``--lifetime`` iterations from a fresh swarm.
+
+Prints per size the compile (first-call) time and one line per repetition, then a table (robots, arena
+radius, tokens, ns per robot-step from wall and from process CPU time, M robot-steps/s, peak RSS, the
+state's arrays), the spread of the CPU cost per robot-step over the sizes, and as its last line
+``robot_steps_per_s=<median>`` (wall time, of 200 robots if measured, else of the first size).
+Run: ``python benchmarks/sim_throughput.py [--robots 200] [--generations 3] [--reps 5]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
-import time
+import subprocess
+import sys
+from pathlib import Path
 
-from edqd.sim import SimConfig, Swarm
+HERE = Path(__file__).resolve().parent
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--robots", type=int, default=200)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--robots", type=int, nargs="+", default=[200])
     ap.add_argument("--lifetime", type=int, default=800)
     ap.add_argument("--generations", type=int, default=3)
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()
-    cfg = SimConfig(n_robots=a.robots)
-    t0 = time.perf_counter()
-    warm = Swarm(cfg, a.seed)
-    warm.run_generation(2)
-    warm.run_generation(2)
-    print(f"compile_and_first_call_s={time.perf_counter() - t0:.2f}")
-    rates = []
-    for rep in range(a.reps):
-        sw = Swarm(cfg, a.seed + rep)
-        t = time.perf_counter()
-        for _ in range(a.generations):
-            sw.run_generation(a.lifetime)
-        dt = time.perf_counter() - t
-        rate = a.robots * a.lifetime * a.generations / dt
-        rates.append(rate)
-        print(f"rep={rep} seconds={dt:.3f} robot_steps_per_s={rate:.0f}")
-    print(f"robot_steps_per_s={statistics.median(rates):.0f}")
+    if any(n < 1 for n in a.robots):
+        ap.error("--robots: every size must be >= 1")
+    rows = []
+    for n in a.robots:
+        cmd = [sys.executable, str(HERE / "_workloads.py"), f"robots={n}", "--lifetime", str(a.lifetime),
+               "--generations", str(a.generations), "--reps", str(a.reps), "--seed", str(a.seed)]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        if p.returncode != 0:
+            sys.exit(f"sim_throughput: {n} robots failed ({p.returncode}):\n{p.stderr[-4000:]}")
+        rec = json.loads(p.stdout.strip().splitlines()[-1])
+        print(f"robots={n} compile_and_first_call_s={rec['warm_s']:.2f}")
+        for k, r in enumerate(rec["reps"]):
+            print(f"robots={n} rep={k} seconds={r['wall_s']:.3f} cpu_seconds={r['cpu_s']:.3f} "
+                  f"robot_steps_per_s={r['robot_steps'] / r['wall_s']:.0f}", flush=True)
+        ns_w = statistics.median(r["wall_s"] / r["robot_steps"] * 1e9 for r in rec["reps"])
+        ns_c = statistics.median(r["cpu_s"] / r["robot_steps"] * 1e9 for r in rec["reps"])
+        rows.append((n, rec["arena_radius"], rec["tokens"], ns_w, ns_c, rec["peak_rss_mib"],
+                     rec["reps"][0]["state_mib"]))
+    print()
+    print(f"{'robots':>7} {'arena_r':>8} {'tokens':>7} {'ns/step wall':>12} {'ns/step cpu':>12} "
+          f"{'M steps/s wall':>14} {'M steps/s cpu':>13} {'peak RSS MiB':>12} {'state MiB':>9}")
+    for n, rad, tok, w, c, rss, smib in rows:
+        print(f"{n:>7} {rad:>8.1f} {tok:>7} {w:>12.1f} {c:>12.1f} {1e3 / w:>14.3f} {1e3 / c:>13.3f} "
+              f"{rss:>12.0f} {smib:>9.1f}")
+    if len(rows) > 1:
+        cpu = [r[4] for r in rows]
+        print(f"cost per robot-step (CPU), largest over smallest: {max(cpu) / min(cpu):.2f}x (the issue asks <= 1.5x)")
+    ref = next((r for r in rows if r[0] == 200), rows[0])
+    print(f"robot_steps_per_s={1e9 / ref[3]:.0f}")
 
 
 if __name__ == "__main__":
