@@ -1,0 +1,210 @@
+"""Where an iteration's time goes: the simulator's kernels timed one by one, random controllers, one core.
+
+``Swarm.step`` is one fused Numba loop (``_kernels.run_iterations``) over five kernels per iteration. This
+script runs a copy of that loop, compiled here, that reads the process CPU clock (libc ``clock()``, 1 us
+ticks, called from the compiled code: no Python call per kernel) around each of the five:
+
+    token_step       respawn of the tokens collected in the previous iteration (place_token: grid query)
+    shuffle_order    the robots' update order
+    agent_step       token collection from the ground readings
+    controller_step  radio (contacts from the rays), distance from the start, the 63-input network, fitness
+    moves            per robot in order: motion, collisions (grid query), grid update, its rays (grid query
+                     and ray casts) and ground sensor
+
+It checks that this loop ends in the same state as ``Swarm.step`` (so it times the same work), and reports
+the clock's own cost per reading (subtracted). The kernels fuse the finer phases (``moves`` does motion,
+collisions and rays robot by robot), so those are estimated, not measured in place: every ``--sample``-th
+iteration, on copies of the state (nothing the run reads is changed), the loop also times
+
+    ~grid query      ``gather`` of every robot's ray neighbourhood
+    ~rays            ``refresh_sensors`` of every robot (its grid query, then its 12 rays and ground sensor)
+    ~network         ``perceptron`` of every robot (controller_step less this: radio and distance)
+
+For a finer split inside the fused kernels use a sampling profiler on the native code, e.g.
+``perf record -g python benchmarks/sim_throughput.py --reps 1`` and ``perf report`` (Numba's symbols carry
+the kernel names), or ``py-spy record --native``. The world is ``_workloads.scaled_config(--robots)``.
+Run: ``python benchmarks/phases.py [--robots 200] [--lifetime 800] [--generations 2]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _workloads import scaled_config, state_checksum  # noqa: E402
+
+from edqd.sim import Swarm  # noqa: E402
+from edqd.sim import _kernels as K  # noqa: E402
+
+PHASES = ("token_step", "shuffle_order", "agent_step", "controller_step", "moves")
+ESTIMATES = ("~grid query", "~rays", "~network")
+
+_libc = ctypes.CDLL(None)
+_clock = _libc.clock  # process CPU time in us (CLOCKS_PER_SEC = 1e6 on Linux)
+_clock.restype = ctypes.c_long
+_clock.argtypes = []
+
+
+@njit  # not cached: it calls a ctypes function
+def _clock_cost(n):
+    t0 = _clock()
+    s = 0
+    for _ in range(n):
+        s += _clock()
+    return (_clock() - t0) / (n + 1), s
+
+
+@njit
+def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch_g, rng_order, rng_tokens, order, opos,
+                      orad, otype, oid, heading, speed, des_v, des_rot, active, genome, tokens, fitness, start,
+                      max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending, contact, contact_fit, head, nxt,
+                      ocell, sens, P, FL, cand, rbest, rhit):
+    """_kernels.run_iterations with a clock reading between its kernels (acc: us per phase; est: the estimates)."""
+    n = FL[K.F_N_ROBOTS]
+    cand2 = cand.copy()
+    rbest2 = rbest.copy()
+    rhit2 = rhit.copy()
+    for it in range(n_iter):
+        if it % sample == 0:  # the finer phases, on copies: the run never sees them
+            sd, sid2 = scratch_i32[0], scratch_i32[1]
+            sd[:] = sdist
+            sid2[:] = sid
+            scratch_i8[:] = stype
+            scratch_g[:] = ground
+            t0 = _clock()
+            for i in range(n):
+                K.gather(opos[i, 0], opos[i, 1], P[K.P_GATHER], i, opos, head, nxt, P, FL, cand2)
+            t1 = _clock()
+            for i in range(n):
+                K.refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, cand2, sd, scratch_i8,
+                                  sid2, scratch_g, rbest2, rhit2)
+            t2 = _clock()
+            s = 0.0
+            for i in range(n):
+                v, r = K.perceptron(i, genome, sdist, stype, ground, tgroup, P, FL)
+                s += v + r
+            t3 = _clock()
+            est[0] += t1 - t0
+            est[1] += t2 - t1
+            est[2] += t3 - t2
+            est[3] += 1 + s * 0.0
+        t0 = _clock()
+        K.token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
+        t1 = _clock()
+        K.shuffle_order(rng_order, order)
+        t2 = _clock()
+        K.agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
+        t3 = _clock()
+        K.controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist,
+                          stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand)
+        t4 = _clock()
+        K.moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
+                sdist, stype, sid, ground, rbest, rhit)
+        t5 = _clock()
+        acc[0] += t1 - t0
+        acc[1] += t2 - t1
+        acc[2] += t3 - t2
+        acc[3] += t4 - t3
+        acc[4] += t5 - t4
+
+
+class Timer:
+    """Swarm.step's work through _timed_iterations, accumulating the phases' CPU time over calls."""
+
+    def __init__(self, sw: Swarm, sample: int) -> None:
+        st = sw.state
+        self.sw, self.sample = sw, sample
+        self.acc = np.zeros(len(PHASES))
+        self.est = np.zeros(len(ESTIMATES) + 1)  # the last: how many samples
+        self.scratch_i32 = np.zeros((2, *st.sdist.shape), st.sdist.dtype)
+        self.scratch_i8 = np.zeros_like(st.stype)
+        self.scratch_g = np.zeros_like(st.ground)
+        self.iterations = 0
+
+    def __call__(self, sw: Swarm, n_iter: int) -> None:
+        st = sw.state
+        _timed_iterations(n_iter, self.sample, self.acc, self.est, self.scratch_i32, self.scratch_i8, self.scratch_g,
+                          sw.rng_order, sw.rng_tokens, st.order, st.opos, st.orad, sw.otype, sw.oid, st.heading,
+                          st.speed, st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start,
+                          st.max_dist, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending,
+                          st.contact, st.contact_fit, st.head, st.nxt, st.ocell, sw.sens, sw.P, sw.FL, sw.cand,
+                          sw.rbest, sw.rhit)
+        sw.iteration += n_iter
+        self.iterations += n_iter
+
+
+def lifetime(sw: Swarm, n: int, step) -> None:
+    """One lifetime as Swarm.run_generation does it, its ordinary iterations by ``step(sw, k)``."""
+    if sw.iteration == 0:
+        step(sw, n)
+    else:
+        sw.begin_boundary()
+        sw.end_boundary()
+        step(sw, n - 1)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--robots", type=int, default=200)
+    ap.add_argument("--lifetime", type=int, default=800)
+    ap.add_argument("--generations", type=int, default=2)
+    ap.add_argument("--sample", type=int, default=10, help="estimate the finer phases every this many iterations")
+    ap.add_argument("--seed", type=int, default=1)
+    a = ap.parse_args()
+    cfg = scaled_config(a.robots)
+
+    # warm-up (compile), and the check that the timed loop is the fused one
+    ref, split = Swarm(cfg, a.seed), Swarm(cfg, a.seed)
+    warm = Timer(split, 2)
+    for _ in range(2):
+        lifetime(ref, 5, lambda s, k: s.step(k))
+        lifetime(split, 5, warm)
+    if state_checksum(ref.state) != state_checksum(split.state):
+        sys.exit("phases: the timed loop does not reproduce Swarm.step; this script is out of date")
+    per_read, _ = _clock_cost(100_000)  # us per clock() reading
+
+    # the fused loop, for the total
+    sw = Swarm(cfg, a.seed)
+    w0, c0 = time.perf_counter(), time.process_time()
+    for _ in range(a.generations):
+        sw.run_generation(a.lifetime)
+    fused_w, fused_c = time.perf_counter() - w0, time.process_time() - c0
+    fused_sum = state_checksum(sw.state)
+
+    sw = Swarm(cfg, a.seed)
+    timer = Timer(sw, a.sample)
+    c0 = time.process_time()
+    for _ in range(a.generations):
+        lifetime(sw, a.lifetime, timer)
+    timed_c = time.process_time() - c0
+    if state_checksum(sw.state) != fused_sum:
+        sys.exit("phases: the timed loop ended in another state than the fused one")
+
+    steps = a.robots * a.lifetime * a.generations
+    n_iter = timer.iterations
+    net = {p: max(timer.acc[k] / n_iter - per_read, 0.0) for k, p in enumerate(PHASES)}  # us per iteration
+    total = sum(net.values())
+    print(f"{a.robots} robots, arena radius {cfg.arena_radius:.1f}, {cfg.n_tokens} tokens, {a.generations} x "
+          f"{a.lifetime} iterations; fused loop: {fused_w / steps * 1e9:.1f} ns/robot-step wall, "
+          f"{fused_c / steps * 1e9:.1f} cpu; the timed loop {timed_c / steps * 1e9:.1f} cpu (estimates included)")
+    print(f"process CPU time per phase (clock() reading: {per_read:.2f} us, subtracted once per phase)")
+    print(f"{'phase':<16} {'us/iteration':>12} {'ns/robot-step':>14} {'share':>6}")
+    for p in PHASES:
+        print(f"{p:<16} {net[p]:>12.2f} {net[p] / a.robots * 1e3:>14.1f} {net[p] / total:>6.1%}")
+    print(f"{'sum':<16} {total:>12.2f} {total / a.robots * 1e3:>14.1f}")
+    n_s = int(timer.est[-1])
+    print(f"estimates on copies of the state, every {a.sample}th iteration ({n_s} samples); share of the sum:")
+    for k, name in enumerate(ESTIMATES):
+        per = max(timer.est[k] / max(n_s, 1) - per_read, 0.0)
+        print(f"{name:<16} {per:>12.2f} {per / a.robots * 1e3:>14.1f} {per / total:>6.1%}")
+
+
+if __name__ == "__main__":
+    main()
