@@ -76,7 +76,8 @@ def main() -> None:
     ap.add_argument("--evo-generations", type=int, default=100, help="generations of the runs the evolved states end")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cache-dir", type=Path,
-                    help="keep the two Numba caches here (DIR/A, DIR/B) to compile once over several calls; "
+                    help="keep the two Numba caches here (DIR/numba-A, DIR/numba-B; the base's checkout, removed on "
+                         "exit, at DIR/base-<sha>) to compile once over several calls; "
                          "default: a temporary directory, removed on exit")
     ap.add_argument("--json", type=Path, help="also write every measurement here")
     a = ap.parse_args()
@@ -94,9 +95,17 @@ def main() -> None:
     head = git("rev-parse", "--short", "HEAD")
     dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
     tmp = Path(tempfile.mkdtemp(prefix="edqd-ab-"))
-    base_tree = tmp / "base"
+    # Numba's cache entries record the source file's path and mtime: with --cache-dir the base is checked out at
+    # a fixed path with its files' mtimes set to the commit's time, so a later call finds its kernels compiled
+    base_tree = a.cache_dir.resolve() / f"base-{base_sha[:12]}" if a.cache_dir else tmp / "base"
     try:
+        if base_tree.exists():  # left by a killed call
+            subprocess.run(["git", "worktree", "remove", "--force", str(base_tree)], cwd=REPO, capture_output=True)
+            shutil.rmtree(base_tree, ignore_errors=True)
         git("worktree", "add", "--detach", str(base_tree), base_sha)
+        stamp = int(git("show", "-s", "--format=%ct", base_sha))
+        for f in (base_tree / "src").rglob("*"):
+            os.utime(f, (stamp, stamp))
         caches = a.cache_dir or tmp
         trees = {"A": (base_tree, caches / "numba-A"), "B": (REPO, caches / "numba-B")}
         print(f"A = {a.base} ({base_sha[:10]}) in {base_tree}\nB = this tree {REPO} (HEAD {head}"
