@@ -15,7 +15,8 @@ job           count
 robustness        2
 simulate          4
 all               1
-total             7
+paper             1
+total             8
 
 Select jobs to execute...
 [Thu Dec 17 10:00:00 2026]
@@ -24,7 +25,7 @@ Job 3: simulate: EDQD-M3 seed 0 (progress: logs/simulate/EDQD-M3/0.log)
 Job 4: simulate: EDQD-M3 seed 1 (progress: logs/simulate/EDQD-M3/1.log)
 [Thu Dec 17 10:01:00 2026]
 Finished jobid: 3 (Rule: simulate)
-1 of 7 steps (14%) done
+1 of 8 steps (12%) done
 [Thu Dec 17 10:01:00 2026]
 localrule simulate:
     output: results/runs/EDQD-M3/2/run.npz
@@ -32,7 +33,7 @@ localrule simulate:
     jobid: 5
 [Thu Dec 17 10:01:20 2026]
 Finished jobid: 4 (Rule: simulate)
-2 of 7 steps (29%) done
+2 of 8 steps (25%) done
 """
 
 

@@ -18,6 +18,9 @@ from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
+TARGETS = ("all", "paper", "ablation")
+"""The Snakefile's target rules: they only gather inputs, so they are not counted as jobs."""
+
 _STATS = re.compile(r"^Job stats:\njob\s+count\n[- ]+\n(.*?)\ntotal\s+\d+", re.M | re.S)
 _CORES = re.compile(r"^Provided cores: (\d+)", re.M)
 _STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
@@ -67,7 +70,8 @@ def parse_log(text: str) -> Progress:
     planned = {}
     if m:
         planned = {name: int(n) for name, n in (line.split() for line in m.group(1).strip().splitlines())}
-    planned.pop("all", None)
+    for target in TARGETS:  # the Snakefile's target rules do no work
+        planned.pop(target, None)
     cores = int(c.group(1)) if (c := _CORES.search(text)) else 1
     p = Progress(planned=planned, cores=cores)
     stamp: datetime | None = None
