@@ -41,8 +41,25 @@ from typing import Any
 PAPER_ROBOTS = 200
 TREATMENTS = {"evolved-m3": "EDQD-M3", "evolved-medea": "mEDEA-fps"}
 # the arrays a result checksum covers: what a simulation produces, present in every version of SimState so far
+# ("contact": the n x n matrix [sender, receiver] of older versions, rebuilt from the contact pool of newer ones)
 CHECKSUM_FIELDS = ("opos", "heading", "speed", "tokens", "fitness", "max_dist", "sdist", "stype", "sid", "ground",
                    "tvis", "tpending", "contact", "genome", "active")
+
+
+def _contact_matrix(state: Any) -> Any:
+    """[sender, receiver] bool of this generation's contacts, from either form of SimState."""
+    import numpy as np
+
+    if hasattr(state, "contact"):
+        return state.contact
+    n = len(state.chead)
+    m = np.zeros((n, n), bool)
+    for r in range(n):
+        c = int(state.chead[r])
+        while c >= 0:
+            m[state.csend[c], r] = True
+            c = int(state.cnext[c])
+    return m
 
 
 # ---------------------------------------------------------------------- the paper's density at any size
@@ -105,7 +122,7 @@ def state_checksum(state: Any) -> str:
 
     h = hashlib.sha256()
     for name in CHECKSUM_FIELDS:
-        a = getattr(state, name, None)
+        a = _contact_matrix(state) if name == "contact" else getattr(state, name, None)
         if a is not None:
             h.update(name.encode())
             h.update(np.ascontiguousarray(a).tobytes())

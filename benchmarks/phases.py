@@ -64,9 +64,12 @@ def _clock_cost(n):
 @njit
 def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch_g, rng_order, rng_tokens, order, opos,
                       orad, otype, oid, heading, speed, des_v, des_rot, active, genome, tokens, fitness, start,
-                      max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending, contact, contact_fit, head, nxt,
-                      ocell, sens, P, FL, cand, rbest, rhit):
-    """_kernels.run_iterations with a clock reading between its kernels (acc: us per phase; est: the estimates)."""
+                      max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending, chead, cnext, csend, cfit, ccount,
+                      head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
+    """_kernels.run_iterations with a clock reading between its kernels (acc: us per phase; est: the estimates).
+
+    Returns the contact pool's arrays, as run_iterations does.
+    """
     n = FL[K.F_N_ROBOTS]
     cand2 = cand.copy()
     rbest2 = rbest.copy()
@@ -102,8 +105,9 @@ def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch
         t2 = _clock()
         K.agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
         t3 = _clock()
-        K.controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist,
-                          stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand)
+        cnext, csend, cfit = K.controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v,
+                                               des_rot, sdist, stype, sid, ground, tgroup, chead, cnext, csend, cfit,
+                                               ccount, head, nxt, P, FL, cand)
         t4 = _clock()
         K.moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
                 sdist, stype, sid, ground, rbest, rhit)
@@ -113,6 +117,7 @@ def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch
         acc[2] += t3 - t2
         acc[3] += t4 - t3
         acc[4] += t5 - t4
+    return cnext, csend, cfit
 
 
 class Timer:
@@ -130,12 +135,12 @@ class Timer:
 
     def __call__(self, sw: Swarm, n_iter: int) -> None:
         st = sw.state
-        _timed_iterations(n_iter, self.sample, self.acc, self.est, self.scratch_i32, self.scratch_i8, self.scratch_g,
-                          sw.rng_order, sw.rng_tokens, st.order, st.opos, st.orad, sw.otype, sw.oid, st.heading,
-                          st.speed, st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start,
-                          st.max_dist, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending,
-                          st.contact, st.contact_fit, st.head, st.nxt, st.ocell, sw.sens, sw.P, sw.FL, sw.cand,
-                          sw.rbest, sw.rhit)
+        st.cnext, st.csend, st.cfit = _timed_iterations(
+            n_iter, self.sample, self.acc, self.est, self.scratch_i32, self.scratch_i8, self.scratch_g, sw.rng_order,
+            sw.rng_tokens, st.order, st.opos, st.orad, sw.otype, sw.oid, st.heading, st.speed, st.des_v, st.des_rot,
+            st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist, st.sdist, st.stype, st.sid, st.ground,
+            st.tgroup, st.tvis, st.tpending, st.chead, st.cnext, st.csend, st.cfit, st.ccount, st.head, st.nxt,
+            st.ocell, sw.sens, sw.P, sw.FL, sw.cand, sw.rbest, sw.rhit)
         sw.iteration += n_iter
         self.iterations += n_iter
 

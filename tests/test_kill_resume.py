@@ -35,10 +35,11 @@ TINY = {"sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "ro
 OUTPUTS = ("final_state.pkl", "history.csv", "run.npz")
 
 # md5 of the smoke run above, pinned: run.npz and history.csv are those of commit d7f2ec1 (before issue 15),
-# final_state.pkl that of its memo-free pickle (issue 15). Only a deliberate change of the results (such as
+# final_state.pkl that of its memo-free pickle (issue 15) with the radio contacts as sorted lists instead of
+# n x n matrices (issue 10; the same contacts). Only a deliberate change of the results (such as
 # positions in double precision) may change them; then update them here, and say so.
 PINNED = {"run.npz": "d91565d3b45461f1bc1b7475cf4a464d", "history.csv": "68a54f1c922eb774d9b49459fd4e37c3",
-          "final_state.pkl": "a39c5a26fff0c42f2e99c55307c7c92f"}
+          "final_state.pkl": "7787ba945ca8610b00fd8162c6943a28"}
 
 
 def edqd(out: Path, exit_at: str | None = None) -> tuple[int, str]:

@@ -37,7 +37,7 @@ from edqd._io import (
 from edqd._rng import check_seed
 from edqd.config import RunConfig
 from edqd.evo import EMPTY, Behaviours, Evolution, LocalMaps, coverage, n_occupied, qd_score, treatment
-from edqd.sim import SimState, Swarm
+from edqd.sim import CONTACT_FIELDS, SimState, Swarm
 
 log = logging.getLogger("edqd.run")
 
@@ -116,8 +116,9 @@ class Run:
         # inserts and before any selection: no receiver sees another robot's selection (M3's absorbed
         # MemoryMap). A copy from before the inserts would leave every map empty at the first boundary.
         received = None if self.config.evo.received_maps_live else ev.maps.copy()
-        ev.select(st.order, sw.iteration, st.contact, st.contact_fit, st.genome, st.active, st.start, sw.robot_pos,
-                  st.max_dist, received)
+        ev.select(st.order, sw.iteration, sw.contacts(), st.genome, st.active, st.start, sw.robot_pos, st.max_dist,
+                  received)
+        sw.clear_contacts()
         self.seconds_evolution += time.perf_counter() - t0
         sw.end_boundary()
         return T - 1
@@ -152,7 +153,8 @@ class Run:
             "seed": self.seed,
             "generation": self.generation,
             "iteration": sw.iteration,
-            "sim": {f.name: getattr(sw.state, f.name) for f in fields(SimState)},
+            "sim": {f.name: getattr(sw.state, f.name) for f in fields(SimState) if f.name not in CONTACT_FIELDS},
+            "contacts": sw.contact_state(),
             "rng": {name: getattr(obj, attr).bit_generator.state for name, obj, attr in self._streams()},
             "maps": _compact(ev.maps),
             "memory": _compact(ev.memory),
@@ -163,8 +165,12 @@ class Run:
 
     def load_state_dict(self, d: dict[str, Any]) -> None:
         sw, ev = self.swarm, self.evolution
+        if "contacts" not in d:
+            raise RunFileError("a run state of an older edqd (its radio contacts are n x n matrices): it cannot be "
+                               "continued; remove it and run again")
         for name, value in d["sim"].items():
             getattr(sw.state, name)[...] = value
+        sw.load_contact_state(d["contacts"])
         for name, obj, attr in self._streams():
             getattr(obj, attr).bit_generator.state = d["rng"][name]
         _uncompact(ev.maps, d["maps"])

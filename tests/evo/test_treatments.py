@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from edqd.config import RunConfig
-from edqd.evo import EMPTY, EvoConfig, Evolution, LocalMaps, insert_one, treatment
+from edqd.evo import EMPTY, EvoConfig, Evolution, LocalMaps, contacts_from_pairs, insert_one, treatment
 from edqd.run import Run
 from edqd.sim import SimConfig, Swarm
 
@@ -54,26 +54,19 @@ class Outcome:
     start: np.ndarray
     position: np.ndarray
     max_dist: np.ndarray
-    contact: np.ndarray
 
 
 def select(ev: Evolution, n: int, contacts=(), *, fit=None, genome=None, active=None, order=None, it: int = IT,
            max_dist: float = 7.0) -> Outcome:
     """One boundary's selection: ``contacts`` are (sender, receiver) pairs, ``fit`` {(receiver, sender): f}."""
-    contact = np.zeros((n, n), bool)
-    for s, r in contacts:
-        contact[s, r] = True
-    contact_fit = np.zeros((n, n), np.float32)
-    for (r, s), f in (fit or {}).items():
-        contact_fit[r, s] = f
     genome = np.zeros((n, G)) if genome is None else np.array(genome, float)
     active = np.ones(n, bool) if active is None else np.array(active, bool)
     order = np.arange(n, dtype=np.int64) if order is None else np.asarray(order, np.int64)
     start = np.zeros((n, 2))
     position = 100.0 + np.arange(2 * n, dtype=float).reshape(n, 2)
     md = np.full(n, max_dist)
-    ev.select(order, it, contact, contact_fit, genome, active, start, position, md)
-    return Outcome(genome, active, start, position, md, contact)
+    ev.select(order, it, contacts_from_pairs(n, contacts, fit), genome, active, start, position, md)
+    return Outcome(genome, active, start, position, md)
 
 
 def parent_of(child: np.ndarray, labels=(A, A2, B, B2, B3, C)) -> float:
@@ -451,7 +444,6 @@ def test_contact_reactivates_an_inactive_robot_with_birth_at_the_boundary(name):
     assert parent_of(o.genome[2]) == A
     assert np.array_equal(o.start[2], o.position[2])
     assert o.max_dist[2] == 0.0
-    assert not o.contact.any()  # select clears the generation's contacts
 
 
 def test_received_map_that_is_empty_gives_nothing_to_select():
@@ -537,8 +529,9 @@ def test_inactive_robot_stands_still_and_does_not_broadcast():
         before = sw.robot_pos[1].copy()
         sw.step(15)
         moved[inactive] = float(np.hypot(*(sw.robot_pos[1] - before)))
-        assert sw.state.contact[0, 1]  # the active robot reached it at the start
-        assert sw.state.contact[1, 0] == (not inactive)
+        reached, _ = sw.contact_matrix()
+        assert reached[0, 1]  # the active robot reached it at the start
+        assert reached[1, 0] == (not inactive)
     assert moved[False] > 10.0
     assert moved[True] == 0.0
 
@@ -555,7 +548,7 @@ def test_isolated_robot_goes_inactive_stands_still_and_inserts_its_random_genome
     pos0 = r.swarm.robot_pos[2].copy()
     d0 = st.max_dist[2]
     assert d0 > 10
-    assert not st.contact[:, 2].any()
+    assert not r.swarm.contact_matrix()[0][:, 2].any()
     r.step_generation()  # boundary 1: nothing received -> inactive; then a lifetime standing still
     assert not st.active[2]
     assert st.active[0]
@@ -565,7 +558,7 @@ def test_isolated_robot_goes_inactive_stands_still_and_inserts_its_random_genome
     assert _on_init_grid(fresh)
     assert ev.sigma[2] == 0.003  # Q11
     assert np.array_equal(r.swarm.robot_pos[2], pos0)
-    assert not st.contact[2].any()  # an inactive robot sends nothing
+    assert not r.swarm.contact_matrix()[0][2].any()  # an inactive robot sends nothing
     assert st.max_dist[2] == d0  # stale
     first = np.argwhere(ev.maps.fitness[2] != EMPTY).tolist()
     assert len(first) == 1  # the genome it ran in generation 0

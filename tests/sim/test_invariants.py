@@ -40,7 +40,7 @@ def test_long_random_run_keeps_every_invariant():
         _check(sw)
         total = sw.state.tokens.sum()
     assert total > 0  # random controllers do collect
-    assert sw.state.contact.any()
+    assert sw.contact_matrix()[0].any()
 
 
 def test_same_seed_same_trajectories_different_seed_differs():
@@ -51,7 +51,7 @@ def test_same_seed_same_trajectories_different_seed_differs():
     np.testing.assert_array_equal(a.state.opos, b.state.opos)
     np.testing.assert_array_equal(a.state.heading, b.state.heading)
     np.testing.assert_array_equal(a.state.tokens, b.state.tokens)
-    np.testing.assert_array_equal(a.state.contact, b.state.contact)
+    np.testing.assert_array_equal(a.contact_matrix()[0], b.contact_matrix()[0])
     assert not np.array_equal(a.state.opos, c.state.opos)
 
 

@@ -79,15 +79,16 @@ def test_inactive_robots_stand_still_and_do_not_broadcast(scene):
     sw.state.active[0] = False
     sw.step(3)
     np.testing.assert_array_equal(sw.state.opos[0], [C, C])
-    assert not sw.state.contact[0].any()
-    assert sw.state.contact[1, 0]  # robot 1 faces robot 0 and reaches it (inactive robots listen)
+    reached, _ = sw.contact_matrix()
+    assert not reached[0].any()
+    assert reached[1, 0]  # robot 1 faces robot 0 and reaches it (inactive robots listen)
 
 
 def test_contacts_only_for_first_hit_robots(scene):
     # 0 looks at 1 (8 px ahead); 2 stands 6 px behind 1 on the same line, hidden from every ray of 0.
     sw = scene([(C, C, 0.0), (C + 8.0, C, 90.0), (C + 14.0, C, 90.0)])
     sw.step(1)
-    c = sw.state.contact
+    c, _ = sw.contact_matrix()
     assert c[0, 1]
     assert not c[0, 2]
 
@@ -95,8 +96,9 @@ def test_contacts_only_for_first_hit_robots(scene):
 def test_disc_radio_reaches_robots_behind_obstacles(scene):
     sw = scene([(C, C, 0.0), (C + 8.0, C, 90.0), (C + 14.0, C, 90.0)], radio_mode="disc")
     sw.step(1)
-    assert sw.state.contact[0, 1]
-    assert sw.state.contact[0, 2]
+    reached, _ = sw.contact_matrix()
+    assert reached[0, 1]
+    assert reached[0, 2]
 
 
 def test_contact_records_the_senders_fitness_at_the_last_contact(scene):
@@ -104,5 +106,5 @@ def test_contact_records_the_senders_fitness_at_the_last_contact(scene):
     sw.state.fitness[0] = 3.0
     sw.state.tokens[0] = (2, 1)
     sw.step(1)
-    assert sw.state.contact_fit[1, 0] == 3.0  # [receiver, sender]: fitness before this step's update
+    assert sw.contact_matrix()[1][1, 0] == 3.0  # [receiver, sender]: fitness before this step's update
     assert sw.state.fitness[0] == 3.0

@@ -26,6 +26,7 @@ Treatments and the generation boundary (``_config``, ``_evolution``, ``_boundary
     TREATMENTS, Treatment, treatment    the five treatments' keys (EDQD-R/M1/M2/M3, mEDEA-fps)
     EvoConfig, EvoConfigError           evolution parameters and quirk switches, validated
     Evolution, Behaviours               one run's maps and state; insert and select at a boundary
+    contacts_from_pairs                 the contact lists selection reads, from (sender, receiver) pairs
 
 Variation (``_variation``; authors-code §14, quirks Q24, Q33, Q34):
     update_sigma, reflect, mutate, vary, init_weights
@@ -59,6 +60,7 @@ from edqd.evo._archive import (
     tiebreak,
     token_ratio,
 )
+from edqd.evo._boundary import contacts_from_pairs
 from edqd.evo._config import (
     FPS_ALL_ZERO,
     M3_MODES,
@@ -96,6 +98,7 @@ __all__ = [
     "M3_MODES",
     "Evolution",
     "Behaviours",
+    "contacts_from_pairs",
     # map storage
     "EMPTY",
     "FIELDS",

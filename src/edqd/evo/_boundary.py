@@ -1,7 +1,8 @@
 """The generation boundary (authors-code §9): every robot's insert, then selection and variation in order.
 
-The simulator records, per generation, who reached whom (a boolean contact matrix [sender,
-receiver]) and, for mEDEA-fps, the sender's fitness at the last contact. Because a LocalMap changes
+The simulator records, per generation, who reached whom and, for mEDEA-fps, the sender's fitness at the
+last contact: per receiver a list of senders in ascending id (``ptr``, ``sender``, ``fitness``: receiver i
+heard ``sender[ptr[i]:ptr[i + 1]]``; see ``contacts_from_pairs``). Because a LocalMap changes
 only at boundaries, "receiving a map" needs no copy: the receiver reads its senders' maps here, at its
 own selection time (authors-code §8). This module turns that into the five treatments of authors-code §13.
 """
@@ -45,16 +46,34 @@ def _has_entry(f, r):
     return False
 
 
+def contacts_from_pairs(n, pairs, fitness=None):
+    """The contact lists of ``n`` robots from (sender, receiver) pairs; ``fitness`` {(receiver, sender): f}.
+
+    The layout ``select_all`` reads (and ``edqd.sim.Swarm.contacts`` returns): (ptr, sender, fitness).
+    For tests and hand-made boundaries.
+    """
+    pairs = sorted({(int(r), int(s)) for s, r in pairs})
+    fitness = fitness or {}
+    ptr = np.zeros(n + 1, np.int64)
+    for r, _ in pairs:
+        ptr[r + 1] += 1
+    ptr = np.cumsum(ptr)
+    sender = np.array([s for _, s in pairs], np.int64)
+    fit = np.array([fitness.get((r, s), 0.0) for r, s in pairs], np.float32)
+    return ptr, sender, fit
+
+
 @njit(cache=True)
-def select_all(order, it, contact, contact_fit, genome_prev, sigma_prev, L, R, M, S, genome, sigma, active, start,
+def select_all(order, it, cptr, csender, cfit, genome_prev, sigma_prev, L, R, M, S, genome, sigma, active, start,
                pos, max_dist, birth, rng_sel, rng_mut, rng_init, opt, xopt):
     """Selection, variation and (in)activation of every robot, one at a time in the update order.
 
     Args:
         order: (N,) the boundary's shuffled order (authors-code §2); M3's choices depend on it (Q16).
         it: the boundary iteration, the birth date of every genome loaded here.
-        contact: (N, N) bool [sender, receiver] of the generation that ended; cleared here.
-        contact_fit: (N, N) float32 [receiver, sender], the sender's fitness at the last contact.
+        cptr, csender, cfit: the contacts of the generation that ended: receiver i heard
+            ``csender[cptr[i]:cptr[i + 1]]`` (ascending ids), each with its fitness (float32) at the
+            last contact.
         genome_prev, sigma_prev: what each robot ran in the generation that ended (mEDEA sends these).
         L: the LocalMaps, six arrays in FIELDS order; M3 writes them.
         R: the maps the receivers read: ``L`` itself when received maps are live (Q6), else a copy
@@ -73,21 +92,19 @@ def select_all(order, it, contact, contact_fit, genome_prev, sigma_prev, L, R, M
     tie = opt[O_TIE]
     mtie = opt[O_MERGE_TIE] != 0
     parent = np.empty(g)
-    senders = np.empty(n, np.int64)
     for k in range(n):
         i = order[k]
-        ns = 0
-        for j in range(n):
-            if contact[j, i]:
-                senders[ns] = j  # ascending sender id, as the authors' lists are ordered
-                ns += 1
+        a = cptr[i]
+        ns = cptr[i + 1] - a
+        senders = csender[a:a + ns]  # ascending sender id, as the authors' lists are ordered
+        fits = cfit[a:a + ns]
         ok = False
         psig = 0.0
         if method == METHOD_FPS:
             if ns > 0:
                 total = np.float32(0.0)
                 for s in range(ns):
-                    total += contact_fit[i, senders[s]]
+                    total += fits[s]
                 if total == 0.0 and opt[O_FPS_UNIFORM] != 0:
                     pick = senders[rng_sel.integers(0, ns)]
                 else:  # authors-code §13.7: the first sender whose running total reaches U x sum
@@ -95,7 +112,7 @@ def select_all(order, it, contact, contact_fit, genome_prev, sigma_prev, L, R, M
                     run = np.float32(0.0)
                     pick = senders[ns - 1]
                     for s in range(ns):
-                        run += contact_fit[i, senders[s]]
+                        run += fits[s]
                         if run >= target:
                             pick = senders[s]
                             break
@@ -153,4 +170,3 @@ def select_all(order, it, contact, contact_fit, genome_prev, sigma_prev, L, R, M
             if opt[O_STALE_DIST] == 0:
                 max_dist[i] = 0.0
             active[i] = False
-    contact[:, :] = False

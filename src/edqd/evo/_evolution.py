@@ -115,18 +115,20 @@ class Evolution:
         return insert_all(self.maps, b.fitness, b.position, genome, self.sigma, np.arange(len(genome)),
                           self.birth, c.insert_fit_epsilon, TIE_BREAK_MODES[c.tie_break], mask)
 
-    def select(self, order: np.ndarray, it: int, contact: np.ndarray, contact_fit: np.ndarray, genome: np.ndarray,
-               active: np.ndarray, start: np.ndarray, position: np.ndarray, max_dist: np.ndarray,
+    def select(self, order: np.ndarray, it: int, contacts: tuple[np.ndarray, np.ndarray, np.ndarray],
+               genome: np.ndarray, active: np.ndarray, start: np.ndarray, position: np.ndarray, max_dist: np.ndarray,
                received: LocalMaps | None = None) -> None:
         """Selection and variation of every robot in ``order`` (authors-code §9 step 4, §13-§15).
 
         ``received`` is the maps receivers read: None means the live LocalMaps (Q6); the run driver
-        passes a copy taken before the inserts for the paper's reading. Clears ``contact``.
+        passes a copy taken before the inserts for the paper's reading. ``contacts`` is the generation's
+        (ptr, sender, fitness): receiver i heard ``sender[ptr[i]:ptr[i + 1]]`` (``contacts_from_pairs``).
         """
         rec = self.maps if received is None else received
         genome_prev = genome.copy() if self.treatment.selection_method == METHOD_FPS else genome[:1]
         sigma_prev = self.sigma.copy()
-        B.select_all(order, it, contact, contact_fit, genome_prev, sigma_prev, self.maps.arrays(), rec.arrays(),
+        ptr, sender, fit = contacts
+        B.select_all(order, it, ptr, sender, fit, genome_prev, sigma_prev, self.maps.arrays(), rec.arrays(),
                      self.memory.arrays(), self.scratch.arrays(), genome, self.sigma, active, start, position,
                      max_dist, self.birth, self.rng_selection, self.rng_mutation, self.rng_init, self.opt, self.xopt)
 

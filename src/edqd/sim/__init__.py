@@ -3,6 +3,7 @@
 Public API:
     SimConfig, ConfigError    the world's parameters (authors' values by default) and their errors
     Swarm, SimState           the arena's state and the stepping functions evolution drives
+    CONTACT_FIELDS            the SimState fields of the radio-contact pool (checkpoints save them apart)
     PlacementError            raised when robots or tokens find no free place
     HIT_NONE, HIT_TOKEN0, HIT_TOKEN1, HIT_ROBOT, HIT_WALL    what a ray reports
     snapshot                  a PNG/PDF picture of the arena (imported on first use: matplotlib is slow to load)
@@ -10,7 +11,7 @@ Public API:
 
 from edqd.sim._config import ConfigError, SimConfig
 from edqd.sim._kernels import HIT_NONE, HIT_ROBOT, HIT_TOKEN0, HIT_TOKEN1, HIT_WALL
-from edqd.sim._world import PlacementError, SimState, Swarm
+from edqd.sim._world import CONTACT_FIELDS, PlacementError, SimState, Swarm
 
 __all__ = [
     # configuration
@@ -19,6 +20,7 @@ __all__ = [
     # state and stepping
     "Swarm",
     "SimState",
+    "CONTACT_FIELDS",
     "PlacementError",
     # ray hit codes
     "HIT_NONE",

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 # --- what a ray hit (authors-code §4.2, §5.1); the code is also the position of the input flag --------
@@ -365,7 +366,7 @@ def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, 
             tokens[i, tgroup[g]] += 1
 
 
-# ============================================================================== controller
+# ============================================================================== the network
 @njit(cache=True, error_model="numpy", inline="always")
 def _tanh(x):
     """tanh from one exp: about twice as fast as libm's here, within 1e-16 of it in absolute terms."""
@@ -412,19 +413,106 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
     return P[P_VMAX] * _tanh(s0), P[P_ROTMAX] * _tanh(s1)
 
 
+# ============================================================================== radio contacts
+# Who reached whom in this generation: per receiver a linked list of records (sender, the sender's fitness
+# at the last contact) in one pool. A robot hears few others per lifetime, so the pool grows with the
+# contacts, not with n^2 (an n x n matrix was 125 MB at 5000 robots, and its writes scattered).
+@njit(cache=True)
+def grow_contacts(cnext, csend, cfit, need):
+    """The pool's three arrays with room for at least ``need`` records (doubled), contents kept.
+
+    Unused slots are -1 / 0, so two swarms that made the same contacts have equal arrays.
+    """
+    cap = max(2 * csend.shape[0], need, 64)
+    k = csend.shape[0]
+    nn = np.full(cap, -1, np.int64)
+    ns = np.full(cap, -1, np.int64)
+    nf = np.zeros(cap, np.float32)
+    nn[:k] = cnext
+    ns[:k] = csend
+    nf[:k] = cfit
+    return nn, ns, nf
+
+
+@njit(cache=True, inline="always")
+def _add_contact(r, s, f, chead, cnext, csend, cfit, ccount):
+    """Sender ``s`` reached receiver ``r`` with fitness ``f``: a new record, or the last fitness updated."""
+    c = chead[r]
+    while c >= 0:
+        if csend[c] == s:
+            cfit[c] = f
+            return
+        c = cnext[c]
+    c = ccount[0]
+    ccount[0] = c + 1
+    csend[c] = s
+    cfit[c] = f
+    cnext[c] = chead[r]
+    chead[r] = c
+
+
+@njit(cache=True)
+def contact_lists(chead, cnext, csend, cfit):
+    """The pool as per-receiver lists in ascending sender id: (ptr (N+1), sender, fitness).
+
+    Receiver i's senders are ``sender[ptr[i]:ptr[i + 1]]``, ascending as the authors' lists are ordered
+    (authors-code §8), with the fitness each had at its last contact.
+    """
+    n = chead.shape[0]
+    ptr = np.zeros(n + 1, np.int64)
+    for r in range(n):
+        c = chead[r]
+        m = 0
+        while c >= 0:
+            m += 1
+            c = cnext[c]
+        ptr[r + 1] = ptr[r] + m
+    sender = np.empty(ptr[n], np.int64)
+    fit = np.empty(ptr[n], np.float32)
+    for r in range(n):
+        a = ptr[r]
+        m = 0
+        c = chead[r]
+        while c >= 0:  # insertion sort by sender id (lists are short)
+            s = csend[c]
+            f = cfit[c]
+            k = a + m
+            while k > a and sender[k - 1] > s:
+                sender[k] = sender[k - 1]
+                fit[k] = fit[k - 1]
+                k -= 1
+            sender[k] = s
+            fit[k] = f
+            m += 1
+            c = cnext[c]
+    return ptr, sender, fit
+
+
+# ============================================================================== controller
 @njit(cache=True, error_model="numpy")
 def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot,
-                    sdist, stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand):
+                    sdist, stype, sid, ground, tgroup, chead, cnext, csend, cfit, ccount, head, nxt, P, FL, cand):
     """The controllers of all robots (authors-code §8, §9 step 4, §10.2).
 
     Between boundaries an active robot broadcasts to the robots its rays hit first (or, in disc mode,
     to every robot within the radio radius), samples its distance from the start, runs its network and
     updates its fitness; broadcasts use the fitness of the previous step (Q31, Q13). At a boundary the
     token counters and fitness restart and nothing is sent. Inactive robots stand still.
+
+    Returns the contact pool's arrays (``cnext``, ``csend``, ``cfit``): new ones when it had to grow.
     """
     n_robots = FL[F_N_ROBOTS]
     disc = FL[F_RADIO_DISC] != 0
     r2 = P[P_RADIO] * P[P_RADIO]
+    if not boundary:  # room for every record this step can add: the pool grows here, outside the loop
+        need = ccount[0] + n_robots * sdist.shape[1]  # rays: at most one record per ray
+        if disc:  # at most one per object within the radius of each sender: a counting pass first
+            need = ccount[0]
+            for i in range(n_robots):
+                if active[i]:
+                    need += gather(opos[i, 0], opos[i, 1], r2, i, opos, head, nxt, P, FL, cand)
+        if need > csend.shape[0]:
+            cnext, csend, cfit = grow_contacts(cnext, csend, cfit, need)
     for i in range(n_robots):
         if boundary:
             tokens[i, 0] = 0
@@ -435,19 +523,17 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
             des_rot[i] = 0.0
             continue
         if not boundary:
+            f = np.float32(fitness[i])
             if disc:
                 n = gather(opos[i, 0], opos[i, 1], r2, i, opos, head, nxt, P, FL, cand)
                 for c in range(n):
                     j = cand[c]
                     if j < n_robots:
-                        contact[i, j] = True
-                        contact_fit[j, i] = fitness[i]
+                        _add_contact(j, i, f, chead, cnext, csend, cfit, ccount)
             else:
                 for k in range(sdist.shape[1]):
                     if stype[i, k] == HIT_ROBOT:
-                        j = sid[i, k]
-                        contact[i, j] = True
-                        contact_fit[j, i] = fitness[i]
+                        _add_contact(sid[i, k], i, f, chead, cnext, csend, cfit, ccount)
             dx = opos[i, 0] - start[i, 0]
             dy = opos[i, 1] - start[i, 1]
             d = math.sqrt(dx * dx + dy * dy)
@@ -460,6 +546,7 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
         des_rot[i] = rot
         if not boundary:
             fitness[i] = tokens[i, 0] + tokens[i, 1]
+    return cnext, csend, cfit
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -484,13 +571,18 @@ def moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, n
 @njit(cache=True, error_model="numpy")
 def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, otype, oid, heading, speed, des_v, des_rot,
                    active, genome, tokens, fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis,
-                   tpending, contact, contact_fit, head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
-    """Run ``n_iter`` whole iterations that are not generation boundaries (authors-code §2)."""
+                   tpending, chead, cnext, csend, cfit, ccount, head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
+    """Run ``n_iter`` whole iterations that are not generation boundaries (authors-code §2).
+
+    Returns the contact pool's arrays (new ones when it grew; see ``controller_step``).
+    """
     for _ in range(n_iter):
         token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
         shuffle_order(rng_order, order)
         agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
-        controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist,
-                        stype, sid, ground, tgroup, contact, contact_fit, head, nxt, P, FL, cand)
+        cnext, csend, cfit = controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v,
+                                             des_rot, sdist, stype, sid, ground, tgroup, chead, cnext, csend, cfit,
+                                             ccount, head, nxt, P, FL, cand)
         moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
               sdist, stype, sid, ground, rbest, rhit)
+    return cnext, csend, cfit

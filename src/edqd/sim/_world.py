@@ -11,6 +11,9 @@ from edqd._rng import stream
 from edqd.sim import _kernels as K
 from edqd.sim._config import ConfigError, SimConfig
 
+CONTACT_FIELDS = ("chead", "cnext", "csend", "cfit", "ccount")
+"""The SimState fields of the contact pool: their sizes vary, so checkpoints save ``Swarm.contact_state``."""
+
 
 class PlacementError(ConfigError):
     """The initial robots or tokens could not be placed within the configured number of trials.
@@ -42,8 +45,12 @@ class SimState:
     tgroup: np.ndarray  # (T,) int64 colour group of each token
     tvis: np.ndarray  # (T,) bool token present in the arena
     tpending: np.ndarray  # (T,) bool collected, relocates at the next token step
-    contact: np.ndarray  # (N, N) bool sender -> receiver this generation
-    contact_fit: np.ndarray  # (N, N) float32 [receiver, sender]: sender's fitness at the last contact
+    # radio contacts of this generation (kernels "radio contacts"): per receiver a linked list in a pool
+    chead: np.ndarray  # (N,) int64 first record of each receiver, -1 if none
+    cnext: np.ndarray  # (C,) int64 next record of the same receiver; the pool grows when full
+    csend: np.ndarray  # (C,) int64 the sender of each record
+    cfit: np.ndarray  # (C,) float32 the sender's fitness at its last contact with this receiver
+    ccount: np.ndarray  # (1,) int64 records in use
     head: np.ndarray  # grid: first object of each cell
     nxt: np.ndarray  # grid: next object in the same cell
     ocell: np.ndarray  # grid: cell of each object, -1 when hidden
@@ -95,7 +102,8 @@ class Swarm:
             sid=np.full((n, s), -1, np.int32), ground=np.full(n, -1, np.int32),
             tgroup=np.repeat(np.arange(2), config.token_counts).astype(np.int64),
             tvis=np.zeros(t, bool), tpending=np.zeros(t, bool),
-            contact=np.zeros((n, n), bool), contact_fit=np.zeros((n, n), np.float32),
+            chead=np.full(n, -1, np.int64), cnext=np.full(4 * n, -1, np.int64), csend=np.full(4 * n, -1, np.int64),
+            cfit=np.zeros(4 * n, np.float32), ccount=np.zeros(1, np.int64),
             head=np.full(gw * gw, -1, np.int64), nxt=np.full(n + t, -1, np.int64),
             ocell=np.full(n + t, -1, np.int64), order=np.arange(n, dtype=np.int64),
         )
@@ -182,11 +190,12 @@ class Swarm:
     def step(self, n_iter: int = 1) -> None:
         """Run ``n_iter`` ordinary (non-boundary) iterations."""
         st = self.state
-        K.run_iterations(n_iter, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, self.otype, self.oid,
-                         st.heading, st.speed, st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness,
-                         st.start, st.max_dist, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis,
-                         st.tpending, st.contact, st.contact_fit, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL,
-                         self.cand, self.rbest, self.rhit)
+        st.cnext, st.csend, st.cfit = K.run_iterations(
+            n_iter, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, self.otype, self.oid, st.heading,
+            st.speed, st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
+            st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.chead, st.cnext, st.csend,
+            st.cfit, st.ccount, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, self.rbest,
+            self.rhit)
         self.iteration += n_iter
 
     def begin_boundary(self) -> np.ndarray:
@@ -212,9 +221,10 @@ class Swarm:
     def controller_phase(self, boundary: bool = False) -> None:
         """Only the controllers of one iteration (authors-code §2 step 4): broadcast, distance, network."""
         st = self.state
-        K.controller_step(boundary, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
-                          st.des_v, st.des_rot, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.contact,
-                          st.contact_fit, st.head, st.nxt, self.P, self.FL, self.cand)
+        st.cnext, st.csend, st.cfit = K.controller_step(
+            boundary, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist, st.des_v,
+            st.des_rot, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.chead, st.cnext, st.csend, st.cfit,
+            st.ccount, st.head, st.nxt, self.P, self.FL, self.cand)
 
     def move_phase(self) -> None:
         """Only the moves of one iteration, in the current order (authors-code §2 step 5)."""
@@ -254,6 +264,63 @@ class Swarm:
         # a ground reading of a vanished token must not count it later
         st.ground[np.isin(st.ground, ids)] = -1
         return len(ids)
+
+    # ------------------------------------------------------------------ radio contacts
+    def contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """This generation's contacts as (ptr, sender, fitness): receiver i heard ``sender[ptr[i]:ptr[i+1]]``.
+
+        Senders ascend (the authors' order, authors-code §8); ``fitness`` (float32) is each sender's fitness
+        at its last contact with that receiver. What evolution's selection reads at a boundary.
+        """
+        st = self.state
+        return K.contact_lists(st.chead, st.cnext, st.csend, st.cfit)
+
+    def clear_contacts(self) -> None:
+        """Forget the contacts: selection has read them (the next generation starts with none)."""
+        self.state.chead[:] = -1
+        self.state.ccount[0] = 0
+
+    def contact_matrix(self) -> tuple[np.ndarray, np.ndarray]:
+        """The contacts as dense matrices, for tests and small swarms: (reached [sender, receiver] bool,
+        fitness [receiver, sender] float32)."""
+        n = self.config.n_robots
+        ptr, sender, fit = self.contacts()
+        reached = np.zeros((n, n), bool)
+        fitness = np.zeros((n, n), np.float32)
+        receiver = np.repeat(np.arange(n), np.diff(ptr))
+        reached[sender, receiver] = True
+        fitness[receiver, sender] = fit
+        return reached, fitness
+
+    def contact_state(self) -> dict[str, np.ndarray]:
+        """The contacts in a canonical form for checkpoints: (receiver, sender, fitness) rows, sorted.
+
+        The pool's internal order depends on when each record was added, and does not matter (selection
+        reads the lists in sender order); this form does not depend on it, so a resumed run saves the same
+        bytes as an uninterrupted one.
+        """
+        ptr, sender, fit = self.contacts()
+        receiver = np.repeat(np.arange(self.config.n_robots), np.diff(ptr))
+        return {"receiver": receiver, "sender": sender, "fitness": fit}
+
+    def load_contact_state(self, d: dict[str, np.ndarray]) -> None:
+        """Restore the contacts saved by ``contact_state``."""
+        st = self.state
+        m = len(d["sender"])
+        if m > len(st.csend):
+            st.cnext, st.csend, st.cfit = K.grow_contacts(st.cnext, st.csend, st.cfit, m)
+        self.clear_contacts()
+        receiver = np.asarray(d["receiver"], np.int64)
+        # records in ascending (receiver, sender); each list links from its highest sender down
+        st.csend[:m] = d["sender"]
+        st.cfit[:m] = d["fitness"]
+        st.cnext[:m] = -1
+        if m:
+            same = receiver[1:] == receiver[:-1]
+            st.cnext[1:m][same] = np.arange(m - 1)[same]
+            last = np.r_[~same, True]  # the last record of each receiver heads its list
+            st.chead[receiver[last]] = np.flatnonzero(last)
+        st.ccount[0] = m
 
     # ------------------------------------------------------------------ views
     @property

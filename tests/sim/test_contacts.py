@@ -1,0 +1,115 @@
+"""The radio-contact pool (authors-code §8): per-receiver lists that grow with the contacts, not with n^2."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from edqd.evo import contacts_from_pairs
+from edqd.sim import HIT_ROBOT, SimConfig, Swarm
+
+
+def _expected_step(sw: Swarm, expected: dict[tuple[int, int], np.float32]) -> None:
+    """What the next ordinary iteration's controllers send: every active robot to the robots its rays hit
+    first (the rays of the previous move), with its fitness before this step's update."""
+    st = sw.state
+    for i in range(sw.config.n_robots):
+        if st.active[i]:
+            for k in range(sw.config.n_sensors):
+                if st.stype[i, k] == HIT_ROBOT:
+                    expected[int(st.sid[i, k]), i] = np.float32(st.fitness[i])  # [receiver, sender]
+
+
+def _as_dict(contacts) -> dict[tuple[int, int], np.float32]:
+    ptr, sender, fit = contacts
+    out = {}
+    for r in range(len(ptr) - 1):
+        for k in range(ptr[r], ptr[r + 1]):
+            out[r, int(sender[k])] = fit[k]
+    return out
+
+
+@pytest.mark.parametrize("capacity", [0, 1, None])  # None: as allocated; 0 and 1 force the pool to grow
+def test_contacts_are_the_first_hit_robots_of_every_step_with_the_last_fitness(capacity):
+    sw = Swarm(SimConfig(), 3)  # the paper's swarm
+    st = sw.state
+    st.active[::7] = False  # inactive robots send nothing
+    st.tokens[:] = np.random.default_rng(0).integers(0, 9, st.tokens.shape)  # fitness differs between robots
+    if capacity is not None:
+        st.cnext, st.csend, st.cfit = (np.empty(capacity, a.dtype) for a in (st.cnext, st.csend, st.cfit))
+    expected: dict[tuple[int, int], np.float32] = {}
+    for _ in range(300):
+        _expected_step(sw, expected)
+        sw.step(1)
+    got = _as_dict(sw.contacts())
+    assert len(expected) > 200  # a real test: many robots reached many others
+    assert len(set(expected.values())) > 5
+    assert got == expected
+    ptr, sender, _ = sw.contacts()
+    for r in range(sw.config.n_robots):
+        assert np.all(np.diff(sender[ptr[r]:ptr[r + 1]]) > 0)  # ascending sender ids, each once
+    assert int(st.ccount[0]) == len(expected)
+    # grew with the contacts only: the records plus one step's headroom (a record per ray), doubled
+    assert len(st.csend) <= 2 * (len(expected) + sw.config.n_robots * sw.config.n_sensors)
+
+
+def test_the_run_driver_clears_the_contacts_after_selection():
+    from edqd.config import RunConfig
+    from edqd.evo import EvoConfig
+    from edqd.run import Run
+
+    r = Run(RunConfig(sim=SimConfig(), evo=EvoConfig(), lifetime=100, generations=3), "EDQD-M3", 0)
+    r.step_generation()
+    assert len(r.swarm.contacts()[1]) > 0  # the generation's contacts, there for selection
+    r.end_lifetime()
+    assert len(r.swarm.contacts()[1]) > 0
+    r.begin_generation()  # selection read them: the new generation starts with none
+    assert len(r.swarm.contacts()[1]) == 0
+    assert r.swarm.contact_matrix()[0].sum() == 0
+
+
+def test_contact_state_round_trips_into_a_fresh_swarm_and_continues_the_same():
+    a = Swarm(SimConfig(n_robots=60, token_counts=(40, 40)), 5)
+    a.step(150)
+    saved = {k: v.copy() for k, v in a.contact_state().items()}
+    b = Swarm(SimConfig(n_robots=60, token_counts=(40, 40)), 5)
+    for name in ("opos", "heading", "speed", "des_v", "des_rot", "tokens", "fitness", "sdist", "stype", "sid",
+                 "ground", "tvis", "tpending", "head", "nxt", "ocell", "order", "max_dist"):
+        getattr(b.state, name)[...] = getattr(a.state, name)
+    b.rng_order.bit_generator.state = a.rng_order.bit_generator.state
+    b.rng_tokens.bit_generator.state = a.rng_tokens.bit_generator.state
+    b.load_contact_state(saved)
+    assert _as_dict(b.contacts()) == _as_dict(a.contacts())
+    a.step(100)
+    b.step(100)
+    assert _as_dict(b.contacts()) == _as_dict(a.contacts())
+    for k, v in a.contact_state().items():  # the canonical form does not depend on the pool's order
+        np.testing.assert_array_equal(b.contact_state()[k], v)
+
+
+def test_disc_mode_reaches_every_robot_within_the_radius():
+    cfg = SimConfig(radio_mode="disc")
+    sw = Swarm(cfg, 2)
+    st = sw.state
+    st.tokens[:] = np.random.default_rng(1).integers(0, 9, st.tokens.shape)
+    st.cnext, st.csend, st.cfit = (np.empty(1, a.dtype) for a in (st.cnext, st.csend, st.cfit))
+    expected = {}
+    for _ in range(100):
+        n = cfg.n_robots
+        pos = st.opos[:n]
+        d2 = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1)
+        for i in range(n):
+            if st.active[i]:
+                for j in np.flatnonzero(d2[i] <= cfg.radio_radius ** 2):
+                    if j != i:
+                        expected[int(j), i] = np.float32(st.fitness[i])
+        sw.step(1)
+    assert len(expected) > 200
+    assert _as_dict(sw.contacts()) == expected
+
+
+def test_contacts_from_pairs_has_the_swarms_layout():
+    ptr, sender, fit = contacts_from_pairs(4, [(2, 0), (1, 0), (3, 2), (1, 0)], {(0, 2): 5.0})
+    np.testing.assert_array_equal(ptr, [0, 2, 2, 3, 3])
+    np.testing.assert_array_equal(sender, [1, 2, 3])
+    np.testing.assert_array_equal(fit, np.array([0.0, 5.0, 0.0], np.float32))
