@@ -19,6 +19,14 @@ from typing import Any
 _NUMBER = (int, float)
 
 
+class ConfigFileError(ValueError):
+    """The configuration file or one of its values is wrong; the message names the field.
+
+    Defined here, with the type checks, rather than in edqd.config (which re-exports it), so that the analysis
+    steps of the command can raise it without importing the simulator and evolution that edqd.config needs.
+    """
+
+
 def _is(kind: str, v: Any) -> bool:
     if kind == "int":
         return isinstance(v, int) and not isinstance(v, bool)

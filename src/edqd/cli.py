@@ -29,6 +29,7 @@ The robustness experiment (a token colour vanishes after the run; docs/metrics.m
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import logging
 import math
@@ -38,7 +39,11 @@ from pathlib import Path
 
 from edqd._io import RunFileError, check_out_dir, check_out_file
 from edqd._rng import check_seed
-from edqd.config import ConfigFileError, RunConfig, load_config
+from edqd._validate import ConfigFileError
+
+# Each subcommand imports what it needs inside its function (cmd_<name>): the workflow reruns a step when a
+# source file it can import changes, found from these imports (edqd.stages), so a module imported here, at the
+# top, would belong to every step.
 
 
 def _config_json(args: argparse.Namespace) -> object:
@@ -58,6 +63,8 @@ def _config_json(args: argparse.Namespace) -> object:
 def _read_config(args: argparse.Namespace) -> dict:
     if getattr(args, "config_json", None):
         return _config_json(args)
+    from edqd.config import load_config
+
     return load_config(args.config, args.preset)
 
 
@@ -69,6 +76,7 @@ def _add_config_args(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from edqd.config import RunConfig
     from edqd.run import run
 
     cfg = RunConfig.from_dict(_read_config(args))
@@ -79,6 +87,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
+    from edqd.config import RunConfig
     from edqd.sim import Swarm, snapshot
 
     cfg = RunConfig.from_dict(_read_config(args))
@@ -92,6 +101,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 
 def cmd_animate(args: argparse.Namespace) -> int:
     from edqd.animate_run import animate_run
+    from edqd.config import RunConfig
 
     if args.svg is not None and args.out.suffix.lower() != ".gif":
         raise ConfigFileError(f"--svg: needs --out to be a .gif, got {args.out.name}")
@@ -341,6 +351,7 @@ def cmd_progress(args: argparse.Namespace) -> int:
 
 
 def cmd_robustness(args: argparse.Namespace) -> int:
+    from edqd.config import RunConfig
     from edqd.robustness import check_group, robustness_run
 
     cfg = RunConfig.from_dict(_read_config(args))
@@ -409,6 +420,7 @@ def cmd_robustness_figures(args: argparse.Namespace) -> int:
 def _analysis_step(fn):
     """Run an analysis step, reporting a damaged or missing input file in one line (exit status 2)."""
 
+    @functools.wraps(fn)  # keeps the name cmd_<subcommand> (edqd.stages finds a step's code by it)
     def wrapper(args: argparse.Namespace) -> int:
         try:
             return fn(args)

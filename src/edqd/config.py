@@ -16,13 +16,12 @@ from typing import Any
 
 import yaml
 
-from edqd._validate import check_types
+from edqd._validate import ConfigFileError, check_types
 from edqd.evo import EvoConfig
 from edqd.sim import SimConfig
 
-
-class ConfigFileError(ValueError):
-    """The configuration file or one of its values is wrong; the message names the field."""
+# ConfigFileError lives in edqd._validate (the analysis steps raise it without importing sim and evo); it is
+# imported from here too, as before.
 
 
 # The keys a config may hold, as the workflow's schema (workflow/schemas/config.schema.yaml) allows them, so that

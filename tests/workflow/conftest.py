@@ -29,8 +29,9 @@ def smoke(tmp_path_factory) -> Path:
         return Path(os.environ["EDQD_SMOKE_DIR"])
 
     wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
-    r = snakemake(wd, "--workflow-profile", "workflow/profiles/default", "--cores", "2", "--config", "preset=smoke")
+    r = snakemake(wd, "--cores", "2", "--config", "preset=smoke")  # profiles/default loads by itself
     assert r.returncode == 0, r.stdout[-5000:]
+    assert "Using workflow specific profile profiles/default" in r.stdout, r.stdout[:2000]
     (wd / "snakemake-run.txt").write_text(r.stdout)  # what the terminal showed (test_workflow reads it)
     counts = job_counts(r.stdout)
     assert counts == jobs(10), r.stdout[-3000:]

@@ -1,7 +1,7 @@
 """The Snakemake workflow: formatting and lint, job counts of the presets, config errors, the smoke preset end to
 end with its report, and what reruns after an edit of the package.
 
-The workflow runs in a copy (Snakefile, config.yaml, workflow/ and src/edqd for the source hashes) under a
+The workflow runs in a copy (Snakefile, config.yaml, workflow/, profiles/ and src/edqd for the source hashes) under a
 temporary directory, so the tests never touch results/ of the working tree, and a test may edit the copy's
 sources to see what reruns. The jobs themselves run the installed `edqd` package.
 """
@@ -25,7 +25,8 @@ def copy_workflow(dest: Path) -> Path:
     dest.mkdir(parents=True, exist_ok=True)
     shutil.copy2(ROOT / "Snakefile", dest / "Snakefile")
     shutil.copy2(ROOT / "config.yaml", dest / "config.yaml")
-    shutil.copytree(ROOT / "workflow", dest / "workflow")
+    shutil.copytree(ROOT / "workflow", dest / "workflow", symlinks=True)
+    shutil.copytree(ROOT / "profiles", dest / "profiles")
     shutil.copytree(ROOT / "src" / "edqd", dest / "src" / "edqd",
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc"))
     return dest
@@ -275,24 +276,93 @@ def test_nothing_reruns_after_a_touch(smoke):
     assert _dry(smoke) == {}
 
 
+# Many dry runs in one process (Snakemake's own command-line entry, called in a loop): each costs a DAG, not an
+# interpreter with Snakemake, numba and the package imported. It prints {label: [ok, terminal output]}.
+_DRY_RUNS = """
+import contextlib, io, json, sys
+from pathlib import Path
+from snakemake.cli import args_to_api, parse_args
+out = {}
+for label, rel, extra in json.loads(sys.argv[1]):
+    path = Path("src/edqd", rel) if rel else None
+    text = path.read_text() if path else None
+    buf = io.StringIO()
+    try:
+        if path:
+            path.write_text(text + "\\n# an edit\\n")
+        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+            parser, args = parse_args(["-n", "--config", "preset=smoke", *extra])
+            ok = args_to_api(args, parser)
+    except BaseException as e:
+        ok = False
+        buf.write(repr(e))
+    finally:
+        if path:
+            path.write_text(text)
+    out[label] = [bool(ok), buf.getvalue()]
+print(json.dumps(out))
+"""
+
+
+def dry_runs(wd: Path, runs: dict[str, tuple[str | None, list[str]]]) -> dict[str, dict[str, int]]:
+    """Job counts of the dry runs ``{label: (file of src/edqd to edit for it or None, extra arguments)}``."""
+    import json
+
+    r = subprocess.run([sys.executable, "-c", _DRY_RUNS, json.dumps([[k, *v] for k, v in runs.items()])], cwd=wd,
+                       capture_output=True, text=True, timeout=1800, check=False)
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    for label, (ok, text) in out.items():
+        assert ok, f"{label}: {text[-3000:]}"
+    return {label: job_counts(text) for label, (ok, text) in out.items()}
+
+
+def rule_commands(wd: Path) -> dict[str, str]:
+    """{rule: the subcommand of its `edqd SUBCOMMAND` shell command}, from the workflow's rule files."""
+    out = {}
+    for f in sorted((wd / "workflow/rules").glob("*.smk")):
+        for m in re.finditer(r"^rule (\w+):\n(.*?)(?=^rule |\Z)", f.read_text(), re.M | re.S):
+            cmd = re.search(r'shell:\s*\n\s*"edqd ([\w-]+)', m.group(2))
+            assert cmd, m.group(1)
+            out[m.group(1)] = cmd.group(1)
+    return out
+
+
 @pytest.mark.workflow
-@pytest.mark.parametrize(("rel", "expected"), [
-    ("analysis/_stats.py", {"stats": 1, "tables": 1, "paper_comparison": 1, **ROBUSTNESS_ANALYSIS}),
-    ("analysis/_figures.py", {"figures": 1, "robustness_figures": 1, "all": 1}),
-    ("analysis/_tables.py", {"tables": 1, "paper_comparison": 1, **ROBUSTNESS_ANALYSIS}),
-    ("analysis/_metrics.py", PAPER_ANALYSIS),
-    ("analysis/_robustness.py", ROBUSTNESS_ANALYSIS),
-    ("robustness.py", {"robustness": 20, **ROBUSTNESS_ANALYSIS}),
-    ("animate_run.py", {"animate": 2, "all": 1}),
-    ("sim/_kernels.py", {k: v for k, v in jobs(10).items() if k != "config_report"}),
-    ("evo/_archive.py", {k: v for k, v in jobs(10).items() if k != "config_report"}),
-    ("cli.py", {k: v for k, v in ANALYSIS.items() if k != "animate"}),
-], ids=["stats", "figures", "tables", "metrics", "robustness-analysis", "robustness", "animate", "sim", "evo",
-        "cli"])
-def test_an_edit_reruns_its_stage_and_what_follows(smoke, rel, expected):
-    with _edited(smoke, rel):
-        assert _dry(smoke) == expected
-    assert _dry(smoke) == {}  # restored: the hash is of the content, so nothing is left to do
+def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smoke):
+    """Issue 11: every source file of the package edited in turn; a dry run on the finished smoke run must rerun
+    the rules whose `edqd` subcommand can import the file (edqd.stages), and what follows them, and nothing else:
+    the same jobs as a dry run that forces exactly those rules."""
+    from edqd.stages import stage_modules
+
+    src = smoke / "src" / "edqd"
+    rules = rule_commands(smoke)
+    assert set(rules) == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"}
+    modules = {sub: {m.removeprefix("edqd").replace(".", "/").strip("/") for m in stage_modules(sub, src)}
+               for sub in set(rules.values())}
+
+    def rel_module(rel: str) -> str:
+        return rel.removesuffix(".py").removesuffix("__init__").rstrip("/")
+
+    files = sorted(p.relative_to(src).as_posix() for p in src.rglob("*.py") if "__pycache__" not in p.parts)
+    # ablation_compare is not part of the default target (forcing it would add the ablation's 60 runs)
+    importers = {rel: sorted(r for r, sub in rules.items() if rel_module(rel) in modules[sub]
+                             and r != "ablation_compare") for rel in files}
+    forced = {tuple(rs) for rs in importers.values() if rs}
+    runs = {f"edit {rel}": (rel, []) for rel in files}
+    runs |= {f"force {' '.join(rs)}": (None, ["--forcerun", *rs]) for rs in forced}
+    counts = dry_runs(smoke, runs)
+    for rel in files:
+        expected = counts[f"force {' '.join(importers[rel])}"] if importers[rel] else {}
+        assert counts[f"edit {rel}"] == expected, rel
+    # what the review found (the hand-kept lists had these wrong), said here without edqd.stages
+    assert counts["edit sim/_animate.py"] == {"animate": 2, "all": 1}
+    for rel in ("_validate.py", "__init__.py", "cli.py"):
+        assert counts[f"edit {rel}"] == jobs(10), rel
+    assert counts["edit progress.py"] == {}
+    assert counts["edit robustness.py"] == {"robustness": 20, **ROBUSTNESS_ANALYSIS}
+    assert counts["edit analysis/_ablation.py"] == {}  # the ablation's comparison is not part of the default target
+    assert _dry(smoke) == {}  # every file restored: nothing is left to do
 
 
 @pytest.mark.workflow

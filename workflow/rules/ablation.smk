@@ -22,7 +22,7 @@ rule ablation_compare:
     threads: 1
     params:
         config=ablation_settings,
-        code=source_hash("ablation"),
+        code=source_hash("ablation-compare"),
     message:
         "ablation_compare: the paper's conclusions under both readings -> results/ablation/"
     shell:

@@ -16,6 +16,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from edqd.config import ConfigFileError, RunConfig, apply_preset, deep_merge
+from edqd.stages import stage_hash
 
 SCHEMA = "../schemas/config.schema.yaml"
 ENV = "../envs/edqd.yaml"
@@ -153,73 +154,15 @@ Path("reports").mkdir(exist_ok=True)
 
 
 # ---------------------------------------------------------------------------------------------------
-# params: the config each step reads, and a hash of the sources it runs (an edit reruns it)
+# params: the config each step reads, and a hash of the sources it can import (an edit reruns it)
 # ---------------------------------------------------------------------------------------------------
-ANALYSIS_COMMON = ["analysis/__init__.py", "analysis/_names.py", "cli.py", "_io.py"]
-# What each step runs, under src/edqd (a folder: every .py file in it).
-STAGE_SOURCES = {
-    "simulate": ["sim", "evo", "run.py", "_rng.py", "config.py", "_io.py"],
-    "optimum": ["analysis/_metrics.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
-    "metrics": ["analysis/_metrics.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
-    "stats": ["analysis/_stats.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
-    "tables": ["analysis/_tables.py", "analysis/_paper.py", *ANALYSIS_COMMON],
-    "figures": ["analysis/_figures.py", *ANALYSIS_COMMON],
-    "report": ["cli.py", "_io.py"],
-    "robustness": [
-        "robustness.py",
-        "sim",
-        "evo",
-        "run.py",
-        "_rng.py",
-        "config.py",
-        "_io.py",
-    ],
-    "robustness_analysis": [
-        "analysis/_robustness.py",
-        "analysis/_stats.py",
-        "analysis/_aggregate.py",
-        "analysis/_tables.py",
-        *ANALYSIS_COMMON,
-    ],
-    "robustness_figures": [
-        "analysis/_robustness.py",
-        "analysis/_figures.py",
-        *ANALYSIS_COMMON,
-    ],
-    "animate": [
-        "animate_run.py",
-        "sim",
-        "evo",
-        "run.py",
-        "_rng.py",
-        "config.py",
-        "_io.py",
-    ],
-    "ablation": [
-        "analysis/_ablation.py",
-        "analysis/_tables.py",
-        "analysis/_paper.py",
-        *ANALYSIS_COMMON,
-    ],
-}
+def source_hash(subcommand):
+    """A hash of the source files that `edqd SUBCOMMAND` can import (edqd.stages): an edit of one reruns the step.
 
-
-def source_hash(stage):
-    """SHA-256 (16 hex digits) of the .py files that `stage` runs, by path and content.
-
-    Snakemake does not rerun a job when a package its command imports changes; this param does. A touch
-    or a checkout changes nothing; an edit of one of these files reruns the stage (and what follows).
+    Snakemake does not rerun a job when a package its command imports changes; this param does. A touch or a
+    checkout changes nothing.
     """
-    h = hashlib.sha256()
-    for part in STAGE_SOURCES[stage]:
-        root = SRC / part
-        files = sorted(root.rglob("*.py")) if root.is_dir() else [root]
-        for f in files:
-            if "__pycache__" in f.parts:
-                continue
-            h.update(f.relative_to(SRC).as_posix().encode() + b"\0")
-            h.update(f.read_bytes() + b"\0")
-    return h.hexdigest()[:16]
+    return stage_hash(subcommand, SRC)
 
 
 SETTINGS = Path("results/settings")

@@ -48,7 +48,7 @@ rule config_report:
     threads: 1
     params:
         config=full_config_settings,
-        code=source_hash("report"),
+        code=source_hash("config-report"),
     message:
         "config_report: the resolved config -> results/config.yaml"
     shell:

@@ -78,7 +78,7 @@ rule robustness_analyse:
         experiments=lambda wildcards, input: [
             str(Path(p).parent) for p in input.experiments
         ],
-        code=source_hash("robustness_analysis"),
+        code=source_hash("robustness-analyse"),
     message:
         "robustness_analyse: metrics, tests and summary -> results/robustness/"
     shell:
@@ -111,7 +111,7 @@ rule robustness_figures:
     threads: 1
     params:
         config=robustness_figures_settings,
-        code=source_hash("robustness_figures"),
+        code=source_hash("robustness-figures"),
     message:
         "robustness_figures: fitness around the change, recovery, library best -> results/robustness/"
     shell:

@@ -18,7 +18,7 @@ rule simulate:
     params:
         run_config=run_settings,
         out=run_dir,
-        code=source_hash("simulate"),
+        code=source_hash("run"),
     message:
         "simulate: {wildcards.arm}{wildcards.treatment} seed {wildcards.seed} (progress: {log})"
     shell:

@@ -1,6 +1,7 @@
-# Default command-line options of this workflow (snakemake --help explains each key).
-# A top-level Snakefile does not load this profile by itself: name it, e.g.
-#   snakemake --workflow-profile workflow/profiles/default --config preset=smoke
+# Default command-line options of this workflow (snakemake --help explains each key). Snakemake loads
+# profiles/default by itself (next to the Snakefile or in the working directory), so `snakemake --cores 2` gets
+# them; `--workflow-profile workflow/profiles/default` (a link to this folder) names it as before, and
+# `--workflow-profile none` runs without it.
 cores: all                 # one job per core; every rule is single-threaded (threads: 1)
 printshellcmds: false      # one line per job (its message: what it makes, where its log is); -p shows commands
 quiet: [host, reason]      # no host banner, no "reason" block per job
