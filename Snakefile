@@ -1,8 +1,8 @@
 # EDQD (Hart, Steyven & Paechter, GECCO 2018): 5 treatments x 30 seeds, the paper's metrics, statistics,
-# figures and tables. Usage (README):
-#   snakemake --workflow-profile workflow/profiles/default --config preset=smoke
+# figures and tables. Usage (README; profiles/default is loaded by itself):
+#   snakemake --cores 2 --config preset=smoke
 #   snakemake --report reports/report.html
-#   snakemake --workflow-profile workflow/profiles/default ablation   (the fidelity ablation, docs/fidelity.md §3)
+#   snakemake --cores 2 ablation   (the fidelity ablation, docs/fidelity.md §3)
 # The default target includes the robustness experiment (robustness.enabled) and the animations of the report.
 configfile: "config.yaml"
 

@@ -9,7 +9,7 @@ show-failed-logs: true     # print the log of a failed job (each rule logs to lo
 rerun-incomplete: true     # a killed simulate job resumes from its checkpoint (results/runs/.../checkpoint.pkl)
 keep-going: true           # one failed run does not stop the other simulations
 latency-wait: 10           # seconds to wait for output files on a slow shared file system
-rerun-triggers:            # params carries the config of each step and a hash of its sources (common.smk)
+rerun-triggers:            # params: each step's settings file and a hash of the sources it imports (edqd.stages)
   - mtime
   - params
   - input

@@ -139,6 +139,17 @@ def _analysis_settings(args: argparse.Namespace) -> dict:
     return {**s, "treatments": t, "alpha": float(alpha), "drawn_seed": seed}
 
 
+DPI = (50, 1200)
+"""The resolutions (analysis.dpi) of the figures' PNGs, as the workflow's schema allows them."""
+
+
+def _dpi(s: dict) -> int:
+    dpi = s.get("dpi", 200)
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not DPI[0] <= dpi <= DPI[1]:
+        raise ConfigFileError(f"dpi: got {dpi!r}, allowed: an integer in [{DPI[0]}, {DPI[1]}]")
+    return dpi
+
+
 def _out_names(paths: list[Path], allowed: dict[str, tuple[str, ...]]) -> dict[str, Path]:
     """``--out`` files by stem; each stem must be one of ``allowed`` with one of its suffixes."""
     out: dict[str, Path] = {}
@@ -259,13 +270,11 @@ def cmd_figures(args: argparse.Namespace) -> int:
     span = s.get("smoothing_span", 0.05)
     if isinstance(span, bool) or not isinstance(span, int | float) or not 0 <= span <= 1:
         raise ConfigFileError(f"smoothing_span: got {span!r}, allowed: a number in [0, 1]")
-    dpi = s.get("dpi", 200)
-    if isinstance(dpi, bool) or not isinstance(dpi, int) or not 50 <= dpi <= 1200:
-        raise ConfigFileError(f"dpi: got {dpi!r}, allowed: an integer in [50, 1200]")
+    dpi = _dpi(s)
     maps = load_npz(args.maps, ("treatment", "seed", "expressed", "swarm_map"))
     data = FigureData(metrics=_read_csv(args.metrics, "metrics"), history=_read_csv(args.history, "history"),
                       maps=maps, treatments=tuple(s["treatments"]), drawn_seed=s["drawn_seed"],
-                      smoothing_span=float(span), bin_scale=float(s.get("bin_scale", 14.5)))
+                      smoothing_span=float(span), bin_scale=float(s.get("bin_scale", FigureData.bin_scale)))
     write_figures(data, args.out, dpi=dpi)
     return 0
 
@@ -363,7 +372,8 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 def _robustness_settings(args: argparse.Namespace) -> dict:
     """The analysis settings plus the robustness ones (recovery_fraction, baseline_window, ...), checked."""
     s = _analysis_settings(args)  # keeps every other key of --config-json as given
-    for key, lo, default in (("baseline_window", 1, 10), ("plot_before", 0, 50), ("dpi", 10, 200)):
+    s["dpi"] = _dpi(s)
+    for key, lo, default in (("baseline_window", 1, 10), ("plot_before", 0, 50)):
         v = s.get(key, default)
         if isinstance(v, bool) or not isinstance(v, int) or v < lo:
             raise ConfigFileError(f"{key}: got {v!r}, allowed: an integer >= {lo}")

@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >-
-  The workflow's configuration (config.yaml). Applied twice by workflow/rules/common.smk: to config.yaml with
-  the --config values, and again after the preset is merged. Every section has `default: {}` so that its nested
+  The workflow's configuration (config.yaml). Applied twice by edqd.workflow.resolve (called by
+  workflow/rules/common.smk): to config.yaml with the --config values, and again after the preset is merged. Every section has `default: {}` so that its nested
   defaults are filled; `additionalProperties: false` makes a misspelt key an error. The sim and evo keys carry no
   defaults here: their defaults live in edqd.sim.SimConfig and edqd.evo.EvoConfig (one source of truth; the
   tests check that this schema lists exactly their fields), and docs/fidelity.md explains each switch (Qn).

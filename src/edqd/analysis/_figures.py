@@ -34,6 +34,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from edqd.analysis._metrics import EMPTY  # noqa: E402
 from edqd.analysis._names import is_edqd  # noqa: E402
+from edqd.evo import BIN_SCALE_AUTHORS  # noqa: E402
 
 log = logging.getLogger("edqd.analysis")
 logging.getLogger("fontTools").setLevel(logging.WARNING)  # its PDF font subsetting logs every glyph at INFO
@@ -110,7 +111,7 @@ class FigureData:
     treatments: tuple[str, ...]
     drawn_seed: int
     smoothing_span: float = 0.05
-    bin_scale: float = 14.5
+    bin_scale: float = BIN_SCALE_AUTHORS
 
     @property
     def edqd(self) -> list[str]:

@@ -10,7 +10,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from edqd._validate import check_types
-from edqd.evo._archive import TIE_BREAK_MODES
+from edqd.evo._archive import BIN_SCALE_AUTHORS, TIE_BREAK_MODES
 from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES
 
 
@@ -63,7 +63,7 @@ class EvoConfig:
     tie_break: str = "misscaled"  # Q3; "cell_centre" is the paper's reading
     dist_norm_from_end_position: bool = True  # Q1; false normalises from the lifetime's start
     dist_norm_radius: float = 500.0  # Q2 gArenaRadius; the free disc's radius is 479.5
-    bin_scale: float = 14.5  # Q19; 15 gives 15 equal bins
+    bin_scale: float = BIN_SCALE_AUTHORS  # Q19: 14.5, the authors'; 15 gives 15 equal bins
     ratio_when_no_tokens: float = 0.5  # Q20
     insert_fitness_lag: bool = True  # Q31: a token collected at the boundary counts in the ratio only
     received_maps_live: bool = True  # Q6; false: the senders' maps as they were during the generation

@@ -1,0 +1,227 @@
+"""The workflow's configuration, resolved once, and what each of its steps reads and writes.
+
+The Snakefile (workflow/rules/common.smk) hands over config.yaml with --config and --configfile applied; this
+module merges the preset in (then --config again: it wins), runs every check (the schema through the
+``validate`` the Snakefile passes, finite numbers, the checks of ``edqd run``, the fields that depend on each
+other), resolves the two readings of the fidelity ablation, and slices the settings of each step, which a job
+reads from a small JSON file named by a hash of its content (so Snakemake's params trigger reruns exactly the
+jobs whose settings change). The file names of the analysis' outputs come from the modules that write them.
+Kept free of Snakemake, so that it is tested as a plain module.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import os
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from edqd.analysis._aggregate import PAIRWISE
+from edqd.analysis._figures import FIGURES as _FIGURES
+from edqd.analysis._robustness import FIGURES as _ROBUSTNESS_FIGURES
+from edqd.analysis._robustness import METRICS as _ROBUSTNESS_METRICS
+from edqd.analysis._tables import TABLES as _TABLES
+from edqd.config import ConfigFileError, RunConfig, apply_preset, deep_merge
+
+# ---------------------------------------------------------------------------------------------------------------
+# the file names of the steps' outputs, from the modules that write them
+# ---------------------------------------------------------------------------------------------------------------
+FIGURES: list[str] = list(_FIGURES)
+"""The paper's figures (edqd.analysis._figures), each as .png and .pdf."""
+TABLES: list[str] = [t for t in _TABLES if t not in ("paper_comparison", "pairwise_tests")]
+"""The paper's Tables 2-5 (edqd.analysis._tables), each as .csv, .tex and .html."""
+PAIRWISE_STATS: list[str] = list(PAIRWISE)
+"""The metrics with a pairwise test chain (edqd.analysis._aggregate), one CSV of `edqd stats` each."""
+STATS: list[str] = [*PAIRWISE_STATS, "omnibus"]
+ROBUSTNESS_METRICS: list[str] = list(_ROBUSTNESS_METRICS)
+"""The robustness metrics with a pairwise table (edqd.analysis._robustness), one HTML each."""
+ROBUSTNESS_FIGURES: list[str] = list(_ROBUSTNESS_FIGURES)
+"""The robustness experiment's figures (edqd.analysis._robustness), each as .png and .pdf."""
+
+READINGS: tuple[str, ...] = ("authors", "paper")
+"""The fidelity ablation's readings of the quirks: the authors' code (sim and evo as configured), the paper's text."""
+SETTINGS_DIR = Path("results/settings")
+
+
+class WorkflowConfigError(ValueError):
+    """A config value the workflow refuses; the message is one line that names the field."""
+
+
+Validate = Callable[[dict[str, Any], str], dict[str, Any]]
+"""The schema check: ``validate(cfg, what)`` fills the schema's defaults into ``cfg`` (in place) or raises."""
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# resolving: config.yaml + --config, then the preset, then --config again, every check once
+# ---------------------------------------------------------------------------------------------------------------
+def _numbers(value: Any, field: str = "") -> Iterator[tuple[str, float]]:
+    """(dotted field, value) of every float in a config, nested in mappings and lists."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _numbers(v, f"{field}.{k}" if field else str(k))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            yield from _numbers(v, f"{field}.{i}")
+    elif isinstance(value, float):
+        yield field, value
+
+
+def checked(cfg: dict[str, Any], what: str, validate: Validate, run_config: bool = True) -> dict[str, Any]:
+    """``cfg`` through the schema (its defaults filled in), then what the schema cannot say.
+
+    Every number finite (YAML's .inf passes `minimum`), and for a resolved config (``run_config``) every check of
+    `edqd run` (RunConfig: ranges that involve two fields, robots that fit the arena), so a bad value stops the
+    workflow before any job.
+    """
+    validate(cfg, what)
+    for field, value in _numbers(cfg):
+        if not math.isfinite(value):
+            raise WorkflowConfigError(f"invalid config ({what}): {field}: got {value}, allowed: a finite number")
+    if run_config:
+        try:
+            RunConfig.from_dict(cfg)
+        except ValueError as e:
+            raise WorkflowConfigError(f"invalid config ({what}): {e}") from None
+    return cfg
+
+
+@dataclass(frozen=True)
+class Resolved:
+    """The workflow's config, resolved: the main workflow's and each arm's (``results/{arm}...``)."""
+
+    config: dict[str, Any]
+    """The main workflow's: config.yaml, --config and the preset, the schema's defaults filled in."""
+    given: dict[str, Any]
+    """config.yaml with --config and --configfile, before any preset (the ablation's readings start here)."""
+    arms: dict[str, dict[str, Any]]
+    """The config each arm runs: "" the main workflow, "ablation/{reading}/" a reading of the ablation."""
+
+    @property
+    def ablation(self) -> dict[str, Any]:
+        return self.given["ablation"]
+
+    @property
+    def treatments(self) -> list[str]:
+        return list(self.config["treatments"])
+
+
+def resolve(config: dict[str, Any], overrides: Mapping[str, Any], validate: Validate) -> Resolved:
+    """The workflow's config from Snakemake's (config.yaml with --config) and the --config values alone.
+
+    ``config`` is checked and completed in place (the schema's defaults), as Snakemake's validate does.
+    """
+    checked(config, "config.yaml and --config", validate, run_config=False)
+    given = copy.deepcopy(config)
+    overrides = dict(overrides or {})
+    resolved = deep_merge(apply_preset(config, config["preset"]), overrides)
+    checked(resolved, f"with preset {config['preset']!r}", validate)
+    resolved.pop("presets", None)
+    resolved.pop("ablation", None)  # the main workflow does not read it (so results/config.yaml is as before)
+    if resolved["analysis"]["drawn_seed"] >= resolved["seeds"]:
+        raise WorkflowConfigError(f"invalid config: analysis.drawn_seed: got {resolved['analysis']['drawn_seed']}, "
+                                  f"allowed: an integer below seeds ({resolved['seeds']})")
+    arms = {"": resolved, **{f"ablation/{r}/": _reading(given, overrides, r, validate) for r in READINGS}}
+    return Resolved(config=resolved, given=given, arms=arms)
+
+
+def _reading(given: dict[str, Any], overrides: Mapping[str, Any], reading: str, validate: Validate) -> dict[str, Any]:
+    """The config of one reading of the ablation, resolved as the main workflow's but with the ablation's preset.
+
+    The paper's reading is config.yaml with the switches of `ablation.paper_reading` in place of the authors'
+    values; the preset and --config then apply to both readings alike (so the smoke preset's dist_norm_radius for
+    its small arena wins over the paper's 478 px).
+    """
+    ablation = given["ablation"]
+    preset = ablation["preset"]
+    cfg = given if reading == "authors" else deep_merge(given, ablation["paper_reading"])
+    try:
+        cfg = apply_preset(cfg, preset)
+    except ConfigFileError as e:
+        raise WorkflowConfigError(f"invalid config: ablation.{e}") from None
+    cfg = deep_merge(cfg, {k: v for k, v in overrides.items() if k not in ("preset", "ablation")})
+    cfg["preset"] = preset
+    checked(cfg, f"ablation, the {reading} reading with preset {preset!r}", validate)
+    cfg.pop("presets", None)
+    cfg.pop("ablation", None)
+    return cfg
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# what each step reads (its --config-json); each is one small JSON file
+# ---------------------------------------------------------------------------------------------------------------
+def run_settings(cfg: dict[str, Any]) -> dict[str, Any]:
+    """What one run reads: sim, evo and run (edqd.config.RunConfig)."""
+    return {k: cfg[k] for k in ("sim", "evo", "run")}
+
+
+def stats_settings(cfg: dict[str, Any]) -> dict[str, Any]:
+    """What `edqd stats` reads: the treatments (table order) and the significance level."""
+    return {"treatments": list(cfg["treatments"]), "alpha": cfg["analysis"]["alpha"]}
+
+
+def tables_settings(cfg: dict[str, Any]) -> dict[str, Any]:
+    """What `edqd tables` reads: also the seed of the run drawn in Table 3's "Count"."""
+    return {"treatments": list(cfg["treatments"]), "alpha": cfg["analysis"]["alpha"],
+            "drawn_seed": cfg["analysis"]["drawn_seed"]}
+
+
+def figures_settings(cfg: dict[str, Any]) -> dict[str, Any]:
+    """What `edqd figures` reads: the drawn run, the smoothing, the resolution and the bins' scale.
+
+    The bins' scale is the runs' (RunConfig, whose default is evo's), not a number of its own.
+    """
+    a = cfg["analysis"]
+    return {"treatments": list(cfg["treatments"]), "drawn_seed": a["drawn_seed"],
+            "smoothing_span": a["smoothing_span"], "dpi": a["dpi"],
+            "bin_scale": RunConfig.from_dict(cfg).evo.bin_scale}
+
+
+def robustness_analysis_settings(cfg: dict[str, Any]) -> dict[str, Any]:
+    """What the robustness analysis reads: the analysis settings, its own, and for the summary the design."""
+    r = cfg["robustness"]
+    return {"treatments": list(cfg["treatments"]), "alpha": cfg["analysis"]["alpha"],
+            "recovery_fraction": r["recovery_fraction"], "baseline_window": r["baseline_window"],
+            "plot_before": r["plot_before"], "move_to_other": r["move_to_other"],
+            "generations": cfg["run"]["generations"], "seeds": cfg["seeds"]}
+
+
+def robustness_figures_settings(cfg: dict[str, Any]) -> dict[str, Any]:
+    """What the robustness figures read: the treatments (order, colours) and the resolution."""
+    return {"treatments": list(cfg["treatments"]), "dpi": cfg["analysis"]["dpi"]}
+
+
+def ablation_settings(resolved: Resolved) -> dict[str, Any]:
+    """What `edqd ablation-compare` reads: the analysis settings and, for the captions, what the readings ran."""
+    cfg = resolved.arms["ablation/paper/"]
+    return {"treatments": list(cfg["treatments"]), "alpha": cfg["analysis"]["alpha"],
+            "preset": resolved.ablation["preset"], "seeds": cfg["seeds"], "generations": cfg["run"]["generations"],
+            "paper_reading": _switch_values(resolved, "paper"), "authors_reading": _switch_values(resolved, "authors")}
+
+
+def _switch_values(resolved: Resolved, reading: str) -> dict[str, dict[str, Any]]:
+    """The values that a reading runs (defaults included) of the switches the paper's reading sets."""
+    values = RunConfig.from_dict(resolved.arms[f"ablation/{reading}/"]).to_dict()
+    return {section: {k: values[section][k] for k in switches}
+            for section, switches in resolved.ablation["paper_reading"].items()}
+
+
+def settings_file(name: str, settings: Any, sort_keys: bool = True, root: Path | str = SETTINGS_DIR) -> str:
+    """Write the settings of one step to ROOT/NAME-HASH.json (unless it is there) and return that path.
+
+    A job reads its settings from this small file (`--config-json @FILE`) instead of a command line of a
+    kilobyte of JSON. The name carries a hash of the content, so the path changes exactly when the settings do:
+    as the job's params, it reruns the job then, and only then.
+    """
+    text = json.dumps(settings, sort_keys=sort_keys, separators=(",", ":"))
+    path = Path(root) / f"{name}-{hashlib.sha256(text.encode()).hexdigest()[:16]}.json"
+    if not path.is_file() or path.read_text() != text:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    return str(path)

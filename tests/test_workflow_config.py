@@ -1,0 +1,130 @@
+"""edqd.workflow: the workflow's config resolved once (preset, --config, checks, the ablation's readings), each
+step's settings, and the output names; with Snakemake's own schema validation, as the Snakefile runs it."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from edqd import workflow as wf
+
+ROOT = Path(__file__).resolve().parents[1]
+SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
+
+
+def _validate(cfg: dict, what: str) -> dict:
+    from snakemake.utils import validate
+
+    validate(cfg, str(ROOT / "workflow/schemas/config.schema.yaml"))
+    return cfg
+
+
+def _config(**top) -> dict:
+    return {**yaml.safe_load((ROOT / "config.yaml").read_text()), **top}
+
+
+def test_the_preset_then_the_command_line_win_and_the_workflow_sections_go():
+    r = wf.resolve(_config(preset="smoke", seeds=3), {"preset": "smoke", "seeds": 3}, _validate)
+    assert r.config["seeds"] == 3  # --config beats the preset's 2
+    assert r.config["sim"]["n_robots"] == 20  # the preset's
+    assert "presets" not in r.config
+    assert "ablation" not in r.config
+    assert r.config["analysis"]["dpi"] == 200  # config.yaml's, and the schema's defaults filled in
+    assert r.config["run"]["log_every"] == 2
+    assert set(r.arms) == {"", "ablation/authors/", "ablation/paper/"}
+    assert r.arms[""] is r.config
+    # the readings run the ablation's preset (quick), with --config on top, and the paper's switches in one
+    assert r.arms["ablation/authors/"]["run"]["generations"] == 400
+    assert r.arms["ablation/authors/"]["seeds"] == 3
+    assert r.arms["ablation/paper/"]["evo"]["bin_scale"] == 15.0
+    assert r.arms["ablation/authors/"]["evo"]["bin_scale"] == 14.5
+
+
+def test_the_config_given_is_left_as_snakemake_gave_it_but_completed():
+    given = _config(preset="smoke")
+    before = copy.deepcopy(given)
+    r = wf.resolve(given, {"preset": "smoke"}, _validate)
+    assert given["presets"] == before["presets"]
+    assert r.given["ablation"]["preset"] == "quick"
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"seeds": 2, "analysis": {"drawn_seed": 2}}, "analysis.drawn_seed: got 2, allowed: an integer below seeds (2)"),
+    ({"analysis": {"smoothing_span": float("nan")}}, "analysis.smoothing_span: got nan, allowed: a finite number"),
+    ({"sim": {"n_robots": 5000}}, "invalid config (with preset 'smoke'): "),
+])
+def test_bad_values_are_refused_in_one_line_naming_the_field(change, message):
+    from edqd.config import deep_merge
+
+    cfg = deep_merge(_config(preset="smoke"), change)
+    with pytest.raises(wf.WorkflowConfigError, match="^invalid config") as e:
+        wf.resolve(cfg, {"preset": "smoke", **change}, _validate)
+    assert message in str(e.value)
+    assert "\n" not in str(e.value)
+
+
+def test_an_unknown_ablation_preset_names_the_section():
+    cfg = _config()
+    cfg["ablation"]["preset"] = "fast"
+    with pytest.raises(wf.WorkflowConfigError, match=r"^invalid config: ablation\.preset: got 'fast'"):
+        wf.resolve(cfg, {}, _validate)
+
+
+def test_each_step_reads_only_its_settings():
+    r = wf.resolve(_config(preset="smoke"), {"preset": "smoke"}, _validate)
+    c = r.config
+    assert set(wf.run_settings(c)) == {"sim", "evo", "run"}
+    assert wf.stats_settings(c) == {"treatments": c["treatments"], "alpha": 0.05}
+    assert wf.tables_settings(c) == {"treatments": c["treatments"], "alpha": 0.05, "drawn_seed": 0}
+    assert wf.figures_settings(c) == {"treatments": c["treatments"], "drawn_seed": 0, "smoothing_span": 0.05,
+                                      "dpi": 200, "bin_scale": 14.5}
+    assert wf.robustness_figures_settings(c) == {"treatments": c["treatments"], "dpi": 200}
+    assert wf.robustness_analysis_settings(c)["generations"] == 8
+    a = wf.ablation_settings(r)
+    assert a["paper_reading"]["evo"]["bin_scale"] == 15.0
+    assert a["authors_reading"]["evo"]["bin_scale"] == 14.5
+    assert set(a["paper_reading"]) == {"sim", "evo"}
+
+
+def test_the_bins_scale_of_the_figures_is_evo_s_default_when_the_config_leaves_it_out():
+    from edqd.evo import BIN_SCALE_AUTHORS, EvoConfig
+
+    r = wf.resolve(_config(preset="smoke"), {"preset": "smoke"}, _validate)
+    cfg = copy.deepcopy(r.config)
+    del cfg["evo"]["bin_scale"]
+    assert wf.figures_settings(cfg)["bin_scale"] == EvoConfig().bin_scale == BIN_SCALE_AUTHORS == 14.5
+
+
+def test_a_settings_file_is_named_by_its_content(tmp_path):
+    p1 = wf.settings_file("stats", {"b": 1, "a": [1, 2]}, root=tmp_path)
+    p2 = wf.settings_file("stats", {"a": [1, 2], "b": 1}, root=tmp_path)
+    p3 = wf.settings_file("stats", {"a": [1, 2], "b": 2}, root=tmp_path)
+    assert p1 == p2 != p3
+    assert json.loads(Path(p1).read_text()) == {"a": [1, 2], "b": 1}
+    assert Path(p1).read_text() == '{"a":[1,2],"b":1}'
+    assert Path(wf.settings_file("config", {"b": 1, "a": 2}, sort_keys=False, root=tmp_path)).read_text() \
+        == '{"b":1,"a":2}'
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary file left
+
+
+def test_the_output_names_are_those_of_the_modules_that_write_them():
+    assert wf.FIGURES == ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
+                          "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
+    assert wf.TABLES == ["uniqB", "numBehaviours", "precisionLM", "swarmP"]
+    assert wf.STATS == ["n_occ", "localmap_precision", "swarm_map_precision", "omnibus"]
+    assert wf.ROBUSTNESS_METRICS == ["fitness_after_change", "recovery_generations", "fitness_auc",
+                                     "library_best_fitness"]
+    assert wf.ROBUSTNESS_FIGURES == ["fitness_around_change", "recovery_survival", "library_best_violin"]
+
+
+def test_the_command_and_the_schema_agree_on_the_figures_resolution_and_the_bins_scale():
+    from edqd.cli import DPI
+    from edqd.evo import EvoConfig
+
+    dpi = SCHEMA["properties"]["analysis"]["properties"]["dpi"]
+    assert (dpi["minimum"], dpi["maximum"]) == DPI
+    assert EvoConfig().bin_scale in SCHEMA["properties"]["evo"]["properties"]["bin_scale"]["enum"]
