@@ -29,6 +29,7 @@ The robustness experiment (a token colour vanishes after the run; docs/metrics.m
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import logging
 import math
@@ -38,7 +39,11 @@ from pathlib import Path
 
 from edqd._io import RunFileError, check_out_dir, check_out_file
 from edqd._rng import check_seed
-from edqd.config import ConfigFileError, RunConfig, load_config
+from edqd._validate import ConfigFileError
+
+# Each subcommand imports what it needs inside its function (cmd_<name>): the workflow reruns a step when a
+# source file it can import changes, found from these imports (edqd.stages), so a module imported here, at the
+# top, would belong to every step.
 
 
 def _config_json(args: argparse.Namespace) -> object:
@@ -58,6 +63,8 @@ def _config_json(args: argparse.Namespace) -> object:
 def _read_config(args: argparse.Namespace) -> dict:
     if getattr(args, "config_json", None):
         return _config_json(args)
+    from edqd.config import load_config
+
     return load_config(args.config, args.preset)
 
 
@@ -69,6 +76,7 @@ def _add_config_args(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from edqd.config import RunConfig
     from edqd.run import run
 
     cfg = RunConfig.from_dict(_read_config(args))
@@ -79,6 +87,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
+    from edqd.config import RunConfig
     from edqd.sim import Swarm, snapshot
 
     cfg = RunConfig.from_dict(_read_config(args))
@@ -92,6 +101,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 
 def cmd_animate(args: argparse.Namespace) -> int:
     from edqd.animate_run import animate_run
+    from edqd.config import RunConfig
 
     if args.svg is not None and args.out.suffix.lower() != ".gif":
         raise ConfigFileError(f"--svg: needs --out to be a .gif, got {args.out.name}")
@@ -127,6 +137,17 @@ def _analysis_settings(args: argparse.Namespace) -> dict:
         raise ConfigFileError(f"alpha: got {alpha!r}, allowed: a number in (0, 1)")
     seed = check_seed(s.get("drawn_seed", 0), "drawn_seed")
     return {**s, "treatments": t, "alpha": float(alpha), "drawn_seed": seed}
+
+
+DPI = (50, 1200)
+"""The resolutions (analysis.dpi) of the figures' PNGs, as the workflow's schema allows them."""
+
+
+def _dpi(s: dict) -> int:
+    dpi = s.get("dpi", 200)
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not DPI[0] <= dpi <= DPI[1]:
+        raise ConfigFileError(f"dpi: got {dpi!r}, allowed: an integer in [{DPI[0]}, {DPI[1]}]")
+    return dpi
 
 
 def _out_names(paths: list[Path], allowed: dict[str, tuple[str, ...]]) -> dict[str, Path]:
@@ -249,13 +270,11 @@ def cmd_figures(args: argparse.Namespace) -> int:
     span = s.get("smoothing_span", 0.05)
     if isinstance(span, bool) or not isinstance(span, int | float) or not 0 <= span <= 1:
         raise ConfigFileError(f"smoothing_span: got {span!r}, allowed: a number in [0, 1]")
-    dpi = s.get("dpi", 200)
-    if isinstance(dpi, bool) or not isinstance(dpi, int) or not 50 <= dpi <= 1200:
-        raise ConfigFileError(f"dpi: got {dpi!r}, allowed: an integer in [50, 1200]")
+    dpi = _dpi(s)
     maps = load_npz(args.maps, ("treatment", "seed", "expressed", "swarm_map"))
     data = FigureData(metrics=_read_csv(args.metrics, "metrics"), history=_read_csv(args.history, "history"),
                       maps=maps, treatments=tuple(s["treatments"]), drawn_seed=s["drawn_seed"],
-                      smoothing_span=float(span), bin_scale=float(s.get("bin_scale", 14.5)))
+                      smoothing_span=float(span), bin_scale=float(s.get("bin_scale", FigureData.bin_scale)))
     write_figures(data, args.out, dpi=dpi)
     return 0
 
@@ -341,6 +360,7 @@ def cmd_progress(args: argparse.Namespace) -> int:
 
 
 def cmd_robustness(args: argparse.Namespace) -> int:
+    from edqd.config import RunConfig
     from edqd.robustness import check_group, robustness_run
 
     cfg = RunConfig.from_dict(_read_config(args))
@@ -352,7 +372,8 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 def _robustness_settings(args: argparse.Namespace) -> dict:
     """The analysis settings plus the robustness ones (recovery_fraction, baseline_window, ...), checked."""
     s = _analysis_settings(args)  # keeps every other key of --config-json as given
-    for key, lo, default in (("baseline_window", 1, 10), ("plot_before", 0, 50), ("dpi", 10, 200)):
+    s["dpi"] = _dpi(s)
+    for key, lo, default in (("baseline_window", 1, 10), ("plot_before", 0, 50)):
         v = s.get(key, default)
         if isinstance(v, bool) or not isinstance(v, int) or v < lo:
             raise ConfigFileError(f"{key}: got {v!r}, allowed: an integer >= {lo}")
@@ -409,6 +430,7 @@ def cmd_robustness_figures(args: argparse.Namespace) -> int:
 def _analysis_step(fn):
     """Run an analysis step, reporting a damaged or missing input file in one line (exit status 2)."""
 
+    @functools.wraps(fn)  # keeps the name cmd_<subcommand> (edqd.stages finds a step's code by it)
     def wrapper(args: argparse.Namespace) -> int:
         try:
             return fn(args)

@@ -1,6 +1,7 @@
-# Default command-line options of this workflow (snakemake --help explains each key).
-# A top-level Snakefile does not load this profile by itself: name it, e.g.
-#   snakemake --workflow-profile workflow/profiles/default --config preset=smoke
+# Default command-line options of this workflow (snakemake --help explains each key). Snakemake loads
+# profiles/default by itself (next to the Snakefile or in the working directory), so `snakemake --cores 2` gets
+# them; `--workflow-profile workflow/profiles/default` (a link to this folder) names it as before, and
+# `--workflow-profile none` runs without it.
 cores: all                 # one job per core; every rule is single-threaded (threads: 1)
 printshellcmds: false      # one line per job (its message: what it makes, where its log is); -p shows commands
 quiet: [host, reason]      # no host banner, no "reason" block per job
@@ -8,7 +9,7 @@ show-failed-logs: true     # print the log of a failed job (each rule logs to lo
 rerun-incomplete: true     # a killed simulate job resumes from its checkpoint (results/runs/.../checkpoint.pkl)
 keep-going: true           # one failed run does not stop the other simulations
 latency-wait: 10           # seconds to wait for output files on a slow shared file system
-rerun-triggers:            # params carries the config of each step and a hash of its sources (common.smk)
+rerun-triggers:            # params: each step's settings file and a hash of the sources it imports (edqd.stages)
   - mtime
   - params
   - input
