@@ -171,7 +171,7 @@ def test_the_largest_seed_is_accepted(tmp_path, capsys):
     out = tmp_path / "out"
     assert cli.main(["run", "--config", str(write_config(tmp_path, TINY)), "--treatment", "mEDEA-fps",
                      "--seed", str(2**63 - 1), "--out", str(out)]) == 0, capsys.readouterr().err
-    assert int(run_module.load_run(out / "run.npz")["seed"]) == 2**63 - 1
+    assert int(run_module.read_run(out / "run.npz").seed) == 2**63 - 1
 
 
 @pytest.mark.parametrize(("command", "flag", "value", "allowed"), [

@@ -15,7 +15,7 @@ import yaml
 from edqd import cli
 from edqd import run as run_module
 from edqd.config import ConfigFileError, RunConfig, load_config
-from edqd.run import HISTORY_FILE, RUN_FILE, load_run
+from edqd.run import HISTORY_FILE, RUN_FILE, read_run
 
 CONFIG_YAML = Path(__file__).resolve().parents[1] / "config.yaml"
 TINY = {
@@ -180,7 +180,7 @@ def test_cli_smoke_preset_writes_a_run(tmp_path, capsys):
     rc, err = run_cli(capsys, "--config", CONFIG_YAML, "--preset", "smoke", "--treatment", "EDQD-M2", "--seed", 0,
                       "--out", out)
     assert rc == 0, err
-    z = load_run(out / RUN_FILE)
+    z = read_run(out / RUN_FILE).arrays()
     assert str(z["treatment"]) == "EDQD-M2"
     assert int(z["generations"]) == 8
     assert z["localmap_fitness"].shape == (20, 15, 15)
@@ -201,7 +201,7 @@ def test_cli_generations_override_and_config_json_give_the_same_run(tmp_path, ca
     rc, err = run_cli(capsys, "--config-json", f"@{settings}", "--treatment", "mEDEA-fps", "--seed", 3,
                       "--out", tmp_path / "c")
     assert rc == 0, err
-    za, zb = load_run(a / RUN_FILE), load_run(b / RUN_FILE)
+    za, zb = read_run(a / RUN_FILE).arrays(), read_run(b / RUN_FILE).arrays()
     assert int(za["generations"]) == 3
     for k in za:
         np.testing.assert_array_equal(za[k], zb[k], err_msg=k)

@@ -24,7 +24,7 @@ from edqd.robustness import (
     library,
     robustness_run,
 )
-from edqd.run import HISTORY_FILE, RUN_FILE, Run, load_run, load_state, run
+from edqd.run import HISTORY_FILE, RUN_FILE, Run, load_state, read_run, run
 from edqd.sim import SimConfig
 
 SIM = SimConfig(n_robots=20, token_counts=(15, 15), arena_radius=110.0, robot_init_area=(420, 420, 160, 160),
@@ -128,15 +128,15 @@ def test_cli_refuses_a_bad_change_and_missing_state(tmp_path, runs, capsys):
 
 # ------------------------------------------------------------------------------------------------- the library
 def test_library_is_the_swarm_map_for_edqd_and_the_expressed_genomes_for_medea(runs):
-    d = load_run(runs["EDQD-M2"] / RUN_FILE)
+    d = read_run(runs["EDQD-M2"] / RUN_FILE)
     g, meta = library(d)
-    filled = d["swarm_map_fitness"].reshape(-1) != -1
+    filled = d.swarm_map_fitness.reshape(-1) != -1
     assert len(g) == len(meta) == int(filled.sum())
-    np.testing.assert_array_equal(meta["fitness_before"], d["swarm_map_fitness"].reshape(-1)[filled])
-    m = load_run(runs["mEDEA-fps"] / RUN_FILE)
+    np.testing.assert_array_equal(meta["fitness_before"], d.swarm_map_fitness.reshape(-1)[filled])
+    m = read_run(runs["mEDEA-fps"] / RUN_FILE)
     g2, meta2 = library(m)
-    assert len(g2) == int(m["active"].sum())
-    np.testing.assert_array_equal(g2, m["genome"][m["active"]])
+    assert len(g2) == int(m.active.sum())
+    np.testing.assert_array_equal(g2, m.genome[m.active])
     assert (meta2["source"] == "expressed").all()
 
 

@@ -22,8 +22,8 @@ from edqd.run import (
     RUN_KEYS,
     Run,
     RunFileError,
-    load_run,
     load_state,
+    read_run,
     run,
 )
 from edqd.sim import SimConfig
@@ -101,7 +101,7 @@ def test_another_seed_gives_another_run(tmp_path, reference):
     ref_npz, ref_hist = reference["EDQD-M2"][1]
     assert npz != ref_npz
     assert hist != ref_hist
-    a, b = load_run(tmp_path / RUN_FILE), load_run(reference["EDQD-M2"][0] / RUN_FILE)
+    a, b = read_run(tmp_path / RUN_FILE).arrays(), read_run(reference["EDQD-M2"][0] / RUN_FILE).arrays()
     assert int(a["seed"]) == 1
     assert int(b["seed"]) == 0
     assert not np.array_equal(a["genome"], b["genome"])
@@ -110,7 +110,7 @@ def test_another_seed_gives_another_run(tmp_path, reference):
 def test_bookkeeping_settings_do_not_change_the_results(tmp_path, reference):
     run(tiny(checkpoint_every=1, log_every=3), "EDQD-M3", 0, tmp_path)
     assert outputs(tmp_path)[1] == reference["EDQD-M3"][1][1]
-    a, b = load_run(tmp_path / RUN_FILE), load_run(reference["EDQD-M3"][0] / RUN_FILE)
+    a, b = read_run(tmp_path / RUN_FILE).arrays(), read_run(reference["EDQD-M3"][0] / RUN_FILE).arrays()
     for k in RUN_KEYS:
         if k != "config_json":  # which records checkpoint_every and log_every too
             np.testing.assert_array_equal(a[k], b[k], err_msg=k)
@@ -227,7 +227,7 @@ def test_final_state_replays_the_final_generation_exactly(reference, name):
     assert r.generation == GENS - 1
     r.step_generation()
     b = r.finish()
-    ref = load_run(d / RUN_FILE)
+    ref = read_run(d / RUN_FILE).arrays()
     np.testing.assert_array_equal(b.fitness, ref["behaviour_fitness"])
     np.testing.assert_array_equal(b.cell, ref["behaviour_cell"])
     np.testing.assert_array_equal(r.swarm.state.genome.astype(np.float32), ref["genome"])
@@ -278,7 +278,7 @@ def test_history_has_one_sensible_row_per_generation(reference, name):
 def test_history_agrees_with_run_npz(reference):
     d = reference["EDQD-M3"][0]
     h = pd.read_csv(d / HISTORY_FILE).iloc[-1]
-    z = load_run(d / RUN_FILE)
+    z = read_run(d / RUN_FILE).arrays()
     act = z["active"]
     assert h["active"] == act.sum()
     cells = z["behaviour_cell"][act]
@@ -299,7 +299,7 @@ def test_history_agrees_with_run_npz(reference):
 
 @pytest.mark.parametrize("name", TREATMENTS)
 def test_run_npz_holds_every_documented_key_with_its_shape(reference, name):
-    z = load_run(reference[name][0] / RUN_FILE)
+    z = read_run(reference[name][0] / RUN_FILE).arrays()
     assert set(z) == set(RUN_KEYS)
     B, W = 15, SIM.n_weights
     shapes = {"localmap_fitness": (N, B, B), "localmap_position": (N, B, B, 2), "active": (N,),
@@ -325,22 +325,22 @@ def test_run_npz_holds_every_documented_key_with_its_shape(reference, name):
     assert np.all(np.abs(z["swarm_map_genome"]) <= 1)
 
 
-def test_load_run_names_a_truncated_file(tmp_path, reference):
+def test_read_run_names_a_truncated_file(tmp_path, reference):
     data = reference["EDQD-R"][1][0]
     bad = tmp_path / "cut" / RUN_FILE
     bad.parent.mkdir()
     bad.write_bytes(data[: len(data) // 2])
     with pytest.raises(RunFileError, match=str(bad)):
-        load_run(bad)
+        read_run(bad)
 
 
-def test_load_run_names_a_missing_file_and_a_missing_key(tmp_path):
+def test_read_run_names_a_missing_file_and_a_missing_key(tmp_path):
     with pytest.raises(RunFileError, match=r"nowhere.*run\.npz.*missing"):
-        load_run(tmp_path / "nowhere" / RUN_FILE)
+        read_run(tmp_path / "nowhere" / RUN_FILE)
     partial = tmp_path / "partial.npz"
     np.savez(partial, localmap_fitness=np.zeros((1, 15, 15)))
     with pytest.raises(RunFileError, match=r"partial\.npz.*lacks.*'active'"):
-        load_run(partial)
+        read_run(partial)
 
 
 def test_full_size_run_files_are_small(tmp_path):
@@ -349,7 +349,7 @@ def test_full_size_run_files_are_small(tmp_path):
     run(cfg, "EDQD-M3", 0, tmp_path)
     assert (tmp_path / RUN_FILE).stat().st_size < 5_000_000
     assert (tmp_path / HISTORY_FILE).stat().st_size < 10_000
-    z = load_run(tmp_path / RUN_FILE)
+    z = read_run(tmp_path / RUN_FILE).arrays()
     assert z["localmap_fitness"].shape == (200, 15, 15)
     assert z["genome"].shape == (200, 126)
     # worst case for the size: every LocalMap full of incompressible values

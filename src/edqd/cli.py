@@ -165,15 +165,16 @@ def cmd_optimum(args: argparse.Namespace) -> int:
     import numpy as np
 
     from edqd._io import save_npz
-    from edqd.analysis._aggregate import load_run_arrays, optimum_of_runs
+    from edqd.analysis._aggregate import optimum_of_runs
+    from edqd.record import read_run
 
-    runs = [load_run_arrays(p) for p in args.runs]
-    sizes = {d["localmap_fitness"].shape[1:] for d in runs}
+    runs = [read_run(p) for p in args.runs]
+    sizes = {d.localmap_fitness.shape[1:] for d in runs}
     if len(sizes) != 1:
         raise ValueError(f"runs: maps of different sizes {sorted(sizes)}; all runs must share evo.n_bins")
     opt = optimum_of_runs(runs)
     save_npz(args.out, {"fitness": opt, "n_runs": np.array(len(runs)),
-                        "treatments": np.array(sorted({str(d["treatment"]) for d in runs}))})
+                        "treatments": np.array(sorted({d.treatment for d in runs}))})
     logging.getLogger("edqd.analysis").info("optimum over %d runs: %d of %d cells filled -> %s", len(runs),
                                             int((opt != -1).sum()), opt.size, args.out)
     return 0
@@ -242,6 +243,7 @@ def cmd_tables(args: argparse.Namespace) -> int:
 def cmd_figures(args: argparse.Namespace) -> int:
     from edqd._io import load_npz
     from edqd.analysis._figures import FigureData, figure_name, write_figures
+    from edqd.record import map_geometry, read_run
 
     s = _analysis_settings(args)
     for p in args.out:
@@ -253,9 +255,10 @@ def cmd_figures(args: argparse.Namespace) -> int:
     if isinstance(dpi, bool) or not isinstance(dpi, int) or not 50 <= dpi <= 1200:
         raise ConfigFileError(f"dpi: got {dpi!r}, allowed: an integer in [50, 1200]")
     maps = load_npz(args.maps, ("treatment", "seed", "expressed", "swarm_map"))
+    n_bins, bin_scale = map_geometry([read_run(p) for p in args.runs])  # the runs' bins, not the config's
     data = FigureData(metrics=_read_csv(args.metrics, "metrics"), history=_read_csv(args.history, "history"),
                       maps=maps, treatments=tuple(s["treatments"]), drawn_seed=s["drawn_seed"],
-                      smoothing_span=float(span), bin_scale=float(s.get("bin_scale", 14.5)))
+                      smoothing_span=float(span), n_bins=n_bins, bin_scale=bin_scale)
     write_figures(data, args.out, dpi=dpi)
     return 0
 
@@ -567,8 +570,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--metrics", required=True, type=Path, help="runs.csv from `edqd metrics`")
     p.add_argument("--history", required=True, type=Path, help="n_occ_history.csv from `edqd metrics`")
     p.add_argument("--maps", required=True, type=Path, help="maps.npz from `edqd metrics`")
+    p.add_argument("--runs", required=True, nargs="+", type=Path,
+                   help="run.npz of every run: the maps' geometry (n_bins, evo.bin_scale) is theirs")
     p.add_argument("--config-json", default=None,
-                   help='{"treatments": [...], "drawn_seed": 0, "smoothing_span": 0.05, "dpi": 200, "bin_scale": 14.5}')
+                   help='{"treatments": [...], "drawn_seed": 0, "smoothing_span": 0.05, "dpi": 200}')
     p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="figure files, e.g. n_occ_violin.png")
     p.set_defaults(func=_analysis_step(cmd_figures))
 

@@ -27,10 +27,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from edqd._io import atomic_write_bytes, load_npz
+from edqd._io import atomic_write_bytes
 from edqd.config import RunConfig
 from edqd.evo import EMPTY
-from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, RUN_FILE, Run, load_state
+from edqd.record import RUN_FILE, RunRecord, read_run
+from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, Run, load_state
 
 log = logging.getLogger("edqd.robustness")
 
@@ -118,25 +119,24 @@ def _check_replay(row: dict[str, float], history_path: Path, generation: int) ->
 
 
 # --------------------------------------------------------------------------------------------- the library
-def library(run_arrays: dict[str, np.ndarray]) -> tuple[np.ndarray, pd.DataFrame]:
+def library(record: RunRecord) -> tuple[np.ndarray, pd.DataFrame]:
     """The genomes a swarm could fall back on: (genomes, one row per genome: source, cell, fitness_before).
 
     EDQD: every filled cell of the final swarm-map (its best genome per cell). mEDEA-fps, which keeps no
     map: every expressed genome, i.e. the genome of every robot active in the final lifetime. ``cell``
     is the flat index of the 15 x 15 map (row-major); genomes are run.npz's float32 copies.
     """
-    if str(run_arrays["treatment"]).startswith("EDQD"):
-        fit = run_arrays["swarm_map_fitness"].reshape(-1)
+    if record.treatment.startswith("EDQD"):
+        fit = record.swarm_map_fitness.reshape(-1)
         cells = np.flatnonzero(fit != EMPTY)
-        genomes = run_arrays["swarm_map_genome"].reshape(len(fit), -1)[cells]
+        genomes = record.swarm_map_genome.reshape(len(fit), -1)[cells]
         meta = pd.DataFrame({"source": "swarm-map", "cell": cells, "fitness_before": fit[cells]})
     else:
-        robots = np.flatnonzero(run_arrays["active"])
-        genomes = run_arrays["genome"][robots]
-        n_bins = run_arrays["swarm_map_fitness"].shape[-1]
-        ij = run_arrays["behaviour_cell"][robots]
-        meta = pd.DataFrame({"source": "expressed", "cell": ij[:, 0] * n_bins + ij[:, 1],
-                             "fitness_before": run_arrays["behaviour_fitness"][robots]})
+        robots = np.flatnonzero(record.active)
+        genomes = record.genome[robots]
+        ij = record.behaviour_cell[robots]
+        meta = pd.DataFrame({"source": "expressed", "cell": ij[:, 0] * record.n_bins + ij[:, 1],
+                             "fitness_before": record.behaviour_fitness[robots]})
     return np.asarray(genomes, np.float64), meta
 
 
@@ -172,9 +172,7 @@ def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.n
 def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, group: int,
                  move_to_other: bool = False) -> pd.DataFrame:
     """The library of the run in ``run_dir``, each genome evaluated in the changed world (LIBRARY_COLUMNS)."""
-    arrays = load_npz(Path(run_dir) / RUN_FILE, ("treatment", "swarm_map_fitness", "swarm_map_genome", "active",
-                                                 "genome", "behaviour_cell", "behaviour_fitness"))
-    genomes, meta = library(arrays)
+    genomes, meta = library(read_run(Path(run_dir) / RUN_FILE))
     res = evaluate_library(config, treatment, seed, genomes, group, move_to_other)
     meta.insert(0, "genome", np.arange(len(meta)))
     meta["fitness"] = res[:, 0]

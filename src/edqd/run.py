@@ -28,29 +28,23 @@ from edqd._io import (
     RunFileError,
     atomic_write_bytes,
     check_out_dir,
-    load_npz,
     load_pickle,
     remove_stale_tmp,
-    save_npz,
     save_pickle,
 )
 from edqd._rng import check_seed
 from edqd.config import RunConfig
 from edqd.evo import EMPTY, Behaviours, Evolution, LocalMaps, coverage, n_occupied, qd_score, treatment
+from edqd.record import RUN_FILE, RUN_KEYS, RunRecord, read_run
 from edqd.sim import SimState, Swarm
 
 log = logging.getLogger("edqd.run")
 
-RUN_FILE = "run.npz"
 HISTORY_FILE = "history.csv"
 CHECKPOINT_FILE = "checkpoint.pkl"
 FINAL_STATE_FILE = "final_state.pkl"  # the state before the final generation (kept)
 HISTORY_COLUMNS = ("generation", "active", "n_occ", "mean_fitness", "max_fitness", "tokens_group0",
                    "tokens_group1", "swarm_map_coverage", "qd_score")
-RUN_KEYS = ("localmap_fitness", "localmap_position", "active", "behaviour_position", "behaviour_cell",
-            "behaviour_fitness", "behaviour_tokens", "swarm_map_fitness", "swarm_map_position", "swarm_map_genome",
-            "swarm_map_sigma", "swarm_map_robot", "swarm_map_birth", "genome", "sigma", "treatment", "seed",
-            "generations", "config_json")
 
 
 class Run:
@@ -261,8 +255,8 @@ class OutputDirError(ValueError):
 
 def _owner_of_npz(path: Path) -> tuple[str, int, str]:
     """(treatment, seed, config digest) that a run.npz records: its config_json is what the digest hashes."""
-    z = load_npz(path, ("treatment", "seed", "config_json"))
-    return str(z["treatment"]), int(z["seed"]), hashlib.sha256(str(z["config_json"]).encode()).hexdigest()[:16]
+    rec = read_run(path)
+    return rec.treatment, rec.seed, hashlib.sha256(rec.config_json.encode()).hexdigest()[:16]
 
 
 def _owner_of_state(path: Path) -> tuple[str, int, str]:
@@ -383,30 +377,24 @@ def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
     atomic_write_bytes(out / HISTORY_FILE, hist.to_csv(index=False, float_format="%.6g").encode())
     ev, st = r.evolution, r.swarm.state
     sm = ev.swarm_map()
-    arrays: dict[str, np.ndarray] = {
-        "localmap_fitness": ev.maps.fitness,
-        "localmap_position": ev.maps.position,
-        "active": b.active,
-        "behaviour_position": b.position,
-        "behaviour_cell": b.cell,
-        "behaviour_fitness": b.fitness,
-        "behaviour_tokens": b.tokens,
-        "genome": st.genome.astype(np.float32),
-        "sigma": ev.sigma,
-        "treatment": np.array(r.treatment.name),
-        "seed": np.array(r.seed),
-        "generations": np.array(r.generation),
-        "config_json": np.array(json.dumps(r.config.simulation_dict(), sort_keys=True)),  # not the bookkeeping
-    }
-    for name, arr in sm.as_dict().items():
-        arrays[f"swarm_map_{name}"] = arr[0]
-    save_npz(out / RUN_FILE, arrays)
+    RunRecord(
+        localmap_fitness=ev.maps.fitness,
+        localmap_position=ev.maps.position,
+        active=b.active,
+        behaviour_position=b.position,
+        behaviour_cell=b.cell,
+        behaviour_fitness=b.fitness,
+        behaviour_tokens=b.tokens,
+        **{f"swarm_map_{name}": arr[0] for name, arr in sm.as_dict().items()},
+        genome=st.genome.astype(np.float32),
+        sigma=ev.sigma,
+        treatment=r.treatment.name,
+        seed=r.seed,
+        generations=r.generation,
+        config_json=json.dumps(r.config.simulation_dict(), sort_keys=True),  # not the bookkeeping
+    ).write(out / RUN_FILE)
 
 
-def load_run(path: Path | str) -> dict[str, np.ndarray]:
-    """A finished run's arrays; a RunFileError names the file if it is missing, truncated or incomplete."""
-    return load_npz(path, RUN_KEYS)
-
-
-__all__ = ["Run", "RunConfig", "RunFileError", "OutputDirError", "check_out", "OUTPUT_FILES", "run", "load_run",
-           "load_state", "write_outputs", "FINAL_STATE_FILE", "HISTORY_COLUMNS", "RUN_KEYS"]
+__all__ = ["Run", "RunConfig", "RunFileError", "OutputDirError", "check_out", "OUTPUT_FILES", "run",
+           "load_state", "write_outputs", "FINAL_STATE_FILE", "HISTORY_COLUMNS", "RUN_FILE", "RUN_KEYS", "RunRecord",
+           "read_run"]

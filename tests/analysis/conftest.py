@@ -9,15 +9,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from edqd._io import save_npz
 from edqd.analysis import EMPTY
+from edqd.record import RunRecord
 
 B = 15
 
 
 def _make_run(treatment: str, seed: int, *, localmaps=None, cells=None, fitness=None, active=None,
-             generations: int = 3) -> dict[str, np.ndarray]:
-    """A run's arrays as run.npz holds them, 3 robots unless given, every map empty unless given.
+             generations: int = 3, bin_scale: float = 14.5) -> RunRecord:
+    """A run's record as run.npz holds it, 3 robots unless given, every map empty unless given.
 
     ``localmaps`` is a list of (robot, i, j, fitness); the swarm-map is their cell-wise best.
     """
@@ -28,7 +28,7 @@ def _make_run(treatment: str, seed: int, *, localmaps=None, cells=None, fitness=
     cells = np.zeros((n, 2), np.int64) if cells is None else np.asarray(cells, np.int64)
     fitness = np.zeros(n) if fitness is None else np.asarray(fitness, np.float64)
     active = np.ones(n, bool) if active is None else np.asarray(active, bool)
-    return {
+    return RunRecord.from_arrays({
         "localmap_fitness": lm,
         "localmap_position": np.zeros((n, B, B, 2), np.float32),
         "active": active,
@@ -47,24 +47,24 @@ def _make_run(treatment: str, seed: int, *, localmaps=None, cells=None, fitness=
         "treatment": np.array(treatment),
         "seed": np.array(seed),
         "generations": np.array(generations),
-        "config_json": np.array(json.dumps({})),
-    }
+        "config_json": np.array(json.dumps({"evo": {"n_bins": B, "bin_scale": bin_scale}})),
+    })
 
 
-def _write_run(root: Path, run: dict[str, np.ndarray], n_occ_per_gen=None) -> tuple[Path, Path]:
+def _write_run(root: Path, run: RunRecord, n_occ_per_gen=None) -> tuple[Path, Path]:
     """Write run.npz and a matching history.csv under root/treatment/seed/; return both paths."""
-    d = root / str(run["treatment"]) / str(int(run["seed"]))
+    d = root / run.treatment / str(run.seed)
     d.mkdir(parents=True, exist_ok=True)
-    save_npz(d / "run.npz", run)
-    g = int(run["generations"])
+    run.write(d / "run.npz")
+    g = run.generations
     from edqd.analysis import n_occ
 
-    final = n_occ(run["behaviour_cell"], run["active"])
+    final = n_occ(run.behaviour_cell, run.active)
     occ = list(n_occ_per_gen) if n_occ_per_gen is not None else [final] * g
-    fit = run["behaviour_fitness"][run["active"]]
-    sm = run["swarm_map_fitness"]
+    fit = run.behaviour_fitness[run.active]
+    sm = run.swarm_map_fitness
     # the last row is the lifetime run.npz holds, as `edqd run` writes it (edqd metrics checks that)
-    h = pd.DataFrame({"generation": range(g), "active": int(run["active"].sum()), "n_occ": occ,
+    h = pd.DataFrame({"generation": range(g), "active": int(run.active.sum()), "n_occ": occ,
                       "mean_fitness": float(fit.mean()) if fit.size else np.nan, "max_fitness": 2.0,
                       "tokens_group0": 1, "tokens_group1": 1, "swarm_map_coverage": float((sm != EMPTY).mean()),
                       "qd_score": float(sm[sm != EMPTY].sum())})
@@ -74,7 +74,7 @@ def _write_run(root: Path, run: dict[str, np.ndarray], n_occ_per_gen=None) -> tu
 
 @pytest.fixture
 def make_run():
-    """The factory of one hand-made run's arrays (see ``_make_run``)."""
+    """The factory of one hand-made run's record (see ``_make_run``)."""
     return _make_run
 
 

@@ -3,20 +3,20 @@
 The ``experiment`` fixture (conftest.py) holds six runs whose every metric is computed by hand below.
 """
 
+import dataclasses
 import logging
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from edqd._io import RunFileError, save_npz
+from edqd._io import RunFileError
 from edqd.analysis import EMPTY, pairwise_table
 from edqd.analysis._aggregate import (
     METRIC_COLUMNS,
     drop_missing,
     is_edqd,
     load_history,
-    load_run_arrays,
     metrics_tables,
     omnibus_stats,
     optimum_of_runs,
@@ -89,7 +89,7 @@ EXPECTED = {  # (treatment, seed): the metrics computed by hand (see the fixture
 def test_run_metrics_match_hand_computed_values(experiment, key):
     runs, _, _ = experiment
     opt = optimum_of_runs(runs)
-    run = next(r for r in runs if (str(r["treatment"]), int(r["seed"])) == key)
+    run = next(r for r in runs if (r.treatment, r.seed) == key)
     row = run_metrics(run, opt)
     assert list(row) == list(METRIC_COLUMNS)
     for col, want in EXPECTED[key].items():
@@ -101,8 +101,9 @@ def test_run_metrics_match_hand_computed_values(experiment, key):
 
 def test_run_metrics_rejects_a_swarm_map_that_is_not_the_best_of_the_localmaps(make_run):
     run = make_run("EDQD-M2", 0, localmaps=[(0, 0, 0, 2.0)])
-    run["swarm_map_fitness"] = run["swarm_map_fitness"].copy()
-    run["swarm_map_fitness"][0, 0] = 3.0
+    sm = run.swarm_map_fitness.copy()
+    sm[0, 0] = 3.0
+    run = dataclasses.replace(run, swarm_map_fitness=sm)
     with pytest.raises(RunFileError, match=r"bad\.npz: swarm_map_fitness is not the cell-wise best"):
         run_metrics(run, optimum_of_runs([run]), "bad.npz")
 
@@ -155,31 +156,6 @@ def test_metrics_tables_rejects_mismatched_lists(experiment):
     runs, run_paths, history_paths = experiment
     with pytest.raises(ValueError, match="history_paths: got 1 files for 2 runs"):
         metrics_tables(run_paths[:2], history_paths[:1], optimum_of_runs(runs))
-
-
-def test_a_truncated_run_file_is_named(experiment, tmp_path):
-    _, run_paths, _ = experiment
-    bad = tmp_path / "bad" / "run.npz"
-    bad.parent.mkdir()
-    bad.write_bytes(run_paths[0].read_bytes()[:200])
-    with pytest.raises(RunFileError, match=r"bad/run\.npz: unreadable or truncated"):
-        load_run_arrays(bad)
-
-
-def test_a_run_file_without_a_key_is_named(tmp_path, make_run):
-    run = make_run("EDQD-R", 0)
-    del run["behaviour_cell"]
-    save_npz(tmp_path / "run.npz", run)
-    with pytest.raises(RunFileError, match=r"run\.npz: lacks \['behaviour_cell'\]"):
-        load_run_arrays(tmp_path / "run.npz")
-
-
-def test_a_run_file_with_inconsistent_shapes_is_named(tmp_path, make_run):
-    run = make_run("EDQD-R", 0)
-    run["active"] = np.ones(4, bool)
-    save_npz(tmp_path / "run.npz", run)
-    with pytest.raises(RunFileError, match=r"active must have shape \(3,\), got \(4,\)"):
-        load_run_arrays(tmp_path / "run.npz")
 
 
 def test_history_must_have_one_row_per_generation(tmp_path, make_run, write_run):

@@ -14,7 +14,7 @@ from edqd.analysis._figures import FIGURES
 from edqd.cli import main
 
 SETTINGS = json.dumps({"treatments": ["EDQD-R", "EDQD-M1", "mEDEA-fps"], "alpha": 0.05, "drawn_seed": 0,
-                       "smoothing_span": 0.1, "dpi": 50, "bin_scale": 14.5})
+                       "smoothing_span": 0.1, "dpi": 50})
 STATS = ["n_occ", "localmap_precision", "swarm_map_precision", "omnibus"]
 
 
@@ -54,8 +54,9 @@ def test_optimum_metrics_stats(chain):
     assert list(pd.read_csv(s[3])["metric"]) == ["n_occ", "localmap_precision", "swarm_map_precision"]
 
 
-def test_tables_and_figures(chain):
+def test_tables_and_figures(chain, experiment):
     out, _, m, s = chain
+    _, runs, _ = experiment
     tables = [out / "tables" / f"{t}.{x}" for t in ("uniqB", "numBehaviours", "precisionLM", "swarmP",
                                                     "paper_comparison") for x in ("csv", "tex", "html")]
     tables.append(out / "tables" / "pairwise_tests.html")
@@ -66,8 +67,28 @@ def test_tables_and_figures(chain):
     assert list(uniq.columns) == ["EDQD-M1", "mEDEA-fps"]
     figures = [out / "figures" / f"{f}.png" for f in FIGURES]
     assert main(["figures", "--metrics", str(m["runs.csv"]), "--history", str(m["n_occ_history.csv"]),
-                 "--maps", str(m["maps.npz"]), "--config-json", SETTINGS, "--out", *map(str, figures)]) == 0
+                 "--maps", str(m["maps.npz"]), "--runs", *map(str, runs), "--config-json", SETTINGS,
+                 "--out", *map(str, figures)]) == 0
     assert all(p.stat().st_size > 0 for p in figures)
+
+
+def test_figures_draw_the_bins_of_the_runs_and_refuse_runs_binned_differently(chain, experiment, make_run,
+                                                                               write_run, tmp_path, capsys):
+    """The maps' geometry is the runs' (their evo.bin_scale), not a setting of the figures step."""
+    out, _, m, _ = chain
+    _, runs, _ = experiment
+    args = ["figures", "--metrics", str(m["runs.csv"]), "--history", str(m["n_occ_history.csv"]),
+            "--maps", str(m["maps.npz"]), "--config-json", SETTINGS]
+    drawn = {}
+    for scale in (14.5, 15.0):
+        paper = [write_run(tmp_path / f"scale{scale}", make_run("EDQD-R", k, bin_scale=scale))[0] for k in (0, 1)]
+        fig = tmp_path / f"scale{scale}" / "expressed_map_occupancy.png"
+        assert main([*args, "--runs", *map(str, paper), "--out", str(fig)]) == 0
+        drawn[scale] = fig.read_bytes()
+    assert drawn[14.5] != drawn[15.0]  # the last bin is half as wide with the authors' scale (Q19)
+    mixed = [str(runs[0]), str(tmp_path / "scale15.0" / "EDQD-R" / "0" / "run.npz")]
+    assert main([*args, "--runs", *mixed, "--out", str(out / "figures" / "n_occ_violin.png")]) == 2
+    assert "differ in geometry" in capsys.readouterr().err
 
 
 def test_config_report(tmp_path):
@@ -97,9 +118,10 @@ def test_a_truncated_run_is_named_with_exit_status_2(experiment, tmp_path, capsy
     (["stats", "--out", "n_occ.csv", "--config-json", '{"treatments": "EDQD-R"}'], "treatments: got 'EDQD-R'"),
     (["stats", "--out", "n_occ.csv", "--config-json", "{"], "--config-json: not valid JSON"),
     (["tables", "--stats", "n_occ.csv", "--out", "table9.csv"], "unknown table 'table9'"),
-    (["figures", "--history", "h.csv", "--maps", "m.npz", "--out", "fig.png"], "unknown figure 'fig'"),
-    (["figures", "--history", "h.csv", "--maps", "m.npz", "--out", "n_occ_violin.png", "--config-json",
-      '{"dpi": 10}'], "dpi: got 10"),
+    (["figures", "--history", "h.csv", "--maps", "m.npz", "--runs", "r.npz", "--out", "fig.png"],
+     "unknown figure 'fig'"),
+    (["figures", "--history", "h.csv", "--maps", "m.npz", "--runs", "r.npz", "--out", "n_occ_violin.png",
+      "--config-json", '{"dpi": 10}'], "dpi: got 10"),
 ])
 def test_bad_arguments_name_the_field(argv, message, tmp_path, capsys):
     metrics = tmp_path / "runs.csv"

@@ -158,18 +158,19 @@ Path("reports").mkdir(exist_ok=True)
 ANALYSIS_COMMON = ["analysis/__init__.py", "analysis/_names.py", "cli.py", "_io.py"]
 # What each step runs, under src/edqd (a folder: every .py file in it).
 STAGE_SOURCES = {
-    "simulate": ["sim", "evo", "run.py", "_rng.py", "config.py", "_io.py"],
-    "optimum": ["analysis/_metrics.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
-    "metrics": ["analysis/_metrics.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
+    "simulate": ["sim", "evo", "run.py", "record.py", "_rng.py", "config.py", "_io.py"],
+    "optimum": ["analysis/_metrics.py", "analysis/_aggregate.py", "record.py", *ANALYSIS_COMMON],
+    "metrics": ["analysis/_metrics.py", "analysis/_aggregate.py", "record.py", *ANALYSIS_COMMON],
     "stats": ["analysis/_stats.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
     "tables": ["analysis/_tables.py", "analysis/_paper.py", *ANALYSIS_COMMON],
-    "figures": ["analysis/_figures.py", *ANALYSIS_COMMON],
+    "figures": ["analysis/_figures.py", "record.py", *ANALYSIS_COMMON],
     "report": ["cli.py", "_io.py"],
     "robustness": [
         "robustness.py",
         "sim",
         "evo",
         "run.py",
+        "record.py",
         "_rng.py",
         "config.py",
         "_io.py",
@@ -179,6 +180,7 @@ STAGE_SOURCES = {
         "analysis/_stats.py",
         "analysis/_aggregate.py",
         "analysis/_tables.py",
+        "record.py",
         *ANALYSIS_COMMON,
     ],
     "robustness_figures": [
@@ -191,6 +193,7 @@ STAGE_SOURCES = {
         "sim",
         "evo",
         "run.py",
+        "record.py",
         "_rng.py",
         "config.py",
         "_io.py",
@@ -309,7 +312,7 @@ def tables_settings(wildcards=None):
 
 
 def figures_settings(wildcards=None):
-    """What `edqd figures` reads: the drawn run, the smoothing, the resolution and the bins' scale."""
+    """What `edqd figures` reads: the drawn run, the smoothing and the resolution (the bins are the runs')."""
     return _settings(
         "figures",
         {
@@ -317,7 +320,6 @@ def figures_settings(wildcards=None):
             "drawn_seed": lookup(dpath="analysis/drawn_seed", within=config),
             "smoothing_span": lookup(dpath="analysis/smoothing_span", within=config),
             "dpi": lookup(dpath="analysis/dpi", within=config),
-            "bin_scale": lookup(dpath="evo/bin_scale", within=config, default=14.5),
         },
     )
 

@@ -6,6 +6,7 @@ rule figures:
         metrics="results/metrics/runs.csv",
         history="results/metrics/n_occ_history.csv",
         maps="results/metrics/maps.npz",
+        runs=expand("results/runs/{treatment}/{seed}/run.npz", treatment=TREATMENTS, seed=range(config["seeds"])),
     output:
         n_occ_violin=report(
             "results/figures/n_occ_violin.png",
@@ -71,5 +72,5 @@ rule figures:
     message:
         "figures: the paper's Figs. 3-9 -> results/figures/"
     shell:
-        "edqd figures --metrics {input.metrics} --history {input.history} --maps {input.maps}"
+        "edqd figures --metrics {input.metrics} --history {input.history} --maps {input.maps} --runs {input.runs}"
         " --config-json @{params.config:q} --out {output} > {log} 2>&1"

@@ -1,11 +1,10 @@
 """From finished runs to the workflow's tables of numbers: the experiment's optimum and per-run metrics.
 
 The workflow's ``optimum`` and ``metrics`` rules call these through ``edqd optimum`` and ``edqd metrics``.
-Everything is computed from the stored arrays of each run (run.npz; README, "One run"); the definitions are
-in docs/metrics.md. A missing, truncated or incomplete run file raises :class:`edqd._io.RunFileError`
-naming the file.
+Everything is computed from the record of each run (run.npz, read by ``edqd.record.read_run``; README,
+"One run"); the definitions are in docs/metrics.md. A missing, truncated or incomplete run file raises
+:class:`edqd._io.RunFileError` naming the file.
 
-    load_run_arrays        the arrays of one run.npz that the analysis reads, checked
     load_history           one run's history.csv, checked against its run.npz
     is_edqd                True for the four EDQD variants (they have LocalMaps in the paper's account)
     optimum_of_runs        the experiment's optimum map (EDQD final LocalMaps, mEDEA-fps expressed maps)
@@ -22,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from edqd._io import RunFileError, load_npz
+from edqd._io import RunFileError
 from edqd.analysis._metrics import (
     EMPTY,
     coverage,
@@ -35,20 +34,9 @@ from edqd.analysis._metrics import (
     swarm_map,
 )
 from edqd.analysis._names import TREATMENTS, is_edqd
+from edqd.record import RunRecord, read_run
 
 log = logging.getLogger("edqd.analysis")
-
-RUN_ARRAYS: tuple[str, ...] = (
-    "localmap_fitness",
-    "active",
-    "behaviour_cell",
-    "behaviour_fitness",
-    "swarm_map_fitness",
-    "treatment",
-    "seed",
-    "generations",
-)
-"""The keys of run.npz (edqd.run.RUN_KEYS) that the analysis reads."""
 
 METRIC_COLUMNS: tuple[str, ...] = (
     "treatment",
@@ -86,25 +74,6 @@ LOCALMAP_COLUMNS: tuple[str, ...] = ("treatment", "seed", "robot", "active", "fi
 _HISTORY_NEEDED = ("generation", "active", "n_occ", "mean_fitness", "swarm_map_coverage", "qd_score")
 
 
-def load_run_arrays(path: Path | str) -> dict[str, np.ndarray]:
-    """The arrays of one run.npz that the analysis reads, with their shapes checked.
-
-    Raises:
-        RunFileError: the file is missing, truncated, lacks a key, or its arrays disagree in shape.
-    """
-    d = load_npz(path, RUN_ARRAYS)
-    lm = d["localmap_fitness"]
-    if lm.ndim != 3 or lm.shape[1] != lm.shape[2]:
-        raise RunFileError(f"{path}: localmap_fitness must have shape (n_robots, n_bins, n_bins), got {lm.shape}")
-    n, b = lm.shape[0], lm.shape[1]
-    expect = {"active": (n,), "behaviour_cell": (n, 2), "behaviour_fitness": (n,), "swarm_map_fitness": (b, b)}
-    for key, shape in expect.items():
-        if d[key].shape != shape:
-            raise RunFileError(f"{path}: {key} must have shape {shape}, got {d[key].shape}")
-    d["treatment"] = np.array(str(d["treatment"]))
-    return d
-
-
 def load_history(path: Path | str, generations: int | None = None) -> pd.DataFrame:
     """One run's history.csv; with ``generations``, checks that it has one row per generation.
 
@@ -126,7 +95,7 @@ def load_history(path: Path | str, generations: int | None = None) -> pd.DataFra
     return h
 
 
-def check_history_of_run(h: pd.DataFrame, d: dict[str, np.ndarray], history_path: Path | str,
+def check_history_of_run(h: pd.DataFrame, d: RunRecord, history_path: Path | str,
                          run_path: Path | str) -> None:
     """A history.csv must be its run's: its last row is the lifetime that run.npz holds (run.py writes both).
 
@@ -137,13 +106,13 @@ def check_history_of_run(h: pd.DataFrame, d: dict[str, np.ndarray], history_path
     Raises:
         RunFileError: naming both files and the first value that differs.
     """
-    active = d["active"].astype(bool)
-    fit = np.asarray(d["behaviour_fitness"], dtype=np.float64)[active]
-    sm = d["swarm_map_fitness"]
+    active = d.active.astype(bool)
+    fit = np.asarray(d.behaviour_fitness, dtype=np.float64)[active]
+    sm = d.swarm_map_fitness
     filled = sm != EMPTY
     expect = {
         "active": int(active.sum()),
-        "n_occ": n_occ(d["behaviour_cell"], active, sm.shape[-1]),
+        "n_occ": n_occ(d.behaviour_cell, active, d.n_bins),
         "mean_fitness": float(fit.mean()) if fit.size else np.nan,
         "swarm_map_coverage": float(filled.mean()),
         "qd_score": float(sm[filled].sum(dtype=np.float64)),
@@ -156,23 +125,22 @@ def check_history_of_run(h: pd.DataFrame, d: dict[str, np.ndarray], history_path
                                f"the run's {want:g} (give --histories in the order of --runs)")
 
 
-def _expressed(d: dict[str, np.ndarray]) -> np.ndarray:
-    n_bins = d["localmap_fitness"].shape[-1]
-    return expressed_map(d["behaviour_cell"], d["behaviour_fitness"], d["active"], n_bins)
+def _expressed(d: RunRecord) -> np.ndarray:
+    return expressed_map(d.behaviour_cell, d.behaviour_fitness, d.active, d.n_bins)
 
 
-def optimum_maps(d: dict[str, np.ndarray]) -> np.ndarray:
+def optimum_maps(d: RunRecord) -> np.ndarray:
     """The maps one run contributes to the optimum: its final LocalMaps (EDQD) or its expressed map (mEDEA-fps).
 
     These are exactly the maps whose precision the paper reports (Figs. 7 and 9), so every precision is
     in [0, 1]. An EDQD run's swarm-map is the cell-wise maximum of its LocalMaps and adds nothing.
     """
-    if is_edqd(str(d["treatment"])):
-        return d["localmap_fitness"]
+    if is_edqd(d.treatment):
+        return d.localmap_fitness
     return _expressed(d)[None]
 
 
-def optimum_of_runs(runs: Iterable[dict[str, np.ndarray]]) -> np.ndarray:
+def optimum_of_runs(runs: Iterable[RunRecord]) -> np.ndarray:
     """Best fitness per cell over every run of every treatment (paper §5.2): see :func:`optimum_maps`.
 
     Raises:
@@ -181,7 +149,7 @@ def optimum_of_runs(runs: Iterable[dict[str, np.ndarray]]) -> np.ndarray:
     return optimum(optimum_maps(d) for d in runs)
 
 
-def run_metrics(d: dict[str, np.ndarray], opt: np.ndarray, path: Path | str = "run.npz") -> dict[str, object]:
+def run_metrics(d: RunRecord, opt: np.ndarray, path: Path | str = "run.npz") -> dict[str, object]:
     """One row of :data:`METRIC_COLUMNS` for one run (definitions in docs/metrics.md).
 
     n_occ, the expressed map's QD-score and the active robots' fitness are computed for every treatment.
@@ -194,19 +162,19 @@ def run_metrics(d: dict[str, np.ndarray], opt: np.ndarray, path: Path | str = "r
         RunFileError: the stored swarm-map is not the cell-wise best of the stored LocalMaps.
         ValueError: a map does not fit ``opt`` (the optimum was computed over other runs).
     """
-    name = str(d["treatment"])
-    lm = d["localmap_fitness"]
-    n_bins = lm.shape[-1]
-    active = d["active"]
-    fit = d["behaviour_fitness"][active]
+    name = d.treatment
+    lm = d.localmap_fitness
+    n_bins = d.n_bins
+    active = d.active
+    fit = d.behaviour_fitness[active]
     expressed = _expressed(d)
     row: dict[str, object] = {
         "treatment": name,
-        "seed": int(d["seed"]),
-        "generations": int(d["generations"]),
-        "n_robots": int(lm.shape[0]),
+        "seed": d.seed,
+        "generations": d.generations,
+        "n_robots": d.n_robots,
         "n_active": int(active.sum()),
-        "n_occ": n_occ(d["behaviour_cell"], active, n_bins),
+        "n_occ": n_occ(d.behaviour_cell, active, n_bins),
         "localmap_precision": np.nan,
         "expressed_precision": np.nan,
         "swarm_map_coverage": np.nan,
@@ -217,7 +185,7 @@ def run_metrics(d: dict[str, np.ndarray], opt: np.ndarray, path: Path | str = "r
         "max_fitness": float(fit.max()) if fit.size else np.nan,
     }
     if is_edqd(name):
-        sm = d["swarm_map_fitness"]
+        sm = d.swarm_map_fitness
         if not np.array_equal(sm, swarm_map(lm, n_bins)):
             raise RunFileError(f"{path}: swarm_map_fitness is not the cell-wise best of localmap_fitness")
         row["localmap_precision"] = median_localmap_precision(lm, opt, n_bins=n_bins)
@@ -229,21 +197,21 @@ def run_metrics(d: dict[str, np.ndarray], opt: np.ndarray, path: Path | str = "r
     return row
 
 
-def localmap_rows(d: dict[str, np.ndarray], opt: np.ndarray) -> pd.DataFrame:
+def localmap_rows(d: RunRecord, opt: np.ndarray) -> pd.DataFrame:
     """The precision of each LocalMap of one EDQD run (:data:`LOCALMAP_COLUMNS`); no rows for mEDEA-fps.
 
     ``localmap_precision`` of :func:`run_metrics` is the median of the non-NaN ``precision`` values.
     """
-    name = str(d["treatment"])
+    name = d.treatment
     if not is_edqd(name):
         return pd.DataFrame(columns=list(LOCALMAP_COLUMNS))
-    lm = d["localmap_fitness"]
-    n_bins = lm.shape[-1]
+    lm = d.localmap_fitness
+    n_bins = d.n_bins
     return pd.DataFrame({
         "treatment": name,
-        "seed": int(d["seed"]),
-        "robot": np.arange(lm.shape[0]),
-        "active": d["active"].astype(bool),
+        "seed": d.seed,
+        "robot": np.arange(d.n_robots),
+        "active": d.active.astype(bool),
         "filled_cells": (lm != EMPTY).sum(axis=(1, 2)),
         "precision": np.asarray(precision(lm, opt, n_bins), dtype=np.float64),
     }, columns=list(LOCALMAP_COLUMNS))
@@ -276,8 +244,8 @@ def metrics_tables(
     rows, hists, maps, lms = [], [], [], []
     seen: dict[tuple[str, int], Path | str] = {}
     for rp, hp in zip(run_paths, history_paths, strict=True):
-        d = load_run_arrays(rp)
-        key = (str(d["treatment"]), int(d["seed"]))
+        d = read_run(rp)
+        key = (d.treatment, d.seed)
         if key in seen:
             raise ValueError(f"runs: {rp} and {seen[key]} both hold {key[0]} seed {key[1]}")
         seen[key] = rp
@@ -286,7 +254,7 @@ def metrics_tables(
         check_history_of_run(h, d, hp, rp)
         rows.append(row)
         hists.append(h.assign(treatment=key[0], seed=key[1]))
-        sm = d["swarm_map_fitness"] if is_edqd(key[0]) else np.full_like(d["swarm_map_fitness"], EMPTY)
+        sm = d.swarm_map_fitness if is_edqd(key[0]) else np.full_like(d.swarm_map_fitness, EMPTY)
         maps.append((key, _expressed(d), sm))
         lms.append(localmap_rows(d, opt))
     metrics = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))

@@ -101,7 +101,8 @@ class FigureData:
         treatments: treatments to show, in order.
         drawn_seed: the seed of the single run drawn in the map figures and Fig. 5 (b).
         smoothing_span: fraction of the generations in the centred rolling mean of Fig. 5.
-        bin_scale: the features' scale (evo.bin_scale, 14.5 or 15), for the bin edges.
+        n_bins, bin_scale: the maps' geometry, the runs' own (``edqd.record.map_geometry`` of the runs drawn):
+            bins per feature and the features' scale (evo.bin_scale, 14.5 or 15), for the bin edges.
     """
 
     metrics: pd.DataFrame
@@ -110,6 +111,7 @@ class FigureData:
     treatments: tuple[str, ...]
     drawn_seed: int
     smoothing_span: float = 0.05
+    n_bins: int = 15
     bin_scale: float = 14.5
 
     @property
@@ -182,13 +184,14 @@ def _map_axes(ax, n_bins: int, bin_scale: float) -> np.ndarray:
     return edges
 
 
-def _draw_map(ax, m: np.ndarray | None, bin_scale: float, *, cmap, norm) -> object:
+def _draw_map(ax, m: np.ndarray | None, n_bins: int, bin_scale: float, *, cmap, norm) -> object:
     """A (n_bins, n_bins) map, cell (i, j) at (token ratio bin i, distance bin j); empty cells white."""
     if m is None:
-        _map_axes(ax, 15, bin_scale)
+        _map_axes(ax, n_bins, bin_scale)
         ax.text(0.5, 0.5, "no run", ha="center", va="center", color="0.5")
         return None
-    n_bins = m.shape[0]
+    if m.shape != (n_bins, n_bins):
+        raise ValueError(f"maps: a map of shape {m.shape}, the runs' maps have {n_bins} x {n_bins} bins")
     edges = _map_axes(ax, n_bins, bin_scale)
     data = np.ma.masked_equal(np.asarray(m, dtype=np.float64).T, EMPTY)  # rows: distance (y), columns: ratio (x)
     mesh = ax.pcolormesh(edges, edges, data, cmap=cmap, norm=norm, edgecolors="0.88", linewidth=0.25)
@@ -245,7 +248,7 @@ def _map_row(data: FigureData, treatments: Sequence[str], key: str, *, fitness: 
     for k, (ax, t, m) in enumerate(zip(axes[0], treatments, maps, strict=False)):
         cmap = plt.get_cmap(FITNESS_CMAP) if fitness else ListedColormap([colour(t)])
         shown = m if (fitness or m is None) else np.where(m != EMPTY, 1.0, EMPTY)
-        mesh = _draw_map(ax, shown, data.bin_scale, cmap=cmap, norm=norm) or mesh
+        mesh = _draw_map(ax, shown, data.n_bins, data.bin_scale, cmap=cmap, norm=norm) or mesh
         ax.set_title(title(t, m), color=colour(t) if not fitness else "black")
         ax.set_xlabel(LABELS["ratio"])
         if k == 0:

@@ -124,7 +124,8 @@ def collect(jobs: Sequence[tuple[str, int, str, Path, Path]], recovery_fraction:
     curves table is long: treatment, seed, change, since_change (negative: before the change; the
     last ``plot_before`` generations of the run), mean_fitness.
     """
-    from edqd.analysis._aggregate import load_history, load_run_arrays
+    from edqd.analysis._aggregate import load_history
+    from edqd.record import RUN_FILE, read_run
 
     rows, curves = [], []
     histories: dict[Path, pd.DataFrame] = {}
@@ -135,8 +136,8 @@ def collect(jobs: Sequence[tuple[str, int, str, Path, Path]], recovery_fraction:
         hist = histories[run_dir]
         ada = pd.read_csv(exp_dir / "adaptation.csv")
         lib = pd.read_csv(exp_dir / "library.csv")
-        d = load_run_arrays(run_dir / "run.npz")
-        fit = d["behaviour_fitness"][d["active"]]
+        d = read_run(run_dir / RUN_FILE)
+        fit = d.behaviour_fitness[d.active]
         pre_median = float(np.median(fit)) if fit.size else float("nan")
         rows.append({"treatment": treatment, "seed": seed, "change": change,
                      **run_metrics(hist, ada, lib, pre_median, recovery_fraction, window)})
