@@ -79,7 +79,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
-    from edqd.sim import Swarm, snapshot
+    from edqd.sim import Swarm
+    from edqd.viz.arena import snapshot
 
     cfg = RunConfig.from_dict(_read_config(args))
     sw = Swarm(cfg.sim, args.seed)
@@ -91,7 +92,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 
 
 def cmd_animate(args: argparse.Namespace) -> int:
-    from edqd.animate_run import animate_run
+    from edqd.viz.animation import animate_run
 
     if args.svg is not None and args.out.suffix.lower() != ".gif":
         raise ConfigFileError(f"--svg: needs --out to be a .gif, got {args.out.name}")
@@ -100,7 +101,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
                        every=args.every, fps=args.fps, dpi=args.dpi)
     if args.svg is not None:
         from edqd._io import atomic_write_bytes
-        from edqd.animate_run import gif_svg
+        from edqd.viz.pages import gif_svg
 
         atomic_write_bytes(args.svg, gif_svg(path).encode())
     print(path)
@@ -264,11 +265,10 @@ def cmd_figures(args: argparse.Namespace) -> int:
 
 
 def cmd_config_report(args: argparse.Namespace) -> int:
-    import html
-
     import yaml
 
     from edqd._io import atomic_write_bytes
+    from edqd.viz.pages import config_page
 
     cfg = _read_config(args)
     for p in args.out:
@@ -286,13 +286,7 @@ def cmd_config_report(args: argparse.Namespace) -> int:
         if p.suffix == ".yaml":
             atomic_write_bytes(p, text.encode())
         else:
-            atomic_write_bytes(p, (
-                "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Configuration</title></head>"
-                "<body style=\"font-family: Helvetica, Arial, sans-serif; font-size: 14px\">"
-                "<h3>The configuration of this workflow run</h3><p>config.yaml with the preset "
-                f"<b>{html.escape(str(cfg.get('preset', 'paper')))}</b> and any --config values applied, "
-                "and the schema's defaults filled in (workflow/schemas/config.schema.yaml).</p>"
-                f"<pre style=\"font-size: 12px\">{html.escape(text)}</pre></body></html>\n").encode())
+            atomic_write_bytes(p, config_page(text, str(cfg.get("preset", "paper"))).encode())
     return 0
 
 
@@ -369,7 +363,7 @@ def _robustness_settings(args: argparse.Namespace) -> dict:
 
 def cmd_robustness_analyse(args: argparse.Namespace) -> int:
     from edqd._io import atomic_write_bytes
-    from edqd.analysis._robustness import METRICS, collect, metric_html, robustness_stats, summary_html
+    from edqd.analysis._robustness_results import METRICS, collect, metric_html, robustness_stats, summary_html
 
     s = _robustness_settings(args)
     out = _out_names(args.out, {"metrics": (".csv",), "curves": (".csv",), "stats": (".csv",),
@@ -400,7 +394,7 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
 
 
 def cmd_robustness_figures(args: argparse.Namespace) -> int:
-    from edqd.analysis._robustness import write_figures
+    from edqd.analysis._robustness_results import write_figures
 
     s = _robustness_settings(args)
     metrics = _read_csv(args.metrics, "robustness metrics")

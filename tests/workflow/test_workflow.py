@@ -281,7 +281,7 @@ def test_nothing_reruns_after_a_touch(smoke):
     ("analysis/_figures.py", {"figures": 1, "robustness_figures": 1, "all": 1}),
     ("analysis/_tables.py", {"tables": 1, "paper_comparison": 1, **ROBUSTNESS_ANALYSIS}),
     ("analysis/_metrics.py", PAPER_ANALYSIS),
-    ("analysis/_robustness.py", ROBUSTNESS_ANALYSIS),
+    ("analysis/_robustness_results.py", ROBUSTNESS_ANALYSIS),
     ("robustness.py", {"robustness": 20, **ROBUSTNESS_ANALYSIS}),
     ("animate_run.py", {"animate": 2, "all": 1}),
     ("sim/_kernels.py", {k: v for k, v in jobs(10).items() if k != "config_report"}),

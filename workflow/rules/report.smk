@@ -56,7 +56,7 @@ rule config_report:
 
 
 # One lifetime of the drawn run at the final generation (edqd animate), replayed from its final_state.pkl. The
-# report shows PNG, JPEG and SVG images but no GIF, so the GIF also comes inside an SVG (edqd.animate_run.gif_svg).
+# report shows PNG, JPEG and SVG images but no GIF, so the GIF also comes inside an SVG (edqd.viz.pages.gif_svg).
 rule animate:
     input:
         state=lambda wildcards: f"results/runs/{wildcards.treatment}/{config['analysis']['drawn_seed']}/final_state.pkl",

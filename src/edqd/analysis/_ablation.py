@@ -26,7 +26,8 @@ import pandas as pd
 
 from edqd._io import atomic_write_bytes
 from edqd.analysis._paper import NUM_BEHAVIOURS, PAIRWISE_TABLES, PAPER, PaperPair
-from edqd.analysis._tables import _TEST_NAMES, _html_doc, _significant, format_p, pairwise_layout
+from edqd.analysis._tables import _TEST_NAMES, _significant, format_p, pairwise_layout
+from edqd.viz.pages import page
 
 READINGS: tuple[str, ...] = ("authors", "paper")
 """The two readings of the quirks: the authors' code (the defaults) and the paper's text."""
@@ -253,7 +254,7 @@ def comparison_html(table: pd.DataFrame, settings: Mapping[str, object]) -> str:
         parts.append("<h4>Median n_occ at the final generation (Table 3, tab:numBehaviours)</h4><table><thead><tr>"
                      "<th>treatment</th><th>paper (30 runs)</th><th>authors' reading</th><th>paper's reading</th>"
                      f"</tr></thead><tbody>{body}</tbody></table>")
-    return _html_doc("Fidelity ablation: the paper's conclusions under the authors' code and the paper's text",
+    return page("Fidelity ablation: the paper's conclusions under the authors' code and the paper's text",
                      "\n".join(parts))
 
 

@@ -34,6 +34,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from edqd.analysis._metrics import EMPTY  # noqa: E402
 from edqd.analysis._names import is_edqd  # noqa: E402
+from edqd.viz.figure import save_figure  # noqa: E402
 
 log = logging.getLogger("edqd.analysis")
 logging.getLogger("fontTools").setLevel(logging.WARNING)  # its PDF font subsetting logs every glyph at INFO
@@ -391,21 +392,10 @@ def figure_name(path: Path | str) -> tuple[str, str]:
     return p.stem, p.suffix.lower()
 
 
-def save_figure(fig: Figure, path: Path, dpi: int) -> None:
-    """Save under a temporary name, then rename: a killed job leaves no finished-looking file. PDFs carry
-    no creation date and PNGs no software tag, so the same data give the same bytes."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    meta = {"CreationDate": None} if path.suffix.lower() == ".pdf" else {"Software": None}
-    fig.savefig(tmp, dpi=dpi, metadata=meta)
-    tmp.replace(path)
-
-
 def write_figures(data: FigureData, paths: Sequence[Path | str], dpi: int = 200) -> None:
     """Draw each figure named in ``paths`` once and save it in every format asked for.
 
-    Files are written to a temporary name and renamed, so a killed job leaves no finished-looking file.
-    PDFs carry no creation date, so the same data give the same bytes.
+    Each file is written by :func:`edqd.viz.figure.save_figure` (atomically; the same data, the same bytes).
     """
     wanted: dict[str, list[Path]] = {}
     for p in paths:

@@ -26,6 +26,7 @@ import pandas as pd
 
 from edqd._io import atomic_write_bytes
 from edqd.analysis._paper import NUM_BEHAVIOURS, PAIRWISE_TABLES, PAPER
+from edqd.viz.pages import page
 
 TABLES: dict[str, str] = {
     "uniqB": "n_occ, pairwise (paper Table 2, tab:uniqB)",
@@ -141,28 +142,9 @@ def pairwise_latex(stats: pd.DataFrame, stem: str, alpha: float) -> str:
     return "\n".join(lines)
 
 
-_CSS = """<style>
-body { font-family: Helvetica, Arial, sans-serif; font-size: 14px; color: #222; margin: 1em; }
-table { border-collapse: collapse; margin: 0.5em 0 1em 0; }
-th, td { padding: 4px 10px; border-bottom: 1px solid #ddd; text-align: left; vertical-align: top; }
-thead th { border-bottom: 2px solid #444; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; }
-.detail { color: #666; font-size: 11px; }
-.sig { font-weight: bold; }
-.no { color: #b00; font-weight: bold; }
-caption { caption-side: bottom; text-align: left; color: #444; font-size: 12px; padding-top: 6px; }
-h3 { margin-bottom: 0.2em; }
-</style>"""
-
-
-def _html_doc(title: str, body: str) -> str:
-    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{html.escape(title)}</title>\n{_CSS}"
-            f"</head><body>\n<h3>{html.escape(title)}</h3>\n{body}\n</body></html>\n")
-
-
 def pairwise_html(stats: pd.DataFrame, stem: str, alpha: float) -> str:
     """The pairwise table in HTML; each cell also shows the test used, the Holm-adjusted p and A12."""
-    return _html_doc(TABLES[stem], pairwise_table_html(stats, _CAPTIONS[stem], alpha))
+    return page(TABLES[stem], pairwise_table_html(stats, _CAPTIONS[stem], alpha))
 
 
 def pairwise_table_html(stats: pd.DataFrame, caption: str, alpha: float) -> str:
@@ -238,7 +220,7 @@ def num_behaviours_html(table: pd.DataFrame, drawn_seed: int) -> str:
         for r in table.to_dict("records"))
     caption = (f"{_CAPTIONS['numBehaviours']} Count: the single run drawn in the map figures (seed {drawn_seed}); "
                "median over all runs of each treatment.")
-    return _html_doc(TABLES["numBehaviours"],
+    return page(TABLES["numBehaviours"],
                      f"<table><caption>{caption}</caption><thead>{head}</thead><tbody>{body}</tbody></table>")
 
 
@@ -332,7 +314,7 @@ def paper_comparison_html(table: pd.DataFrame, context: str = "") -> str:
                f"Tables 2, 4 and 5, beside ours. {html.escape(context)} "
                "A pair agrees when the direction (&lt;, &gt;, =) and the significance are the same; the p-values "
                "themselves depend on the number of runs. " + html.escape(_comparison_summary(table)))
-    return _html_doc(TABLES["paper_comparison"],
+    return page(TABLES["paper_comparison"],
                      f"<p>{html.escape(_comparison_summary(table))}</p>"
                      f"<table><caption>{caption}</caption><thead>{head}</thead><tbody>{''.join(body)}</tbody></table>")
 
@@ -381,7 +363,7 @@ def pairwise_tests_html(stats: dict[str, pd.DataFrame], omnibus: pd.DataFrame, a
             for r in omnibus.to_dict("records"))
         parts.append("<table><thead><tr><th>metric</th><th>treatments</th><th>n</th><th>H</th><th>p</th>"
                      f"<th>sig.</th></tr></thead><tbody>{rows}</tbody></table>")
-    return _html_doc(TABLES["pairwise_tests"], "\n".join(parts))
+    return page(TABLES["pairwise_tests"], "\n".join(parts))
 
 
 # --------------------------------------------------------------------------------------------------------

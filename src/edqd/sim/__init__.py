@@ -5,7 +5,9 @@ Public API:
     Swarm, SimState           the arena's state and the stepping functions evolution drives
     PlacementError            raised when robots or tokens find no free place
     HIT_NONE, HIT_TOKEN0, HIT_TOKEN1, HIT_ROBOT, HIT_WALL    what a ray reports
-    snapshot                  a PNG/PDF picture of the arena (imported on first use: matplotlib is slow to load)
+
+Pictures of the arena and animations are ``edqd.viz``'s: the simulator draws nothing and imports no
+plotting library.
 """
 
 from edqd.sim._config import ConfigError, SimConfig
@@ -26,14 +28,4 @@ __all__ = [
     "HIT_TOKEN1",
     "HIT_ROBOT",
     "HIT_WALL",
-    # pictures
-    "snapshot",
 ]
-
-
-def __getattr__(name: str) -> object:
-    if name == "snapshot":
-        from edqd.sim._snapshot import snapshot
-
-        return snapshot
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,22 +1,26 @@
 """An animation of the arena: robots moving and collecting tokens, coloured by their current behaviour.
 
-The picture is the snapshot's (``edqd.sim._snapshot``): the same arena axes, token layers and robot
+The picture is the snapshot's (``edqd.viz.arena``): the same arena axes, token layers and robot
 layer, created once and updated in place every frame; only what moves is redrawn (blitting). Each
-robot is coloured by the MAP-Elites cell of the behaviour it has expressed so far in this lifetime:
-hue from the token-ratio bin (red for a robot that collected only red tokens, through magenta, blue
-and cyan to green for only green ones), lightness from the distance bin (light: stayed near its
-start, dark: went far). A key beside the arena shows the colours of all cells and marks the cells
+robot is coloured by the MAP-Elites cell of the behaviour it has expressed so far in this lifetime
+(the colour key of ``edqd.viz.colours``). A key beside the arena shows the colours of all cells and marks the cells
 the active robots occupy now.
 
 Written as an animated GIF with Pillow (always available) or as an MP4 when matplotlib finds ffmpeg.
 Only ``matplotlib.figure.Figure`` with the Agg canvas is used, so no pyplot state is created or changed.
+
+:func:`animate` draws any swarm; :func:`animate_run` draws one lifetime of a run (``edqd animate``): the
+run (an ``edqd.run.Run``) is brought to a generation by running it or from a checkpoint the run driver
+wrote, and the animated lifetime is the next one, boundary included, so its robots carry the genomes
+evolution just selected; each frame colours a robot by the cell of the behaviour it has expressed so
+far in that lifetime (``Evolution.behaviours`` on the current tokens, maximum distance and the
+lifetime's start), the cell it would be inserted into if the lifetime ended now.
 """
 
 from __future__ import annotations
 
-import colorsys
 import contextlib
-import functools
+import logging
 import math
 from collections.abc import Callable
 from io import BytesIO
@@ -31,8 +35,11 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from edqd._io import atomic_write_bytes
-from edqd.sim._config import SimConfig
-from edqd.sim._snapshot import (
+from edqd.config import RunConfig
+from edqd.evo import Evolution
+from edqd.run import Run, load_state
+from edqd.sim import SimConfig, Swarm
+from edqd.viz.arena import (
     _FLOOR,
     _INACTIVE,
     _INACTIVE_EDGE,
@@ -45,78 +52,25 @@ from edqd.sim._snapshot import (
     legend_mark,
     line_scale,
 )
-from edqd.sim._world import Swarm
+from edqd.viz.colours import (
+    N_BINS,
+    RATIO_LIGHTNESS,
+    cell_colours,
+    colour_of_cells,
+    colour_of_ratio,
+    hls_to_rgb,
+    ratio_hue,
+)
 
-N_BINS = 15  # bins per behaviour feature (evo.n_bins of the paper)
+log = logging.getLogger("edqd.animate")
+
 _SUFFIXES = (".gif", ".mp4")
-# the colour key (HLS): hue of ratio 0 (only red tokens) and of ratio 1 (only green), going the long way
-# round through magenta, blue (ratio 0.5, and no token yet) and cyan, so mixed collectors differ from both
-_HUE_RED, _HUE_GREEN = 360.0, 120.0
-_LIGHT_NEAR, _LIGHT_FAR = 0.80, 0.22  # lightness of distance bin 0 (stayed near its start) and of the last
-_SATURATION = 0.78
-_RATIO_LIGHTNESS = 0.50  # lightness when robots are coloured by token ratio only
 # the figure (inches): the arena square on the left, the key and the counters on the right
 _FIG_W, _ARENA, _MARGIN, _TITLE = 8.8, 6.5, 0.1, 0.34  # 880 x 704 px at 100 dpi (670 without title)
 _ROBOT_MIN_PX = 4.0  # robots are drawn with at least this radius in picture pixels (their 2.5 px are tiny)
 _ROBOT_EDGE_A = "#1a1a1a"  # robot outline in the animation
 _TEXT = "#333333"
 _MAX_EXACT = 245  # GIF palette entries kept for exact colours (the fixed ones, the key); 10 are fitted
-
-
-# ---------------------------------------------------------------------- the colours of the cells
-def _hls_to_rgb(hue: np.ndarray, lightness: np.ndarray) -> np.ndarray:
-    """(..., 3) sRGB in [0, 1] of hues in degrees and lightnesses in [0, 1] at the key's saturation."""
-    hue, lightness = np.broadcast_arrays(np.asarray(hue, float), np.asarray(lightness, float))
-    rgb = [colorsys.hls_to_rgb((h / 360.0) % 1.0, li, _SATURATION)
-           for h, li in zip(hue.flat, lightness.flat, strict=True)]
-    return np.array(rgb, dtype=float).reshape(*hue.shape, 3)
-
-
-def _ratio_hue(ratio: np.ndarray) -> np.ndarray:
-    return _HUE_RED + (_HUE_GREEN - _HUE_RED) * np.asarray(ratio, float)
-
-
-def cell_colours(n_bins: int = N_BINS) -> np.ndarray:
-    """The colour key: ``key[i, j]`` is the RGB (in [0, 1]) of ratio bin ``i`` and distance bin ``j``.
-
-    Every cell has its own colour (hue from the ratio bin, lightness from the distance bin), so a
-    robot's colour names its cell; the same key is drawn beside the arena.
-    """
-    return _key(n_bins).copy()
-
-
-def _key(n_bins: int) -> np.ndarray:
-    """The key, computed once per size (read only)."""
-    if isinstance(n_bins, bool) or not isinstance(n_bins, int) or n_bins < 2:
-        raise ValueError(f"n_bins: got {n_bins!r}, allowed: an integer >= 2")
-    return _key_of(n_bins)
-
-
-@functools.cache
-def _key_of(n_bins: int) -> np.ndarray:
-    t = np.arange(n_bins) / (n_bins - 1)
-    key = _hls_to_rgb(_ratio_hue(t)[:, None], (_LIGHT_NEAR + (_LIGHT_FAR - _LIGHT_NEAR) * t)[None, :])
-    key.setflags(write=False)
-    return key
-
-
-def colour_of_cells(cells: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
-    """(N, 3) RGB of cells given as (N, 2) integer (ratio bin, distance bin) rows; see :func:`cell_colours`."""
-    key = _key(n_bins)
-    cells = np.asarray(cells)
-    if cells.ndim != 2 or cells.shape[1] != 2 or not np.issubdtype(cells.dtype, np.integer):
-        raise ValueError(f"cells must be an (N, 2) integer array, got shape {cells.shape} of {cells.dtype}")
-    if len(cells) and (cells.min() < 0 or cells.max() >= n_bins):
-        raise ValueError(f"cells must lie in [0, {n_bins - 1}], got {cells.min()}..{cells.max()}")
-    return key[cells[:, 0], cells[:, 1]]
-
-
-def colour_of_ratio(tokens: np.ndarray, ratio_when_no_tokens: float = 0.5) -> np.ndarray:
-    """(N, 3) RGB of each robot's token ratio n0 / (n0 + n1) alone (no tokens: ``ratio_when_no_tokens``)."""
-    tokens = np.asarray(tokens)
-    total = tokens.sum(axis=1)
-    ratio = np.where(total > 0, tokens[:, 0] / np.maximum(total, 1), ratio_when_no_tokens)
-    return _hls_to_rgb(_ratio_hue(ratio), _RATIO_LIGHTNESS)
 
 
 def frame_count(iterations: int, every: int) -> int:
@@ -185,7 +139,7 @@ class _Mp4Writer(animation.FFMpegWriter):
 def check_path(path: str | Path) -> Path:
     """``path`` as a Path if :func:`animate` can write it (.gif; .mp4 when ffmpeg is found), else ValueError.
 
-    Callers that simulate first (``edqd.animate_run``) check before spending the time.
+    Callers that simulate first (:func:`animate_run`) check before spending the time.
     """
     path = Path(path)
     suffix = path.suffix.lower()
@@ -346,7 +300,7 @@ class _Frame:
         y += 0.32
         nb, names = self.n_bins, c.group_names
         if self.cell_of is None:
-            key = _hls_to_rgb(_ratio_hue(np.linspace(0, 1, 101)), _RATIO_LIGHTNESS)
+            key = hls_to_rgb(ratio_hue(np.linspace(0, 1, 101)), RATIO_LIGHTNESS)
             kax = fig.add_axes(self._rect(kx, y, ks, 0.3))
             kax.imshow(key[None, :, :], extent=(0, 1, 0, 1), aspect="auto", interpolation="nearest")
             kax.set_yticks([])
@@ -425,4 +379,80 @@ class _Frame:
         self.info.set_text("\n".join(lines))
 
 
-__all__ = ["animate", "check_path", "cell_colours", "colour_of_cells", "colour_of_ratio", "frame_count", "N_BINS"]
+# ---------------------------------------------------------------------- one lifetime of a run
+def behaviour_cells(evolution: Evolution) -> Callable[[Swarm], np.ndarray]:
+    """``cell_of`` for ``animate``: every robot's cell of its behaviour so far in this lifetime.
+
+    The same descriptor the boundary inserts (``Evolution.behaviours``): tokens, maximum distance and
+    the distance normaliser from the current (end) position or the lifetime's start, as configured.
+    """
+
+    def cell_of(swarm: Swarm) -> np.ndarray:
+        st = swarm.state
+        return evolution.behaviours(st.tokens, st.fitness, st.max_dist, st.active, swarm.robot_pos, st.start).cell
+
+    return cell_of
+
+
+def start_lifetime(r: Run) -> int:
+    """Begin the run's next lifetime (``Run.start_generation``); return the iterations left in it."""
+    return r.start_generation()
+
+
+def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, *, generations: int | None = None,
+                state: Path | str | None = None, every: int = 4, fps: float = 20, dpi: int = 100,
+                title: str | None = None) -> Path:
+    """Animate the lifetime after ``generations`` generations of a run (treatment, seed) into ``path``.
+
+    Args:
+        config: the run's configuration.
+        treatment: EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps.
+        seed: the run's seed.
+        path: .gif, or .mp4 where ffmpeg is found.
+        generations: generations run before the animated lifetime (0: the first lifetime). Default:
+            ``config.generations``, or the checkpoint's generation when ``state`` is given; with a
+            state, generations beyond the checkpoint's are run on from it.
+        state: a checkpoint.pkl of ``edqd run`` (same config, treatment and seed) to start from.
+        every, fps, dpi: as :func:`animate`.
+        title: text above the arena; default: treatment, seed, generation and iterations.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: bad treatment, seed, generations, path or animation settings, or a checkpoint of
+            another run (all before any simulation). RunFileError: an unreadable checkpoint.
+    """
+    path = check_path(path)
+    for name, v, lo in (("every", every, 1), ("dpi", dpi, 10)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+            raise ValueError(f"animate: {name}: got {v!r}, allowed: an integer >= {lo}")
+    if isinstance(fps, bool) or not isinstance(fps, int | float) or not fps > 0:
+        raise ValueError(f"animate: fps: got {fps!r}, allowed: a number > 0")
+    if generations is not None and (isinstance(generations, bool) or not isinstance(generations, int)
+                                    or generations < 0):
+        raise ValueError(f"generations: got {generations!r}, allowed: an integer >= 0")
+    r = Run(config, treatment, seed)  # checks treatment and seed
+    if state is not None:
+        load_state(r, state)
+        log.info("loaded %s at generation %d", state, r.generation)
+    target = generations if generations is not None else (r.generation if state is not None else config.generations)
+    if target < r.generation:
+        raise ValueError(f"generations: got {target}, but the checkpoint {state} is already at generation "
+                         f"{r.generation}")
+    if target > r.generation:
+        log.info("running %s seed %d from generation %d to %d", r.treatment.name, r.seed, r.generation, target)
+    while r.generation < target:
+        r.step_generation()
+    g, T = r.generation, config.lifetime
+    first = g * T
+    if title is None:
+        title = (f"{r.treatment.name}, seed {r.seed}: the lifetime of generation {g} "
+                 f"(iterations {first}\u2013{first + T - 1})")
+    left = start_lifetime(r)
+    log.info("animating generation %d: %d iterations, a frame every %d -> %s", g, left, every, path)
+    return animate(r.swarm, path, iterations=left, every=every, fps=fps, cell_of=behaviour_cells(r.evolution),
+                   title=title, dpi=dpi, n_bins=config.evo.n_bins)
+
+
+__all__ = ["animate", "animate_run", "behaviour_cells", "check_path", "frame_count", "start_lifetime"]

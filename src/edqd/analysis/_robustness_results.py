@@ -267,7 +267,7 @@ def summary_paragraph(metrics: pd.DataFrame, stats: pd.DataFrame, settings: Mapp
 # ----------------------------------------------------------------------------------------------- report
 def summary_html(metrics: pd.DataFrame, stats: pd.DataFrame, settings: Mapping[str, object]) -> str:
     """The report's section: hypothesis, design, the generated result paragraph, and a table of medians."""
-    from edqd.analysis._tables import _html_doc
+    from edqd.viz.pages import page
 
     s = settings
     moved = "moves to the other colour" if s["move_to_other"] else "is gone (the other colour keeps its count)"
@@ -302,14 +302,15 @@ def summary_html(metrics: pd.DataFrame, stats: pd.DataFrame, settings: Mapping[s
     table = (f"<table><caption>Medians over runs (runs recovered: share of runs). Per-run values: "
              f"robustness/metrics.csv.</caption><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
     text = html.escape(summary_paragraph(metrics, stats, settings))
-    return _html_doc("Robustness: a token colour vanishes",
+    return page("Robustness: a token colour vanishes",
                      f"<h4>Hypothesis</h4><p>{hyp}</p><h4>Design</h4><p>{design}</p>"
                      f"<h4>Result</h4><p>{text}</p>{table}")
 
 
 def metric_html(stats: pd.DataFrame, metric: str, alpha: float) -> str:
     """One metric's pairwise tables, one per change, in the layout of the paper's tables."""
-    from edqd.analysis._tables import _html_doc, pairwise_table_html
+    from edqd.analysis._tables import pairwise_table_html
+    from edqd.viz.pages import page
 
     label, what, higher = METRICS[metric]
     parts = []
@@ -320,7 +321,7 @@ def metric_html(stats: pd.DataFrame, metric: str, alpha: float) -> str:
         caption = (f"Robustness, {change} tokens vanish: {label} ({what}; {'higher' if higher else 'lower'} "
                    "is better).")
         parts.append(f"<h4>{html.escape(change)} tokens vanish</h4>" + pairwise_table_html(sub, caption, alpha))
-    return _html_doc(f"Robustness: {label}", "".join(parts) or "<p>No comparisons.</p>")
+    return page(f"Robustness: {label}", "".join(parts) or "<p>No comparisons.</p>")
 
 
 # ----------------------------------------------------------------------------------------------- figures
@@ -447,7 +448,8 @@ def write_figures(metrics: pd.DataFrame, curves: pd.DataFrame, treatments: Seque
     """Each figure named by a path's stem, in the path's format (PNG, PDF), written atomically."""
     import matplotlib.pyplot as plt
 
-    from edqd.analysis._figures import FORMATS, STYLE, save_figure
+    from edqd.analysis._figures import FORMATS, STYLE
+    from edqd.viz.figure import save_figure
 
     for p in map(Path, paths):
         if p.stem not in FIGURES or p.suffix.lower() not in FORMATS:

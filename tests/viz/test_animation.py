@@ -1,4 +1,4 @@
-"""The animation of a lifetime (edqd.sim._animate, edqd.animate_run, `edqd animate`): valid files, exact stepping."""
+"""The animation of a lifetime (edqd.viz.animation, `edqd animate`): valid files, exact stepping."""
 
 from __future__ import annotations
 
@@ -11,13 +11,13 @@ from PIL import Image
 
 from edqd import cli
 from edqd._io import RunFileError, save_pickle
-from edqd.animate_run import animate_run, behaviour_cells, start_lifetime
 from edqd.config import RunConfig
 from edqd.evo import EvoConfig
 from edqd.run import Run
 from edqd.sim import SimConfig, Swarm
-from edqd.sim import _animate as A
-from edqd.sim._animate import animate, cell_colours, colour_of_cells, colour_of_ratio, frame_count
+from edqd.viz import animation as A
+from edqd.viz.animation import animate, animate_run, behaviour_cells, frame_count, start_lifetime
+from edqd.viz.colours import cell_colours
 
 CONFIG_YAML = Path(__file__).resolve().parents[2] / "config.yaml"
 TINY = SimConfig(n_robots=10, arena_radius=110.0, robot_init_area=(420, 420, 160, 160), token_counts=(15, 15),
@@ -96,60 +96,6 @@ def test_colouring_by_cell_with_inactive_robots_and_hidden_tokens(tmp_path):
     animate(sw, tmp_path / "c.gif", iterations=6, every=3, cell_of=cell_of, dpi=40)
     assert calls == [0, 3, 6]  # once per frame, on the state drawn
     assert _gif(tmp_path / "c.gif").n_frames == 3
-
-
-# --------------------------------------------------------------------------------------------------
-# the colours
-# --------------------------------------------------------------------------------------------------
-
-
-def test_every_cell_has_its_own_colour_deterministically():
-    key = cell_colours()
-    assert key.shape == (15, 15, 3)
-    assert key.min() >= 0
-    assert key.max() <= 1
-    flat = key.reshape(-1, 3)
-    assert len(np.unique(flat, axis=0)) == 225
-    assert len(np.unique(np.round(flat * 255).astype(int), axis=0)) == 225  # distinct in 8-bit colour too
-    np.testing.assert_array_equal(cell_colours(), key)
-    key[0, 0] = 0.0  # a copy: the key itself is unchanged
-    assert cell_colours()[0, 0].max() > 0
-    cells = np.array([[0, 0], [14, 14], [7, 0], [7, 0], [0, 14], [14, 0]])
-    c = colour_of_cells(cells)
-    np.testing.assert_array_equal(c, colour_of_cells(cells.copy()))
-    np.testing.assert_array_equal(c[2], c[3])  # same cell, same colour
-    assert len(np.unique(c, axis=0)) == 5
-    np.testing.assert_array_equal(c, cell_colours()[cells[:, 0], cells[:, 1]])
-    assert cell_colours(5).shape == (5, 5, 3)
-
-
-def test_hue_follows_the_ratio_and_lightness_the_distance():
-    key = cell_colours()
-    red, green = key[0, 7], key[14, 7]
-    assert red[0] > red[1]
-    assert green[1] > green[0]
-    light = key.mean(axis=2)  # grey level
-    assert np.all(np.diff(light, axis=1) < 0)  # further is darker, for every ratio bin
-
-
-def test_colour_of_ratio_uses_the_token_ratio_and_its_no_token_value():
-    tokens = np.array([[0, 5], [5, 0], [2, 2], [0, 0], [3, 1]])
-    c = colour_of_ratio(tokens)
-    assert c.shape == (5, 3)
-    np.testing.assert_allclose(c[2], c[3])  # no tokens: ratio 0.5, as half of each
-    assert len(np.unique(np.round(c[[0, 1, 2, 4]], 6), axis=0)) == 4
-    assert not np.allclose(colour_of_ratio(tokens, ratio_when_no_tokens=0.0)[3], c[3])
-
-
-def test_bad_cells_are_refused():
-    with pytest.raises(ValueError, match="lie in"):
-        colour_of_cells(np.array([[0, 15]]))
-    with pytest.raises(ValueError, match="lie in"):
-        colour_of_cells(np.array([[-1, 0]]))
-    with pytest.raises(ValueError, match="integer"):
-        colour_of_cells(np.array([[0.5, 1.0]]))
-    with pytest.raises(ValueError, match="n_bins"):
-        cell_colours(1)
 
 
 def test_robots_in_the_picture_take_the_colour_of_their_cell(tmp_path):
@@ -293,19 +239,6 @@ def _check_svg_holds(svg: Path, gif: Path) -> None:
     prefix = "data:image/gif;base64,"
     assert image.get("href").startswith(prefix)
     assert base64.b64decode(image.get("href")[len(prefix):]) == gif.read_bytes()
-
-
-def test_gif_svg_refuses_what_is_not_a_gif(tmp_path):
-    from edqd.animate_run import gif_svg
-
-    png = tmp_path / "a.png"
-    Image.new("RGB", (3, 2)).save(png)
-    with pytest.raises(ValueError, match="needs a .gif"):
-        gif_svg(png)
-    fake = tmp_path / "b.gif"
-    fake.write_bytes(png.read_bytes())
-    with pytest.raises(ValueError, match="needs a .gif"):
-        gif_svg(fake)
 
 
 @pytest.mark.parametrize(("extra", "match"), [

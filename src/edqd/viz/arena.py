@@ -5,7 +5,7 @@ turning clockwise on screen. Only ``matplotlib.figure.Figure`` with the Agg canv
 pyplot state is created or changed.
 
 The drawing pieces (the arena axes, token and robot layers) are shared with the animation
-(``edqd.sim._animate``), which updates the same artists frame by frame instead of redrawing.
+(``edqd.viz.animation``), which updates the same artists frame by frame instead of redrawing.
 """
 
 from __future__ import annotations
@@ -21,9 +21,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 
-from edqd.sim import _kernels as K
-from edqd.sim._config import SimConfig
-from edqd.sim._world import Swarm
+from edqd.sim import HIT_NONE, HIT_ROBOT, HIT_TOKEN0, HIT_TOKEN1, HIT_WALL, SimConfig, Swarm
+from edqd.viz.figure import save_figure
 
 _FORMATS = (".png", ".pdf", ".svg")
 _WALL = "#3b3b40"
@@ -35,11 +34,11 @@ _INACTIVE_EDGE = "#606060"
 _TOKEN = ("#1f9e3a", "#d62728")  # group 0 is displayed green, group 1 red (authors-code §1, Q22)
 _TOKEN_EDGE = "#202020"
 _RAY = {  # what the ray hit (kernels.HIT_*): colour
-    K.HIT_NONE: "#b9b9b9",
-    K.HIT_TOKEN0: _TOKEN[0],
-    K.HIT_TOKEN1: _TOKEN[1],
-    K.HIT_ROBOT: "#7b2fbf",
-    K.HIT_WALL: "#ff8c00",
+    HIT_NONE: "#b9b9b9",
+    HIT_TOKEN0: _TOKEN[0],
+    HIT_TOKEN1: _TOKEN[1],
+    HIT_ROBOT: "#7b2fbf",
+    HIT_WALL: "#ff8c00",
 }
 
 
@@ -238,7 +237,7 @@ def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str |
         seg = np.stack([org, end], axis=2).reshape(-1, 2, 2)
         hit = st.stype[idx].reshape(-1)
         cols = np.array([_RAY[int(k)] for k in hit], dtype=object)
-        miss = hit == K.HIT_NONE
+        miss = hit == HIT_NONE
         if miss.any():
             ax.add_collection(LineCollection(seg[miss], colors=list(cols[miss]), linewidths=0.6 * lw, alpha=0.7,
                                              zorder=3))
@@ -260,8 +259,8 @@ def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str |
                legend_mark(_TOKEN[0], f"{names[0]} token (group 0)"),
                legend_mark(_TOKEN[1], f"{names[1]} token (group 1)")]
     if rays:
-        labels = {K.HIT_NONE: "ray: nothing", K.HIT_TOKEN0: f"ray: {names[0]} token",
-                  K.HIT_TOKEN1: f"ray: {names[1]} token", K.HIT_ROBOT: "ray: robot", K.HIT_WALL: "ray: wall"}
+        labels = {HIT_NONE: "ray: nothing", HIT_TOKEN0: f"ray: {names[0]} token",
+                  HIT_TOKEN1: f"ray: {names[1]} token", HIT_ROBOT: "ray: robot", HIT_WALL: "ray: wall"}
         handles += [Line2D([], [], color=_RAY[k], linewidth=1.6, label=lab) for k, lab in labels.items()]
     fig.legend(handles=handles, loc="lower right", bbox_to_anchor=(0.995, 0.004), ncol=3 if rays else 2,
                fontsize=7, frameon=False, handlelength=1.6, columnspacing=1.2, borderaxespad=0.2)
@@ -273,6 +272,5 @@ def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str |
         info += f"\nview: x {x0:.0f}..{x1:.0f}, y {y0:.0f}..{y1:.0f} px"
     fig.text(0.01, 0.012, info, va="bottom", ha="left", fontsize=7.5, linespacing=1.5)
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    save_figure(fig, path, dpi)
     return path

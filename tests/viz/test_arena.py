@@ -1,4 +1,4 @@
-"""Pictures of the arena (edqd.sim.snapshot): valid files of the expected size, in every mode."""
+"""Pictures of the arena (edqd.viz.arena.snapshot): valid files of the expected size, in every mode."""
 
 from __future__ import annotations
 
@@ -6,7 +6,8 @@ import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
-from edqd.sim import SimConfig, Swarm, snapshot
+from edqd.sim import SimConfig, Swarm
+from edqd.viz.arena import snapshot
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
