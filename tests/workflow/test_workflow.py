@@ -283,7 +283,7 @@ def test_nothing_reruns_after_a_touch(smoke):
     ("analysis/_metrics.py", PAPER_ANALYSIS),
     ("analysis/_robustness_results.py", ROBUSTNESS_ANALYSIS),
     ("robustness.py", {"robustness": 20, **ROBUSTNESS_ANALYSIS}),
-    ("animate_run.py", {"animate": 2, "all": 1}),
+    ("viz/animation.py", {"animate": 2, "all": 1}),
     ("sim/_kernels.py", {k: v for k, v in jobs(10).items() if k != "config_report"}),
     ("evo/_archive.py", {k: v for k, v in jobs(10).items() if k != "config_report"}),
     ("cli.py", {k: v for k, v in ANALYSIS.items() if k != "animate"}),
