@@ -159,11 +159,33 @@ ANALYSIS_COMMON = ["analysis/__init__.py", "analysis/_names.py", "cli.py", "_io.
 # What each step runs, under src/edqd (a folder: every .py file in it).
 STAGE_SOURCES = {
     "simulate": ["sim", "evo", "run.py", "record.py", "_rng.py", "config.py", "_io.py"],
-    "optimum": ["analysis/_metrics.py", "analysis/_aggregate.py", "record.py", *ANALYSIS_COMMON],
-    "metrics": ["analysis/_metrics.py", "analysis/_aggregate.py", "record.py", *ANALYSIS_COMMON],
+    "optimum": [
+        "analysis/_metrics.py",
+        "analysis/_aggregate.py",
+        "record.py",
+        *ANALYSIS_COMMON,
+    ],
+    "metrics": [
+        "analysis/_metrics.py",
+        "analysis/_aggregate.py",
+        "record.py",
+        *ANALYSIS_COMMON,
+    ],
     "stats": ["analysis/_stats.py", "analysis/_aggregate.py", *ANALYSIS_COMMON],
-    "tables": ["analysis/_tables.py", "analysis/_paper.py", "viz/__init__.py", "viz/pages.py", *ANALYSIS_COMMON],
-    "figures": ["analysis/_figures.py", "record.py", "viz/__init__.py", "viz/figure.py", *ANALYSIS_COMMON],
+    "tables": [
+        "analysis/_tables.py",
+        "analysis/_paper.py",
+        "viz/__init__.py",
+        "viz/pages.py",
+        *ANALYSIS_COMMON,
+    ],
+    "figures": [
+        "analysis/_figures.py",
+        "record.py",
+        "viz/__init__.py",
+        "viz/figure.py",
+        *ANALYSIS_COMMON,
+    ],
     "report": ["cli.py", "_io.py", "viz/__init__.py", "viz/pages.py"],
     "robustness": [
         "robustness.py",

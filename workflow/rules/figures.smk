@@ -6,7 +6,11 @@ rule figures:
         metrics="results/metrics/runs.csv",
         history="results/metrics/n_occ_history.csv",
         maps="results/metrics/maps.npz",
-        runs=expand("results/runs/{treatment}/{seed}/run.npz", treatment=TREATMENTS, seed=range(config["seeds"])),
+        runs=expand(
+            "results/runs/{treatment}/{seed}/run.npz",
+            treatment=TREATMENTS,
+            seed=range(config["seeds"]),
+        ),
     output:
         n_occ_violin=report(
             "results/figures/n_occ_violin.png",
