@@ -114,7 +114,8 @@ def test_what_the_review_found_each_file_belongs_to_exactly_its_steps():
     def steps_of(rel: str) -> set[str]:
         return {step for step, fs in files.items() if rel in fs}
 
-    assert steps_of("sim/_animate.py") == {"animate"}
+    assert steps_of("viz/animation.py") == {"animate"}
+    assert steps_of("viz/colours.py") == {"animate"}  # the GIF palette
     for rel in ("_validate.py", "__init__.py", "cli.py", "_io.py"):
         assert steps_of(rel) == set(STEPS), rel
     assert steps_of("progress.py") == set()

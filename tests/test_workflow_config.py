@@ -81,22 +81,14 @@ def test_each_step_reads_only_its_settings():
     assert wf.stats_settings(c) == {"treatments": c["treatments"], "alpha": 0.05}
     assert wf.tables_settings(c) == {"treatments": c["treatments"], "alpha": 0.05, "drawn_seed": 0}
     assert wf.figures_settings(c) == {"treatments": c["treatments"], "drawn_seed": 0, "smoothing_span": 0.05,
-                                      "dpi": 200, "bin_scale": 14.5}
+                                      "dpi": 200}  # the map geometry: the runs'
+
     assert wf.robustness_figures_settings(c) == {"treatments": c["treatments"], "dpi": 200}
     assert wf.robustness_analysis_settings(c)["generations"] == 8
     a = wf.ablation_settings(r)
     assert a["paper_reading"]["evo"]["bin_scale"] == 15.0
     assert a["authors_reading"]["evo"]["bin_scale"] == 14.5
     assert set(a["paper_reading"]) == {"sim", "evo"}
-
-
-def test_the_bins_scale_of_the_figures_is_evo_s_default_when_the_config_leaves_it_out():
-    from edqd.evo import BIN_SCALE_AUTHORS, EvoConfig
-
-    r = wf.resolve(_config(preset="smoke"), {"preset": "smoke"}, _validate)
-    cfg = copy.deepcopy(r.config)
-    del cfg["evo"]["bin_scale"]
-    assert wf.figures_settings(cfg)["bin_scale"] == EvoConfig().bin_scale == BIN_SCALE_AUTHORS == 14.5
 
 
 def test_a_settings_file_is_named_by_its_content(tmp_path):

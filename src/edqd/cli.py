@@ -88,7 +88,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
     from edqd.config import RunConfig
-    from edqd.sim import Swarm, snapshot
+    from edqd.sim import Swarm
+    from edqd.viz.arena import snapshot
 
     cfg = RunConfig.from_dict(_read_config(args))
     sw = Swarm(cfg.sim, args.seed)
@@ -100,8 +101,8 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 
 
 def cmd_animate(args: argparse.Namespace) -> int:
-    from edqd.animate_run import animate_run
     from edqd.config import RunConfig
+    from edqd.viz.animation import animate_run
 
     if args.svg is not None and args.out.suffix.lower() != ".gif":
         raise ConfigFileError(f"--svg: needs --out to be a .gif, got {args.out.name}")
@@ -110,7 +111,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
                        every=args.every, fps=args.fps, dpi=args.dpi)
     if args.svg is not None:
         from edqd._io import atomic_write_bytes
-        from edqd.animate_run import gif_svg
+        from edqd.viz.pages import gif_svg
 
         atomic_write_bytes(args.svg, gif_svg(path).encode())
     print(path)
@@ -186,15 +187,16 @@ def cmd_optimum(args: argparse.Namespace) -> int:
     import numpy as np
 
     from edqd._io import save_npz
-    from edqd.analysis._aggregate import load_run_arrays, optimum_of_runs
+    from edqd.analysis._aggregate import optimum_of_runs
+    from edqd.record import read_run
 
-    runs = [load_run_arrays(p) for p in args.runs]
-    sizes = {d["localmap_fitness"].shape[1:] for d in runs}
+    runs = [read_run(p) for p in args.runs]
+    sizes = {d.localmap_fitness.shape[1:] for d in runs}
     if len(sizes) != 1:
         raise ValueError(f"runs: maps of different sizes {sorted(sizes)}; all runs must share evo.n_bins")
     opt = optimum_of_runs(runs)
     save_npz(args.out, {"fitness": opt, "n_runs": np.array(len(runs)),
-                        "treatments": np.array(sorted({str(d["treatment"]) for d in runs}))})
+                        "treatments": np.array(sorted({d.treatment for d in runs}))})
     logging.getLogger("edqd.analysis").info("optimum over %d runs: %d of %d cells filled -> %s", len(runs),
                                             int((opt != -1).sum()), opt.size, args.out)
     return 0
@@ -263,6 +265,7 @@ def cmd_tables(args: argparse.Namespace) -> int:
 def cmd_figures(args: argparse.Namespace) -> int:
     from edqd._io import load_npz
     from edqd.analysis._figures import FigureData, figure_name, write_figures
+    from edqd.record import map_geometry, read_run
 
     s = _analysis_settings(args)
     for p in args.out:
@@ -272,19 +275,19 @@ def cmd_figures(args: argparse.Namespace) -> int:
         raise ConfigFileError(f"smoothing_span: got {span!r}, allowed: a number in [0, 1]")
     dpi = _dpi(s)
     maps = load_npz(args.maps, ("treatment", "seed", "expressed", "swarm_map"))
+    n_bins, bin_scale = map_geometry([read_run(p) for p in args.runs])  # the runs' bins, not the config's
     data = FigureData(metrics=_read_csv(args.metrics, "metrics"), history=_read_csv(args.history, "history"),
                       maps=maps, treatments=tuple(s["treatments"]), drawn_seed=s["drawn_seed"],
-                      smoothing_span=float(span), bin_scale=float(s.get("bin_scale", FigureData.bin_scale)))
+                      smoothing_span=float(span), n_bins=n_bins, bin_scale=bin_scale)
     write_figures(data, args.out, dpi=dpi)
     return 0
 
 
 def cmd_config_report(args: argparse.Namespace) -> int:
-    import html
-
     import yaml
 
     from edqd._io import atomic_write_bytes
+    from edqd.viz.pages import config_page
 
     cfg = _read_config(args)
     for p in args.out:
@@ -302,13 +305,7 @@ def cmd_config_report(args: argparse.Namespace) -> int:
         if p.suffix == ".yaml":
             atomic_write_bytes(p, text.encode())
         else:
-            atomic_write_bytes(p, (
-                "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Configuration</title></head>"
-                "<body style=\"font-family: Helvetica, Arial, sans-serif; font-size: 14px\">"
-                "<h3>The configuration of this workflow run</h3><p>config.yaml with the preset "
-                f"<b>{html.escape(str(cfg.get('preset', 'paper')))}</b> and any --config values applied, "
-                "and the schema's defaults filled in (workflow/schemas/config.schema.yaml).</p>"
-                f"<pre style=\"font-size: 12px\">{html.escape(text)}</pre></body></html>\n").encode())
+            atomic_write_bytes(p, config_page(text, str(cfg.get("preset", "paper"))).encode())
     return 0
 
 
@@ -387,7 +384,7 @@ def _robustness_settings(args: argparse.Namespace) -> dict:
 
 def cmd_robustness_analyse(args: argparse.Namespace) -> int:
     from edqd._io import atomic_write_bytes
-    from edqd.analysis._robustness import METRICS, collect, metric_html, robustness_stats, summary_html
+    from edqd.analysis._robustness_results import METRICS, collect, metric_html, robustness_stats, summary_html
 
     s = _robustness_settings(args)
     out = _out_names(args.out, {"metrics": (".csv",), "curves": (".csv",), "stats": (".csv",),
@@ -418,7 +415,7 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
 
 
 def cmd_robustness_figures(args: argparse.Namespace) -> int:
-    from edqd.analysis._robustness import write_figures
+    from edqd.analysis._robustness_results import write_figures
 
     s = _robustness_settings(args)
     metrics = _read_csv(args.metrics, "robustness metrics")
@@ -589,8 +586,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--metrics", required=True, type=Path, help="runs.csv from `edqd metrics`")
     p.add_argument("--history", required=True, type=Path, help="n_occ_history.csv from `edqd metrics`")
     p.add_argument("--maps", required=True, type=Path, help="maps.npz from `edqd metrics`")
+    p.add_argument("--runs", required=True, nargs="+", type=Path,
+                   help="run.npz of every run: the maps' geometry (n_bins, evo.bin_scale) is theirs")
     p.add_argument("--config-json", default=None,
-                   help='{"treatments": [...], "drawn_seed": 0, "smoothing_span": 0.05, "dpi": 200, "bin_scale": 14.5}')
+                   help='{"treatments": [...], "drawn_seed": 0, "smoothing_span": 0.05, "dpi": 200}')
     p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="figure files, e.g. n_occ_violin.png")
     p.set_defaults(func=_analysis_step(cmd_figures))
 

@@ -23,8 +23,8 @@ from typing import Any
 
 from edqd.analysis._aggregate import PAIRWISE
 from edqd.analysis._figures import FIGURES as _FIGURES
-from edqd.analysis._robustness import FIGURES as _ROBUSTNESS_FIGURES
-from edqd.analysis._robustness import METRICS as _ROBUSTNESS_METRICS
+from edqd.analysis._robustness_results import FIGURES as _ROBUSTNESS_FIGURES
+from edqd.analysis._robustness_results import METRICS as _ROBUSTNESS_METRICS
 from edqd.analysis._tables import TABLES as _TABLES
 from edqd.config import ConfigFileError, RunConfig, apply_preset, deep_merge
 
@@ -39,9 +39,9 @@ PAIRWISE_STATS: list[str] = list(PAIRWISE)
 """The metrics with a pairwise test chain (edqd.analysis._aggregate), one CSV of `edqd stats` each."""
 STATS: list[str] = [*PAIRWISE_STATS, "omnibus"]
 ROBUSTNESS_METRICS: list[str] = list(_ROBUSTNESS_METRICS)
-"""The robustness metrics with a pairwise table (edqd.analysis._robustness), one HTML each."""
+"""The robustness metrics with a pairwise table (edqd.analysis._robustness_results), one HTML each."""
 ROBUSTNESS_FIGURES: list[str] = list(_ROBUSTNESS_FIGURES)
-"""The robustness experiment's figures (edqd.analysis._robustness), each as .png and .pdf."""
+"""The robustness experiment's figures (edqd.analysis._robustness_results), each as .png and .pdf."""
 
 READINGS: tuple[str, ...] = ("authors", "paper")
 """The fidelity ablation's readings of the quirks: the authors' code (sim and evo as configured), the paper's text."""
@@ -171,14 +171,13 @@ def tables_settings(cfg: dict[str, Any]) -> dict[str, Any]:
 
 
 def figures_settings(cfg: dict[str, Any]) -> dict[str, Any]:
-    """What `edqd figures` reads: the drawn run, the smoothing, the resolution and the bins' scale.
+    """What `edqd figures` reads: the drawn run, the smoothing and the resolution.
 
-    The bins' scale is the runs' (RunConfig, whose default is evo's), not a number of its own.
+    The map geometry (bins and their scale) is not among them: the figures read it from the runs they draw.
     """
     a = cfg["analysis"]
     return {"treatments": list(cfg["treatments"]), "drawn_seed": a["drawn_seed"],
-            "smoothing_span": a["smoothing_span"], "dpi": a["dpi"],
-            "bin_scale": RunConfig.from_dict(cfg).evo.bin_scale}
+            "smoothing_span": a["smoothing_span"], "dpi": a["dpi"]}
 
 
 def robustness_analysis_settings(cfg: dict[str, Any]) -> dict[str, Any]:

@@ -356,7 +356,7 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
         expected = counts[f"force {' '.join(importers[rel])}"] if importers[rel] else {}
         assert counts[f"edit {rel}"] == expected, rel
     # what the review found (the hand-kept lists had these wrong), said here without edqd.stages
-    assert counts["edit sim/_animate.py"] == {"animate": 2, "all": 1}
+    assert counts["edit viz/animation.py"] == {"animate": 2, "all": 1}
     for rel in ("_validate.py", "__init__.py", "cli.py"):
         assert counts[f"edit {rel}"] == jobs(10), rel
     assert counts["edit progress.py"] == {}

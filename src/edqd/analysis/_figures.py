@@ -35,6 +35,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from edqd.analysis._metrics import EMPTY  # noqa: E402
 from edqd.analysis._names import is_edqd  # noqa: E402
 from edqd.evo import BIN_SCALE_AUTHORS  # noqa: E402
+from edqd.viz.figure import save_figure  # noqa: E402
 
 log = logging.getLogger("edqd.analysis")
 logging.getLogger("fontTools").setLevel(logging.WARNING)  # its PDF font subsetting logs every glyph at INFO
@@ -102,7 +103,8 @@ class FigureData:
         treatments: treatments to show, in order.
         drawn_seed: the seed of the single run drawn in the map figures and Fig. 5 (b).
         smoothing_span: fraction of the generations in the centred rolling mean of Fig. 5.
-        bin_scale: the features' scale (evo.bin_scale, 14.5 or 15), for the bin edges.
+        n_bins, bin_scale: the maps' geometry, the runs' own (``edqd.record.map_geometry`` of the runs drawn):
+            bins per feature and the features' scale (evo.bin_scale, 14.5 or 15), for the bin edges.
     """
 
     metrics: pd.DataFrame
@@ -111,6 +113,7 @@ class FigureData:
     treatments: tuple[str, ...]
     drawn_seed: int
     smoothing_span: float = 0.05
+    n_bins: int = 15
     bin_scale: float = BIN_SCALE_AUTHORS
 
     @property
@@ -183,13 +186,14 @@ def _map_axes(ax, n_bins: int, bin_scale: float) -> np.ndarray:
     return edges
 
 
-def _draw_map(ax, m: np.ndarray | None, bin_scale: float, *, cmap, norm) -> object:
+def _draw_map(ax, m: np.ndarray | None, n_bins: int, bin_scale: float, *, cmap, norm) -> object:
     """A (n_bins, n_bins) map, cell (i, j) at (token ratio bin i, distance bin j); empty cells white."""
     if m is None:
-        _map_axes(ax, 15, bin_scale)
+        _map_axes(ax, n_bins, bin_scale)
         ax.text(0.5, 0.5, "no run", ha="center", va="center", color="0.5")
         return None
-    n_bins = m.shape[0]
+    if m.shape != (n_bins, n_bins):
+        raise ValueError(f"maps: a map of shape {m.shape}, the runs' maps have {n_bins} x {n_bins} bins")
     edges = _map_axes(ax, n_bins, bin_scale)
     data = np.ma.masked_equal(np.asarray(m, dtype=np.float64).T, EMPTY)  # rows: distance (y), columns: ratio (x)
     mesh = ax.pcolormesh(edges, edges, data, cmap=cmap, norm=norm, edgecolors="0.88", linewidth=0.25)
@@ -246,7 +250,7 @@ def _map_row(data: FigureData, treatments: Sequence[str], key: str, *, fitness: 
     for k, (ax, t, m) in enumerate(zip(axes[0], treatments, maps, strict=False)):
         cmap = plt.get_cmap(FITNESS_CMAP) if fitness else ListedColormap([colour(t)])
         shown = m if (fitness or m is None) else np.where(m != EMPTY, 1.0, EMPTY)
-        mesh = _draw_map(ax, shown, data.bin_scale, cmap=cmap, norm=norm) or mesh
+        mesh = _draw_map(ax, shown, data.n_bins, data.bin_scale, cmap=cmap, norm=norm) or mesh
         ax.set_title(title(t, m), color=colour(t) if not fitness else "black")
         ax.set_xlabel(LABELS["ratio"])
         if k == 0:
@@ -389,21 +393,10 @@ def figure_name(path: Path | str) -> tuple[str, str]:
     return p.stem, p.suffix.lower()
 
 
-def save_figure(fig: Figure, path: Path, dpi: int) -> None:
-    """Save under a temporary name, then rename: a killed job leaves no finished-looking file. PDFs carry
-    no creation date and PNGs no software tag, so the same data give the same bytes."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    meta = {"CreationDate": None} if path.suffix.lower() == ".pdf" else {"Software": None}
-    fig.savefig(tmp, dpi=dpi, metadata=meta)
-    tmp.replace(path)
-
-
 def write_figures(data: FigureData, paths: Sequence[Path | str], dpi: int = 200) -> None:
     """Draw each figure named in ``paths`` once and save it in every format asked for.
 
-    Files are written to a temporary name and renamed, so a killed job leaves no finished-looking file.
-    PDFs carry no creation date, so the same data give the same bytes.
+    Each file is written by :func:`edqd.viz.figure.save_figure` (atomically; the same data, the same bytes).
     """
     wanted: dict[str, list[Path]] = {}
     for p in paths:
