@@ -310,6 +310,10 @@ def test_run_npz_holds_every_documented_key_with_its_shape(reference, name):
               "generations": (), "config_json": ()}
     assert {k: z[k].shape for k in RUN_KEYS} == shapes
     assert z["active"].dtype == bool
+    # positions in double, as the authors keep them (authors-code §10.3); the cells are binned from them
+    assert {k: z[k].dtype for k in ("localmap_position", "swarm_map_position", "behaviour_position")} == {
+        "localmap_position": np.float64, "swarm_map_position": np.float64, "behaviour_position": np.float64}
+    np.testing.assert_array_equal(z["behaviour_cell"], np.floor(z["behaviour_position"]))
     assert np.issubdtype(z["behaviour_cell"].dtype, np.integer)
     assert z["behaviour_cell"].min() >= 0
     assert z["behaviour_cell"].max() < B
@@ -419,3 +423,7 @@ def test_compact_maps_round_trip_exactly_and_store_shared_entries_once(name):
     if name == "EDQD-M3":  # the LocalMaps hold copies of each other's elites
         c = _compact(r.evolution.maps)
         assert len(c["entries"]) < len(c["index"])
+        # a checkpoint of the float32-position layout (two 32-bit words fewer per entry) is refused, not misread
+        old = {**c, "entries": np.delete(c["entries"], [1, 3], axis=1)}
+        with pytest.raises(ValueError, match="stored positions in float32"):
+            _uncompact(LocalMaps.empty(r.evolution.maps.n_robots, r.evolution.maps.n_weights), old)

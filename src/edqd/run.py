@@ -185,8 +185,9 @@ def _compact(maps: LocalMaps) -> dict[str, np.ndarray]:
     """A LocalMaps with each distinct entry of its filled cells stored once (empty cells: defaults).
 
     Map entries spread by copying: in EDQD-M3 after 150 generations 44,800 filled cells hold 230
-    distinct entries. Each filled cell's fields other than fitness (all 4-byte values) form one row;
-    the distinct rows are kept with an index per filled cell, exactly (bit patterns, not values).
+    distinct entries. Each filled cell's fields other than fitness, as 32-bit words (the float64
+    position is two words per coordinate), form one row; the distinct rows are kept with an index per
+    filled cell, exactly (bit patterns, not values).
     """
     filled = maps.fitness != EMPTY
     n = int(filled.sum())
@@ -204,15 +205,19 @@ def _compact(maps: LocalMaps) -> dict[str, np.ndarray]:
 
 
 def _uncompact(maps: LocalMaps, d: dict[str, np.ndarray]) -> None:
+    """Fill ``maps`` from :func:`_compact` output; ValueError if its rows are not this layout's width."""
+    fields = [(name, arr) for name, arr in maps.as_dict().items() if name != "fitness"]
+    words = [int(np.prod(arr.shape[3:], dtype=np.int64)) * arr.itemsize // 4 for _, arr in fields]
+    if d["entries"].shape[1] != sum(words):
+        raise ValueError(f"a checkpoint's map entries have {d['entries'].shape[1]} 32-bit words, this version's "
+                         f"{sum(words)} (a checkpoint of an edqd that stored positions in float32?): remove it to "
+                         f"run again from generation 0")
     filled = d["fitness"] != EMPTY
     maps.fitness[...] = d["fitness"]
     rows = d["entries"][d["index"]]
     k = 0
-    for name, arr in maps.as_dict().items():
-        if name == "fitness":
-            continue
-        width = int(np.prod(arr.shape[3:], dtype=np.int64))
-        arr[filled] = rows[:, k:k + width].view(arr.dtype).reshape((-1, *arr.shape[3:]))
+    for (_, arr), width in zip(fields, words, strict=True):
+        arr[filled] = np.ascontiguousarray(rows[:, k:k + width]).view(arr.dtype).reshape((-1, *arr.shape[3:]))
         k += width
 
 

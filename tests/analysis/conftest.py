@@ -30,14 +30,14 @@ def _make_run(treatment: str, seed: int, *, localmaps=None, cells=None, fitness=
     active = np.ones(n, bool) if active is None else np.asarray(active, bool)
     return {
         "localmap_fitness": lm,
-        "localmap_position": np.zeros((n, B, B, 2), np.float32),
+        "localmap_position": np.zeros((n, B, B, 2), np.float64),
         "active": active,
         "behaviour_position": cells.astype(np.float64),
         "behaviour_cell": cells,
         "behaviour_fitness": fitness,
         "behaviour_tokens": np.zeros((n, 2), np.int64),
         "swarm_map_fitness": lm.max(axis=0),
-        "swarm_map_position": np.zeros((B, B, 2), np.float32),
+        "swarm_map_position": np.zeros((B, B, 2), np.float64),
         "swarm_map_genome": np.zeros((B, B, 4), np.float32),
         "swarm_map_sigma": np.zeros((B, B), np.float32),
         "swarm_map_robot": np.full((B, B), -1, np.int32),

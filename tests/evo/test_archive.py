@@ -14,6 +14,7 @@ from edqd.evo import (
     TIE_MISSCALED,
     LocalMaps,
     cell_of,
+    cells_of,
     coverage,
     descriptor_position,
     descriptor_positions,
@@ -28,6 +29,7 @@ from edqd.evo import (
     tiebreak,
     token_ratio,
 )
+from edqd.evo._archive import _c_round
 
 G = 3  # genome length used by the small hand-made maps
 HALF_STEP = 1.0 / 28.0  # the largest mis-scaled distance per dimension: half of 1/14
@@ -82,6 +84,85 @@ def entry_at(maps: LocalMaps, cell: tuple[int, int, int]) -> dict:
 
 
 # --------------------------------------------------------------------------------------------------
+# the authors' arithmetic, emulated in plain Python (authors-code §10.3, §11, §12)
+# --------------------------------------------------------------------------------------------------
+# Independent of edqd.evo: Python floats are the C++ doubles, numpy.float32 scalars its floats. A map
+# is a dict cell -> (fitness, (p0, p1)); the position is never rounded to float32.
+
+
+def spec_position(n0: int, n1: int, d: int, norm: float) -> tuple[float, float]:
+    """(p0, p1) in double: p0 = 14.5 r, p1 = (d / D) x 14.5, p1 < 0 -> 0, p1 > 14 -> 14.5, d = 0 -> 0 (§10)."""
+    r = 0.5
+    if n1 > 0:
+        r = n0 / (n0 + n1)
+    elif n0 > 0:
+        r = 1.0
+    p1 = 0.0
+    if d > 0:
+        p1 = (d / norm) * 14.5
+        if p1 < 0.0:
+            p1 = 0.0
+        if p1 > 14.0:
+            p1 = 14.5
+    return 14.5 * r, p1
+
+
+def spec_cell(p: tuple[float, float]) -> tuple[int, int]:
+    """The C++ integer cast of each double coordinate (§10.3); it truncates, = floor for p >= 0."""
+    assert type(p[0]) is float
+    assert type(p[1]) is float
+    return int(p[0]), int(p[1])
+
+
+def spec_c_round(y: float) -> float:
+    """C round for y >= 0, halves away from zero; y - floor(y) is exact in double, so the half test is too."""
+    k = math.floor(y)
+    return float(k + 1) if y - k >= 0.5 else float(k)
+
+
+def spec_tiebreak(p: tuple[float, float]) -> float:
+    """Σ_d (p_d - round(14 p_d) / 14)^2: rounded value and divisor float32, the rest double (§11, Q3)."""
+    total = 0.0
+    for x in p:
+        q = np.float32(spec_c_round(14.0 * x)) / np.float32(14.0)
+        assert type(q) is np.float32  # a float quotient, as in the C++
+        diff = x - float(q)
+        total += diff * diff
+    return total
+
+
+def spec_insert(cells: dict, f: int, p: tuple[float, float], eps: float = 1.0) -> bool:
+    """§11: store if the cell is empty, f - g > eps, or |f - g| <= eps and tiebreak(p) < tiebreak(q)."""
+    c = spec_cell(p)
+    store = c not in cells
+    if not store:
+        g, q = cells[c]
+        diff = float(f) - float(g)
+        store = diff > eps or (abs(diff) <= eps and spec_tiebreak(p) < spec_tiebreak(q))
+    if store:
+        cells[c] = (f, p)
+    return store
+
+
+def spec_swarm_map(maps: list[dict]) -> dict:
+    """§12: merge every map in ascending order into an empty one; a ranks below b if a.f < b.f, or equal
+    fitness and tiebreak(a) > tiebreak(b)."""
+    out: dict = {}
+    for m in maps:
+        for c, (f, p) in m.items():
+            if c not in out or out[c][0] < f or (out[c][0] == f and spec_tiebreak(out[c][1]) > spec_tiebreak(p)):
+                out[c] = (f, p)
+    return out
+
+
+def as_spec_map(maps: LocalMaps, r: int) -> dict:
+    """Row ``r`` of real maps in the emulation's form: cell -> (fitness, position as Python floats)."""
+    return {(int(i), int(j)): (float(maps.fitness[r, i, j]), (float(maps.position[r, i, j, 0]),
+                                                            float(maps.position[r, i, j, 1])))
+            for i, j in np.argwhere(maps.fitness[r] != EMPTY)}
+
+
+# --------------------------------------------------------------------------------------------------
 # LocalMaps
 # --------------------------------------------------------------------------------------------------
 
@@ -93,7 +174,7 @@ def test_empty_maps_have_sentinel_fitness_and_field_shapes():
     assert maps.position.shape == (4, 15, 15, 2)
     assert maps.genome.shape == (4, 15, 15, 126)
     assert {k: v.dtype for k, v in maps.as_dict().items()} == {
-        "fitness": np.float32, "position": np.float32, "genome": np.float32,
+        "fitness": np.float32, "position": np.float64, "genome": np.float32,
         "sigma": np.float32, "robot": np.int32, "birth": np.int32}
     assert tuple(maps.as_dict()) == FIELDS
 
@@ -113,6 +194,8 @@ def test_localmaps_rejects_wrong_dtype_and_shape():
     maps = LocalMaps.empty(2, G)
     with pytest.raises(TypeError, match="LocalMaps.robot must be a int32"):
         LocalMaps(*maps.arrays()[:4], maps.robot.astype(np.int64), maps.birth)
+    with pytest.raises(TypeError, match="LocalMaps.position must be a float64"):  # double, authors-code §10.3
+        LocalMaps(maps.fitness, maps.position.astype(np.float32), *maps.arrays()[2:])
     with pytest.raises(ValueError, match=r"LocalMaps.sigma must have shape \(2, 15, 15\)"):
         LocalMaps(*maps.arrays()[:3], maps.sigma[:1], maps.robot, maps.birth)
     with pytest.raises(ValueError, match="n_robots must be >= 1"):
@@ -248,8 +331,8 @@ def test_descriptor_positions_match_scalar_and_stay_in_range(rows, scale):
 
 
 def misscaled_reference(p: float) -> float:
-    """One dimension of the authors' tie-break, written with NumPy scalars."""
-    q = np.float32(np.floor(14.0 * np.float64(p) + 0.5)) / np.float32(14.0)
+    """One dimension of the authors' tie-break, written with NumPy scalars (C round: spec_c_round)."""
+    q = np.float32(spec_c_round(14.0 * float(p))) / np.float32(14.0)
     assert q.dtype == np.float32
     return (float(p) - float(q)) ** 2
 
@@ -275,10 +358,10 @@ def test_tiebreak_cell_centre_measures_distance_to_cell_centre():
         tie_mode_code("centre")
 
 
-@given(st.floats(0.0, 14.5, width=32), st.floats(0.0, 14.5, width=32))
+@given(st.floats(0.0, 14.5), st.floats(0.0, 14.5))
 @PROPERTY
 def test_tiebreak_matches_single_precision_reference(p0, p1):
-    assert tiebreak(np.float32(p0), np.float32(p1)) == misscaled_reference(p0) + misscaled_reference(p1)
+    assert tiebreak(p0, p1) == misscaled_reference(p0) + misscaled_reference(p1)
     assert 0.0 <= tiebreak(p0, p1) <= 2 * HALF_STEP**2 * (1 + 1e-4)
 
 
@@ -369,11 +452,14 @@ def test_insert_only_writes_its_own_row_and_cell(how):
     np.testing.assert_array_equal(changed, [[1, 0, 0]])
 
 
-def test_insert_stores_position_as_float32_and_bins_the_stored_value(how):
+def test_insert_stores_and_bins_the_double_position(how):
+    """authors-code §10.3: the position is kept in double and binned from it; float32(7 - 1e-9) would be 7."""
     maps = LocalMaps.empty(1, G)
-    insert_via(how, maps, 0, 1.0, (7.0 - 1e-9, 2.0), genome_of(1.0), 0.1, 0, 0)  # float32(7 - 1e-9) = 7
-    assert maps.fitness[0, 7, 2] == 1.0
-    assert maps.position[0, 7, 2, 0] == 7.0
+    insert_via(how, maps, 0, 1.0, (7.0 - 1e-9, 2.0), genome_of(1.0), 0.1, 0, 0)
+    assert maps.fitness[0, 6, 2] == 1.0
+    assert maps.fitness[0, 7, 2] == EMPTY
+    assert maps.position.dtype == np.float64
+    assert maps.position[0, 6, 2, 0] == 7.0 - 1e-9
 
 
 def test_insert_one_validates_arguments():
@@ -689,3 +775,174 @@ def test_swarm_map_is_the_cellwise_max_of_all_maps(cands):
     assert coverage(sm.fitness[0]) == np.count_nonzero((maps.fitness != EMPTY).any(axis=0))
     best = maps.fitness.max(axis=0)
     assert math.isclose(qd_score(sm.fitness[0]), float(best[best != EMPTY].sum()))
+
+
+# --------------------------------------------------------------------------------------------------
+# positions in double (authors-code §10.3) against the plain-Python emulation of the spec
+# --------------------------------------------------------------------------------------------------
+
+
+def test_issue_15_case_a_double_just_below_a_bin_edge_stays_in_the_lower_cell(how):
+    """n0 = 3, n1 = 4, d = 35, D = 507.5000000000001: p1 = 0.9999999999999998 is bin 0 (float32 rounds it to 1)."""
+    p = descriptor_position(3, 4, 35, 507.5000000000001)
+    assert p == spec_position(3, 4, 35, 507.5000000000001)
+    assert p[1] == 0.9999999999999998
+    assert np.float32(p[1]) == 1.0
+    assert cells_of(np.array([p])).tolist() == [[6, 0]] == [list(spec_cell(p))]
+    maps = LocalMaps.empty(1, G)
+    assert insert_via(how, maps, 0, 3.0, p, genome_of(1.0), 0.1, 0, 800)
+    assert maps.fitness[0, 6, 0] == 3.0
+    assert maps.fitness[0, 6, 1] == EMPTY
+    assert tuple(maps.position[0, 6, 0]) == p
+
+
+def test_issue_15_case_b_the_double_position_decides_a_tie_that_float32_hid(how):
+    """Occupant (8, 20, 700, 700) fitness 28, candidate (9, 20, 700, 700) fitness 29, both cell (4, 14).
+
+    In double the candidate's tie-break is 0 (p = (4.5, 14.5)) and the occupant's 14.5 x 8/28 misses
+    58/14 in float32 by ~7e-8, so the candidate wins; with float32 positions both were 0 and it lost.
+    """
+    old, new = descriptor_position(8, 20, 700, 700.0), descriptor_position(9, 20, 700, 700.0)
+    assert cells_of(np.array([old, new])).tolist() == [[4, 14], [4, 14]]
+    assert tiebreak(*new) == 0.0 < tiebreak(*old) == spec_tiebreak(old)
+    assert tiebreak(np.float32(old[0]), np.float32(old[1])) == 0.0  # what float32 storage gave
+    maps = LocalMaps.empty(1, G)
+    assert insert_via(how, maps, 0, 28.0, old, genome_of(1.0), 0.1, 0, 800)
+    assert insert_via(how, maps, 0, 29.0, new, genome_of(2.0), 0.1, 1, 800)
+    assert maps.fitness[0, 4, 14] == 29.0
+    assert maps.robot[0, 4, 14] == 1
+    cells, cells_f32 = {}, {}
+    assert spec_insert(cells, 28, old)
+    assert spec_insert(cells, 29, new)
+    f32 = [(float(np.float32(p[0])), float(np.float32(p[1]))) for p in (old, new)]
+    assert spec_insert(cells_f32, 28, f32[0])
+    assert not spec_insert(cells_f32, 29, f32[1])  # the decision the float32 positions made
+
+
+def test_c_round_rounds_halves_up_and_just_below_half_down():
+    below = math.nextafter(0.5, 0.0)  # 0.5 - 2^-54: floor(below + 0.5) would give 1
+    assert _c_round(below) == spec_c_round(below) == 0.0
+    assert math.floor(below + 0.5) == 1
+    for k in range(0, 204):
+        for y in (k + 0.5, math.nextafter(k + 0.5, 0.0), float(k)):
+            assert _c_round(y) == spec_c_round(y), y
+        assert spec_c_round(k + 0.5) == k + 1
+        for p in (nudged((k + 0.5) / 14.0, s) for s in range(-3, 4)):
+            assert tiebreak(p, 0.0) == spec_tiebreak((p, 0.0)), p
+
+
+def nudged(x: float, steps: int) -> float:
+    """x moved by ``steps`` ulps (negative: down)."""
+    for _ in range(abs(steps)):
+        x = math.nextafter(x, math.inf if steps > 0 else -math.inf)
+    return x
+
+
+def edge_norm(d: int, target: float, steps: int) -> float:
+    """A normaliser D that puts (d / D) x 14.5 within a few ulps of ``target`` (a bin edge or half-step)."""
+    return nudged(d * 14.5 / target, steps)
+
+
+# the targets near which a coordinate is adversarial: bin edges k and the tie-break's half-steps (m + 0.5) / 14
+EDGES = [float(k) for k in range(1, 15)] + [(m + 0.5) / 14.0 for m in range(203)]
+TOTALS = [29, 58, 87, 203, 406, 812]  # token totals that put 14.5 n0 / (n0 + n1) on, or next to, the same targets
+
+
+def random_descriptors(rng: np.random.Generator, n: int) -> list[tuple[int, int, int, float]]:
+    """``n`` descriptors (n0, n1, d, D) as Python ints and floats: half ordinary, half adversarial."""
+    out = []
+    for _ in range(n):
+        total = int(rng.choice(TOTALS)) if rng.random() < 0.3 else int(rng.integers(0, 40))
+        n0 = int(rng.integers(0, total + 1))
+        n1 = total - n0 if rng.random() < 0.9 else 0
+        d = 0 if rng.random() < 0.05 else int(rng.integers(1, 1000))
+        if d > 0 and rng.random() < 0.5:
+            norm = edge_norm(d, EDGES[int(rng.integers(len(EDGES)))], int(rng.integers(-4, 5)))
+        else:
+            norm = float(rng.uniform(500.0, 1000.0))
+        out.append((n0, n1, d, norm))
+    return out
+
+
+def real_positions(descs: list[tuple[int, int, int, float]]) -> np.ndarray:
+    n0, n1, d, norm = (np.array(col) for col in zip(*descs, strict=True))
+    return descriptor_positions(n0, n1, d, norm)
+
+
+def test_sweep_positions_and_cells_match_the_spec_emulation():
+    descs = random_descriptors(np.random.default_rng(15), 20_000)
+    pos = real_positions(descs)
+    cells = cells_of(pos)
+    float32_moves_a_cell = 0
+    for k, desc in enumerate(descs):
+        p = spec_position(*desc)
+        assert (pos[k, 0], pos[k, 1]) == p, desc  # bit for bit, in double
+        assert tuple(cells[k]) == spec_cell(p), desc
+        f32 = (float(np.float32(p[0])), float(np.float32(p[1])))
+        float32_moves_a_cell += spec_cell(f32) != spec_cell(p)
+    assert float32_moves_a_cell > 100  # the sweep is adversarial enough to see float32 binning
+
+
+@pytest.mark.parametrize("eps", [1.0, 0.0])
+def test_sweep_insert_and_merge_decisions_match_the_spec_emulation(eps):
+    """10,000 inserts into 4 LocalMaps (insert_all, as the boundary does), then the swarm-map, against §11-§12."""
+    rng = np.random.default_rng(150 + int(eps))
+    n_robots, steps = 4, 2_500
+    maps = LocalMaps.empty(n_robots, G)
+    spec = [{} for _ in range(n_robots)]
+    spec_f32 = [{} for _ in range(n_robots)]  # the same emulation fed float32 positions: the old code
+    by_tiebreak = {True: 0, False: 0}
+    differs_from_f32 = 0
+    for step in range(steps):
+        descs = random_descriptors(rng, n_robots)
+        pos = real_positions(descs)
+        fit = rng.integers(0, 7, n_robots)
+        stored = insert_all(maps, fit.astype(float), pos, np.tile(genome_of(step), (n_robots, 1)),
+                            np.full(n_robots, 0.1), np.arange(n_robots), np.full(n_robots, step), eps)
+        for r, desc in enumerate(descs):
+            p = spec_position(*desc)
+            c = spec_cell(p)
+            tie = c in spec[r] and abs(float(fit[r]) - spec[r][c][0]) <= eps
+            expected = spec_insert(spec[r], int(fit[r]), p, eps)
+            assert stored[r] == expected, (step, r, desc)
+            if tie:
+                by_tiebreak[expected] += 1
+            f32 = (float(np.float32(p[0])), float(np.float32(p[1])))
+            differs_from_f32 += spec_insert(spec_f32[r], int(fit[r]), f32, eps) != expected
+    for r in range(n_robots):
+        assert as_spec_map(maps, r) == spec[r]
+    assert as_spec_map(swarm_map(maps), 0) == spec_swarm_map(spec)
+    assert min(by_tiebreak.values()) > 100  # the tie-break decided many inserts, both ways
+    assert differs_from_f32 > 0  # and float32 positions would have decided some differently
+
+
+norms = st.one_of(st.floats(500.0, 1000.0),
+                  st.tuples(st.sampled_from(EDGES), st.integers(-4, 4)))
+
+
+@st.composite
+def descriptor(draw) -> tuple[int, int, int, float]:
+    """(n0, n1, d, D), D either ordinary or a few ulps from putting p1 on a bin edge or tie-break half-step."""
+    total = draw(st.one_of(st.integers(0, 40), st.sampled_from(TOTALS)))
+    n0 = draw(st.integers(0, total))
+    d = draw(st.integers(0, 999))
+    norm = draw(norms)
+    if isinstance(norm, tuple):
+        norm = edge_norm(d, *norm) if d > 0 else 700.0
+    return n0, total - n0, d, norm
+
+
+@given(st.lists(st.tuples(st.integers(0, 2), st.integers(0, 6), descriptor()), max_size=40),
+       st.sampled_from([0.0, 1.0]))
+@PROPERTY
+def test_insert_and_swarm_map_match_the_spec_emulation(cands, eps):
+    maps = LocalMaps.empty(3, G)
+    spec = [{}, {}, {}]
+    for k, (r, f, desc) in enumerate(cands):
+        p0, p1 = descriptor_position(*desc)
+        stored = insert_entry(*maps.arrays(), r, float(f), p0, p1, genome_of(k), 0.1, r, k, eps, TIE_MISSCALED)
+        assert stored == spec_insert(spec[r], f, spec_position(*desc), eps)
+    for r in range(3):
+        assert as_spec_map(maps, r) == spec[r]
+    assert as_spec_map(swarm_map(maps), 0) == spec_swarm_map(spec)
+

@@ -91,7 +91,8 @@ class LocalMaps:
 
     Attributes:
         fitness: (R, B, B) float32, the fitness recorded by the robot that ran the genome.
-        position: (R, B, B, 2) float32, the scaled features (p0, p1) in [0, bin_scale] (authors-code §10.3).
+        position: (R, B, B, 2) float64, the scaled features (p0, p1) in [0, bin_scale], in double as the
+            authors store them (authors-code §10.3): the cell and the tie-break are taken from this double.
         genome: (R, B, B, G) float32.
         sigma: (R, B, B) float32, the mutation step size that travels with the genome (authors-code §14).
         robot: (R, B, B) int32, id of the robot that ran the genome.
@@ -107,7 +108,7 @@ class LocalMaps:
 
     def __post_init__(self) -> None:
         """Check dtypes and that every field shares the leading (R, B, B) axes."""
-        expected = {"fitness": np.float32, "position": np.float32, "genome": np.float32,
+        expected = {"fitness": np.float32, "position": np.float64, "genome": np.float32,
                     "sigma": np.float32, "robot": np.int32, "birth": np.int32}
         for name, dtype in expected.items():
             arr = getattr(self, name)
@@ -142,7 +143,7 @@ class LocalMaps:
         cells = (n_robots, n_bins, n_bins)
         return cls(
             fitness=np.full(cells, EMPTY, dtype=np.float32),
-            position=np.zeros((*cells, 2), dtype=np.float32),
+            position=np.zeros((*cells, 2), dtype=np.float64),
             genome=np.zeros((*cells, n_weights), dtype=np.float32),
             sigma=np.zeros(cells, dtype=np.float32),
             robot=np.full(cells, -1, dtype=np.int32),
@@ -347,12 +348,12 @@ def cell_of(p0: float, p1: float, n_bins: int = N_BINS) -> tuple[int, int]:
 @njit(cache=True)
 def _cells_of(position, n_bins, out):
     for r in range(position.shape[0]):
-        # the cell of the position as stored (float32), as insert_entry computes it
-        out[r, 0], out[r, 1] = cell_of(np.float32(position[r, 0]), np.float32(position[r, 1]), n_bins)
+        # the cell of the double position, as insert_entry computes it (authors-code §10.3)
+        out[r, 0], out[r, 1] = cell_of(position[r, 0], position[r, 1], n_bins)
 
 
 def cells_of(position: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
-    """Batched :func:`cell_of` of (R, 2) positions, rounded to float32 first as stored: (R, 2) int64."""
+    """Batched :func:`cell_of` of (R, 2) float64 positions, as the insert bins them: (R, 2) int64."""
     position = np.asarray(position, dtype=np.float64)
     if position.ndim != 2 or position.shape[1] != 2:
         raise ValueError(f"position must have shape (n_robots, 2), got {position.shape}")
@@ -362,15 +363,28 @@ def cells_of(position: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
 
 
 @njit(cache=True)
+def _c_round(y: float) -> float:
+    """C ``round`` of y >= 0, halves away from zero, exactly (floor(y + 0.5) rounds 0.5 - 2^-54 up to 1).
+
+    y - floor(y) is exact in double for y >= 0, so the half test is exact.
+    """
+    k = math.floor(y)
+    if y - k >= 0.5:
+        return k + 1.0
+    return k + 0.0
+
+
+@njit(cache=True)
 def tiebreak(p0: float, p1: float, mode: int = TIE_MISSCALED, n_bins: int = N_BINS) -> float:
     """Tie-break value of a position; of two entries the smaller one wins (authors-code §11, quirk Q3).
 
     ``TIE_MISSCALED`` (authors): sum over d of (p_d - round(14 p_d) / 14)^2, the sferes2 formula for
     [0, 1] features applied to [0, 14.5]: the distance to the nearest multiple of 1/14, an arbitrary
-    but deterministic rule. C ``round`` is floor(x + 0.5) here (x >= 0), and as in the code the rounded
-    value and the divisor 14 (= n_bins - 1) are single precision, so q = float32(round) / float32(14)
-    is a float32 quotient; 14 p, the difference and the squares are double. No square root (it
-    does not change a comparison).
+    but deterministic rule. C ``round`` (halves away from zero) is :func:`_c_round`. As in the code
+    the rounded value and the divisor 14 (= n_bins - 1) are single precision, so q = float32(round) /
+    float32(14) is a float32 quotient; p is the stored double position, and 14 p, the difference p - q
+    and the squares are double (authors-code §11). This q is the only single precision a position
+    meets. No square root (it does not change a comparison).
 
     ``TIE_CELL_CENTRE`` (paper): squared distance to the centre c_d + 0.5 of the cell c = cell_of(p).
     For the authors' half-width bin 14 that centre is 14.5, where their distance clamp puts p1.
@@ -381,8 +395,8 @@ def tiebreak(p0: float, p1: float, mode: int = TIE_MISSCALED, n_bins: int = N_BI
         d1 = np.float64(p1) - (j + 0.5)
         return d0 * d0 + d1 * d1
     m = np.float64(n_bins - 1)
-    q0 = np.float32(math.floor(m * np.float64(p0) + 0.5)) / np.float32(m)
-    q1 = np.float32(math.floor(m * np.float64(p1) + 0.5)) / np.float32(m)
+    q0 = np.float32(_c_round(m * np.float64(p0))) / np.float32(m)
+    q1 = np.float32(_c_round(m * np.float64(p1))) / np.float32(m)
     d0 = np.float64(p0) - np.float64(q0)
     d1 = np.float64(p1) - np.float64(q1)
     return d0 * d0 + d1 * d1
@@ -403,8 +417,9 @@ def insert_entry(
 
     Arguments are the six field arrays (:data:`FIELDS` order), the row, then the candidate's
     fitness, position (p0, p1), genome (G,), sigma, robot id and birth iteration, then epsilon and
-    the tie-break code. The candidate's fitness and position are first rounded to float32, as they
-    would be stored, and its cell is ``cell_of`` of that stored position. With occupant fitness g it
+    the tie-break code. The candidate's fitness is rounded to float32 as stored (exact: it is a token
+    count); its position stays double, as the authors store it, and its cell is ``cell_of`` of that
+    double (authors-code §10.3; only the tie-break mixes in single precision). With occupant fitness g it
     is stored if the cell is empty, or f - g > eps, or |f - g| <= eps and its tie-break value is
     strictly smaller. With eps = 1 and integer fitness, g - 1 can replace g (Q4).
 
@@ -413,8 +428,8 @@ def insert_entry(
     """
     n_bins = fitness.shape[1]
     f32 = np.float32(f)
-    q0 = np.float32(p0)
-    q1 = np.float32(p1)
+    q0 = np.float64(p0)
+    q1 = np.float64(p1)
     i, j = cell_of(q0, q1, n_bins)
     old = fitness[r, i, j]
     store = False
@@ -461,7 +476,7 @@ def insert_one(
         maps: all LocalMaps; only row ``r`` is written.
         r: map row in ``[0, maps.n_robots)``.
         fitness: the candidate's fitness (>= 0), stored as float32.
-        position: scaled features (p0, p1) from :func:`descriptor_position`, stored as float32.
+        position: scaled features (p0, p1) from :func:`descriptor_position`, stored and binned as float64.
         genome: (G,) weights; sigma, robot, birth: the rest of the entry.
         eps: insert epsilon (>= 0), quirk Q4.
         tie_mode: ``TIE_MISSCALED`` or ``TIE_CELL_CENTRE``, quirk Q3.
@@ -482,7 +497,7 @@ def insert_one(
         raise ValueError(f"genome must have shape (n_weights,) = ({maps.n_weights},), got {genome.shape}")
 
     new_f = np.float32(fitness)
-    new_p = np.float32(position[0]), np.float32(position[1])      # compare as stored
+    new_p = float(position[0]), float(position[1])      # double, as stored (authors-code §10.3)
     cell = (r, *cell_of(new_p[0], new_p[1], maps.n_bins))
     old_f = maps.fitness[cell]
     old_p = maps.position[cell]
