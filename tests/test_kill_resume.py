@@ -34,11 +34,12 @@ TINY = {"sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "ro
         "run": {"lifetime": 30, "generations": 7, "checkpoint_every": 2, "log_every": 1}}
 OUTPUTS = ("final_state.pkl", "history.csv", "run.npz")
 
-# md5 of the smoke run above, pinned: run.npz and history.csv are those of commit d7f2ec1 (before issue 15),
-# final_state.pkl that of its memo-free pickle (issue 15). Only a deliberate change of the results (such as
-# positions in double precision) may change them; then update them here, and say so.
-PINNED = {"run.npz": "d91565d3b45461f1bc1b7475cf4a464d", "history.csv": "68a54f1c922eb774d9b49459fd4e37c3",
-          "final_state.pkl": "a39c5a26fff0c42f2e99c55307c7c92f"}
+# md5 of the smoke run above, pinned: history.csv is that of commit d7f2ec1 (before issue 15); run.npz and
+# final_state.pkl (its memo-free pickle, issue 15) are those of the map positions in double (issue 15, item 5:
+# the same decisions, so the same history.csv; the positions take 8 bytes). Only a deliberate change of the
+# results may change them; then update them here, and say so.
+PINNED = {"run.npz": "82ad20257833ea795fc03790e5a15c7a", "history.csv": "68a54f1c922eb774d9b49459fd4e37c3",
+          "final_state.pkl": "543db330a47a8d83b12c055586c8e54b"}
 
 
 def edqd(out: Path, exit_at: str | None = None) -> tuple[int, str]:
