@@ -34,12 +34,13 @@ TINY = {"sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "ro
         "run": {"lifetime": 30, "generations": 7, "checkpoint_every": 2, "log_every": 1}}
 OUTPUTS = ("final_state.pkl", "history.csv", "run.npz")
 
-# md5 of the smoke run above, pinned: run.npz and history.csv are those of commit d7f2ec1 (before issue 15),
-# final_state.pkl that of its memo-free pickle (issue 15) with the radio contacts as sorted lists instead of
-# n x n matrices (issue 10; the same contacts). Only a deliberate change of the results (such as
-# positions in double precision) may change them; then update them here, and say so.
-PINNED = {"run.npz": "d91565d3b45461f1bc1b7475cf4a464d", "history.csv": "68a54f1c922eb774d9b49459fd4e37c3",
-          "final_state.pkl": "7787ba945ca8610b00fd8162c6943a28"}
+# md5 of the smoke run above, pinned: history.csv is that of commit d7f2ec1 (before issue 15); run.npz and
+# final_state.pkl (its memo-free pickle, issue 15) are those of the map positions in double (issue 15, item 5:
+# the same decisions, so the same history.csv; the positions take 8 bytes), final_state.pkl also with the radio
+# contacts as sorted lists instead of n x n matrices (issue 10; the same contacts). Only a deliberate change of
+# the results may change them; then update them here, and say so.
+PINNED = {"run.npz": "82ad20257833ea795fc03790e5a15c7a", "history.csv": "68a54f1c922eb774d9b49459fd4e37c3",
+          "final_state.pkl": "9d8b47e079de6f501db128280dc0c4f1"}
 
 
 def edqd(out: Path, exit_at: str | None = None) -> tuple[int, str]:
