@@ -2,21 +2,15 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import pytest
 
 import edqd.viz
 
 
-def test_the_page_kit_loads_neither_matplotlib_nor_the_simulator():
+def test_the_page_kit_loads_neither_matplotlib_nor_the_simulator(modules_loaded_by):
     """The analysis' tables import edqd.viz.pages; that costs them no plotting library and no simulator."""
-    code = ("import sys, edqd.viz.pages; "
-            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib' "
-            "or m.startswith(('edqd.sim', 'edqd.evo', 'edqd.viz.a', 'edqd.viz.c', 'edqd.viz.f'))))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]"
+    assert modules_loaded_by("edqd.viz.pages", "lambda m: m.split('.')[0] == 'matplotlib' or m.startswith(("
+                             "'edqd.sim', 'edqd.evo', 'edqd.viz.a', 'edqd.viz.c', 'edqd.viz.f'))") == []
 
 
 def test_every_public_name_is_found_in_its_module():
