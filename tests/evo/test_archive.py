@@ -334,7 +334,8 @@ def misscaled_reference(p: float) -> float:
     """One dimension of the authors' tie-break, written with NumPy scalars (C round: spec_c_round)."""
     q = np.float32(spec_c_round(14.0 * float(p))) / np.float32(14.0)
     assert q.dtype == np.float32
-    return (float(p) - float(q)) ** 2
+    diff = float(p) - float(q)
+    return diff * diff  # a product, as the kernels square: pow(x, 2) (Python's **) may differ from x * x by an ulp
 
 
 def test_tiebreak_misscaled_measures_distance_to_multiples_of_one_fourteenth():
