@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
 import pytest
+from hypothesis import settings
+
+# Under CI=true the property tests draw the same examples every time: a submission's CI does not fail by chance
+# (a local run still explores new examples; a failure it finds is printed with how to reproduce it).
+settings.register_profile("ci", derandomize=True)
+if os.environ.get("CI", "").lower() == "true":
+    settings.load_profile("ci")
 
 
 @pytest.fixture
