@@ -436,12 +436,21 @@ def grow_contacts(cnext, csend, cfit, need):
 
 @njit(cache=True, inline="always")
 def _add_contact(r, s, f, chead, cnext, csend, cfit, ccount):
-    """Sender ``s`` reached receiver ``r`` with fitness ``f``: a new record, or the last fitness updated."""
+    """Sender ``s`` reached receiver ``r`` with fitness ``f``: a new record, or the last fitness updated.
+
+    A found record moves to the front of the list: robots that meet tend to meet again in the next steps.
+    """
     c = chead[r]
+    prev = -1
     while c >= 0:
         if csend[c] == s:
             cfit[c] = f
+            if prev >= 0:
+                cnext[prev] = cnext[c]
+                cnext[c] = chead[r]
+                chead[r] = c
             return
+        prev = c
         c = cnext[c]
     c = ccount[0]
     ccount[0] = c + 1
