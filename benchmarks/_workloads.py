@@ -41,7 +41,8 @@ from typing import Any
 PAPER_ROBOTS = 200
 TREATMENTS = {"evolved-m3": "EDQD-M3", "evolved-medea": "mEDEA-fps"}
 # the arrays a result checksum covers: what a simulation produces, present in every version of SimState so far
-# ("contact": the n x n matrix [sender, receiver] of older versions, rebuilt from the contact pool of newer ones)
+# ("contact": the n x n matrix [sender, receiver] of older versions, rebuilt from the contact lists or the
+# contact table of newer ones)
 CHECKSUM_FIELDS = ("opos", "heading", "speed", "tokens", "fitness", "max_dist", "sdist", "stype", "sid", "ground",
                    "tvis", "tpending", "contact", "genome", "active")
 
@@ -52,7 +53,13 @@ def _contact_matrix(state: Any) -> Any:
 
     if hasattr(state, "contact"):
         return state.contact
-    n = len(state.chead)
+    if hasattr(state, "ckey"):  # a hash table of receiver * n + sender
+        n = len(state.ground)
+        keys = state.ckey[state.ckey >= 0]
+        m = np.zeros((n, n), bool)
+        m[keys % n, keys // n] = True
+        return m
+    n = len(state.chead)  # per-receiver linked lists
     m = np.zeros((n, n), bool)
     for r in range(n):
         c = int(state.chead[r])

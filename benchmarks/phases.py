@@ -61,20 +61,21 @@ def _clock_cost(n):
     return (_clock() - t0) / (n + 1), s
 
 
-@njit
-def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch_g, rng_order, rng_tokens, order, opos,
-                      orad, otype, oid, heading, speed, des_v, des_rot, active, genome, tokens, fitness, start,
-                      max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending, chead, cnext, csend, cfit, ccount,
+@njit(_nrt=False)  # as the kernels: no reference counting (it would add atomic operations to every helper call)
+def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch_g, cand2, rbest2, rhit2, rng_order,
+                      rng_tokens, order, opos, orad, otype, oid, heading, speed, des_v, des_rot, active, genome, tokens,
+                      fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending, ckey, cfit, ccount,
                       head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
     """_kernels.run_iterations with a clock reading between its kernels (acc: us per phase; est: the estimates).
 
-    Returns the contact pool's arrays, as run_iterations does.
+    Returns (iterations run, records needed), as run_iterations does: it stops early when the contact table
+    must grow (not timed: the caller grows it and goes on).
     """
     n = FL[K.F_N_ROBOTS]
-    cand2 = cand.copy()
-    rbest2 = rbest.copy()
-    rhit2 = rhit.copy()
     for it in range(n_iter):
+        need = K.contact_need(opos, active, ccount, sdist.shape[1], head, nxt, P, FL, cand)
+        if 2 * need > ckey.shape[0]:
+            return it, need
         if it % sample == 0:  # the finer phases, on copies: the run never sees them
             sd, sid2 = scratch_i32[0], scratch_i32[1]
             sd[:] = sdist
@@ -105,9 +106,8 @@ def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch
         t2 = _clock()
         K.agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
         t3 = _clock()
-        cnext, csend, cfit = K.controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v,
-                                               des_rot, sdist, stype, sid, ground, tgroup, chead, cnext, csend, cfit,
-                                               ccount, head, nxt, P, FL, cand)
+        K.controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist, stype,
+                          sid, ground, tgroup, ckey, cfit, ccount, head, nxt, P, FL, cand)
         t4 = _clock()
         K.moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
                 sdist, stype, sid, ground, rbest, rhit)
@@ -117,7 +117,7 @@ def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch
         acc[2] += t3 - t2
         acc[3] += t4 - t3
         acc[4] += t5 - t4
-    return cnext, csend, cfit
+    return n_iter, 0
 
 
 class Timer:
@@ -135,12 +135,18 @@ class Timer:
 
     def __call__(self, sw: Swarm, n_iter: int) -> None:
         st = sw.state
-        st.cnext, st.csend, st.cfit = _timed_iterations(
-            n_iter, self.sample, self.acc, self.est, self.scratch_i32, self.scratch_i8, self.scratch_g, sw.rng_order,
-            sw.rng_tokens, st.order, st.opos, st.orad, sw.otype, sw.oid, st.heading, st.speed, st.des_v, st.des_rot,
-            st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist, st.sdist, st.stype, st.sid, st.ground,
-            st.tgroup, st.tvis, st.tpending, st.chead, st.cnext, st.csend, st.cfit, st.ccount, st.head, st.nxt,
-            st.ocell, sw.sens, sw.P, sw.FL, sw.cand, sw.rbest, sw.rhit)
+        done = 0
+        while done < n_iter:
+            k, need = _timed_iterations(
+                n_iter - done, self.sample, self.acc, self.est, self.scratch_i32, self.scratch_i8, self.scratch_g,
+                sw.cand.copy(), sw.rbest.copy(), sw.rhit.copy(),
+                sw.rng_order, sw.rng_tokens, st.order, st.opos, st.orad, sw.otype, sw.oid, st.heading, st.speed,
+                st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist, st.sdist,
+                st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.ckey, st.cfit, st.ccount, st.head,
+                st.nxt, st.ocell, sw.sens, sw.P, sw.FL, sw.cand, sw.rbest, sw.rhit)
+            done += k
+            if done < n_iter:
+                st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, need)
         sw.iteration += n_iter
         self.iterations += n_iter
 

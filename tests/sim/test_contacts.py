@@ -1,4 +1,5 @@
-"""The radio-contact pool (authors-code §8): per-receiver lists that grow with the contacts, not with n^2."""
+"""The radio-contact table (authors-code §8): a hash table of (receiver, sender) that grows with the contacts,
+not with n^2."""
 
 from __future__ import annotations
 
@@ -29,14 +30,15 @@ def _as_dict(contacts) -> dict[tuple[int, int], np.float32]:
     return out
 
 
-@pytest.mark.parametrize("capacity", [0, 1, None])  # None: as allocated; 0 and 1 force the pool to grow
+@pytest.mark.parametrize("capacity", [1, 2, None])  # None: as allocated; 1 and 2 force the table to grow
 def test_contacts_are_the_first_hit_robots_of_every_step_with_the_last_fitness(capacity):
     sw = Swarm(SimConfig(), 3)  # the paper's swarm
     st = sw.state
     st.active[::7] = False  # inactive robots send nothing
     st.tokens[:] = np.random.default_rng(0).integers(0, 9, st.tokens.shape)  # fitness differs between robots
     if capacity is not None:
-        st.cnext, st.csend, st.cfit = (np.empty(capacity, a.dtype) for a in (st.cnext, st.csend, st.cfit))
+        st.ckey, st.cfit = np.full(capacity, -1, np.int64), np.zeros(capacity, np.float32)
+    allocated = len(st.ckey)
     expected: dict[tuple[int, int], np.float32] = {}
     for _ in range(300):
         _expected_step(sw, expected)
@@ -49,8 +51,13 @@ def test_contacts_are_the_first_hit_robots_of_every_step_with_the_last_fitness(c
     for r in range(sw.config.n_robots):
         assert np.all(np.diff(sender[ptr[r]:ptr[r + 1]]) > 0)  # ascending sender ids, each once
     assert int(st.ccount[0]) == len(expected)
-    # grew with the contacts only: the records plus one step's headroom (a record per ray), doubled
-    assert len(st.csend) <= 2 * (len(expected) + sw.config.n_robots * sw.config.n_sensors)
+    # a power of two, at most half full; grown (if at all) with the contacts only: room for the records plus
+    # one step's headroom (a record per ray) at load 1/2, rounded up to a power of two
+    cap = len(st.ckey)
+    assert cap & (cap - 1) == 0
+    assert 2 * len(expected) <= cap
+    assert cap == allocated or cap < 4 * (len(expected) + sw.config.n_robots * sw.config.n_sensors)
+    assert np.count_nonzero(st.ckey >= 0) == len(expected)
 
 
 def test_the_run_driver_clears_the_contacts_after_selection():
@@ -68,11 +75,15 @@ def test_the_run_driver_clears_the_contacts_after_selection():
     assert r.swarm.contact_matrix()[0].sum() == 0
 
 
-def test_contact_state_round_trips_into_a_fresh_swarm_and_continues_the_same():
+@pytest.mark.parametrize("tiny", [False, True])  # True: the restoring swarm's table must grow to take them
+def test_contact_state_round_trips_into_a_fresh_swarm_and_continues_the_same(tiny):
     a = Swarm(SimConfig(n_robots=60, token_counts=(40, 40)), 5)
     a.step(150)
     saved = {k: v.copy() for k, v in a.contact_state().items()}
+    assert len(saved["sender"]) > 20
     b = Swarm(SimConfig(n_robots=60, token_counts=(40, 40)), 5)
+    if tiny:
+        b.state.ckey, b.state.cfit = np.full(2, -1, np.int64), np.zeros(2, np.float32)
     for name in ("opos", "heading", "speed", "des_v", "des_rot", "tokens", "fitness", "sdist", "stype", "sid",
                  "ground", "tvis", "tpending", "head", "nxt", "ocell", "order", "max_dist"):
         getattr(b.state, name)[...] = getattr(a.state, name)
@@ -83,7 +94,7 @@ def test_contact_state_round_trips_into_a_fresh_swarm_and_continues_the_same():
     a.step(100)
     b.step(100)
     assert _as_dict(b.contacts()) == _as_dict(a.contacts())
-    for k, v in a.contact_state().items():  # the canonical form does not depend on the pool's order
+    for k, v in a.contact_state().items():  # the canonical form does not depend on the table's order
         np.testing.assert_array_equal(b.contact_state()[k], v)
 
 
@@ -92,7 +103,7 @@ def test_disc_mode_reaches_every_robot_within_the_radius():
     sw = Swarm(cfg, 2)
     st = sw.state
     st.tokens[:] = np.random.default_rng(1).integers(0, 9, st.tokens.shape)
-    st.cnext, st.csend, st.cfit = (np.empty(1, a.dtype) for a in (st.cnext, st.csend, st.cfit))
+    st.ckey, st.cfit = np.full(1, -1, np.int64), np.zeros(1, np.float32)
     expected = {}
     for _ in range(100):
         n = cfg.n_robots

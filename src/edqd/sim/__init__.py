@@ -3,7 +3,7 @@
 Public API:
     SimConfig, ConfigError    the world's parameters (authors' values by default) and their errors
     Swarm, SimState           the arena's state and the stepping functions evolution drives
-    CONTACT_FIELDS            the SimState fields of the radio-contact pool (checkpoints save them apart)
+    CONTACT_FIELDS            the SimState fields of the radio-contact table (checkpoints save them apart)
     PlacementError            raised when robots or tokens find no free place
     HIT_NONE, HIT_TOKEN0, HIT_TOKEN1, HIT_ROBOT, HIT_WALL    what a ray reports
 

@@ -7,6 +7,14 @@ sensing, collisions and token placement alike. Kernels trust their inputs; ``_wo
 The order of one iteration follows the authors' world loop (authors-code §2): token step, agent step
 (collection), controller step (broadcast, distance sample, network), moves (dynamics, collision,
 ray casts, ground read), each robot pass in the same shuffled order.
+
+Speed: the kernels compile without Numba's reference counting (``_nrt=False``). With it, a helper that
+takes arrays and has a loop or branches inside costs an atomic increment and decrement per array per
+call, in the hot loop (LLVM's pruning of those pairs fails across a loop); that was a large share of a
+robot-step. These kernels only read and write arrays their caller owns and keeps alive, and allocate
+nothing; the few that allocate (the contact table's growth and its lists) and the token placement (its
+``rng.integers`` allocates inside Numba) keep it. ``run_iterations`` stops early when the contact table
+must grow, so that the growth, which allocates, happens in Python between calls.
 """
 
 from __future__ import annotations
@@ -38,7 +46,7 @@ DEG = math.pi / 180.0
 
 
 # ============================================================================== the grid
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _cell_of(x, y, inv_cs, gw):
     gx = int(x * inv_cs)
     gy = int(y * inv_cs)
@@ -47,7 +55,7 @@ def _cell_of(x, y, inv_cs, gw):
     return gy * gw + gx
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def grid_insert(o, opos, head, nxt, ocell, P, FL):
     """Put object ``o`` into the cell of its current position."""
     c = _cell_of(opos[o, 0], opos[o, 1], P[P_INV_CELL], FL[F_GRID_W])
@@ -56,7 +64,7 @@ def grid_insert(o, opos, head, nxt, ocell, P, FL):
     ocell[o] = c
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def grid_remove(o, head, nxt, ocell):
     """Unlink object ``o`` from its cell (hidden tokens are not in the grid)."""
     c = ocell[o]
@@ -77,7 +85,7 @@ def grid_remove(o, head, nxt, ocell):
     ocell[o] = -1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def _grid_moved(o, opos, head, nxt, ocell, P, FL):
     c = _cell_of(opos[o, 0], opos[o, 1], P[P_INV_CELL], FL[F_GRID_W])
     if c != ocell[o]:
@@ -87,7 +95,7 @@ def _grid_moved(o, opos, head, nxt, ocell, P, FL):
         ocell[o] = c
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
     """Write into ``out`` the objects within sqrt(r2) of (x, y), except ``skip``; return their count.
 
@@ -114,7 +122,7 @@ def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
 
 
 # ============================================================================== sensing
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground, rbest, rhit):
     """Refresh robot ``i``'s proximity sensors and its ground sensor (authors-code §4).
 
@@ -192,7 +200,7 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist
         sid[i, k] = oid[rhit[k]]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def _collides(i, x, y, cand, ncand, opos, orad, P):
     """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body? (authors-code §6.2)"""
     rr = P[P_RR]
@@ -213,7 +221,7 @@ def _collides(i, x, y, cand, ncand, opos, orad, P):
     return False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, cand, sdist, stype, sid, ground, rbest,
                     rhit):
     """Cast robot ``i``'s rays and read its ground sensor where it stands now."""
@@ -224,7 +232,7 @@ def refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, 
 
 
 # ============================================================================== motion
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
                sdist, stype, sid, ground, rbest, rhit):
     """One move of robot ``i`` (authors-code §6): dynamics, collision, then ray casts and the ground read.
@@ -343,7 +351,7 @@ def token_step(rng, opos, tvis, tpending, head, nxt, ocell, P, FL, cand):
                 tpending[t] = False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL):
     """Token collection from each robot's last ground reading (authors-code §7), in the shuffled order.
 
@@ -367,13 +375,13 @@ def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, 
 
 
 # ============================================================================== the network
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def _tanh(x):
     """tanh from one exp: about twice as fast as libm's here, within 1e-16 of it in absolute terms."""
     return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
     """The 63-input, 2-output tanh perceptron without bias (authors-code §5); returns (v, rotation) desired.
 
@@ -414,93 +422,131 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
 
 
 # ============================================================================== radio contacts
-# Who reached whom in this generation: per receiver a linked list of records (sender, the sender's fitness
-# at the last contact) in one pool. A robot hears few others per lifetime, so the pool grows with the
-# contacts, not with n^2 (an n x n matrix was 125 MB at 5000 robots, and its writes scattered).
-@njit(cache=True)
-def grow_contacts(cnext, csend, cfit, need):
-    """The pool's three arrays with room for at least ``need`` records (doubled), contents kept.
+# Who reached whom in this generation: one open-addressing hash table keyed by (receiver, sender), each slot
+# holding the sender's fitness at the last contact. A robot hears few others per lifetime, so the table grows
+# with the contacts, not with n^2 (an n x n matrix was 125 MB at 5000 robots, and its writes scattered), and
+# a contact costs one or two probes of a small table, not a walk along the receiver's list.
+_HASH_MUL = np.uint64(0x9E3779B97F4A7C15)  # Fibonacci hashing: the top bits of key * 2^64 / phi
 
-    Unused slots are -1 / 0, so two swarms that made the same contacts have equal arrays.
+
+@njit(cache=True, inline="always", _nrt=False)
+def _slot(key, shift):
+    """The home slot of ``key`` in a table of 2^(64 - shift) slots."""
+    return np.int64((np.uint64(key) * _HASH_MUL) >> np.uint64(shift))
+
+
+@njit(cache=True, _nrt=False)
+def _table_shift(cap):
+    """64 - log2(cap) for a power-of-two capacity."""
+    b = 0
+    while (1 << b) < cap:
+        b += 1
+    return 64 - b
+
+
+@njit(cache=True)
+def grow_contacts(ckey, cfit, need):
+    """The table rebuilt with room for ``need`` records at load at most 1/2 (a power of two), contents kept.
+
+    Empty slots are key -1, fitness 0, so two swarms that made the same contacts in the same order have
+    equal arrays.
     """
-    cap = max(2 * csend.shape[0], need, 64)
-    k = csend.shape[0]
-    nn = np.full(cap, -1, np.int64)
-    ns = np.full(cap, -1, np.int64)
+    cap = 64
+    while cap < 2 * need or cap < ckey.shape[0]:
+        cap *= 2
+    nk = np.full(cap, -1, np.int64)
     nf = np.zeros(cap, np.float32)
-    nn[:k] = cnext
-    ns[:k] = csend
-    nf[:k] = cfit
-    return nn, ns, nf
+    shift = _table_shift(cap)
+    mask = cap - 1
+    for c in range(ckey.shape[0]):
+        key = ckey[c]
+        if key >= 0:
+            h = _slot(key, shift)
+            while nk[h] >= 0:
+                h = (h + 1) & mask
+            nk[h] = key
+            nf[h] = cfit[c]
+    return nk, nf
 
 
-@njit(cache=True, inline="always")
-def _add_contact(r, s, f, chead, cnext, csend, cfit, ccount):
-    """Sender ``s`` reached receiver ``r`` with fitness ``f``: a new record, or the last fitness updated.
+@njit(cache=True, inline="always", _nrt=False)
+def _add_contact(key, f, ckey, cfit, ccount, shift):
+    """Record ``key`` = receiver * N + sender with the sender's fitness ``f``: a new slot, or the fitness updated.
 
-    A found record moves to the front of the list: robots that meet tend to meet again in the next steps.
+    Linear probing; the caller keeps the load below 1/2, so a free slot is always found.
     """
-    c = chead[r]
-    prev = -1
-    while c >= 0:
-        if csend[c] == s:
-            cfit[c] = f
-            if prev >= 0:
-                cnext[prev] = cnext[c]
-                cnext[c] = chead[r]
-                chead[r] = c
+    mask = ckey.shape[0] - 1
+    h = _slot(key, shift)
+    while True:
+        k = ckey[h]
+        if k == key:
+            cfit[h] = f
             return
-        prev = c
-        c = cnext[c]
-    c = ccount[0]
-    ccount[0] = c + 1
-    csend[c] = s
-    cfit[c] = f
-    cnext[c] = chead[r]
-    chead[r] = c
+        if k < 0:
+            ckey[h] = key
+            cfit[h] = f
+            ccount[0] += 1
+            return
+        h = (h + 1) & mask
+
+
+@njit(cache=True, _nrt=False)
+def insert_contacts(receiver, sender, fitness, n_robots, ckey, cfit, ccount):
+    """Add (receiver, sender, fitness) rows to a table with room for them (restoring a checkpoint)."""
+    shift = _table_shift(ckey.shape[0])
+    for m in range(receiver.shape[0]):
+        _add_contact(receiver[m] * n_robots + sender[m], fitness[m], ckey, cfit, ccount, shift)
 
 
 @njit(cache=True)
-def contact_lists(chead, cnext, csend, cfit):
-    """The pool as per-receiver lists in ascending sender id: (ptr (N+1), sender, fitness).
+def contact_lists(ckey, cfit, n_robots):
+    """The table as per-receiver lists in ascending sender id: (ptr (N+1), sender, fitness).
 
     Receiver i's senders are ``sender[ptr[i]:ptr[i + 1]]``, ascending as the authors' lists are ordered
-    (authors-code §8), with the fitness each had at its last contact.
+    (authors-code §8), with the fitness each had at its last contact. Keys sort as (receiver, sender).
     """
-    n = chead.shape[0]
-    ptr = np.zeros(n + 1, np.int64)
-    for r in range(n):
-        c = chead[r]
-        m = 0
-        while c >= 0:
-            m += 1
-            c = cnext[c]
-        ptr[r + 1] = ptr[r] + m
-    sender = np.empty(ptr[n], np.int64)
-    fit = np.empty(ptr[n], np.float32)
-    for r in range(n):
-        a = ptr[r]
-        m = 0
-        c = chead[r]
-        while c >= 0:  # insertion sort by sender id (lists are short)
-            s = csend[c]
-            f = cfit[c]
-            k = a + m
-            while k > a and sender[k - 1] > s:
-                sender[k] = sender[k - 1]
-                fit[k] = fit[k - 1]
-                k -= 1
-            sender[k] = s
-            fit[k] = f
-            m += 1
-            c = cnext[c]
+    used = np.flatnonzero(ckey >= 0)
+    keys = ckey[used]
+    order = np.argsort(keys)
+    keys = keys[order]
+    ptr = np.zeros(n_robots + 1, np.int64)
+    sender = np.empty(keys.shape[0], np.int64)
+    fit = np.empty(keys.shape[0], np.float32)
+    for m in range(keys.shape[0]):
+        r = keys[m] // n_robots
+        sender[m] = keys[m] - r * n_robots
+        fit[m] = cfit[used[order[m]]]
+        ptr[r + 1] += 1
+    for r in range(n_robots):
+        ptr[r + 1] += ptr[r]
     return ptr, sender, fit
 
 
+@njit(cache=True, error_model="numpy", _nrt=False)
+def contact_need(opos, active, ccount, n_rays, head, nxt, P, FL, cand):
+    """How many records the table may hold after the next controller step: today's plus an upper bound.
+
+    With the rays a sender reaches at most one robot per ray; with the disc, every robot within the radio
+    radius (counted here). Robots do not move between an iteration's start and its controller step.
+    """
+    n_robots = FL[F_N_ROBOTS]
+    if FL[F_RADIO_DISC] == 0:
+        return ccount[0] + n_robots * n_rays
+    r2 = P[P_RADIO] * P[P_RADIO]
+    need = ccount[0]
+    for i in range(n_robots):
+        if active[i]:
+            n = gather(opos[i, 0], opos[i, 1], r2, i, opos, head, nxt, P, FL, cand)
+            for c in range(n):
+                if cand[c] < n_robots:
+                    need += 1
+    return need
+
+
 # ============================================================================== controller
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot,
-                    sdist, stype, sid, ground, tgroup, chead, cnext, csend, cfit, ccount, head, nxt, P, FL, cand):
+                    sdist, stype, sid, ground, tgroup, ckey, cfit, ccount, head, nxt, P, FL, cand):
     """The controllers of all robots (authors-code §8, §9 step 4, §10.2).
 
     Between boundaries an active robot broadcasts to the robots its rays hit first (or, in disc mode,
@@ -508,20 +554,12 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
     updates its fitness; broadcasts use the fitness of the previous step (Q31, Q13). At a boundary the
     token counters and fitness restart and nothing is sent. Inactive robots stand still.
 
-    Returns the contact pool's arrays (``cnext``, ``csend``, ``cfit``): new ones when it had to grow.
+    The contact table must have room for what this step adds (``contact_need``; the caller grows it).
     """
     n_robots = FL[F_N_ROBOTS]
     disc = FL[F_RADIO_DISC] != 0
     r2 = P[P_RADIO] * P[P_RADIO]
-    if not boundary:  # room for every record this step can add: the pool grows here, outside the loop
-        need = ccount[0] + n_robots * sdist.shape[1]  # rays: at most one record per ray
-        if disc:  # at most one per object within the radius of each sender: a counting pass first
-            need = ccount[0]
-            for i in range(n_robots):
-                if active[i]:
-                    need += gather(opos[i, 0], opos[i, 1], r2, i, opos, head, nxt, P, FL, cand)
-        if need > csend.shape[0]:
-            cnext, csend, cfit = grow_contacts(cnext, csend, cfit, need)
+    shift = _table_shift(ckey.shape[0])
     for i in range(n_robots):
         if boundary:
             tokens[i, 0] = 0
@@ -538,11 +576,11 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
                 for c in range(n):
                     j = cand[c]
                     if j < n_robots:
-                        _add_contact(j, i, f, chead, cnext, csend, cfit, ccount)
+                        _add_contact(j * n_robots + i, f, ckey, cfit, ccount, shift)
             else:
                 for k in range(sdist.shape[1]):
                     if stype[i, k] == HIT_ROBOT:
-                        _add_contact(sid[i, k], i, f, chead, cnext, csend, cfit, ccount)
+                        _add_contact(np.int64(sid[i, k]) * n_robots + i, f, ckey, cfit, ccount, shift)
             dx = opos[i, 0] - start[i, 0]
             dy = opos[i, 1] - start[i, 1]
             d = math.sqrt(dx * dx + dy * dy)
@@ -555,10 +593,9 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
         des_rot[i] = rot
         if not boundary:
             fitness[i] = tokens[i, 0] + tokens[i, 1]
-    return cnext, csend, cfit
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def shuffle_order(rng, order):
     """Fisher-Yates shuffle of the robots' update order from the run's seeded stream (Q23)."""
     for k in range(order.shape[0] - 1, 0, -1):
@@ -568,7 +605,7 @@ def shuffle_order(rng, order):
         order[j] = tmp
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
           sdist, stype, sid, ground, rbest, rhit):
     """All robots move one after the other; each sees the earlier ones at their new places (authors-code §2)."""
@@ -577,21 +614,24 @@ def moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, n
                    cand, sdist, stype, sid, ground, rbest, rhit)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, otype, oid, heading, speed, des_v, des_rot,
                    active, genome, tokens, fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis,
-                   tpending, chead, cnext, csend, cfit, ccount, head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
+                   tpending, ckey, cfit, ccount, head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
     """Run ``n_iter`` whole iterations that are not generation boundaries (authors-code §2).
 
-    Returns the contact pool's arrays (new ones when it grew; see ``controller_step``).
+    Returns (iterations run, records needed): it stops early, before an iteration whose contacts might not
+    fit in the table (``contact_need``), for the caller to grow it (``grow_contacts``) and go on.
     """
-    for _ in range(n_iter):
+    for it in range(n_iter):
+        need = contact_need(opos, active, ccount, sdist.shape[1], head, nxt, P, FL, cand)
+        if 2 * need > ckey.shape[0]:
+            return it, need
         token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
         shuffle_order(rng_order, order)
         agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
-        cnext, csend, cfit = controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v,
-                                             des_rot, sdist, stype, sid, ground, tgroup, chead, cnext, csend, cfit,
-                                             ccount, head, nxt, P, FL, cand)
+        controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist, stype,
+                        sid, ground, tgroup, ckey, cfit, ccount, head, nxt, P, FL, cand)
         moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
               sdist, stype, sid, ground, rbest, rhit)
-    return cnext, csend, cfit
+    return n_iter, 0

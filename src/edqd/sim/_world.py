@@ -11,8 +11,8 @@ from edqd._rng import stream
 from edqd.sim import _kernels as K
 from edqd.sim._config import ConfigError, SimConfig
 
-CONTACT_FIELDS = ("chead", "cnext", "csend", "cfit", "ccount")
-"""The SimState fields of the contact pool: their sizes vary, so checkpoints save ``Swarm.contact_state``."""
+CONTACT_FIELDS = ("ckey", "cfit", "ccount")
+"""The SimState fields of the contact table: their sizes vary, so checkpoints save ``Swarm.contact_state``."""
 
 
 class PlacementError(ConfigError):
@@ -45,10 +45,8 @@ class SimState:
     tgroup: np.ndarray  # (T,) int64 colour group of each token
     tvis: np.ndarray  # (T,) bool token present in the arena
     tpending: np.ndarray  # (T,) bool collected, relocates at the next token step
-    # radio contacts of this generation (kernels "radio contacts"): per receiver a linked list in a pool
-    chead: np.ndarray  # (N,) int64 first record of each receiver, -1 if none
-    cnext: np.ndarray  # (C,) int64 next record of the same receiver; the pool grows when full
-    csend: np.ndarray  # (C,) int64 the sender of each record
+    # radio contacts of this generation (kernels "radio contacts"): a hash table keyed by (receiver, sender)
+    ckey: np.ndarray  # (C,) int64 receiver * N + sender, -1 for an empty slot; C a power of two, grows when full
     cfit: np.ndarray  # (C,) float32 the sender's fitness at its last contact with this receiver
     ccount: np.ndarray  # (1,) int64 records in use
     head: np.ndarray  # grid: first object of each cell
@@ -94,6 +92,7 @@ class Swarm:
         if genomes.shape != (n, config.n_weights):
             raise ValueError(f"genomes must have shape (n_robots, n_weights) = ({n}, {config.n_weights}), "
                              f"got {genomes.shape}")
+        cap = 1 << max(6, int(4 * n * s - 1).bit_length())  # room for a step's rays twice over: rarely grows
         self.state = SimState(
             opos=np.zeros((n + t, 2)), orad=orad, heading=np.zeros(n), speed=np.zeros(n), des_v=np.zeros(n),
             des_rot=np.zeros(n), active=np.ones(n, bool), genome=genomes, tokens=np.zeros((n, 2), np.int64),
@@ -102,8 +101,7 @@ class Swarm:
             sid=np.full((n, s), -1, np.int32), ground=np.full(n, -1, np.int32),
             tgroup=np.repeat(np.arange(2), config.token_counts).astype(np.int64),
             tvis=np.zeros(t, bool), tpending=np.zeros(t, bool),
-            chead=np.full(n, -1, np.int64), cnext=np.full(4 * n, -1, np.int64), csend=np.full(4 * n, -1, np.int64),
-            cfit=np.zeros(4 * n, np.float32), ccount=np.zeros(1, np.int64),
+            ckey=np.full(cap, -1, np.int64), cfit=np.zeros(cap, np.float32), ccount=np.zeros(1, np.int64),
             head=np.full(gw * gw, -1, np.int64), nxt=np.full(n + t, -1, np.int64),
             ocell=np.full(n + t, -1, np.int64), order=np.arange(n, dtype=np.int64),
         )
@@ -190,13 +188,17 @@ class Swarm:
     def step(self, n_iter: int = 1) -> None:
         """Run ``n_iter`` ordinary (non-boundary) iterations."""
         st = self.state
-        st.cnext, st.csend, st.cfit = K.run_iterations(
-            n_iter, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, self.otype, self.oid, st.heading,
-            st.speed, st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist,
-            st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.chead, st.cnext, st.csend,
-            st.cfit, st.ccount, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, self.rbest,
-            self.rhit)
-        self.iteration += n_iter
+        done = 0
+        while done < n_iter:  # the kernel stops early when the contact table must grow first
+            k, need = K.run_iterations(
+                n_iter - done, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, self.otype, self.oid,
+                st.heading, st.speed, st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start,
+                st.max_dist, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.ckey, st.cfit,
+                st.ccount, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, self.rbest, self.rhit)
+            done += k
+            self.iteration += k
+            if done < n_iter:
+                st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, need)
 
     def begin_boundary(self) -> np.ndarray:
         """First half of a boundary iteration: token step, new order, collection, start := position.
@@ -221,10 +223,15 @@ class Swarm:
     def controller_phase(self, boundary: bool = False) -> None:
         """Only the controllers of one iteration (authors-code §2 step 4): broadcast, distance, network."""
         st = self.state
-        st.cnext, st.csend, st.cfit = K.controller_step(
+        if not boundary:
+            need = K.contact_need(st.opos, st.active, st.ccount, self.config.n_sensors, st.head, st.nxt, self.P,
+                                  self.FL, self.cand)
+            if 2 * need > len(st.ckey):
+                st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, need)
+        K.controller_step(
             boundary, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist, st.des_v,
-            st.des_rot, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.chead, st.cnext, st.csend, st.cfit,
-            st.ccount, st.head, st.nxt, self.P, self.FL, self.cand)
+            st.des_rot, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.ckey, st.cfit, st.ccount,
+            st.head, st.nxt, self.P, self.FL, self.cand)
 
     def move_phase(self) -> None:
         """Only the moves of one iteration, in the current order (authors-code §2 step 5)."""
@@ -273,11 +280,12 @@ class Swarm:
         at its last contact with that receiver. What evolution's selection reads at a boundary.
         """
         st = self.state
-        return K.contact_lists(st.chead, st.cnext, st.csend, st.cfit)
+        return K.contact_lists(st.ckey, st.cfit, self.config.n_robots)
 
     def clear_contacts(self) -> None:
         """Forget the contacts: selection has read them (the next generation starts with none)."""
-        self.state.chead[:] = -1
+        self.state.ckey[:] = -1
+        self.state.cfit[:] = 0.0
         self.state.ccount[0] = 0
 
     def contact_matrix(self) -> tuple[np.ndarray, np.ndarray]:
@@ -307,20 +315,11 @@ class Swarm:
         """Restore the contacts saved by ``contact_state``."""
         st = self.state
         m = len(d["sender"])
-        if m > len(st.csend):
-            st.cnext, st.csend, st.cfit = K.grow_contacts(st.cnext, st.csend, st.cfit, m)
+        if 2 * m > len(st.ckey):
+            st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, m)
         self.clear_contacts()
-        receiver = np.asarray(d["receiver"], np.int64)
-        # records in ascending (receiver, sender); each list links from its highest sender down
-        st.csend[:m] = d["sender"]
-        st.cfit[:m] = d["fitness"]
-        st.cnext[:m] = -1
-        if m:
-            same = receiver[1:] == receiver[:-1]
-            st.cnext[1:m][same] = np.arange(m - 1)[same]
-            last = np.r_[~same, True]  # the last record of each receiver heads its list
-            st.chead[receiver[last]] = np.flatnonzero(last)
-        st.ccount[0] = m
+        K.insert_contacts(np.asarray(d["receiver"], np.int64), np.asarray(d["sender"], np.int64),
+                          np.asarray(d["fitness"], np.float32), self.config.n_robots, st.ckey, st.cfit, st.ccount)
 
     # ------------------------------------------------------------------ views
     @property
