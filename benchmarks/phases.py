@@ -78,10 +78,12 @@ def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch
             return it, need
         if it % sample == 0:  # the finer phases, on copies: the run never sees them
             sd, sid2 = scratch_i32[0], scratch_i32[1]
-            sd[:] = sdist
-            sid2[:] = sid
-            scratch_i8[:] = stype
-            scratch_g[:] = ground
+            for i in range(n):  # element by element: a whole-array copy may allocate, which needs the NRT
+                scratch_g[i] = ground[i]
+                for k in range(sdist.shape[1]):
+                    sd[i, k] = sdist[i, k]
+                    sid2[i, k] = sid[i, k]
+                    scratch_i8[i, k] = stype[i, k]
             t0 = _clock()
             for i in range(n):
                 K.gather(opos[i, 0], opos[i, 1], P[K.P_GATHER], i, opos, head, nxt, P, FL, cand2)

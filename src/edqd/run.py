@@ -191,15 +191,25 @@ def _compact(maps: LocalMaps) -> dict[str, np.ndarray]:
     """
     filled = maps.fitness != EMPTY
     n = int(filled.sum())
-    cols = [arr[filled].reshape(n, int(np.prod(arr.shape[3:], dtype=np.int64))).view(np.uint32)
-            for name, arr in maps.as_dict().items() if name != "fitness"]
-    rows = np.concatenate(cols, axis=1)
-    # distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows
+    fields = [arr for name, arr in maps.as_dict().items() if name != "fitness"]
+    widths = [int(np.prod(arr.shape[3:], dtype=np.int64)) * arr.itemsize // 4 for arr in fields]
+    rows = np.empty((n, sum(widths)), np.uint32)  # filled column block by block: no second copy
+    k = 0
+    for arr, w in zip(fields, widths, strict=True):
+        rows[:, k:k + w] = arr[filled].reshape(n, w * 4 // arr.itemsize).view(np.uint32)
+        k += w
+    # distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows.
+    # The hash is a sum mod 2^64, accumulated column by column (the same value as a row sum, without an
+    # (n, width) 64-bit temporary: the peak memory of a checkpoint of EDQD-M3's dense maps)
     mult = (np.arange(1, rows.shape[1] + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
-    h = (rows.astype(np.uint64) * mult).sum(axis=1, dtype=np.uint64)
+    h = np.zeros(n, np.uint64)
+    for c in range(rows.shape[1]):
+        h += rows[:, c].astype(np.uint64) * mult[c]
     _, first, index = np.unique(h, return_index=True, return_inverse=True)
     entries = rows[first]
-    if not np.array_equal(entries[index.reshape(-1)], rows):
+    index = index.reshape(-1)
+    chunk = 1 << 13
+    if not all(np.array_equal(entries[index[s:s + chunk]], rows[s:s + chunk]) for s in range(0, n, chunk)):
         entries, index = np.unique(rows, axis=0, return_inverse=True)
     return {"fitness": maps.fitness.copy(), "entries": entries, "index": index.reshape(-1).astype(np.int32)}
 
