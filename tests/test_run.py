@@ -427,3 +427,24 @@ def test_compact_maps_round_trip_exactly_and_store_shared_entries_once(name):
         old = {**c, "entries": np.delete(c["entries"], [1, 3], axis=1)}
         with pytest.raises(ValueError, match="stored positions in float32"):
             _uncompact(LocalMaps.empty(r.evolution.maps.n_robots, r.evolution.maps.n_weights), old)
+
+
+def test_history_csv_writes_the_bytes_pandas_wrote():
+    """history.csv no longer goes through pandas (kept out of the run jobs): the same text, edge cases too."""
+    import pandas as pd
+
+    from edqd.run import HISTORY_COLUMNS, history_csv
+
+    rng = np.random.default_rng(3)
+    floats = [0.0, -0.0, 1.0, 19.0, 1 / 3, 2.5e-7, 123456789.0, 1e21, float("nan"), float("inf"), 0.1375]
+    rows = []
+    for g in range(40):
+        row = {c: int(rng.integers(0, 500)) for c in HISTORY_COLUMNS}
+        for c in ("mean_fitness", "max_fitness", "swarm_map_coverage", "qd_score"):
+            row[c] = floats[(g + len(c)) % len(floats)] if g % 3 else float(rng.random() * 10.0 ** rng.integers(-3, 6))
+        row["active"] = np.int64(row["active"])  # numpy integers are integers too
+        rows.append(row)
+    expected = pd.DataFrame(rows, columns=list(HISTORY_COLUMNS)).to_csv(index=False, float_format="%.6g")
+    assert history_csv(rows) == expected
+    assert history_csv([]) == pd.DataFrame([], columns=list(HISTORY_COLUMNS)).to_csv(index=False)
+    assert ",," in expected  # NaN is an empty field: the test covers it

@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import pickle
 import time
 from dataclasses import fields
@@ -21,7 +22,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from edqd import __version__
 from edqd._io import (
@@ -392,10 +392,28 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
     return out / RUN_FILE
 
 
+def history_csv(rows: list[dict[str, float]]) -> str:
+    """The history as CSV text: a column of integers as integers, any other as ``%.6g``, NaN as empty.
+
+    The bytes pandas' ``DataFrame(rows).to_csv(index=False, float_format="%.6g")`` writes (tested), without
+    importing pandas into every run job (30 MB of memory and most of a second of start-up each).
+    """
+    ints = {c: all(isinstance(row[c], (int, np.integer)) and not isinstance(row[c], bool) for row in rows)
+            for c in HISTORY_COLUMNS}
+
+    def cell(v: float, is_int: bool) -> str:
+        if is_int:
+            return str(int(v))
+        return "" if math.isnan(v) else f"{v:.6g}"
+
+    lines = [",".join(HISTORY_COLUMNS)]
+    lines += [",".join(cell(row[c], ints[c]) for c in HISTORY_COLUMNS) for row in rows]
+    return "\n".join(lines) + "\n"
+
+
 def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
     """history.csv and run.npz, the two output files of a run (README, "One run")."""
-    hist = pd.DataFrame(r.history, columns=list(HISTORY_COLUMNS))
-    atomic_write_bytes(out / HISTORY_FILE, hist.to_csv(index=False, float_format="%.6g").encode())
+    atomic_write_bytes(out / HISTORY_FILE, history_csv(r.history).encode())
     ev, st = r.evolution, r.swarm.state
     sm = ev.swarm_map()
     RunRecord(
@@ -416,6 +434,6 @@ def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
     ).write(out / RUN_FILE)
 
 
-__all__ = ["Run", "RunConfig", "RunFileError", "OutputDirError", "check_out", "OUTPUT_FILES", "run",
+__all__ = ["Run", "RunConfig", "RunFileError", "OutputDirError", "check_out", "OUTPUT_FILES", "run", "history_csv",
            "load_state", "write_outputs", "FINAL_STATE_FILE", "HISTORY_COLUMNS", "RUN_FILE", "RUN_KEYS", "RunRecord",
            "read_run"]
