@@ -122,18 +122,22 @@ def replay_lists(ev, fit, n, chead, cnext, csend, cfit):
 
 @njit(cache=True, _nrt=False)
 def replay_table(ev, fit, n, ckey, cfit, ccount):
-    """As the kernels: the growth check per iteration (-1 if the table would have had to grow: make it larger)."""
+    """As the kernels: the growth check per iteration, the step's events as the bound (``contact_need``);
+    -1 if the table would have had to grow (the caller sizes it as the simulator would have grown it)."""
     ckey[:] = -1
     cfit[:] = 0.0
     ccount[0] = 0
-    step = -1
     shift = K._table_shift(ckey.shape[0])
-    for e in range(ev.shape[0]):
-        if ev[e, 2] != step:
-            step = ev[e, 2]
-            if 2 * (ccount[0] + n * 12) > ckey.shape[0]:
-                return -1
-        K._add_contact(ev[e, 0] * n + ev[e, 1], fit[e], ckey, cfit, ccount, shift)
+    e = 0
+    while e < ev.shape[0]:
+        end = e
+        while end < ev.shape[0] and ev[end, 2] == ev[e, 2]:
+            end += 1
+        if K.CONTACT_ROOM * (ccount[0] + end - e) > ckey.shape[0]:
+            return -1
+        for m in range(e, end):
+            K._add_contact(ev[m, 0] * n + ev[m, 1], fit[m], ckey, cfit, ccount, shift)
+        e = end
     return ccount[0]
 
 
@@ -172,7 +176,10 @@ def main() -> None:
     # one generation's events per replay, as the simulator clears the contacts at each boundary
     gens = [np.ascontiguousarray(ev[idx]) for idx in np.array_split(np.arange(len(ev)), a.lifetimes)]
     fits = [np.ascontiguousarray(fit[idx]) for idx in np.array_split(np.arange(len(ev)), a.lifetimes)]
-    cap0 = 1 << max(6, int(4 * n * 12 - 1).bit_length())  # the simulator's first table
+    # the table the simulator grows to: room for a generation's records and a step's events
+    records = max(len(np.unique(g[:, 0] * n + g[:, 1])) for g in gens)
+    per_step = max(int(np.bincount(g[:, 2] - g[0, 2]).max()) for g in gens)
+    cap0 = 1 << max(6, int(K.CONTACT_ROOM * (records + per_step) - 1).bit_length())
     big = max(len(g) for g in gens) + 1
     arrays = {
         "matrix": (np.zeros((n, n), np.bool_), np.zeros((n, n), np.float32)),

@@ -73,8 +73,8 @@ def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch
     """
     n = FL[K.F_N_ROBOTS]
     for it in range(n_iter):
-        need = K.contact_need(opos, active, ccount, sdist.shape[1], head, nxt, P, FL, cand)
-        if 2 * need > ckey.shape[0]:
+        need = K.contact_need(opos, active, stype, ccount, head, nxt, P, FL, cand)
+        if K.CONTACT_ROOM * need > ckey.shape[0]:
             return it, need
         if it % sample == 0:  # the finer phases, on copies: the run never sees them
             sd, sid2 = scratch_i32[0], scratch_i32[1]

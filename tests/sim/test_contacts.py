@@ -8,6 +8,7 @@ import pytest
 
 from edqd.evo import contacts_from_pairs
 from edqd.sim import HIT_ROBOT, SimConfig, Swarm
+from edqd.sim import _kernels as K
 
 
 def _expected_step(sw: Swarm, expected: dict[tuple[int, int], np.float32]) -> None:
@@ -51,12 +52,13 @@ def test_contacts_are_the_first_hit_robots_of_every_step_with_the_last_fitness(c
     for r in range(sw.config.n_robots):
         assert np.all(np.diff(sender[ptr[r]:ptr[r + 1]]) > 0)  # ascending sender ids, each once
     assert int(st.ccount[0]) == len(expected)
-    # a power of two, at most half full; grown (if at all) with the contacts only: room for the records plus
-    # one step's headroom (a record per ray) at load 1/2, rounded up to a power of two
+    # a power of two, at most 1/CONTACT_ROOM full; grown (if at all) with the contacts only: room for the
+    # records plus one step's headroom (at most a record per ray), rounded up to a power of two
     cap = len(st.ckey)
     assert cap & (cap - 1) == 0
-    assert 2 * len(expected) <= cap
-    assert cap == allocated or cap < 4 * (len(expected) + sw.config.n_robots * sw.config.n_sensors)
+    room = K.CONTACT_ROOM
+    assert room * len(expected) <= cap
+    assert cap == allocated or cap < 2 * room * (len(expected) + sw.config.n_robots * sw.config.n_sensors)
     assert np.count_nonzero(st.ckey >= 0) == len(expected)
 
 

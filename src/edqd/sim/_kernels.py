@@ -427,6 +427,8 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
 # with the contacts, not with n^2 (an n x n matrix was 125 MB at 5000 robots, and its writes scattered), and
 # a contact costs one or two probes of a small table, not a walk along the receiver's list.
 _HASH_MUL = np.uint64(0x9E3779B97F4A7C15)  # Fibonacci hashing: the top bits of key * 2^64 / phi
+CONTACT_ROOM = 4  # slots per record the table keeps at least (load <= 1/4: short probe runs; measured
+                  # with benchmarks/contacts.py, load 1/2 made a contact about 1.5x as costly)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -446,13 +448,13 @@ def _table_shift(cap):
 
 @njit(cache=True)
 def grow_contacts(ckey, cfit, need):
-    """The table rebuilt with room for ``need`` records at load at most 1/2 (a power of two), contents kept.
+    """The table rebuilt with room for ``need`` records at load at most 1/CONTACT_ROOM (a power of two), contents kept.
 
     Empty slots are key -1, fitness 0, so two swarms that made the same contacts in the same order have
     equal arrays.
     """
     cap = 64
-    while cap < 2 * need or cap < ckey.shape[0]:
+    while cap < CONTACT_ROOM * need or cap < ckey.shape[0]:
         cap *= 2
     nk = np.full(cap, -1, np.int64)
     nf = np.zeros(cap, np.float32)
@@ -473,7 +475,7 @@ def grow_contacts(ckey, cfit, need):
 def _add_contact(key, f, ckey, cfit, ccount, shift):
     """Record ``key`` = receiver * N + sender with the sender's fitness ``f``: a new slot, or the fitness updated.
 
-    Linear probing; the caller keeps the load below 1/2, so a free slot is always found.
+    Linear probing; the caller keeps the load below 1/CONTACT_ROOM, so a free slot is always found.
     """
     mask = ckey.shape[0] - 1
     h = _slot(key, shift)
@@ -523,17 +525,24 @@ def contact_lists(ckey, cfit, n_robots):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def contact_need(opos, active, ccount, n_rays, head, nxt, P, FL, cand):
+def contact_need(opos, active, stype, ccount, head, nxt, P, FL, cand):
     """How many records the table may hold after the next controller step: today's plus an upper bound.
 
-    With the rays a sender reaches at most one robot per ray; with the disc, every robot within the radio
-    radius (counted here). Robots do not move between an iteration's start and its controller step.
+    With the rays a sender reaches at most the robots its rays hit (counted here, a pass over the ray
+    types); with the disc, every robot within the radio radius (counted here). Robots do not move, and
+    the rays are not recast, between an iteration's start and its controller step. A tight bound keeps
+    the table small (a few times the records), so that its probes stay in the cache.
     """
     n_robots = FL[F_N_ROBOTS]
-    if FL[F_RADIO_DISC] == 0:
-        return ccount[0] + n_robots * n_rays
-    r2 = P[P_RADIO] * P[P_RADIO]
     need = ccount[0]
+    if FL[F_RADIO_DISC] == 0:
+        for i in range(n_robots):
+            if active[i]:
+                for k in range(stype.shape[1]):
+                    if stype[i, k] == HIT_ROBOT:
+                        need += 1
+        return need
+    r2 = P[P_RADIO] * P[P_RADIO]
     for i in range(n_robots):
         if active[i]:
             n = gather(opos[i, 0], opos[i, 1], r2, i, opos, head, nxt, P, FL, cand)
@@ -624,8 +633,8 @@ def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, otype, oid,
     fit in the table (``contact_need``), for the caller to grow it (``grow_contacts``) and go on.
     """
     for it in range(n_iter):
-        need = contact_need(opos, active, ccount, sdist.shape[1], head, nxt, P, FL, cand)
-        if 2 * need > ckey.shape[0]:
+        need = contact_need(opos, active, stype, ccount, head, nxt, P, FL, cand)
+        if CONTACT_ROOM * need > ckey.shape[0]:
             return it, need
         token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
         shuffle_order(rng_order, order)

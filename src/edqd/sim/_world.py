@@ -92,7 +92,7 @@ class Swarm:
         if genomes.shape != (n, config.n_weights):
             raise ValueError(f"genomes must have shape (n_robots, n_weights) = ({n}, {config.n_weights}), "
                              f"got {genomes.shape}")
-        cap = 1 << max(6, int(4 * n * s - 1).bit_length())  # room for a step's rays twice over: rarely grows
+        cap = 1 << max(6, int(4 * K.CONTACT_ROOM * n - 1).bit_length())  # the contact table; grows with them
         self.state = SimState(
             opos=np.zeros((n + t, 2)), orad=orad, heading=np.zeros(n), speed=np.zeros(n), des_v=np.zeros(n),
             des_rot=np.zeros(n), active=np.ones(n, bool), genome=genomes, tokens=np.zeros((n, 2), np.int64),
@@ -224,9 +224,9 @@ class Swarm:
         """Only the controllers of one iteration (authors-code §2 step 4): broadcast, distance, network."""
         st = self.state
         if not boundary:
-            need = K.contact_need(st.opos, st.active, st.ccount, self.config.n_sensors, st.head, st.nxt, self.P,
-                                  self.FL, self.cand)
-            if 2 * need > len(st.ckey):
+            need = K.contact_need(st.opos, st.active, st.stype, st.ccount, st.head, st.nxt, self.P, self.FL,
+                                  self.cand)
+            if K.CONTACT_ROOM * need > len(st.ckey):
                 st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, need)
         K.controller_step(
             boundary, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist, st.des_v,
@@ -315,7 +315,7 @@ class Swarm:
         """Restore the contacts saved by ``contact_state``."""
         st = self.state
         m = len(d["sender"])
-        if 2 * m > len(st.ckey):
+        if K.CONTACT_ROOM * m > len(st.ckey):
             st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, m)
         self.clear_contacts()
         K.insert_contacts(np.asarray(d["receiver"], np.int64), np.asarray(d["sender"], np.int64),
