@@ -37,11 +37,13 @@ CONFIG_KEYS: dict[str, tuple[str, ...] | None] = {
     "robustness": ("enabled", "vanish", "move_to_other", "generations", "recovery_fraction", "baseline_window",
                    "plot_before"),
     "animation": ("treatments", "every", "fps", "dpi"),
+    "battery": ("changes", "colours", "poison_value", "relocate_min_radius", "scarcity_counts", "generations",
+                "deploy", "recovery_fraction", "reference_window", "baseline_window", "plot_before"),
     "ablation": ("preset", "paper_reading"),
     "sim": None,
     "evo": None,
 }
-PRESET_KEYS = ("sim", "evo", "run", "treatments", "seeds", "analysis", "robustness", "animation")
+PRESET_KEYS = ("sim", "evo", "run", "treatments", "seeds", "analysis", "robustness", "animation", "battery")
 
 
 def _unknown(keys: object, allowed: tuple[str, ...] | list[str], where: str) -> None:
@@ -152,7 +154,8 @@ class RunConfig:
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
-        return {"sim": d.pop("sim"), "evo": d.pop("evo"), "run": d}
+        d.pop("sim")
+        return {"sim": self.sim.to_dict(), "evo": d.pop("evo"), "run": d}
 
     def simulation_dict(self) -> dict[str, Any]:
         """What determines a run's results (not its bookkeeping): the key of its checkpoints."""

@@ -93,11 +93,14 @@ class Evolution:
         return g
 
     def behaviours(self, tokens: np.ndarray, fitness: np.ndarray, max_dist: np.ndarray, active: np.ndarray,
-                   position: np.ndarray, lifetime_start: np.ndarray) -> Behaviours:
+                   position: np.ndarray, lifetime_start: np.ndarray,
+                   token_values: tuple[float, float] = (1.0, 1.0)) -> Behaviours:
         """Behaviour descriptors of the lifetime that just ended (authors-code §10).
 
         The distance normaliser D = |P - c| + ``dist_norm_radius`` uses the end position P by default,
-        as the authors' code does (Q1), or the lifetime's start position.
+        as the authors' code does (Q1), or the lifetime's start position. ``token_values`` (sim's, the
+        battery's ``poison``) weigh the tokens when the fitness is counted here (no lag, Q31), as the
+        simulator does: floored at 0.
         """
         c = self.config
         p = position if c.dist_norm_from_end_position else lifetime_start
@@ -105,7 +108,12 @@ class Evolution:
         pos = descriptor_positions(tokens[:, 0], tokens[:, 1], max_dist, norm, c.bin_scale, c.n_bins,
                                    c.ratio_when_no_tokens)
         cells = cells_of(pos, c.n_bins)
-        fit = fitness if c.insert_fitness_lag else tokens.sum(axis=1).astype(float)
+        if c.insert_fitness_lag:
+            fit = fitness
+        elif tuple(token_values) == (1.0, 1.0):
+            fit = tokens.sum(axis=1).astype(float)
+        else:
+            fit = np.maximum(tokens[:, 0] * token_values[0] + tokens[:, 1] * token_values[1], 0.0)
         return Behaviours(pos, cells, np.asarray(fit, float).copy(), active.copy(), tokens.copy())
 
     def insert(self, b: Behaviours, genome: np.ndarray) -> np.ndarray:

@@ -55,6 +55,9 @@ class SimConfig:
     token_init_centre: tuple[float, float] = (500.0, 500.0)
     token_init_size: tuple[float, float] = (1000.0, 1000.0)
     shared_token_credit: bool = True  # Q29: two robots on one footprint both count the token
+    # Beyond the paper (the battery of changed worlds, edqd.battery); the defaults are the paper's world.
+    token_values: tuple[float, float] = (1.0, 1.0)  # fitness per collected token of group 0, 1 (poison: < 0)
+    token_min_radius: float = 0.0  # tokens are placed only beyond this fraction of arena_radius from its centre
     sensor_range: float = 16.0
     max_speed: float = 2.0  # px / iteration
     max_speed_delta: float = 2.0  # largest change of speed per iteration
@@ -147,6 +150,11 @@ class SimConfig:
         need(self.placement_max_trials >= 1, "placement_max_trials", ">= 1")
         need(self.robot_init_min_gap >= 0, "robot_init_min_gap", ">= 0")
         need(all(v >= 0 for v in self.token_init_size), "token_init_size", "two numbers >= 0")
+        need(len(self.token_values) == 2, "token_values", "two finite numbers (fitness per token of each group)")
+        ring = self.token_min_radius * self.arena_radius
+        need(0 <= self.token_min_radius < 1 and ring < self.arena_radius - self.token_footprint_radius,
+             "token_min_radius", f"a fraction in [0, 1) whose ring leaves room for a footprint (radius "
+             f"{self.token_footprint_radius}) inside the arena (radius {self.arena_radius})")
         self._check_robots_fit(need)
         need(self.radio_disc_radius is None or self.radio_disc_radius > 0, "radio_disc_radius", "None or > 0")
 
@@ -177,7 +185,13 @@ class SimConfig:
 
     # --- conversion ---------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The fields as a mapping; the battery's rules only when set (BEYOND_THE_PAPER), so that a run of the
+        paper's world keeps the config record, digest and checkpoints it had before they existed."""
+        d = asdict(self)
+        for name in BEYOND_THE_PAPER:
+            if d[name] == _DEFAULTS[name]:
+                del d[name]
+        return d
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> SimConfig:
@@ -199,3 +213,8 @@ class SimConfig:
         for k, ((f, r), a) in enumerate(zip(self.sensor_origins, self.sensor_angles, strict=True)):
             t[k] = f, r, math.cos(math.radians(a)), math.sin(math.radians(a))
         return t
+
+
+BEYOND_THE_PAPER = ("token_values", "token_min_radius")
+"""Fields of the battery's changed worlds (edqd.battery): left out of ``to_dict`` at their defaults."""
+_DEFAULTS = {f.name: f.default for f in fields(SimConfig)}

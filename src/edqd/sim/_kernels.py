@@ -34,7 +34,8 @@ HIT_WALL = 4
 # --- indices into the float parameter vector ----------------------------------------------
 P_CX, P_CY, P_R, P_RR, P_TB, P_TF, P_RANGE, P_VMAX, P_DV, P_ROTMAX = range(10)
 P_INV_CELL, P_GATHER, P_RADIO, P_TIX, P_TIY, P_TIW, P_TIH, P_REACH = range(10, 18)
-N_PARAMS = 18
+P_VALUE0, P_VALUE1, P_RING2 = range(18, 21)  # the battery's rules: fitness per token, squared inner radius
+N_PARAMS = 21
 # --- indices into the integer flag vector -------------------------------------------------
 F_DOUBLE_ROT, F_SKIP_REFRESH, F_RADIO_DISC, F_FLOOR_DISPLAY, F_MAXDIST_INT = range(5)
 F_SHARED_CREDIT, F_TOKEN_UNIFORM, F_GRID_W, F_N_ROBOTS = range(5, 9)
@@ -296,7 +297,8 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
     """Draw token ``t`` a new place with the authors' distribution and rejection rules (authors-code §3.5).
 
     Accepted only if its footprint lies in the arena, clear of every robot body and every other
-    token's footprint (so footprints never overlap and no robot starts on a new footprint).
+    token's footprint (so footprints never overlap and no robot starts on a new footprint), and, when
+    ``sim.token_min_radius`` > 0 (the battery's ``relocate``), beyond that ring: a draw inside it is redrawn.
     Returns False if no place was found in TOKEN_MAX_TRIALS draws (the token stays hidden).
     """
     n_robots = FL[F_N_ROBOTS]
@@ -321,7 +323,7 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
             y = P[P_TIY] + abs(z2) * P[P_TIH] * math.sin(th)
         ax = x - cx
         ay = y - cy
-        if ax * ax + ay * ay > lim_w:
+        if ax * ax + ay * ay > lim_w or ax * ax + ay * ay < P[P_RING2]:  # the ring: 0 (anywhere) by default
             continue
         n = gather(x, y, lim_t, o, opos, head, nxt, P, FL, cand)
         ok = True
@@ -592,7 +594,7 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
         des_v[i] = v
         des_rot[i] = rot
         if not boundary:
-            fitness[i] = tokens[i, 0] + tokens[i, 1]
+            fitness[i] = max(tokens[i, 0] * P[P_VALUE0] + tokens[i, 1] * P[P_VALUE1], 0.0)  # values 1, 1: t0 + t1
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)

@@ -272,6 +272,54 @@ class Swarm:
         st.ground[np.isin(st.ground, ids)] = -1
         return len(ids)
 
+    def retire_tokens(self, keep: tuple[int, int]) -> int:
+        """A scarcer world: only the first ``keep[g]`` tokens (by id) of each group stay; the rest vanish for good.
+
+        Returns how many tokens were retired. Used by the battery's ``scarcity`` (edqd.battery).
+        """
+        st, n = self.state, self.config.n_robots
+        if len(keep) != 2 or any(isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 0 for k in keep):
+            raise ValueError(f"keep: got {keep!r}, allowed: two integers >= 0 (tokens kept per group)")
+        gone = [int(t) for g in (0, 1) for t in np.flatnonzero(st.tgroup == g)[int(keep[g]):]]
+        for t in gone:
+            if st.tvis[t]:
+                K.grid_remove(n + t, st.head, st.nxt, st.ocell)
+            st.tvis[t] = False
+            st.tpending[t] = False  # neither visible nor pending: never placed again
+        st.ground[np.isin(st.ground, gone)] = -1
+        return len(gone)
+
+    def set_token_rules(self, token_values: tuple[float, float] | None = None,
+                        token_min_radius: float | None = None) -> None:
+        """Change the token rules of this arena from now on (the battery's ``poison`` and ``relocate``).
+
+        Only rules that leave the state's shapes alone; the config is checked as any other (ConfigError).
+        """
+        import dataclasses
+
+        kw: dict[str, object] = {}
+        if token_values is not None:
+            kw["token_values"] = tuple(token_values)
+        if token_min_radius is not None:
+            kw["token_min_radius"] = token_min_radius
+        self.config = dataclasses.replace(self.config, **kw)
+        self.P, self.FL = _param_vectors(self.config)
+
+    def respawn_tokens(self) -> int:
+        """Every token in the arena vanishes now and respawns by the current rule at the next token step.
+
+        After ``set_token_rules(token_min_radius=...)`` this moves every token into the ring at once (the
+        battery's ``relocate``). Returns how many tokens were taken up.
+        """
+        st, n = self.state, self.config.n_robots
+        ids = np.flatnonzero(st.tvis)
+        for t in ids:
+            K.grid_remove(n + int(t), st.head, st.nxt, st.ocell)
+        st.tvis[ids] = False
+        st.tpending[ids] = True
+        st.ground[np.isin(st.ground, ids)] = -1  # the footprint is gone: standing on it counts nothing
+        return len(ids)
+
     # ------------------------------------------------------------------ radio contacts
     def contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """This generation's contacts as (ptr, sender, fitness): receiver i heard ``sender[ptr[i]:ptr[i+1]]``.
@@ -367,6 +415,8 @@ def _param_vectors(c: SimConfig) -> tuple[np.ndarray, np.ndarray]:
     P[K.P_TIX], P[K.P_TIY] = c.token_init_centre
     P[K.P_TIW], P[K.P_TIH] = c.token_init_size
     P[K.P_REACH] = c.ray_reach
+    P[K.P_VALUE0], P[K.P_VALUE1] = c.token_values
+    P[K.P_RING2] = (c.token_min_radius * c.arena_radius) ** 2
     FL = np.zeros(K.N_FLAGS, np.int64)
     FL[K.F_DOUBLE_ROT] = c.collision_double_rotation
     FL[K.F_SKIP_REFRESH] = c.collision_skip_sensor_refresh
