@@ -16,6 +16,7 @@ import json
 import logging
 import pickle
 import time
+from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -72,7 +73,8 @@ class Run:
         st = sw.state
         lifetime_start = st.start.copy()
         sw.begin_boundary()
-        b = ev.behaviours(st.tokens, st.fitness, st.max_dist, st.active, sw.robot_pos, lifetime_start)
+        b = ev.behaviours(st.tokens, st.fitness, st.max_dist, st.active, sw.robot_pos, lifetime_start,
+                          sw.config.token_values)
         ev.insert(b, st.genome)
         self.history.append(self._history_row(b))
         return b
@@ -97,9 +99,12 @@ class Run:
         self.seconds_evolution += time.perf_counter() - t0
         return self.begin_generation()
 
-    def begin_generation(self) -> int:
+    def begin_generation(self, after_selection: Callable[[Run], None] | None = None) -> int:
         """Second half of a boundary, after ``end_lifetime``: selection and variation, then the controllers
         and moves of the boundary iteration. Counts the generation as begun; returns the iterations left.
+
+        ``after_selection(run)`` runs between selection and the controllers (the battery deploys a library's
+        genome there, so that selection does not overwrite it).
         """
         sw, ev, T = self.swarm, self.evolution, self.config.lifetime
         self.generation += 1
@@ -113,6 +118,8 @@ class Run:
         ev.select(st.order, sw.iteration, sw.contacts(), st.genome, st.active, st.start, sw.robot_pos, st.max_dist,
                   received)
         sw.clear_contacts()
+        if after_selection is not None:
+            after_selection(self)
         self.seconds_evolution += time.perf_counter() - t0
         sw.end_boundary()
         return T - 1

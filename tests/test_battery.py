@@ -1,0 +1,182 @@
+"""The battery of changed worlds (edqd.battery, edqd.changes): each change, the library deployed, the job.
+
+Its metrics, tests, verdicts and summary: tests/analysis/test_battery_results.py."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from edqd.battery import ADAPTATION_FILE, DEPLOYED_FILE, LIBRARY_FILE, adapt, battery_run, evaluate_library
+from edqd.changes import Change, battery_changes, change_named
+from edqd.cli import main
+from edqd.config import RunConfig
+from edqd.evo import EvoConfig
+from edqd.robustness import ADAPTATION_COLUMNS, LIBRARY_COLUMNS, robustness_run
+from edqd.run import run
+from edqd.sim import SimConfig
+
+SIM = SimConfig(n_robots=20, token_counts=(15, 15), arena_radius=110.0, robot_init_area=(420, 420, 160, 160),
+                token_init_size=(220, 220))  # the smoke preset's world
+GENS, K = 4, 3
+NAMES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green", "poison-red",
+         "relocate", "scarcity"]
+SETTINGS = {"poison_value": -1.0, "relocate_min_radius": 0.7, "scarcity_counts": [5, 5]}
+
+
+def tiny() -> RunConfig:
+    return RunConfig(sim=SIM, evo=EvoConfig(dist_norm_radius=110.0), lifetime=200, generations=GENS,
+                     checkpoint_every=2, log_every=1)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    out = {}
+    for name in ("EDQD-M2", "mEDEA-fps"):
+        d = tmp_path_factory.mktemp(name)
+        run(tiny(), name, 1, d)
+        out[name] = d
+    return out
+
+
+def _digest(d) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(d.iterdir())}
+
+
+# ------------------------------------------------------------------------------------------------- the changes
+def test_the_battery_names_each_change_in_both_colour_directions():
+    assert [c.name for c in battery_changes({})] == NAMES
+    two = battery_changes({"changes": ["poison", "relocate"], "colours": ["red"]})
+    assert [c.name for c in two] == ["poison-red", "relocate"]
+    assert change_named("poison-red", {"poison_value": -2}).poison_value == -2
+
+
+@pytest.mark.parametrize(("settings", "message"), [
+    ({"changes": ["poison", "flood"]}, "battery.changes: got 'flood', allowed: ['vanish', 'vanish_replace', "
+                                       "'poison', 'relocate', 'scarcity']"),
+    ({"colours": ["blue"]}, "battery.colours: got ['blue'], allowed: distinct names of ['green', 'red']"),
+    ({"poison_value": 0.5}, "battery.poison_value: got 0.5, allowed: a finite number < 0"),
+    ({"relocate_min_radius": 1.2}, "battery.relocate_min_radius: got 1.2, allowed: a fraction"),
+    ({"scarcity_counts": [3]}, "battery.scarcity_counts: got [3], allowed: two integers >= 0"),
+])
+def test_bad_settings_are_refused_naming_the_field(settings, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        battery_changes(settings)
+
+
+def test_a_scarcity_beyond_the_world_and_a_bad_name_are_refused():
+    with pytest.raises(ValueError, match=r"battery.scarcity_counts: got \[30, 30\], allowed: at most "
+                                         r"sim.token_counts \(\[15, 15\]\)"):
+        Change("scarcity").check(SIM.token_counts)
+    with pytest.raises(ValueError, match=r"--change: got 'poison', allowed: \["):
+        change_named("poison", {})
+
+
+def test_expected_cells_lie_on_the_axis_each_change_moves():
+    n = 15
+    green_bad = Change("poison", 0).expected_cells(n)
+    assert green_bad[:7].all()
+    assert not green_bad[7:].any()
+    red_bad = Change("vanish", 1).expected_cells(n)
+    assert red_bad[8:].all()
+    assert not red_bad[:8].any()
+    far = Change("relocate").expected_cells(n)
+    assert far[:, 8:].all()
+    assert not far[:, :8].any()
+    assert Change("scarcity").expected_cells(n) is None
+
+
+# ------------------------------------------------------------------------------------------------- the job
+@pytest.mark.parametrize(("name", "group", "move"), [("vanish-green", 0, False), ("vanish_replace-red", 1, True)])
+def test_vanish_is_the_robustness_experiment_byte_for_byte(tmp_path, runs, name, group, move):
+    a, b = tmp_path / "robustness", tmp_path / "battery"
+    robustness_run(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], a, group, K, move)
+    battery_run(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], b, change_named(name, SETTINGS), K, deploy=False)
+    for f in (ADAPTATION_FILE, LIBRARY_FILE):
+        assert (a / f).read_bytes() == (b / f).read_bytes(), f
+    assert not (b / DEPLOYED_FILE).exists()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_change_runs_and_leaves_the_run_as_it_was(tmp_path, runs, name):
+    before = _digest(runs["mEDEA-fps"])
+    paths = battery_run(tiny(), "mEDEA-fps", 1, runs["mEDEA-fps"], tmp_path, change_named(name, SETTINGS), K)
+    assert [p.name for p in paths] == [LIBRARY_FILE, ADAPTATION_FILE, DEPLOYED_FILE, "experiment.json"]
+    assert _digest(runs["mEDEA-fps"]) == before
+    for f in (ADAPTATION_FILE, DEPLOYED_FILE):
+        t = pd.read_csv(tmp_path / f)
+        assert list(t.columns) == list(ADAPTATION_COLUMNS)
+        assert t["since_change"].tolist() == list(range(K))
+    lib = pd.read_csv(tmp_path / LIBRARY_FILE)
+    assert list(lib.columns) == list(LIBRARY_COLUMNS)
+    meta = json.loads((tmp_path / "experiment.json").read_text())
+    assert meta["change"] == name
+    assert meta["deployed"]
+    assert meta["deployed_cell"] == int(lib["cell"].iloc[int(lib["fitness"].idxmax())])
+
+
+def test_poison_costs_fitness_in_the_adaptation_and_the_library(runs):
+    cfg = tiny()
+    change = change_named("poison-red", SETTINGS)
+    ada = adapt(cfg, "EDQD-M2", 1, runs["EDQD-M2"], change, K)
+    # the fitness counts green +1, red -1, floored at 0: the mean fitness is at most the green tokens per robot
+    assert (ada["mean_fitness"] * ada["active"] <= ada["tokens_group0"] + 1e-9).all()
+    genomes = np.random.default_rng(0).normal(size=(7, SIM.n_weights))
+    res = evaluate_library(cfg, "EDQD-M2", 1, genomes, change)
+    np.testing.assert_allclose(res[:, 0], np.maximum(res[:, 1] - res[:, 2], 0))
+
+
+def test_relocate_keeps_every_token_in_the_ring_in_the_library_world():
+    from edqd.run import Run
+
+    cfg = tiny()
+    r = Run(cfg, "EDQD-M2", 3)
+    change_named("relocate", SETTINGS).apply(r.swarm)
+    r.swarm.step(50)
+    st = r.swarm.state
+    rad = np.hypot(*(r.swarm.token_pos[st.tvis] - 500.0).T)
+    assert st.tvis.sum() > 0
+    assert (rad >= 0.7 * SIM.arena_radius).all()
+
+
+def test_the_deployed_swarm_starts_from_the_librarys_best_genome(runs, monkeypatch):
+    from edqd import run as run_module
+
+    seen = []
+    orig = run_module.Run.begin_generation
+
+    def spy(self, after_selection=None):
+        out = orig(self, after_selection)
+        seen.append((after_selection is not None, self.swarm.state.genome.copy(), self.swarm.state.active.copy()))
+        return out
+
+    monkeypatch.setattr(run_module.Run, "begin_generation", spy)
+    best = np.full(SIM.n_weights, 0.25)
+    adapt(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], change_named("poison-green", SETTINGS), K, deploy=best)
+    assert not seen[0][0]  # the replay of the run's final generation, before the change
+    deployed, genome, active = seen[1]  # the first selection in the changed world
+    assert deployed
+    assert (genome == best).all()
+    assert active.all()
+    assert not any(s[0] for s in seen[2:])  # later selections are evolution's own
+    assert not (seen[2][1] == best).all()
+
+
+def test_cli_runs_a_change_and_refuses_a_bad_one(tmp_path, runs, capsys):
+    cfg = tmp_path / "run.json"
+    cfg.write_text(json.dumps(tiny().to_dict()))
+    args = ["battery", "--treatment", "EDQD-M2", "--seed", "1", "--run-dir", str(runs["EDQD-M2"]),
+            "--generations", str(K), "--config-json", f"@{cfg}", "--battery-json", json.dumps(SETTINGS)]
+    assert main([*args, "--change", "scarcity", "relocate", "--out", str(tmp_path / "a"), str(tmp_path / "b")]) == 0
+    assert json.loads((tmp_path / "a" / "experiment.json").read_text())["change"] == "scarcity"
+    assert json.loads((tmp_path / "b" / "experiment.json").read_text())["change"] == "relocate"
+    assert main([*args, "--change", "relocate", "flood", "--out", str(tmp_path / "c"), str(tmp_path / "d")]) == 2
+    assert "--change: got 'flood', allowed:" in capsys.readouterr().err
+    assert not (tmp_path / "c" / "experiment.json").exists()  # checked before the first change runs
+    assert main([*args, "--change", "relocate", "--out", str(tmp_path / "c"), str(tmp_path / "d")]) == 2
+    assert "--out: got 2 directories, allowed: one per --change (1)" in capsys.readouterr().err
