@@ -24,6 +24,13 @@ The robustness experiment (a token colour vanishes after the run; docs/metrics.m
                              (.html) and summary.html (hypothesis, design and the result, from the data)
     edqd robustness-figures  metrics.csv + curves.csv -> fitness_around_change, recovery_survival,
                              library_best_violin (.png, .pdf)
+
+The battery of changed worlds (beyond the paper, issue 12; docs/metrics.md, "The battery"):
+    edqd battery             a run's final state and one named change -> library.csv, adaptation.csv,
+                             deployed.csv, experiment.json
+    edqd battery-analyse     every experiment -> metrics.csv, curves.csv, references.csv, stats.csv,
+                             deploy.csv, cells.csv, tests.html and summary.html (with the verdict per change)
+    edqd battery-figures     curves.csv + references.csv -> one figure per change (.png, .pdf)
 """
 
 from __future__ import annotations
@@ -424,6 +431,96 @@ def cmd_robustness_figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _battery_json(args: argparse.Namespace) -> dict:
+    """``--battery-json``: the changes' parameters (poison_value, relocate_min_radius, scarcity_counts)."""
+    if not args.battery_json:
+        return {}
+    s = _config_json(argparse.Namespace(config_json=args.battery_json))
+    if not isinstance(s, dict):
+        raise ConfigFileError(f"--battery-json: got {type(s).__name__}, allowed: a JSON object")
+    return s
+
+
+def cmd_battery(args: argparse.Namespace) -> int:
+    from edqd.battery import battery_run
+    from edqd.changes import change_named
+    from edqd.config import RunConfig
+
+    params = _battery_json(args)
+    changes = [change_named(name, params) for name in args.change]
+    if len(args.out) != len(changes):
+        raise ConfigFileError(f"--out: got {len(args.out)} directories, allowed: one per --change ({len(changes)})")
+    cfg = RunConfig.from_dict(_read_config(args))
+    for change in changes:  # every check before the first simulation
+        change.check(cfg.sim.token_counts)
+    for change, out in zip(changes, args.out, strict=True):
+        battery_run(cfg, args.treatment, args.seed, args.run_dir, out, change, args.generations,
+                    deploy=not args.no_deploy)
+    return 0
+
+
+def _battery_settings(args: argparse.Namespace) -> dict:
+    """The robustness settings plus the battery's: reference_window and the order of the changes."""
+    s = _robustness_settings(args)
+    v = s.get("reference_window", 10)
+    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+        raise ConfigFileError(f"reference_window: got {v!r}, allowed: an integer >= 1")
+    s["reference_window"] = v
+    return s
+
+
+def cmd_battery_analyse(args: argparse.Namespace) -> int:
+    from edqd._io import atomic_write_bytes
+    from edqd.analysis._battery import (
+        battery_stats,
+        cell_table,
+        collect,
+        deploy_tests,
+        stats_html,
+        summary_html,
+    )
+
+    s = _battery_settings(args)
+    out = _out_names(args.out, {k: (".csv",) for k in ("metrics", "curves", "references", "stats", "deploy",
+                                                        "cells")} | {"summary": (".html",), "tests": (".html",)})
+    jobs = []
+    for d in args.experiments:
+        try:
+            meta = json.loads((d / "experiment.json").read_text())
+        except FileNotFoundError:
+            raise RunFileError(f"{d / 'experiment.json'}: missing (run `edqd battery` first)") from None
+        except json.JSONDecodeError as e:
+            raise RunFileError(f"{d / 'experiment.json'}: unreadable ({e})") from e
+        jobs.append((meta["treatment"], meta["seed"], meta, Path(meta["run_dir"]), d))
+    metrics, curves, refs = collect(jobs, s["recovery_fraction"], s["reference_window"], s["baseline_window"],
+                                    s["plot_before"])
+    order = s.get("changes") or None
+    stats = battery_stats(metrics, s["treatments"], s["alpha"], order)
+    deploy = deploy_tests(metrics, s["treatments"], s["alpha"], order)
+    settings = {**s, "battery_generations": int(metrics["horizon"].max()) if len(metrics) else 0}
+    tables = {"metrics": metrics, "curves": curves, "references": refs, "stats": stats, "deploy": deploy,
+              "cells": cell_table(metrics, order)}
+    for name, path in out.items():
+        if name in tables:
+            data = tables[name].to_csv(index=False, float_format="%.6g").encode()
+        elif name == "summary":
+            data = summary_html(metrics, stats, deploy, settings, order).encode()
+        else:
+            data = stats_html(stats, s["alpha"], order).encode()
+        atomic_write_bytes(path, data)
+    return 0
+
+
+def cmd_battery_figures(args: argparse.Namespace) -> int:
+    from edqd.analysis._battery import write_figures
+
+    s = _battery_settings(args)
+    curves = _read_csv(args.curves, "battery curves")
+    refs = _read_csv(args.references, "battery references")
+    write_figures(curves, refs, s["treatments"], args.out, dpi=s["dpi"])
+    return 0
+
+
 def _analysis_step(fn):
     """Run an analysis step, reporting a damaged or missing input file in one line (exit status 2)."""
 
@@ -643,6 +740,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config-json", default=None, help='{"treatments": [...], "dpi": 200}')
     p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="e.g. fitness_around_change.png")
     p.set_defaults(func=_analysis_step(cmd_robustness_figures))
+
+    p = sub.add_parser("battery", help="a run's final swarm after one named change of the battery (issue 12)")
+    _add_config_args(p)
+    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
+    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
+    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    p.add_argument("--change", required=True, nargs="+",
+                   help="one or more of vanish-{green,red}, vanish_replace-{green,red}, poison-{green,red}, "
+                        "relocate, scarcity (one after the other, each from the run's final state)")
+    p.add_argument("--generations", required=True, type=_int_at_least(1),
+                   help="K: generations of evolution after the change")
+    p.add_argument("--no-deploy", action="store_true", help="skip the library deployed (no deployed.csv)")
+    p.add_argument("--battery-json", default=None,
+                   help='the changes\' parameters, or @FILE: {"poison_value": -1, "relocate_min_radius": 0.7, '
+                        '"scarcity_counts": [30, 30]}')
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_DIR,
+                   help="output directory of each change's experiment, in the order of --change")
+    p.set_defaults(func=_analysis_step(cmd_battery))
+
+    p = sub.add_parser("battery-analyse", help="metrics, statistics, verdicts and summary of the battery")
+    p.add_argument("--experiments", required=True, nargs="+", type=Path, help="directories of `edqd battery`")
+    p.add_argument("--config-json", default=None,
+                   help='{"treatments": [...], "alpha": 0.05, "recovery_fraction": 0.9, "reference_window": 10, '
+                        '"baseline_window": 10, "plot_before": 50, "changes": [...], "generations": G, "seeds": n}')
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE,
+                   help="metrics.csv, curves.csv, references.csv, stats.csv, deploy.csv, cells.csv, summary.html, "
+                        "tests.html")
+    p.set_defaults(func=_analysis_step(cmd_battery_analyse))
+
+    p = sub.add_parser("battery-figures", help="one figure per change of the battery (PNG, PDF)")
+    p.add_argument("--curves", required=True, type=Path, help="curves.csv of `edqd battery-analyse`")
+    p.add_argument("--references", required=True, type=Path, help="references.csv of `edqd battery-analyse`")
+    p.add_argument("--config-json", default=None, help='{"treatments": [...], "dpi": 200}')
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="{change}.png and/or .pdf")
+    p.set_defaults(func=_analysis_step(cmd_battery_figures))
     return ap
 
 
