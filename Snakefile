@@ -3,6 +3,7 @@
 #   snakemake --cores 2 --config preset=smoke
 #   snakemake --report reports/report.html
 #   snakemake --cores 2 ablation   (the fidelity ablation, docs/fidelity.md §3)
+#   snakemake --cores 2 battery    (the battery of changed worlds, docs/metrics.md "The battery")
 # The default target includes the robustness experiment (robustness.enabled) and the animations of the report.
 configfile: "config.yaml"
 
@@ -18,6 +19,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/ablation.smk"
+include: "workflow/rules/battery.smk"
 
 
 rule all:
@@ -36,3 +38,9 @@ rule paper:
 rule ablation:
     input:
         get_ablation_output(),
+
+
+# Not part of `all`: the battery of changed worlds after every run (config.yaml, `battery:`).
+rule battery:
+    input:
+        get_battery_output(),

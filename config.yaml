@@ -68,6 +68,25 @@ robustness:
   baseline_window: 10    # the level before the change: mean over the run's last generations
   plot_before: 50        # generations before the change in the fitness figure
 
+# The battery of changed worlds (beyond the paper, issue 12; docs/metrics.md, "The battery"), not part of the default
+# target: `snakemake --cores 2 battery`. After every run one named change at a time, at the robustness experiment's
+# point: vanish (today's robustness change), vanish_replace (its count respawns as the other colour), poison
+# (collecting a colour costs fitness: the optimum moves along the ratio axis), relocate (tokens respawn only in an
+# outer ring: along the distance axis), scarcity (fewer tokens of both colours: a control). Per change: online
+# adaptation for `generations`, library reuse, and the library deployed (every robot starts from its best genome).
+battery:
+  changes: [vanish, vanish_replace, poison, relocate, scarcity]
+  colours: [green, red]  # vanish, vanish_replace and poison act on each colour in turn
+  poison_value: -1.0     # fitness per token of the poisoned colour (the other earns +1; the fitness is floored at 0)
+  relocate_min_radius: 0.7   # tokens only beyond 70 % of the arena's radius
+  scarcity_counts: [30, 30]  # tokens kept per colour
+  generations: 50        # K: generations after the change, online and deployed (docs/metrics.md: why 50)
+  deploy: true           # also the library deployed
+  recovery_fraction: 0.9 # recovered: the mean fitness reaches this fraction of the change's new-world reference
+  reference_window: 10   # reference: the best 10-generation mean fitness of any run of any treatment
+  baseline_window: 10    # fitness after / before: the level before is the mean over the run's last generations
+  plot_before: 50        # generations before the change in each change's figure
+
 # Animations of one lifetime at the final generation (edqd animate), embedded in the report.
 animation:
   treatments: [EDQD-M3, mEDEA-fps]   # of the drawn run (analysis.drawn_seed)
@@ -114,7 +133,9 @@ presets:
     run: {lifetime: 200, generations: 8, checkpoint_every: 2, log_every: 2}
     seeds: 2
     robustness: {generations: 3, baseline_window: 2, plot_before: 4}
+    battery: {generations: 3, baseline_window: 2, reference_window: 2, plot_before: 4, scarcity_counts: [5, 5]}
   quick:                 # the full swarm, enough to see EDQD above mEDEA-fps in n_occ (about 6 minutes)
     run: {generations: 400}   # at 100 generations mEDEA-fps has not yet lost its diversity
     seeds: 5
     robustness: {generations: 100}
+    battery: {generations: 20}

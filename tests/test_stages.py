@@ -21,7 +21,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "edqd"
 # the subcommands that the workflow's rules run (workflow/rules/*.smk)
 STEPS = ("run", "optimum", "metrics", "stats", "tables", "figures", "config-report", "robustness",
-         "robustness-analyse", "robustness-figures", "animate", "ablation-compare")
+         "robustness-analyse", "robustness-figures", "animate", "ablation-compare", "battery", "battery-analyse",
+         "battery-figures")
 
 
 def _package(tmp_path: Path, files: dict[str, str]) -> Path:
@@ -120,11 +121,14 @@ def test_what_the_review_found_each_file_belongs_to_exactly_its_steps():
         assert steps_of(rel) == set(STEPS), rel
     assert steps_of("progress.py") == set()
     assert steps_of("stages.py") == set()
-    assert steps_of("robustness.py") == {"robustness"}
-    assert steps_of("run.py") == {"run", "robustness", "animate"}
+    assert steps_of("robustness.py") == {"robustness", "battery"}
+    assert steps_of("battery.py") == {"battery"}
+    assert steps_of("changes.py") == {"battery", "battery-analyse", "battery-figures"}  # names, expected cells
+    assert steps_of("analysis/_battery.py") == {"battery-analyse", "battery-figures"}
+    assert steps_of("run.py") == {"run", "robustness", "animate", "battery"}
     # the analysis does not import the simulator
     for step in ("optimum", "metrics", "stats", "tables", "figures", "robustness-analyse", "robustness-figures",
-                 "ablation-compare"):
+                 "ablation-compare", "battery-analyse", "battery-figures"):
         assert not any(f.startswith("sim/") for f in files[step]), step
 
 

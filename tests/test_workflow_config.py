@@ -120,3 +120,38 @@ def test_the_command_and_the_schema_agree_on_the_figures_resolution_and_the_bins
     dpi = SCHEMA["properties"]["analysis"]["properties"]["dpi"]
     assert (dpi["minimum"], dpi["maximum"]) == DPI
     assert EvoConfig().bin_scale in SCHEMA["properties"]["evo"]["properties"]["bin_scale"]["enum"]
+
+
+# --------------------------------------------------------------------------------------------- the battery
+def test_the_battery_is_resolved_apart_with_its_preset_and_its_changes():
+    r = wf.resolve(_config(preset="smoke"), {"preset": "smoke"}, _validate)
+    assert "battery" not in r.config  # the default target's config record stays as it was
+    assert r.battery["generations"] == 3  # the smoke preset's
+    assert r.battery["scarcity_counts"] == [5, 5]
+    assert wf.battery_changes(r.battery) == ["vanish-green", "vanish-red", "vanish_replace-green",
+                                             "vanish_replace-red", "poison-green", "poison-red", "relocate",
+                                             "scarcity"]
+    assert wf.battery_job_settings(r.battery) == {"poison_value": -1.0, "relocate_min_radius": 0.7,
+                                                  "scarcity_counts": [5, 5]}
+    a = wf.battery_analysis_settings(r.config, r.battery)
+    assert a["changes"][-1] == "scarcity"
+    assert (a["reference_window"], a["generations"], a["seeds"]) == (2, 8, 2)
+    assert wf.resolve(_config(preset="quick"), {"preset": "quick"}, _validate).battery["generations"] == 20
+    assert wf.BATTERY_TABLES == ["metrics", "curves", "references", "stats", "deploy", "cells"]
+
+
+@pytest.mark.parametrize(("battery", "message"), [
+    ({"scarcity_counts": [30, 30]}, "invalid config (with preset 'smoke'): battery.scarcity_counts: got [30, 30], "
+                                    "allowed: at most sim.token_counts ([15, 15]) per colour"),
+    ({"relocate_min_radius": 0.99}, "invalid config (with preset 'smoke'): battery.relocate_min_radius: got 0.99, "
+                                    "allowed: a fraction in [0, 1) whose ring leaves room"),
+])
+def test_what_the_schema_cannot_say_of_the_battery_is_refused_naming_the_field(battery, message):
+    """(The schema's own refusals, one line naming the field: tests/workflow/test_workflow.py.)"""
+    from edqd.config import deep_merge
+
+    cfg = deep_merge(_config(preset="smoke"), {"presets": {"smoke": {"battery": battery}}})
+    with pytest.raises(wf.WorkflowConfigError) as e:
+        wf.resolve(cfg, {"preset": "smoke"}, _validate)
+    assert message in str(e.value)
+    assert "\n" not in str(e.value)

@@ -9,12 +9,21 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from edqd.sim import Swarm
+
+class Swarm(Protocol):
+    """What a change uses of edqd.sim.Swarm (not imported: the analysis steps must not load the simulator)."""
+
+    config: Any
+
+    def remove_token_group(self, group: int, move_to_other: bool = False) -> int: ...
+    def set_token_rules(self, token_values: tuple[float, float] | None = None,
+                        token_min_radius: float | None = None) -> None: ...
+    def respawn_tokens(self) -> int: ...
+    def retire_tokens(self, keep: tuple[int, int]) -> int: ...
 
 GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red (as edqd.robustness)
 KINDS = ("vanish", "vanish_replace", "poison", "relocate", "scarcity")

@@ -26,6 +26,7 @@ from edqd.analysis._figures import FIGURES as _FIGURES
 from edqd.analysis._robustness_results import FIGURES as _ROBUSTNESS_FIGURES
 from edqd.analysis._robustness_results import METRICS as _ROBUSTNESS_METRICS
 from edqd.analysis._tables import TABLES as _TABLES
+from edqd.changes import battery_changes as _battery_changes
 from edqd.config import ConfigFileError, RunConfig, apply_preset, deep_merge
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -42,6 +43,9 @@ ROBUSTNESS_METRICS: list[str] = list(_ROBUSTNESS_METRICS)
 """The robustness metrics with a pairwise table (edqd.analysis._robustness_results), one HTML each."""
 ROBUSTNESS_FIGURES: list[str] = list(_ROBUSTNESS_FIGURES)
 """The robustness experiment's figures (edqd.analysis._robustness_results), each as .png and .pdf."""
+BATTERY_TABLES: list[str] = ["metrics", "curves", "references", "stats", "deploy", "cells"]
+"""The battery's CSV tables (`edqd battery-analyse`); its pages are summary.html and tests.html, its figures one
+per change (``battery_changes``)."""
 
 READINGS: tuple[str, ...] = ("authors", "paper")
 """The fidelity ablation's readings of the quirks: the authors' code (sim and evo as configured), the paper's text."""
@@ -100,6 +104,9 @@ class Resolved:
     """config.yaml with --config and --configfile, before any preset (the ablation's readings start here)."""
     arms: dict[str, dict[str, Any]]
     """The config each arm runs: "" the main workflow, "ablation/{reading}/" a reading of the ablation."""
+    battery: dict[str, Any]
+    """The battery's section, with the preset (target `battery`; kept out of ``config``, so that the default
+    target's config record is as before)."""
 
     @property
     def ablation(self) -> dict[str, Any]:
@@ -122,11 +129,13 @@ def resolve(config: dict[str, Any], overrides: Mapping[str, Any], validate: Vali
     checked(resolved, f"with preset {config['preset']!r}", validate)
     resolved.pop("presets", None)
     resolved.pop("ablation", None)  # the main workflow does not read it (so results/config.yaml is as before)
+    check_battery(resolved, f"with preset {config['preset']!r}")
+    battery = resolved.pop("battery")
     if resolved["analysis"]["drawn_seed"] >= resolved["seeds"]:
         raise WorkflowConfigError(f"invalid config: analysis.drawn_seed: got {resolved['analysis']['drawn_seed']}, "
                                   f"allowed: an integer below seeds ({resolved['seeds']})")
     arms = {"": resolved, **{f"ablation/{r}/": _reading(given, overrides, r, validate) for r in READINGS}}
-    return Resolved(config=resolved, given=given, arms=arms)
+    return Resolved(config=resolved, given=given, arms=arms, battery=battery)
 
 
 def _reading(given: dict[str, Any], overrides: Mapping[str, Any], reading: str, validate: Validate) -> dict[str, Any]:
@@ -148,6 +157,7 @@ def _reading(given: dict[str, Any], overrides: Mapping[str, Any], reading: str, 
     checked(cfg, f"ablation, the {reading} reading with preset {preset!r}", validate)
     cfg.pop("presets", None)
     cfg.pop("ablation", None)
+    cfg.pop("battery", None)
     return cfg
 
 
@@ -191,6 +201,45 @@ def robustness_analysis_settings(cfg: dict[str, Any]) -> dict[str, Any]:
 
 def robustness_figures_settings(cfg: dict[str, Any]) -> dict[str, Any]:
     """What the robustness figures read: the treatments (order, colours) and the resolution."""
+    return {"treatments": list(cfg["treatments"]), "dpi": cfg["analysis"]["dpi"]}
+
+
+def battery_changes(battery: dict[str, Any]) -> list[str]:
+    """The names of the battery's changes (edqd.changes), in order: a wildcard value and a figure each."""
+    return [c.name for c in _battery_changes(battery)]
+
+
+def check_battery(cfg: dict[str, Any], what: str = "config") -> None:
+    """What the schema cannot say of the battery: scarcity keeps at most the tokens there are, and the ring of
+    relocate leaves room for a token (the checks of sim), so a bad value stops the workflow before any job."""
+    b = cfg["battery"]
+    try:
+        changes = _battery_changes(b)
+        sim = RunConfig.from_dict(cfg).sim
+        for c in changes:
+            c.check(sim.token_counts)
+            if c.kind == "relocate":
+                RunConfig.from_dict({**cfg, "sim": {**cfg["sim"], "token_min_radius": c.min_radius}})
+    except ValueError as e:
+        msg = str(e).replace("sim.token_min_radius", "battery.relocate_min_radius")
+        raise WorkflowConfigError(f"invalid config ({what}): {msg}") from None
+
+
+def battery_job_settings(b: dict[str, Any]) -> dict[str, Any]:
+    """What `edqd battery` reads besides the run config: the changes' parameters."""
+    return {k: b[k] for k in ("poison_value", "relocate_min_radius", "scarcity_counts")}
+
+
+def battery_analysis_settings(cfg: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
+    """What the battery's analysis reads: the analysis settings, its own, and for the summary the design."""
+    return {"treatments": list(cfg["treatments"]), "alpha": cfg["analysis"]["alpha"],
+            "recovery_fraction": b["recovery_fraction"], "reference_window": b["reference_window"],
+            "baseline_window": b["baseline_window"], "plot_before": b["plot_before"],
+            "changes": battery_changes(b), "generations": cfg["run"]["generations"], "seeds": cfg["seeds"]}
+
+
+def battery_figures_settings(cfg: dict[str, Any]) -> dict[str, Any]:
+    """What the battery's figures read: the treatments (order, colours) and the resolution."""
     return {"treatments": list(cfg["treatments"]), "dpi": cfg["analysis"]["dpi"]}
 
 

@@ -55,6 +55,9 @@ ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "
             "config_report": 1, "robustness_analyse": 1, "robustness_figures": 1, "animate": 2, "all": 1}
 PAPER_ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1, "all": 1}
 ROBUSTNESS_ANALYSIS = {"robustness_analyse": 1, "robustness_figures": 1, "all": 1}
+BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery`, not part of `all`
+BATTERY_CHANGES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green",
+                   "poison-red", "relocate", "scarcity"]
 
 
 def jobs(n_sim: int) -> dict[str, int]:
@@ -104,8 +107,8 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     assert prof["executor"] == "slurm"
     r = snakemake(workflow_copy, "--list-rules")
     rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()}
-    rules -= {"all", "paper", "ablation"}  # targets
-    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"}, r.stdout
+    rules -= {"all", "paper", "ablation", "battery"}  # targets
+    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"} | BATTERY_RULES, r.stdout
     for rule in rules:
         assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
     assert set(prof["groups"]) == rules, "every rule's jobs go to the cluster in a group (docs/cluster.md)"
@@ -136,6 +139,17 @@ def test_dry_run_job_counts(workflow_copy, args, n_sim):
     r = snakemake(workflow_copy, "-n", *args)
     assert r.returncode == 0, r.stdout
     assert job_counts(r.stdout) == jobs(n_sim)
+
+
+@pytest.mark.parametrize(("args", "n_sim"), [(("--config", "preset=smoke"), 10), (("--config", "preset=quick"), 25),
+                                             ((), 150)], ids=["smoke", "quick", "paper"])
+def test_the_battery_is_its_own_target_one_job_per_run(workflow_copy, args, n_sim):
+    r = snakemake(workflow_copy, "-n", "battery", *args)
+    assert r.returncode == 0, r.stdout[-3000:]
+    assert job_counts(r.stdout) == {"simulate": n_sim, "battery_run": n_sim, "battery_analyse": 1,
+                                    "battery_figures": 1, "battery": 1}
+    for c in BATTERY_CHANGES:
+        assert f"results/battery/figures/{c}.png" in r.stdout
 
 
 def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tmp_path):
@@ -171,9 +185,14 @@ def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tm
     ("robustness:\n  vanish: [blue]\n", "robustness.vanish.0: 'blue' is not one of ['green', 'red']"),
     ("robustness:\n  generations: 0\n", "robustness.generations: 0 is less than the minimum of 1"),
     ("robustness:\n  recovery_fraction: 1.5\n", "robustness.recovery_fraction: 1.5 is greater than the maximum of 1"),
+    ("battery:\n  changes: [flood]\n", "battery.changes.0: 'flood' is not one of ['vanish', 'vanish_replace', "
+                                       "'poison', 'relocate', 'scarcity']"),
+    ("battery:\n  poison_value: 1\n", "battery.poison_value: 1 is greater than or equal to the maximum of 0"),
+    ("battery:\n  scarcity_counts: [30, 300]\n", "battery.scarcity_counts: got [30, 300], allowed: at most "
+                                                 "sim.token_counts ([150, 150]) per colour"),
 ], ids=["range", "unknown-treatment", "unknown-key", "unknown-preset", "unknown-nested-key", "nested-range",
         "exclusive-maximum", "enum", "drawn-seed", "robustness-colour", "robustness-generations",
-        "robustness-fraction"])
+        "robustness-fraction", "battery-change", "battery-poison", "battery-scarcity"])
 def test_config_errors_stop_the_workflow_naming_the_field(workflow_copy, tmp_path, override, message):
     if isinstance(override, str):  # nested values need a file (--config passes them as strings)
         (tmp_path / "bad.yaml").write_text(override)
@@ -199,7 +218,7 @@ def test_schema_lists_exactly_the_config_fields():
     assert set(props["evo"]["properties"]) == {f.name for f in fields(EvoConfig)}
     run = {f.name: f.default for f in fields(RunConfig) if f.name not in ("sim", "evo")}
     assert {k: v["default"] for k, v in props["run"]["properties"].items()} == run
-    for section in ("sim", "evo", "run", "analysis", "robustness", "animation"):
+    for section in ("sim", "evo", "run", "analysis", "robustness", "animation", "battery"):
         assert props[section]["default"] == {}
         assert props[section]["additionalProperties"] is False
 
@@ -248,7 +267,7 @@ def test_the_paper_comes_first_and_each_job_is_one_short_line(smoke):
 
 
 def _dry(wd: Path, *extra: str) -> dict[str, int]:
-    r = snakemake(wd, "-n", "--config", "preset=smoke", *extra)
+    r = snakemake(wd, "-n", *extra, "--config", "preset=smoke")  # a target before --config, which takes the rest
     assert r.returncode == 0, r.stdout[-3000:]
     return job_counts(r.stdout)
 
@@ -291,7 +310,7 @@ for label, rel, extra in json.loads(sys.argv[1]):
         if path:
             path.write_text(text + "\\n# an edit\\n")
         with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
-            parser, args = parse_args(["-n", "--config", "preset=smoke", *extra])
+            parser, args = parse_args(["-n", *extra, "--config", "preset=smoke"])
             ok = args_to_api(args, parser)
     except BaseException as e:
         ok = False
@@ -337,7 +356,7 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
 
     src = smoke / "src" / "edqd"
     rules = rule_commands(smoke)
-    assert set(rules) == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"}
+    assert set(rules) == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"} | BATTERY_RULES
     modules = {sub: {m.removeprefix("edqd").replace(".", "/").strip("/") for m in stage_modules(sub, src)}
                for sub in set(rules.values())}
 
@@ -345,9 +364,9 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
         return rel.removesuffix(".py").removesuffix("__init__").rstrip("/")
 
     files = sorted(p.relative_to(src).as_posix() for p in src.rglob("*.py") if "__pycache__" not in p.parts)
-    # ablation_compare is not part of the default target (forcing it would add the ablation's 60 runs)
+    # ablation_compare and the battery are not part of the default target (forcing them would add their jobs)
     importers = {rel: sorted(r for r, sub in rules.items() if rel_module(rel) in modules[sub]
-                             and r != "ablation_compare") for rel in files}
+                             and r != "ablation_compare" and r not in BATTERY_RULES) for rel in files}
     forced = {tuple(rs) for rs in importers.values() if rs}
     runs = {f"edit {rel}": (rel, []) for rel in files}
     runs |= {f"force {' '.join(rs)}": (None, ["--forcerun", *rs]) for rs in forced}
@@ -362,6 +381,8 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
     assert counts["edit progress.py"] == {}
     assert counts["edit robustness.py"] == {"robustness": 20, **ROBUSTNESS_ANALYSIS}
     assert counts["edit analysis/_ablation.py"] == {}  # the ablation's comparison is not part of the default target
+    for rel in ("battery.py", "changes.py", "analysis/_battery.py"):  # nor the battery
+        assert counts[f"edit {rel}"] == {}, rel
     assert _dry(smoke) == {}  # every file restored: nothing is left to do
 
 
@@ -379,3 +400,35 @@ def test_robustness_settings_rerun_only_the_robustness_steps(smoke, tmp_path):
     (tmp_path / "k.yaml").write_text("robustness:\n  generations: 2\n")
     assert _dry(smoke, "--configfile", str(tmp_path / "k.yaml")) == {"robustness": 20, **ROBUSTNESS_ANALYSIS,
                                                                      "config_report": 1}
+
+
+@pytest.mark.workflow
+def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tmp_path):
+    """The target `battery` on the finished smoke run: its outputs; then the default target has nothing to do, a
+    battery setting reruns only the battery's steps, and an edit of the battery's code only the steps importing it."""
+    r = snakemake(smoke, "--cores", "2", "battery", "--config", "preset=smoke")
+    assert r.returncode == 0, r.stdout[-5000:]
+    assert job_counts(r.stdout) == {"battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
+    for rel in ("summary.html", "tests.html", "metrics.csv", "references.csv", "deploy.csv", "cells.csv",
+                *(f"figures/{c}.{x}" for c in BATTERY_CHANGES for x in ("png", "pdf"))):
+        assert (smoke / "results/battery" / rel).stat().st_size > 0, rel
+    for c in BATTERY_CHANGES:
+        for f in ("adaptation.csv", "deployed.csv", "library.csv", "experiment.json"):
+            assert (smoke / "results/battery" / c / "EDQD-M3/1" / f).is_file(), (c, f)
+    # vanish is the robustness experiment's change: the same online adaptation and library, byte for byte
+    for f in ("adaptation.csv", "library.csv"):
+        assert ((smoke / "results/battery/vanish-green/mEDEA-fps/0" / f).read_bytes()
+                == (smoke / "results/robustness/green/mEDEA-fps/0" / f).read_bytes()), f
+    summary = (smoke / "results/battery/summary.html").read_text()
+    assert "Verdict per change, fixed before" in summary
+    assert _dry(smoke) == {}  # the default target is untouched
+    (tmp_path / "b.yaml").write_text("battery:\n  reference_window: 3\n")
+    assert _dry(smoke, "--configfile", str(tmp_path / "b.yaml")) == {}
+    assert _dry(smoke, "battery", "--configfile", str(tmp_path / "b.yaml")) == {"battery_analyse": 1,
+                                                                              "battery_figures": 1, "battery": 1}
+    counts = dry_runs(smoke, {"battery.py": ("battery.py", ["battery"]),
+                              "_battery.py": ("analysis/_battery.py", ["battery"]),
+                              "robustness.py": ("robustness.py", ["battery"])})
+    assert counts["battery.py"] == {"battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
+    assert counts["robustness.py"] == counts["battery.py"]  # the battery imports the robustness experiment's code
+    assert counts["_battery.py"] == {"battery_analyse": 1, "battery_figures": 1, "battery": 1}

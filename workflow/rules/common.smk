@@ -15,6 +15,7 @@ from snakemake.utils import validate
 from edqd import workflow as wf
 from edqd.stages import stage_hash
 from edqd.workflow import (
+    BATTERY_TABLES,
     FIGURES,
     PAIRWISE_STATS,
     READINGS,
@@ -57,6 +58,8 @@ config.clear()
 config.update(RESOLVED.config)
 ARMS = RESOLVED.arms
 TREATMENTS = RESOLVED.treatments
+BATTERY = RESOLVED.battery
+BATTERY_CHANGES = wf.battery_changes(BATTERY)
 
 
 wildcard_constraints:
@@ -141,6 +144,20 @@ def robustness_figures_settings(wildcards=None):
     )
 
 
+def battery_job_settings(wildcards=None):
+    return wf.settings_file("battery", wf.battery_job_settings(BATTERY))
+
+
+def battery_analysis_settings(wildcards=None):
+    return wf.settings_file(
+        "battery_analysis", wf.battery_analysis_settings(config, BATTERY)
+    )
+
+
+def battery_figures_settings(wildcards=None):
+    return wf.settings_file("battery_figures", wf.battery_figures_settings(config))
+
+
 def ablation_settings(wildcards=None):
     return wf.settings_file("ablation", wf.ablation_settings(RESOLVED))
 
@@ -221,6 +238,43 @@ def ablation_inputs(reading):
     return [
         f"results/ablation/{reading}/metrics/runs.csv",
         *expand(f"results/ablation/{reading}/stats/{{name}}.csv", name=PAIRWISE_STATS),
+    ]
+
+
+def battery_files(name):
+    """The file `name` of every change of every run (the battery's jobs), in config order."""
+    return expand(
+        f"results/battery/{{change}}/{{treatment}}/{{seed}}/{name}",
+        change=BATTERY_CHANGES,
+        treatment=TREATMENTS,
+        seed=range(config["seeds"]),
+    )
+
+
+def battery_outputs(name):
+    """The file `name` of each change of one run: the outputs of its battery job."""
+    return expand(
+        f"results/battery/{{change}}/{{{{treatment}}}}/{{{{seed}}}}/{name}",
+        change=BATTERY_CHANGES,
+    )
+
+
+def battery_out_dirs(wildcards):
+    return [
+        f"results/battery/{c}/{wildcards.treatment}/{wildcards.seed}"
+        for c in BATTERY_CHANGES
+    ]
+
+
+def get_battery_output():
+    """The target `battery` (not part of the default target): summary, tests, tables, a figure per change."""
+    return [
+        "results/battery/summary.html",
+        "results/battery/tests.html",
+        *expand("results/battery/{t}.csv", t=BATTERY_TABLES),
+        *expand(
+            "results/battery/figures/{c}.{ext}", c=BATTERY_CHANGES, ext=["png", "pdf"]
+        ),
     ]
 
 

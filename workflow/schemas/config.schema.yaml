@@ -21,7 +21,7 @@ properties:
     additionalProperties:
       type: object
       propertyNames:
-        enum: [sim, evo, run, treatments, seeds, analysis, robustness, animation]
+        enum: [sim, evo, run, treatments, seeds, analysis, robustness, animation, battery]
   treatments:
     type: array
     default: [EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3, mEDEA-fps]
@@ -140,6 +140,78 @@ properties:
         minimum: 0
         default: 50
         description: Generations before the change shown in the fitness figure.
+  battery:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: >-
+      The battery of changed worlds (target `battery`, not part of the default target; docs/metrics.md, "The
+      battery"): after each run one named change at a time, online adaptation, library reuse and the library deployed.
+    properties:
+      changes:
+        type: array
+        items:
+          enum: [vanish, vanish_replace, poison, relocate, scarcity]
+        uniqueItems: true
+        minItems: 1
+        default: [vanish, vanish_replace, poison, relocate, scarcity]
+        description: The named changes; vanish, vanish_replace and poison run once per colour of `colours`.
+      colours:
+        type: array
+        items:
+          enum: [green, red]
+        uniqueItems: true
+        minItems: 1
+        default: [green, red]
+        description: The colour that vanishes or is poisoned, each in turn (green is token group 0, red group 1).
+      poison_value:
+        type: number
+        exclusiveMaximum: 0
+        default: -1.0
+        description: "poison: the fitness of one token of the poisoned colour (the other still earns +1)."
+      relocate_min_radius:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.7
+        description: "relocate: every token respawns at once, and from then on, beyond this fraction of the arena's radius."
+      scarcity_counts:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [30, 30]
+        description: "scarcity: tokens kept per colour (at most sim.token_counts)."
+      generations:
+        type: integer
+        minimum: 1
+        default: 50
+        description: "K: generations of evolution after the change, online and deployed (recovery is censored at K)."
+      deploy:
+        type: boolean
+        default: true
+        description: Also run the library deployed (every robot starts from the library's best genome).
+      recovery_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.9
+        description: Recovered when the mean fitness reaches this fraction of the change's new-world reference.
+      reference_window:
+        type: integer
+        minimum: 1
+        default: 10
+        description: The reference is the best mean fitness over this many consecutive generations of any run.
+      baseline_window:
+        type: integer
+        minimum: 1
+        default: 10
+        description: The level before the change (fitness after / before) is the mean over the run's last generations.
+      plot_before:
+        type: integer
+        minimum: 0
+        default: 50
+        description: Generations before the change shown in each change's figure.
   animation:
     type: object
     default: {}
@@ -248,6 +320,17 @@ properties:
         maxItems: 2
         description: "Extent (width, height) of token placement (px)."
       shared_token_credit: {type: boolean, description: "Two robots on one footprint both count the token (Q29)."}
+      token_values:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+        description: "Fitness per collected token of group 0, 1 (the battery's poison: a negative value; the fitness is floored at 0)."
+      token_min_radius:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        description: "Tokens are placed only beyond this fraction of the arena's radius (the battery's relocate; 0: anywhere)."
       sensor_range: {type: number, exclusiveMinimum: 0, description: "Ray length (px)."}
       max_speed: {type: number, exclusiveMinimum: 0, description: "px per iteration."}
       max_speed_delta: {type: number, exclusiveMinimum: 0, description: "Largest change of speed per iteration."}

@@ -24,6 +24,7 @@ slurm-status-command: squeue
 groups:
   simulate: run
   robustness: run
+  battery_run: run           # the battery (target `battery`): with its run's simulation
   optimum: analysis          # the paper's metrics, tests, tables and figures
   metrics: analysis
   stats: analysis
@@ -34,6 +35,8 @@ groups:
   robustness_analyse: report # the robustness analysis, the animations and the config page: independent of
   robustness_figures: report #   the analysis group, so the two SLURM jobs run side by side
   animate: report
+  battery_analyse: report
+  battery_figures: report
   config_report: report
 group-components:
   run: 5                     # five runs (each with its robustness experiments) per SLURM job
@@ -83,6 +86,15 @@ set-resources:
     runtime: 10
     mem_mb: 2000
   robustness_figures:
+    runtime: 10
+    mem_mb: 1000
+  battery_run:             # one run's final swarm after each of the battery's 8 changes: 2 x K generations and
+    runtime: 30            #   the library each (about 8 x 100 generations at K = 50)
+    mem_mb: 1024
+  battery_analyse:         # reads 8 changes x 150 experiments and the 150 runs
+    runtime: 15
+    mem_mb: 3000
+  battery_figures:
     runtime: 10
     mem_mb: 1000
   animate:                 # one lifetime drawn frame by frame
