@@ -408,7 +408,7 @@ def fig_change(curves: pd.DataFrame, references: pd.DataFrame, change: str, trea
     """One change: mean fitness around it (median and quartiles over runs), online and deployed, the reference."""
     import matplotlib.pyplot as plt
 
-    from edqd.analysis._figures import LABELS, colour
+    from edqd.analysis._figures import colour
 
     sub = curves.loc[curves["change"] == change]
     arms = [a for a in ARMS if a in set(sub["arm"])] or ["online"]
@@ -432,7 +432,7 @@ def fig_change(curves: pd.DataFrame, references: pd.DataFrame, change: str, trea
         ax.set_xlabel("generations since the change (dashed)")
         ax.grid(color="0.92", linewidth=0.5)
         ax.set_axisbelow(True)
-    axes[0][0].set_ylabel("mean " + LABELS["fitness"] + " (dotted: reference)")
+    axes[0][0].set_ylabel("mean fitness (dotted: the reference)")  # not tokens: poison weighs them
     handles, labels = axes[0][0].get_legend_handles_labels()
     if handles:
         axes[0][-1].legend(handles, labels, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
