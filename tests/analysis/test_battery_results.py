@@ -48,7 +48,8 @@ def _metrics(values: dict[str, list[float]], change: str) -> pd.DataFrame:
                          "deployed_fraction_after_change": v / 8, "deployed_recovery_generations": 10,
                          "deployed_recovered": True, "deployed_auc": v / 8, "deploy_gain_auc": v / 8 - v / 10,
                          "winner_cell": 3, "winner_ratio_bin": 0, "winner_distance_bin": 3,
-                         "winner_expected": s % 2 == 0, "library_expected_share": 0.4, "horizon": 20})
+                         "winner_expected": s % 2 == 0, "library_expected_share": 0.4,
+                         "library_best_expected": 2 * v, "library_best_other": v, "horizon": 20})
     return pd.DataFrame(rows)
 
 
@@ -72,7 +73,7 @@ def test_a_verdict_per_change_by_the_stated_rule_and_a_summary_from_the_numbers(
                                                                                          10, 5]
     text = B.summary_paragraph(m, stats, deploy, {"recovery_fraction": 0.9}, order)
     assert f"{100 * np.median(high) / 10:.0f}% (EDQD-M3)" in text
-    assert "in 5/10 runs of EDQD-M3 (library share 40%)" in text
+    assert f"in 5/10 runs of EDQD-M3 (library share 40%; best fitness there {2 * np.median(high):.1f}" in text
     assert "cells that collected mostly red tokens" in text
     assert "favour EDQD and 0 mEDEA-fps after Holm: supported" in text
     assert text.index("poison-green") < text.index("relocate") < text.index("scarcity")

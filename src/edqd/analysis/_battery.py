@@ -17,7 +17,7 @@ precision). Per run and change (docs/metrics.md, "The battery"):
   and ``deploy_gain_auc`` = deployed ``auc`` - online ``auc`` of the same run;
 - ``winner_cell``, ``winner_expected``: the map cell of the library's best genome and whether it lies in
   the cells the change should favour (Change.expected_cells), with ``library_expected_share``, the share of
-  the library in those cells (what chance would give).
+  the library in those cells (what chance would give), and the best fitness in and outside them.
 """
 
 from __future__ import annotations
@@ -57,7 +57,8 @@ RUN_COLUMNS = ("treatment", "seed", "change", "kind", "reference", "baseline_fit
                "final_fraction", "library_size", "library_best_fitness", "library_best_fraction",
                "deployed_fraction_after_change", "deployed_recovery_generations", "deployed_recovered",
                "deployed_auc", "deploy_gain_auc", "winner_cell", "winner_ratio_bin", "winner_distance_bin",
-               "winner_expected", "library_expected_share", "horizon")
+               "winner_expected", "library_expected_share", "library_best_expected", "library_best_other",
+               "horizon")
 CURVE_COLUMNS = ("treatment", "seed", "change", "arm", "since_change", "mean_fitness")
 ARMS = ("online", "deployed")
 
@@ -146,8 +147,11 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
         cell = int(lib["cell"].iloc[best]) if best >= 0 else -1
         ri, di = _cells(n_bins, np.array([cell]))
         in_mask = None if mask is None or best < 0 else bool(mask.reshape(-1)[cell])
-        share = (float(mask.reshape(-1)[lib["cell"].to_numpy(np.int64)].mean()) if mask is not None and fit.size
-                 else float("nan"))
+        inside = (mask.reshape(-1)[lib["cell"].to_numpy(np.int64)] if mask is not None and fit.size
+                  else np.zeros(fit.size, bool))
+        share = float(inside.mean()) if mask is not None and fit.size else float("nan")
+        best_in = float(fit[inside].max()) if inside.any() else float("nan")
+        best_out = float(fit[~inside].max()) if mask is not None and (~inside).any() else float("nan")
         first = float(curves["online"][0])
         rows.append({
             "treatment": treatment, "seed": seed, "change": meta["change"], "kind": change.kind, "reference": ref,
@@ -160,7 +164,8 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
             "deployed_auc": dep["auc"], "deploy_gain_auc": dep["auc"] - on["auc"],
             "winner_cell": cell, "winner_ratio_bin": int(ri[0]) if best >= 0 else -1,
             "winner_distance_bin": int(di[0]) if best >= 0 else -1,
-            "winner_expected": in_mask, "library_expected_share": share, "horizon": int(curves["online"].size)})
+            "winner_expected": in_mask, "library_expected_share": share, "library_best_expected": best_in,
+            "library_best_other": best_out, "horizon": int(curves["online"].size)})
         before = hist.tail(plot_before)
         curve_rows.append(pd.DataFrame({"treatment": treatment, "seed": seed, "change": meta["change"],
                                         "arm": "online", "since_change": before["generation"].to_numpy() - len(hist),
@@ -295,9 +300,11 @@ def cell_table(metrics: pd.DataFrame, changes: Sequence[str] | None = None) -> p
             won = g["winner_expected"].astype(bool)
             rows.append({"change": change, "treatment": t, "runs": len(g), "winner_expected": int(won.sum()),
                          "share_expected": float(won.mean()),
-                         "library_expected_share": float(g["library_expected_share"].median())})
+                         "library_expected_share": float(g["library_expected_share"].median()),
+                         "median_best_expected": float(g["library_best_expected"].median()),
+                         "median_best_other": float(g["library_best_other"].median())})
     return pd.DataFrame(rows, columns=["change", "treatment", "runs", "winner_expected", "share_expected",
-                                       "library_expected_share"])
+                                       "library_expected_share", "median_best_expected", "median_best_other"])
 
 
 def summary_paragraph(metrics: pd.DataFrame, stats: pd.DataFrame, deploy: pd.DataFrame,
@@ -333,7 +340,9 @@ def summary_paragraph(metrics: pd.DataFrame, stats: pd.DataFrame, deploy: pd.Dat
         if len(cl):
             text += (f". The library's best genome lies in the expected cells ({expect}) in "
                      + ", ".join(f"{r['winner_expected']}/{r['runs']} runs of {r['treatment']} (library share "
-                                 f"{_fmt(100 * r['library_expected_share'], 0)}%)" for r in cl.to_dict("records")))
+                                 f"{_fmt(100 * r['library_expected_share'], 0)}%; best fitness there "
+                                 f"{_fmt(r['median_best_expected'], 1)}, elsewhere {_fmt(r['median_best_other'], 1)}, "
+                                 "medians)" for r in cl.to_dict("records")))
         text += (f". Of {len(c)} comparisons of an EDQD variant with mEDEA-fps, {n_e} favour EDQD and {n_b} "
                  f"mEDEA-fps after Holm: {verdict(c)}.")
         parts.append(text)
