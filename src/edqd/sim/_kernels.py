@@ -12,8 +12,9 @@ Speed: the kernels compile without Numba's reference counting (``_nrt=False``). 
 takes arrays and has a loop or branches inside costs an atomic increment and decrement per array per
 call, in the hot loop (LLVM's pruning of those pairs fails across a loop); that was a large share of a
 robot-step. These kernels only read and write arrays their caller owns and keeps alive, and allocate
-nothing; the few that allocate (the contact table's growth and its lists) and the token placement (its
-``rng.integers`` allocates inside Numba) keep it. ``run_iterations`` stops early when the contact table
+nothing; the two that allocate (the contact table's growth and its lists) keep it. Numba compiles a kernel
+that another calls first with the caller's settings, so no kernel below may need it: ``draw_below`` stands
+in for ``rng.integers``, which allocates inside Numba. ``run_iterations`` stops early when the contact table
 must grow, so that the growth, which allocates, happens in Python between calls.
 """
 
@@ -23,6 +24,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.np.random.random_methods import buffered_bounded_lemire_uint32
 
 # --- what a ray hit (authors-code §4.2, §5.1); the code is also the position of the input flag --------
 HIT_NONE = 0
@@ -44,6 +46,20 @@ N_FLAGS = 9
 TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
 
 DEG = math.pi / 180.0
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def draw_below(rng, n):
+    """``rng.integers(0, n)`` for 1 <= n < 2**32: the same draw, without an allocation.
+
+    Numba's ``integers`` draws through a one-element array, which needs the reference counting the
+    kernels compile without (and a kernel compiled within one without it cannot call it). This calls
+    the routine it fills that array with (NumPy's bounded Lemire rejection on 32-bit draws), so the
+    stream and the numbers are the same (tests/sim/test_kernels.py).
+    """
+    if n == 1:
+        return np.int64(0)  # rng == 0: no draw, as integers
+    return np.int64(buffered_bounded_lemire_uint32(rng.bit_generator, n - 1))
 
 
 # ============================================================================== the grid
@@ -292,7 +308,7 @@ def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, 
 
 
 # ============================================================================== tokens
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
     """Draw token ``t`` a new place with the authors' distribution and rejection rules (authors-code §3.5).
 
@@ -318,7 +334,7 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
         else:
             z1 = rng.standard_normal() / 3.0
             z2 = rng.standard_normal() / 3.0
-            th = rng.integers(0, 1000) / 1000.0 * 2.0 * math.pi  # only 1000 angles, as the authors'
+            th = draw_below(rng, 1000) / 1000.0 * 2.0 * math.pi  # only 1000 angles, as the authors'
             x = P[P_TIX] + abs(z1) * P[P_TIW] * math.cos(th)
             y = P[P_TIY] + abs(z2) * P[P_TIH] * math.sin(th)
         ax = x - cx
@@ -344,7 +360,7 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
     return False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def token_step(rng, opos, tvis, tpending, head, nxt, ocell, P, FL, cand):
     """Relocate the tokens collected in the previous iteration, in id order (authors-code §2 step 1)."""
     for t in range(tvis.shape[0]):
