@@ -12,7 +12,8 @@ import pytest
 
 from edqd import run as run_module
 from edqd.config import RunConfig
-from edqd.evo import EMPTY, EvoConfig
+from edqd.evo import EvoConfig
+from edqd.maps import EMPTY
 from edqd.run import (
     CHECKPOINT_FILE,
     FINAL_STATE_FILE,
@@ -405,28 +406,28 @@ def test_received_map_copies_keep_the_swarm_alive(tmp_path):
 
 @pytest.mark.parametrize("name", ["EDQD-M3", "EDQD-M2", "mEDEA-fps"])
 def test_compact_maps_round_trip_exactly_and_store_shared_entries_once(name):
-    from edqd.evo import LocalMaps
-    from edqd.run import Run, _compact, _uncompact
+    from edqd.maps import LocalMaps
+    from edqd.run import Run
 
     r = Run(tiny(), name, 1)
     for _ in range(4):
         r.step_generation()
     for maps in (r.evolution.maps, r.evolution.memory):
-        c = _compact(maps)
+        c = maps.compact()
         back = LocalMaps.empty(maps.n_robots, maps.n_weights, maps.n_bins)
-        _uncompact(back, c)
+        back.load_compact(c)
         for k, v in maps.as_dict().items():
             np.testing.assert_array_equal(back.as_dict()[k], v, err_msg=k)
         n_filled = int((maps.fitness != -1).sum())
         assert len(c["index"]) == n_filled
         assert len(c["entries"]) <= n_filled
     if name == "EDQD-M3":  # the LocalMaps hold copies of each other's elites
-        c = _compact(r.evolution.maps)
+        c = r.evolution.maps.compact()
         assert len(c["entries"]) < len(c["index"])
         # a checkpoint of the float32-position layout (two 32-bit words fewer per entry) is refused, not misread
         old = {**c, "entries": np.delete(c["entries"], [1, 3], axis=1)}
         with pytest.raises(ValueError, match="stored positions in float32"):
-            _uncompact(LocalMaps.empty(r.evolution.maps.n_robots, r.evolution.maps.n_weights), old)
+            LocalMaps.empty(r.evolution.maps.n_robots, r.evolution.maps.n_weights).load_compact(old)
 
 
 def test_history_csv_writes_the_bytes_pandas_wrote():

@@ -2,8 +2,10 @@
 
 Subpackages:
     sim       the Numba swarm simulator (arena, sensors, motion, tokens, radio contacts)
-    evo       the map archive (LocalMaps, insert, merge, select), the treatments and variation
-    analysis  n_occ, precision, swarm-map, optimum, the statistical test chain, tables and figures
+    maps      the MAP-Elites maps: LocalMaps, descriptor and binning, the elite rule, insert, merge, the
+              swarm-map, n_occ, coverage and QD-score (one library for evolution, the run and the analysis)
+    evo       the treatments, the generation boundary (selection) and variation
+    analysis  the expressed map, precision, optimum, the statistical test chain, tables and figures
 """
 
 from __future__ import annotations

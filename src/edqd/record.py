@@ -31,14 +31,15 @@ class RunRecord:
 
     Attributes:
         localmap_fitness: (R, B, B) float32, every robot's final LocalMap (EMPTY where no entry).
-        localmap_position: (R, B, B, 2) float32, the scaled features of each entry.
+        localmap_position: (R, B, B, 2) float64, the scaled features of each entry (as the maps keep them).
         active: (R,) bool, robots active in the final lifetime.
         behaviour_position: (R, 2) float64, the features the final lifetime expressed.
         behaviour_cell: (R, 2) int64, their cell.
         behaviour_fitness: (R,) float64, the final lifetime's fitness.
         behaviour_tokens: (R, 2) int64, tokens collected per group in it.
         swarm_map_fitness, swarm_map_position, swarm_map_genome, swarm_map_sigma, swarm_map_robot,
-            swarm_map_birth: the swarm-map (the best entry of any LocalMap per cell), (B, B, ...).
+            swarm_map_birth: the swarm-map (``edqd.maps.swarm_map``: the LocalMaps merged under the run's
+            elite rule; by default the best entry of any LocalMap per cell), (B, B, ...).
         genome: (R, W) float32, the genomes the final lifetime ran.
         sigma: (R,) their mutation step sizes.
         treatment: EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps.

@@ -29,7 +29,7 @@ import pandas as pd
 
 from edqd._io import atomic_write_bytes
 from edqd.config import RunConfig
-from edqd.evo import EMPTY
+from edqd.maps import EMPTY
 from edqd.record import RUN_FILE, RunRecord, read_run
 from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, Run, load_state
 

@@ -34,7 +34,8 @@ from edqd._io import (
 )
 from edqd._rng import check_seed
 from edqd.config import RunConfig
-from edqd.evo import EMPTY, Behaviours, Evolution, LocalMaps, coverage, n_occupied, qd_score, treatment
+from edqd.evo import Behaviours, Evolution, treatment
+from edqd.maps import map_metrics, n_occ, swarm_map
 from edqd.record import RUN_FILE, RUN_KEYS, RunRecord, read_run
 from edqd.sim import CONTACT_FIELDS, SimState, Swarm
 
@@ -123,17 +124,17 @@ class Run:
 
     def _history_row(self, b: Behaviours) -> dict[str, float]:
         fit = b.fitness[b.active]
-        sm = self.evolution.maps.fitness.max(axis=0)  # the swarm-map's fitness: best of any LocalMap per cell
+        sm = map_metrics(swarm_map(self.evolution.maps).fitness[0])
         return {
             "generation": len(self.history),
             "active": int(b.active.sum()),
-            "n_occ": n_occupied(b.cell, b.active, self.config.evo.n_bins),
+            "n_occ": n_occ(b.cell, b.active, self.config.evo.n_bins),
             "mean_fitness": float(fit.mean()) if len(fit) else float("nan"),
             "max_fitness": float(fit.max()) if len(fit) else float("nan"),
             "tokens_group0": int(b.tokens[:, 0].sum()),
             "tokens_group1": int(b.tokens[:, 1].sum()),
-            "swarm_map_coverage": coverage(sm) / self.config.evo.n_bins ** 2,
-            "qd_score": float(qd_score(sm)),
+            "swarm_map_coverage": sm["coverage"],
+            "qd_score": sm["qd_score"],
         }
 
     # ------------------------------------------------------------------ checkpoints
@@ -150,8 +151,8 @@ class Run:
             "sim": {f.name: getattr(sw.state, f.name) for f in fields(SimState) if f.name not in CONTACT_FIELDS},
             "contacts": sw.contact_state(),
             "rng": {name: getattr(obj, attr).bit_generator.state for name, obj, attr in self._streams()},
-            "maps": _compact(ev.maps),
-            "memory": _compact(ev.memory),
+            "maps": ev.maps.compact(),
+            "memory": ev.memory.compact(),
             "sigma": ev.sigma,
             "birth": ev.birth,
             "history": self.history,
@@ -167,8 +168,8 @@ class Run:
         sw.load_contact_state(d["contacts"])
         for name, obj, attr in self._streams():
             getattr(obj, attr).bit_generator.state = d["rng"][name]
-        _uncompact(ev.maps, d["maps"])
-        _uncompact(ev.memory, d["memory"])
+        ev.maps.load_compact(d["maps"])
+        ev.memory.load_compact(d["memory"])
         ev.sigma[:] = d["sigma"]
         ev.birth[:] = d["birth"]
         self.generation = d["generation"]
@@ -179,56 +180,6 @@ class Run:
         sw, ev = self.swarm, self.evolution
         return [("order", sw, "rng_order"), ("tokens", sw, "rng_tokens"), ("selection", ev, "rng_selection"),
                 ("mutation", ev, "rng_mutation"), ("controller_init", ev, "rng_init")]
-
-
-def _compact(maps: LocalMaps) -> dict[str, np.ndarray]:
-    """A LocalMaps with each distinct entry of its filled cells stored once (empty cells: defaults).
-
-    Map entries spread by copying: in EDQD-M3 after 150 generations 44,800 filled cells hold 230
-    distinct entries. Each filled cell's fields other than fitness, as 32-bit words (the float64
-    position is two words per coordinate), form one row; the distinct rows are kept with an index per
-    filled cell, exactly (bit patterns, not values).
-    """
-    filled = maps.fitness != EMPTY
-    n = int(filled.sum())
-    fields = [arr for name, arr in maps.as_dict().items() if name != "fitness"]
-    widths = [int(np.prod(arr.shape[3:], dtype=np.int64)) * arr.itemsize // 4 for arr in fields]
-    rows = np.empty((n, sum(widths)), np.uint32)  # filled column block by block: no second copy
-    k = 0
-    for arr, w in zip(fields, widths, strict=True):
-        rows[:, k:k + w] = arr[filled].reshape(n, w * 4 // arr.itemsize).view(np.uint32)
-        k += w
-    # distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows.
-    # The hash is a sum mod 2^64, accumulated column by column (the same value as a row sum, without an
-    # (n, width) 64-bit temporary: the peak memory of a checkpoint of EDQD-M3's dense maps)
-    mult = (np.arange(1, rows.shape[1] + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
-    h = np.zeros(n, np.uint64)
-    for c in range(rows.shape[1]):
-        h += rows[:, c].astype(np.uint64) * mult[c]
-    _, first, index = np.unique(h, return_index=True, return_inverse=True)
-    entries = rows[first]
-    index = index.reshape(-1)
-    chunk = 1 << 13
-    if not all(np.array_equal(entries[index[s:s + chunk]], rows[s:s + chunk]) for s in range(0, n, chunk)):
-        entries, index = np.unique(rows, axis=0, return_inverse=True)
-    return {"fitness": maps.fitness.copy(), "entries": entries, "index": index.reshape(-1).astype(np.int32)}
-
-
-def _uncompact(maps: LocalMaps, d: dict[str, np.ndarray]) -> None:
-    """Fill ``maps`` from :func:`_compact` output; ValueError if its rows are not this layout's width."""
-    fields = [(name, arr) for name, arr in maps.as_dict().items() if name != "fitness"]
-    words = [int(np.prod(arr.shape[3:], dtype=np.int64)) * arr.itemsize // 4 for _, arr in fields]
-    if d["entries"].shape[1] != sum(words):
-        raise ValueError(f"a checkpoint's map entries have {d['entries'].shape[1]} 32-bit words, this version's "
-                         f"{sum(words)} (a checkpoint of an edqd that stored positions in float32?): remove it to "
-                         f"run again from generation 0")
-    filled = d["fitness"] != EMPTY
-    maps.fitness[...] = d["fitness"]
-    rows = d["entries"][d["index"]]
-    k = 0
-    for (_, arr), width in zip(fields, words, strict=True):
-        arr[filled] = np.ascontiguousarray(rows[:, k:k + width]).view(arr.dtype).reshape((-1, *arr.shape[3:]))
-        k += width
 
 
 def load_state(r: Run, state: Path | str) -> None:

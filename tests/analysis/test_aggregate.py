@@ -4,6 +4,7 @@ The ``experiment`` fixture (conftest.py) holds six runs whose every metric is co
 """
 
 import dataclasses
+import json
 import logging
 
 import numpy as np
@@ -23,6 +24,7 @@ from edqd.analysis._aggregate import (
     pairwise_columns,
     pairwise_stats,
     run_metrics,
+    swarm_map_of_run,
 )
 
 TREATMENTS3 = ["EDQD-R", "EDQD-M1", "mEDEA-fps"]
@@ -99,13 +101,29 @@ def test_run_metrics_match_hand_computed_values(experiment, key):
         assert np.isnan(row[col]), col
 
 
-def test_run_metrics_rejects_a_swarm_map_that_is_not_the_best_of_the_localmaps(make_run):
+def test_run_metrics_rejects_a_swarm_map_that_is_not_the_swarm_map_of_the_localmaps(make_run):
     run = make_run("EDQD-M2", 0, localmaps=[(0, 0, 0, 2.0)])
     sm = run.swarm_map_fitness.copy()
     sm[0, 0] = 3.0
     run = dataclasses.replace(run, swarm_map_fitness=sm)
-    with pytest.raises(RunFileError, match=r"bad\.npz: swarm_map_fitness is not the cell-wise best"):
+    with pytest.raises(RunFileError, match=r"bad\.npz: swarm_map_fitness is not the swarm-map of localmap_fitness"):
         run_metrics(run, optimum_of_runs([run]), "bad.npz")
+
+
+def test_the_swarm_map_is_checked_under_the_run_s_own_merge_rule(make_run):
+    """merge_fit_epsilon 1 (Q5): robot 1's fitness 1 at a tie-break of 0 takes the cell from robot 0's 2."""
+    run = make_run("EDQD-M1", 0, localmaps=[(0, 0, 0, 2.0), (1, 0, 0, 1.0)])
+    pos = run.localmap_position.copy()
+    pos[0, 0, 0], pos[1, 0, 0] = (0.25, 0.25), (0.5, 0.5)  # 0.25 is 1/28 from 2/7; 0.5 = 7/14 is on a multiple
+    run = dataclasses.replace(run, localmap_position=pos)
+    assert swarm_map_of_run(run)[0, 0] == 2.0  # the authors' merge: strictly higher fitness only
+    config = json.dumps({"evo": {"n_bins": 15, "bin_scale": 14.5, "merge_fit_epsilon": 1.0}})
+    sm = run.swarm_map_fitness.copy()
+    sm[0, 0] = 1.0
+    run = dataclasses.replace(run, config_json=config, swarm_map_fitness=sm)
+    assert swarm_map_of_run(run)[0, 0] == 1.0
+    row = run_metrics(run, optimum_of_runs([run]), "eps.npz")  # accepted: the stored map is the run's swarm-map
+    assert row["swarm_map_qd_score"] == 1.0
 
 
 def test_run_metrics_rejects_an_optimum_from_other_runs(make_run):

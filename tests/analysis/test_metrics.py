@@ -1,12 +1,11 @@
 """Metrics of edqd.analysis on hand-made maps with hand-computed answers (paper §5; docs/metrics.md)."""
 
-import importlib
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from edqd import analysis, maps
 from edqd.analysis import (
     EMPTY,
     N_BINS,
@@ -17,7 +16,6 @@ from edqd.analysis import (
     optimum,
     precision,
     qd_score,
-    swarm_map,
 )
 
 E = EMPTY
@@ -74,18 +72,6 @@ def test_expressed_map_no_active_robot_is_all_empty():
     cells, fitness, _, _ = swarm_of_four()
     out = expressed_map(cells, fitness, np.zeros(4, dtype=bool), n_bins=3)
     np.testing.assert_array_equal(out, np.full((3, 3), EMPTY, dtype=np.float32))
-
-
-def test_n_occ_counts_distinct_cells_of_active_robots():
-    cells, _, active, _ = swarm_of_four()
-    assert n_occ(cells, active, n_bins=3) == 2
-    assert n_occ(cells, np.ones(4, dtype=bool), n_bins=3) == 3
-    assert n_occ(cells, np.zeros(4, dtype=bool), n_bins=3) == 0
-
-
-def test_n_occ_distinguishes_transposed_cells():
-    # (1, 2) and (2, 1) are different cells; a wrong flat index (i + j) would merge them
-    assert n_occ(np.array([[1, 2], [2, 1]]), np.array([True, True])) == 2
 
 
 @settings(max_examples=50, deadline=None)
@@ -158,14 +144,8 @@ def test_expressed_map_rejects_bad_fitness_of_active_robot(bad):
         expressed_map(np.zeros((2, 2), dtype=int), np.array([1.0, bad]), np.array([True, True]))
 
 
-@pytest.mark.parametrize("n_bins", [0, -3, 2.5, True])
-def test_rejects_bad_n_bins(n_bins):
-    with pytest.raises(ValueError, match=r"n_bins must be a positive integer"):
-        n_occ(np.zeros((1, 2), dtype=int), np.array([True]), n_bins=n_bins)
-
-
 # ---------------------------------------------------------------------------------------------------------
-# swarm_map, optimum
+# optimum
 # ---------------------------------------------------------------------------------------------------------
 
 
@@ -179,29 +159,6 @@ def localmaps_of_three():
         ],
         dtype=np.float32,
     )
-
-
-def test_swarm_map_is_cellwise_best_over_robots():
-    out = swarm_map(localmaps_of_three(), n_bins=2)
-    assert out.dtype == np.float32
-    np.testing.assert_array_equal(out, np.array([[8, 3], [1, 0]], dtype=np.float32))
-
-
-def test_swarm_map_keeps_empty_cells_empty():
-    lm = np.full((5, 15, 15), EMPTY, dtype=np.float32)
-    lm[3, 7, 7] = 12
-    out = swarm_map(lm)
-    assert out[7, 7] == 12
-    assert (out == EMPTY).sum() == 224
-
-
-def test_swarm_map_rejects_bad_shapes():
-    with pytest.raises(
-        ValueError, match=r"localmaps_fitness must have shape \(n_robots, 15, 15\), got \(15, 15\)"
-    ):
-        swarm_map(np.zeros((15, 15)))
-    with pytest.raises(ValueError, match=r"at least one robot's map, got shape \(0, 15, 15\)"):
-        swarm_map(np.zeros((0, 15, 15)))
 
 
 def test_optimum_is_cellwise_best_over_all_maps_of_all_runs():
@@ -225,7 +182,7 @@ def test_optimum_is_empty_where_no_run_filled_a_cell():
 
 
 def test_optimum_accepts_a_single_array():
-    np.testing.assert_array_equal(optimum(localmaps_of_three(), n_bins=2), swarm_map(localmaps_of_three(), 2))
+    np.testing.assert_array_equal(optimum(localmaps_of_three(), n_bins=2), np.array([[8, 3], [1, 0]], np.float32))
 
 
 def test_optimum_rejects_empty_and_mismatched_input():
@@ -367,28 +324,14 @@ def test_median_localmap_precision_rejects_bad_arguments():
 
 
 # ---------------------------------------------------------------------------------------------------------
-# coverage, qd_score
+# the map library's names
 # ---------------------------------------------------------------------------------------------------------
 
 
-def test_coverage_is_fraction_of_filled_cells():
-    assert coverage(np.array([[4, E], [1, 0]]), n_bins=2) == 0.75
-    assert coverage(np.full((15, 15), EMPTY)) == 0.0
-    assert coverage(np.zeros((15, 15))) == 1.0
-    np.testing.assert_allclose(coverage(localmaps_of_three(), n_bins=2), [0.75, 0.5, 0.0])
-
-
-def test_qd_score_sums_fitness_of_filled_cells():
-    assert qd_score(np.array([[4, E], [1, 0]]), n_bins=2) == 5.0  # EMPTY is not -1 point
-    assert qd_score(np.full((15, 15), EMPTY)) == 0.0
-    np.testing.assert_allclose(qd_score(localmaps_of_three(), n_bins=2), [5.0, 11.0, 0.0])
-
-
-def test_empty_sentinel_matches_evo_if_defined():
-    try:
-        evo = importlib.import_module("edqd.evo")
-    except Exception:  # edqd.evo is written elsewhere; absent or broken is not this module's failure
-        pytest.skip("edqd.evo not importable")
-    if not hasattr(evo, "EMPTY"):
-        pytest.skip("edqd.evo defines no EMPTY")
-    assert float(evo.EMPTY) == EMPTY == -1.0
+def test_the_map_scores_are_the_map_library_s_one_implementation():
+    """One coverage (a fraction), one QD-score, one n_occ: analysis re-exports edqd.maps' own."""
+    assert analysis.coverage is maps.coverage
+    assert analysis.qd_score is maps.qd_score
+    assert analysis.n_occ is maps.n_occ
+    assert analysis.EMPTY == maps.EMPTY == EMPTY == -1.0
+    assert not hasattr(analysis, "swarm_map")  # the swarm-map is edqd.maps.swarm_map, stored in run.npz

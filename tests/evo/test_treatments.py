@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from edqd.config import RunConfig
-from edqd.evo import EMPTY, EvoConfig, Evolution, LocalMaps, contacts_from_pairs, insert_one, treatment
+from edqd.evo import EvoConfig, Evolution, contacts_from_pairs, treatment
+from edqd.maps import EMPTY, LocalMaps, insert_single
 from edqd.run import Run
 from edqd.sim import SimConfig, Swarm
 
@@ -43,7 +44,7 @@ def make_evo(name: str, n: int = 3, seed: int = 0, **evo) -> Evolution:
 def put(maps: LocalMaps, r: int, cell: tuple[int, int], value: float, fitness: float = 1.0, rid: int | None = None):
     """Store in row r of ``maps`` an entry at ``cell`` whose genome is all ``value``."""
     p = (cell[0] + 0.5, cell[1] + 0.5)
-    stored = insert_one(maps, r, fitness, p, np.full(G, value, np.float32), 0.001, r if rid is None else rid, 0)
+    stored = insert_single(maps, r, fitness, p, np.full(G, value, np.float32), 0.001, r if rid is None else rid, 0)
     assert stored
 
 

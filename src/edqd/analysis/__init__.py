@@ -1,14 +1,14 @@
 """Analysis of finished runs: the paper's metrics and its statistical test chain (Hart et al., GECCO 2018).
 
 Metrics (paper §5; definitions and interpretations in docs/metrics.md):
-    EMPTY, N_BINS               the empty-cell sentinel (-1.0) and bins per dimension (15)
     expressed_map               map of the behaviours expressed by the active robots (Figs. 4, 6)
-    n_occ                       number of distinct cells they occupy (Fig. 3, Tables 2-3)
-    swarm_map                   cell-wise best over all LocalMaps of a run (Fig. 8)
     optimum                     best fitness per cell over every map of every run (§5.2)
     precision                   mean over filled cells of fitness / optimum (Figs. 7, 9)
     median_localmap_precision   median over robots of their LocalMap precision (Fig. 7a, Table 4)
-    coverage, qd_score          fraction of filled cells; sum of fitness over filled cells
+    EMPTY, N_BINS, n_occ, coverage, qd_score   the map library's (``edqd.maps``), re-exported: the empty-cell
+                                sentinel, 15 bins, distinct cells of the active robots (Fig. 3, Tables 2-3),
+                                the fraction of filled cells, the sum of fitness over them. The swarm-map
+                                (Fig. 8) is ``edqd.maps.swarm_map``; run.npz stores it.
 
 Statistics (paper §4; Tables 2, 4, 5):
     compare_pair, PairResult    Shapiro-Wilk -> Kruskal-Wallis | Levene -> Welch | ANOVA, for two samples
@@ -18,16 +18,10 @@ Statistics (paper §4; Tables 2, 4, 5):
 """
 
 from edqd.analysis._metrics import (
-    EMPTY,
-    N_BINS,
-    coverage,
     expressed_map,
     median_localmap_precision,
-    n_occ,
     optimum,
     precision,
-    qd_score,
-    swarm_map,
 )
 from edqd.analysis._stats import (
     TEST_ANOVA,
@@ -39,6 +33,7 @@ from edqd.analysis._stats import (
     compare_pair,
     pairwise_table,
 )
+from edqd.maps import EMPTY, N_BINS, coverage, n_occ, qd_score
 
 __all__ = [
     # metrics
@@ -46,7 +41,6 @@ __all__ = [
     "N_BINS",
     "expressed_map",
     "n_occ",
-    "swarm_map",
     "optimum",
     "precision",
     "median_localmap_precision",

@@ -22,18 +22,9 @@ import numpy as np
 import pandas as pd
 
 from edqd._io import RunFileError
-from edqd.analysis._metrics import (
-    EMPTY,
-    coverage,
-    expressed_map,
-    median_localmap_precision,
-    n_occ,
-    optimum,
-    precision,
-    qd_score,
-    swarm_map,
-)
+from edqd.analysis._metrics import expressed_map, median_localmap_precision, optimum, precision
 from edqd.analysis._names import TREATMENTS, is_edqd
+from edqd.maps import EMPTY, EliteRule, LocalMaps, filled_cells, map_metrics, n_occ, swarm_map
 from edqd.record import RunRecord, read_run
 
 log = logging.getLogger("edqd.analysis")
@@ -108,14 +99,13 @@ def check_history_of_run(h: pd.DataFrame, d: RunRecord, history_path: Path | str
     """
     active = d.active.astype(bool)
     fit = np.asarray(d.behaviour_fitness, dtype=np.float64)[active]
-    sm = d.swarm_map_fitness
-    filled = sm != EMPTY
+    sm = map_metrics(d.swarm_map_fitness)
     expect = {
         "active": int(active.sum()),
         "n_occ": n_occ(d.behaviour_cell, active, d.n_bins),
         "mean_fitness": float(fit.mean()) if fit.size else np.nan,
-        "swarm_map_coverage": float(filled.mean()),
-        "qd_score": float(sm[filled].sum(dtype=np.float64)),
+        "swarm_map_coverage": sm["coverage"],
+        "qd_score": sm["qd_score"],
     }
     last = h.iloc[-1]
     for column, want in expect.items():
@@ -127,6 +117,19 @@ def check_history_of_run(h: pd.DataFrame, d: RunRecord, history_path: Path | str
 
 def _expressed(d: RunRecord) -> np.ndarray:
     return expressed_map(d.behaviour_cell, d.behaviour_fitness, d.active, d.n_bins)
+
+
+def swarm_map_of_run(d: RunRecord) -> np.ndarray:
+    """The fitness of the swarm-map of a run's final LocalMaps, merged under the run's own elite rule.
+
+    The one swarm-map (:func:`edqd.maps.swarm_map`), rebuilt from what run.npz keeps of the LocalMaps
+    (fitness and position decide every merge; genomes are not needed): a check of the stored swarm-map.
+    """
+    rule = EliteRule.from_config(d.config.get("evo", {}))
+    lm = LocalMaps.empty(d.n_robots, 0, d.n_bins, rule)
+    lm.fitness[...] = d.localmap_fitness
+    lm.position[...] = d.localmap_position
+    return swarm_map(lm).fitness[0]
 
 
 def optimum_maps(d: RunRecord) -> np.ndarray:
@@ -159,7 +162,7 @@ def run_metrics(d: RunRecord, opt: np.ndarray, path: Path | str = "run.npz") -> 
     the optimum, so their precision could exceed 1).
 
     Raises:
-        RunFileError: the stored swarm-map is not the cell-wise best of the stored LocalMaps.
+        RunFileError: the stored swarm-map is not the swarm-map of the stored LocalMaps.
         ValueError: a map does not fit ``opt`` (the optimum was computed over other runs).
     """
     name = d.treatment
@@ -180,18 +183,19 @@ def run_metrics(d: RunRecord, opt: np.ndarray, path: Path | str = "run.npz") -> 
         "swarm_map_coverage": np.nan,
         "swarm_map_precision": np.nan,
         "swarm_map_qd_score": np.nan,
-        "expressed_qd_score": float(qd_score(expressed, n_bins)),
+        "expressed_qd_score": map_metrics(expressed)["qd_score"],
         "mean_fitness": float(fit.mean()) if fit.size else np.nan,
         "max_fitness": float(fit.max()) if fit.size else np.nan,
     }
     if is_edqd(name):
         sm = d.swarm_map_fitness
-        if not np.array_equal(sm, swarm_map(lm, n_bins)):
-            raise RunFileError(f"{path}: swarm_map_fitness is not the cell-wise best of localmap_fitness")
+        if not np.array_equal(sm, swarm_map_of_run(d)):
+            raise RunFileError(f"{path}: swarm_map_fitness is not the swarm-map of localmap_fitness")
+        scores = map_metrics(sm)
         row["localmap_precision"] = median_localmap_precision(lm, opt, n_bins=n_bins)
-        row["swarm_map_coverage"] = float(coverage(sm, n_bins))
+        row["swarm_map_coverage"] = scores["coverage"]
         row["swarm_map_precision"] = float(precision(sm, opt, n_bins))
-        row["swarm_map_qd_score"] = float(qd_score(sm, n_bins))
+        row["swarm_map_qd_score"] = scores["qd_score"]
     else:
         row["expressed_precision"] = float(precision(expressed, opt, n_bins))
     return row
@@ -212,7 +216,7 @@ def localmap_rows(d: RunRecord, opt: np.ndarray) -> pd.DataFrame:
         "seed": d.seed,
         "robot": np.arange(d.n_robots),
         "active": d.active.astype(bool),
-        "filled_cells": (lm != EMPTY).sum(axis=(1, 2)),
+        "filled_cells": filled_cells(lm),
         "precision": np.asarray(precision(lm, opt, n_bins), dtype=np.float64),
     }, columns=list(LOCALMAP_COLUMNS))
 

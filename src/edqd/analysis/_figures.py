@@ -34,7 +34,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from edqd.analysis._metrics import EMPTY  # noqa: E402
 from edqd.analysis._names import is_edqd  # noqa: E402
-from edqd.evo import BIN_SCALE_AUTHORS  # noqa: E402
+from edqd.maps import BIN_SCALE_AUTHORS  # noqa: E402
 from edqd.viz.figure import save_figure  # noqa: E402
 
 log = logging.getLogger("edqd.analysis")

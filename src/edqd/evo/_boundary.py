@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from edqd.evo._archive import EMPTY, merge_row, select_filled_cell
 from edqd.evo._config import METHOD_FPS, METHOD_RANDOM_MAP
 from edqd.evo._variation import init_weights, vary
+from edqd.maps import EMPTY, merge_row
 
 # memory modes of the EDQD treatments
 MEM_NONE = 0  # R, M1: the merged map is re-created empty at every reservoir clear
@@ -44,6 +44,36 @@ def _has_entry(f, r):
             if f[r, i, j] != EMPTY:
                 return True
     return False
+
+
+@njit(cache=True)
+def select_filled_cell(fitness_row: np.ndarray, rng: np.random.Generator) -> tuple[int, int]:
+    """Numba kernel: a cell drawn uniformly among the filled cells of one (B, B) map (authors-code §13.2).
+
+    As the authors' code: i = trunc(U x B), then j = trunc(U x B), two ``rng.random()`` draws,
+    repeated until the cell is filled (rejection sampling, uniform over filled cells). The map is
+    scanned first, so an empty map returns (-1, -1) without drawing instead of looping forever.
+
+    Args:
+        fitness_row: (B, B) fitness of one map, e.g. ``maps.fitness[r]``.
+        rng: a ``numpy.random.Generator``; advanced in place.
+
+    Returns:
+        (i, j), or (-1, -1) if no cell is filled.
+    """
+    n_bins = fitness_row.shape[0]
+    filled = False
+    for i in range(n_bins):
+        for j in range(n_bins):
+            if fitness_row[i, j] != EMPTY:
+                filled = True
+    if not filled:
+        return -1, -1
+    while True:
+        i = min(int(rng.random() * n_bins), n_bins - 1)
+        j = min(int(rng.random() * n_bins), n_bins - 1)
+        if fitness_row[i, j] != EMPTY:
+            return i, j
 
 
 def contacts_from_pairs(n, pairs, fitness=None):

@@ -10,8 +10,8 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from edqd._validate import check_types
-from edqd.evo._archive import BIN_SCALE_AUTHORS, TIE_BREAK_MODES
 from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES
+from edqd.maps import BIN_SCALE_AUTHORS, TIE_BREAK_MODES, EliteRule
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,6 +105,11 @@ class EvoConfig:
         need(0 <= self.sigma_update_prob <= 1, "sigma_update_prob", "in [0, 1]")
         need(self.init_weights in INIT_WEIGHTS_MODES, "init_weights", str(tuple(INIT_WEIGHTS_MODES)))
         need(self.mutation_bounds in MUTATION_BOUNDS_MODES, "mutation_bounds", str(tuple(MUTATION_BOUNDS_MODES)))
+
+    @property
+    def elite_rule(self) -> EliteRule:
+        """The insert and merge rule of this config's maps (Q3-Q5), fixed once where the maps are made."""
+        return EliteRule.from_config(self)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

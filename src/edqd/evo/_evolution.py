@@ -15,16 +15,9 @@ from numba import njit
 
 from edqd._rng import stream
 from edqd.evo import _boundary as B
-from edqd.evo._archive import (
-    TIE_BREAK_MODES,
-    LocalMaps,
-    cells_of,
-    descriptor_positions,
-    insert_all,
-    swarm_map,
-)
 from edqd.evo._config import METHOD_FPS, EvoConfig, Treatment
 from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES, init_weights
+from edqd.maps import LocalMaps, cells_of, descriptor_positions, insert, swarm_map
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,11 +49,12 @@ class Evolution:
         self.rng_mutation = stream(seed, "mutation")
         self.rng_init = stream(seed, "controller_init")
         nb = config.n_bins
-        self.maps = LocalMaps.empty(n_robots, n_weights, nb)
+        rule = config.elite_rule  # fixed once: every map of the run inserts and merges by it
+        self.maps = LocalMaps.empty(n_robots, n_weights, nb, rule)
         persistent = treatment.map_selection and not treatment.only_keep_maps_for_generation
         paper_m3 = treatment.merge_all_maps_into_local_map and config.m3_mode == "paper"
-        self.memory = LocalMaps.empty(n_robots if persistent and not paper_m3 else 1, n_weights, nb)
-        self.scratch = LocalMaps.empty(1, n_weights, nb)
+        self.memory = LocalMaps.empty(n_robots if persistent and not paper_m3 else 1, n_weights, nb, rule)
+        self.scratch = LocalMaps.empty(1, n_weights, nb, rule)
         self.sigma = np.full(n_robots, config.sigma_ref)
         self.birth = np.zeros(n_robots, np.int64)
         c = config
@@ -75,10 +69,10 @@ class Evolution:
         opt[B.O_STALE_DIST] = c.inactive_stale_distance
         opt[B.O_BOUNDS] = MUTATION_BOUNDS_MODES[c.mutation_bounds]
         opt[B.O_INIT] = INIT_WEIGHTS_MODES[c.init_weights]
-        opt[B.O_TIE] = TIE_BREAK_MODES[c.tie_break]
-        opt[B.O_MERGE_TIE] = c.merge_tie_break
+        opt[B.O_TIE] = rule.tie_mode
+        opt[B.O_MERGE_TIE] = rule.merge_tie_break
         xopt = np.zeros(B.N_XOPTIONS)
-        xopt[B.X_MERGE_EPS] = c.merge_fit_epsilon
+        xopt[B.X_MERGE_EPS] = rule.merge_eps
         xopt[B.X_SIGMA_REF] = c.sigma_ref
         xopt[B.X_PROB] = c.sigma_update_prob
         xopt[B.X_STEP] = c.sigma_update_step
@@ -110,10 +104,8 @@ class Evolution:
 
     def insert(self, b: Behaviours, genome: np.ndarray) -> np.ndarray:
         """Every robot inserts its genome into its own LocalMap (authors-code §9 step 3, §11; Q4, Q9)."""
-        c = self.config
-        mask = None if c.inactive_insert_into_localmap else b.active
-        return insert_all(self.maps, b.fitness, b.position, genome, self.sigma, np.arange(len(genome)),
-                          self.birth, c.insert_fit_epsilon, TIE_BREAK_MODES[c.tie_break], mask)
+        mask = None if self.config.inactive_insert_into_localmap else b.active
+        return insert(self.maps, b.fitness, b.position, genome, self.sigma, np.arange(len(genome)), self.birth, mask)
 
     def select(self, order: np.ndarray, it: int, contacts: tuple[np.ndarray, np.ndarray, np.ndarray],
                genome: np.ndarray, active: np.ndarray, start: np.ndarray, position: np.ndarray, max_dist: np.ndarray,
@@ -134,5 +126,4 @@ class Evolution:
 
     def swarm_map(self) -> LocalMaps:
         """The merge of every robot's LocalMap, with this run's merge rule (one row)."""
-        c = self.config
-        return swarm_map(self.maps, c.merge_fit_epsilon, c.merge_tie_break, TIE_BREAK_MODES[c.tie_break])
+        return swarm_map(self.maps)

@@ -1,0 +1,358 @@
+"""The elite rule applied: tie-break, insert (a batch and its readable single twin), merge, the swarm-map.
+
+Authors-code §11-12, quirks Q3-Q5. Every function applies the :class:`~edqd.maps.EliteRule` that the
+maps carry (:attr:`LocalMaps.rule`), so the rule is chosen once, where the maps are made. The Numba
+kernels (:func:`tiebreak`, :func:`insert_entry`, :func:`merge_row`) take the raw field arrays and the
+rule's numbers, for the boundary kernel of ``edqd.evo``; they trust their inputs, the plain-Python
+functions validate them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from edqd.maps._descriptor import N_BINS, cell_of
+from edqd.maps._rule import TIE_CELL_CENTRE, TIE_MISSCALED
+from edqd.maps._store import EMPTY, LocalMaps, check_row
+
+__all__ = [
+    "insert",
+    "insert_entry",
+    "insert_single",
+    "merge",
+    "merge_row",
+    "swarm_map",
+    "tiebreak",
+]
+
+
+# --------------------------------------------------------------------------------------------------
+# Tie-break (authors-code §11, quirk Q3)
+# --------------------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _c_round(y: float) -> float:
+    """C ``round`` of y >= 0, halves away from zero, exactly (floor(y + 0.5) rounds 0.5 - 2^-54 up to 1).
+
+    y - floor(y) is exact in double for y >= 0, so the half test is exact.
+    """
+    k = math.floor(y)
+    if y - k >= 0.5:
+        return k + 1.0
+    return k + 0.0
+
+
+@njit(cache=True)
+def tiebreak(p0: float, p1: float, mode: int = TIE_MISSCALED, n_bins: int = N_BINS) -> float:
+    """Tie-break value of a position; of two entries the smaller one wins (authors-code §11, quirk Q3).
+
+    ``TIE_MISSCALED`` (authors): sum over d of (p_d - round(14 p_d) / 14)^2, the sferes2 formula for
+    [0, 1] features applied to [0, 14.5]: the distance to the nearest multiple of 1/14, an arbitrary
+    but deterministic rule. C ``round`` (halves away from zero) is :func:`_c_round`. As in the code
+    the rounded value and the divisor 14 (= n_bins - 1) are single precision, so q = float32(round) /
+    float32(14) is a float32 quotient; p is the stored double position, and 14 p, the difference p - q
+    and the squares are double (authors-code §11). This q is the only single precision a position
+    meets. No square root (it does not change a comparison).
+
+    ``TIE_CELL_CENTRE`` (paper): squared distance to the centre c_d + 0.5 of the cell c = cell_of(p).
+    For the authors' half-width bin 14 that centre is 14.5, where their distance clamp puts p1.
+    """
+    if mode == TIE_CELL_CENTRE:
+        i, j = cell_of(p0, p1, n_bins)
+        d0 = np.float64(p0) - (i + 0.5)
+        d1 = np.float64(p1) - (j + 0.5)
+        return d0 * d0 + d1 * d1
+    m = np.float64(n_bins - 1)
+    q0 = np.float32(_c_round(m * np.float64(p0))) / np.float32(m)
+    q1 = np.float32(_c_round(m * np.float64(p1))) / np.float32(m)
+    d0 = np.float64(p0) - np.float64(q0)
+    d1 = np.float64(p1) - np.float64(q1)
+    return d0 * d0 + d1 * d1
+
+
+# --------------------------------------------------------------------------------------------------
+# Insert (authors-code §11)
+# --------------------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def insert_entry(
+    fitness: np.ndarray, position: np.ndarray, genome: np.ndarray, sigma: np.ndarray, robot: np.ndarray,
+    birth: np.ndarray, r: int, f: float, p0: float, p1: float, g: np.ndarray, s: float, rid: int, bd: int,
+    eps: float, tie_mode: int,
+) -> bool:
+    """Numba kernel: insert one candidate into row ``r`` of the maps (authors-code §11, quirks Q3, Q4).
+
+    Arguments are the six field arrays (:data:`FIELDS` order), the row, then the candidate's
+    fitness, position (p0, p1), genome (G,), sigma, robot id and birth iteration, then epsilon and
+    the tie-break code. The candidate's fitness is rounded to float32 as stored (exact: it is a token
+    count); its position stays double, as the authors store it, and its cell is ``cell_of`` of that
+    double (authors-code §10.3; only the tie-break mixes in single precision). With occupant fitness g it
+    is stored if the cell is empty, or f - g > eps, or |f - g| <= eps and its tie-break value is
+    strictly smaller. With eps = 1 and integer fitness, g - 1 can replace g (Q4).
+
+    Returns:
+        True if the candidate was stored (all six fields of the cell written).
+    """
+    n_bins = fitness.shape[1]
+    f32 = np.float32(f)
+    q0 = np.float64(p0)
+    q1 = np.float64(p1)
+    i, j = cell_of(q0, q1, n_bins)
+    old = fitness[r, i, j]
+    store = False
+    if old == EMPTY:
+        store = True
+    else:
+        diff = np.float64(f32) - np.float64(old)
+        if diff > eps:
+            store = True
+        elif abs(diff) <= eps:
+            store = tiebreak(q0, q1, tie_mode, n_bins) < tiebreak(
+                position[r, i, j, 0], position[r, i, j, 1], tie_mode, n_bins
+            )
+    if store:
+        fitness[r, i, j] = f32
+        position[r, i, j, 0] = q0
+        position[r, i, j, 1] = q1
+        genome[r, i, j, :] = g
+        sigma[r, i, j] = s
+        robot[r, i, j] = rid
+        birth[r, i, j] = bd
+    return store
+
+
+def insert_single(
+    maps: LocalMaps,
+    r: int,
+    fitness: float,
+    position: tuple[float, float],
+    genome: np.ndarray,
+    sigma: float,
+    robot: int,
+    birth: int,
+) -> bool:
+    """Insert one candidate into robot ``r``'s LocalMap: the readable twin of :func:`insert`.
+
+    The authors' rule (authors-code §11), with eps = ``maps.rule.insert_eps``: store if the cell is empty,
+    or f - g > eps, or |f - g| <= eps and tiebreak(new) < tiebreak(old), strictly. eps =
+    ``gEDQDFitEpsilon`` = 1 lets fitness g - 1 replace g (quirk Q4); eps = 0 with ``TIE_CELL_CENTRE`` is the
+    paper's rule. The same rule as the kernel :func:`insert_entry`, in plain Python.
+
+    Args:
+        maps: all LocalMaps; only row ``r`` is written.
+        r: map row in ``[0, maps.n_robots)``.
+        fitness: the candidate's fitness (>= 0), stored as float32.
+        position: scaled features (p0, p1) from :func:`descriptor_position`, stored and binned as float64.
+        genome: (G,) weights; sigma, robot, birth: the rest of the entry.
+
+    Returns:
+        True if the candidate was stored.
+
+    Raises:
+        IndexError: ``r`` is outside ``[0, n_robots)``.
+        ValueError: ``fitness`` < 0 or ``genome`` of wrong length.
+    """
+    check_row(r, maps.n_robots, "r")
+    if not fitness >= 0:
+        raise ValueError(f"fitness must be >= 0 (EMPTY = {EMPTY} marks an empty cell), got {fitness}")
+    genome = np.asarray(genome)
+    if genome.shape != (maps.n_weights,):
+        raise ValueError(f"genome must have shape (n_weights,) = ({maps.n_weights},), got {genome.shape}")
+    eps, tie_mode = maps.rule.insert_eps, maps.rule.tie_mode
+
+    new_f = np.float32(fitness)
+    new_p = float(position[0]), float(position[1])      # double, as stored (authors-code §10.3)
+    cell = (r, *cell_of(new_p[0], new_p[1], maps.n_bins))
+    old_f = maps.fitness[cell]
+    old_p = maps.position[cell]
+    diff = float(new_f) - float(old_f)
+    store = (
+        old_f == EMPTY
+        or diff > eps
+        or (abs(diff) <= eps
+            and tiebreak(new_p[0], new_p[1], tie_mode, maps.n_bins)
+            < tiebreak(old_p[0], old_p[1], tie_mode, maps.n_bins))
+    )
+    if store:
+        maps.fitness[cell] = new_f
+        maps.position[cell] = new_p
+        maps.genome[cell] = genome
+        maps.sigma[cell] = sigma
+        maps.robot[cell] = robot
+        maps.birth[cell] = birth
+    return bool(store)
+
+
+@njit(cache=True)
+def _insert_all(fitness, position, genome, sigma, robot, birth,
+                c_fit, c_pos, c_genome, c_sigma, c_robot, c_birth, mask, eps, tie_mode, stored):
+    for r in range(fitness.shape[0]):
+        if mask[r]:
+            stored[r] = insert_entry(fitness, position, genome, sigma, robot, birth, r,
+                                     c_fit[r], c_pos[r, 0], c_pos[r, 1], c_genome[r], c_sigma[r],
+                                     c_robot[r], c_birth[r], eps, tie_mode)
+
+
+def insert(
+    maps: LocalMaps,
+    fitness: np.ndarray,
+    position: np.ndarray,
+    genome: np.ndarray,
+    sigma: np.ndarray,
+    robot: np.ndarray,
+    birth: np.ndarray,
+    mask: np.ndarray | None = None,
+) -> np.ndarray:
+    """Insert robot r's candidate into robot r's own LocalMap, for every r (authors-code §9 step 3, §11).
+
+    The boundary insert of every robot, run by one Numba kernel (:func:`insert_entry` per row) under
+    ``maps.rule``; :func:`insert_single` is its readable twin. Rows are independent, so the order does not
+    matter.
+
+    Args:
+        maps: all LocalMaps (R rows); written in place.
+        fitness: (R,) fitness >= 0; position: (R, 2) scaled features; genome: (R, G);
+            sigma, robot, birth: (R,).
+        mask: (R,) bool, robots that insert; None = all. False rows are skipped, e.g. inactive
+            robots when ``inactive_insert_into_localmap`` is false (Q9).
+
+    Returns:
+        (R,) bool, True where the candidate was stored.
+
+    Raises:
+        ValueError: an argument has the wrong shape or a fitness is < 0.
+    """
+    n, g = maps.n_robots, maps.n_weights
+    cand = {"fitness": (fitness, (n,), np.float64), "position": (position, (n, 2), np.float64),
+            "genome": (genome, (n, g), np.float32), "sigma": (sigma, (n,), np.float64),
+            "robot": (robot, (n,), np.int64), "birth": (birth, (n,), np.int64)}
+    if mask is not None:
+        cand["mask"] = (mask, (n,), np.bool_)
+    arrays = {}
+    for name, (value, shape, dtype) in cand.items():
+        value = np.asarray(value)
+        if value.shape != shape:
+            raise ValueError(f"{name} must have shape {shape}, got {value.shape}")
+        arrays[name] = np.ascontiguousarray(value, dtype=dtype)
+    if mask is None:
+        arrays["mask"] = np.ones(n, dtype=np.bool_)
+    if not np.all(arrays["fitness"] >= 0):
+        raise ValueError(f"fitness must be >= 0 (EMPTY = {EMPTY} marks an empty cell), got "
+                         f"min {arrays['fitness'].min()}")
+    stored = np.zeros(n, dtype=np.bool_)
+    _insert_all(*maps.arrays(), arrays["fitness"], arrays["position"], arrays["genome"], arrays["sigma"],
+                arrays["robot"], arrays["birth"], arrays["mask"], float(maps.rule.insert_eps),
+                int(maps.rule.tie_mode), stored)
+    return stored
+
+
+# --------------------------------------------------------------------------------------------------
+# Merge (authors-code §12)
+# --------------------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def merge_row(
+    dst_fitness: np.ndarray, dst_position: np.ndarray, dst_genome: np.ndarray, dst_sigma: np.ndarray,
+    dst_robot: np.ndarray, dst_birth: np.ndarray, dst_r: int,
+    src_fitness: np.ndarray, src_position: np.ndarray, src_genome: np.ndarray, src_sigma: np.ndarray,
+    src_robot: np.ndarray, src_birth: np.ndarray, src_r: int,
+    fit_eps: float = 0.0, tie_break: bool = True, tie_mode: int = TIE_MISSCALED,
+) -> int:
+    """Numba kernel: merge source row ``src_r`` into target row ``dst_r``, cell by cell (authors-code §12).
+
+    A filled source cell replaces the target cell if the target is empty or ranks below it. With
+    diff = source fitness - target fitness, the target ranks below if diff > ``fit_eps``, or if
+    ``tie_break`` and |diff| <= ``fit_eps`` and tiebreak(target) > tiebreak(source), strictly.
+
+    The authors' code is ``fit_eps`` = 0, ``tie_break`` = True: a strict fitness comparison and the
+    mis-scaled tie-break on exact ties only (quirk Q5). The paper's reading is ``fit_eps`` = 0,
+    ``tie_break`` = False: strictly higher fitness only, a tie keeps the target. With ``fit_eps`` > 0
+    the rule is the insert rule of authors-code §11 (not the authors' merge): a source up to ``fit_eps`` worse can
+    win the tie-break, and without ``tie_break`` a source must be more than ``fit_eps`` better.
+
+    The whole entry is copied and fitness is not re-evaluated. An empty source cell is never
+    copied; on a full tie (equal fitness and tie-break) the target is kept, so merging maps in turn
+    keeps the one merged first. Source and target may be the same arrays.
+
+    Returns:
+        Number of target cells that changed.
+    """
+    n_bins = dst_fitness.shape[1]
+    changed = 0
+    for i in range(n_bins):
+        for j in range(n_bins):
+            sf = src_fitness[src_r, i, j]
+            df = dst_fitness[dst_r, i, j]
+            if sf == EMPTY or (df != EMPTY and np.float64(sf) < np.float64(df) - fit_eps):
+                continue  # cannot win; decided without the tie-break (most cells of converged maps)
+            take = df == EMPTY
+            if not take:
+                diff = np.float64(sf) - np.float64(df)
+                if diff > fit_eps:
+                    take = True
+                elif tie_break and abs(diff) <= fit_eps and (
+                        dst_position[dst_r, i, j, 0] != src_position[src_r, i, j, 0]
+                        or dst_position[dst_r, i, j, 1] != src_position[src_r, i, j, 1]):
+                    # equal positions have equal tie-break values, and a full tie keeps the target: the
+                    # check only saves time where maps share entries (M2, M3 copies)
+                    take = tiebreak(dst_position[dst_r, i, j, 0], dst_position[dst_r, i, j, 1],
+                                    tie_mode, n_bins) > tiebreak(
+                        src_position[src_r, i, j, 0], src_position[src_r, i, j, 1], tie_mode, n_bins)
+            if take:
+                dst_fitness[dst_r, i, j] = sf
+                dst_position[dst_r, i, j, 0] = src_position[src_r, i, j, 0]
+                dst_position[dst_r, i, j, 1] = src_position[src_r, i, j, 1]
+                dst_genome[dst_r, i, j, :] = src_genome[src_r, i, j, :]
+                dst_sigma[dst_r, i, j] = src_sigma[src_r, i, j]
+                dst_robot[dst_r, i, j] = src_robot[src_r, i, j]
+                dst_birth[dst_r, i, j] = src_birth[src_r, i, j]
+                changed += 1
+    return changed
+
+
+def merge(dst: LocalMaps, dst_r: int, src: LocalMaps, src_r: int) -> int:
+    """Merge row ``src_r`` of ``src`` into row ``dst_r`` of ``dst`` under ``dst.rule`` (authors-code §12).
+
+    The plain-Python face of the kernel :func:`merge_row` (which states the rule and its ties); ``dst``
+    and ``src`` may be the same maps.
+
+    Returns:
+        Number of target cells that changed.
+
+    Raises:
+        IndexError: a row is out of range.
+        ValueError: the maps differ in bins or genome length.
+    """
+    check_row(dst_r, dst.n_robots, "dst_r")
+    check_row(src_r, src.n_robots, "src_r")
+    if (dst.n_bins, dst.n_weights) != (src.n_bins, src.n_weights):
+        raise ValueError(f"src must have {dst.n_bins} bins and genomes of {dst.n_weights}, got "
+                         f"{src.n_bins} and {src.n_weights}")
+    rule = dst.rule
+    return int(merge_row(*dst.arrays(), dst_r, *src.arrays(), src_r, float(rule.merge_eps),
+                         bool(rule.merge_tie_break), int(rule.tie_mode)))
+
+
+def swarm_map(maps: LocalMaps) -> LocalMaps:
+    """The swarm-map: all robots' LocalMaps merged into one empty map in ascending robot order.
+
+    The one swarm-map of the package: the run's history, its run.npz and the analysis' check of it all
+    take it from here. It applies the maps' merge rule (authors-code §12, ``maps.rule``), so on a full tie
+    the lowest robot id's entry is kept. Under the authors' merge (``merge_eps`` = 0) its fitness is the
+    cell-wise maximum over the LocalMaps; with ``merge_eps`` > 0 a cell may keep a slightly lower one.
+
+    Returns:
+        A new one-row :class:`LocalMaps` with the same rule.
+    """
+    out = LocalMaps.empty(1, maps.n_weights, maps.n_bins, maps.rule)
+    dst, src = out.arrays(), maps.arrays()
+    rule = maps.rule
+    for r in range(maps.n_robots):
+        merge_row(*dst, 0, *src, r, float(rule.merge_eps), bool(rule.merge_tie_break), int(rule.tie_mode))
+    return out

@@ -1,0 +1,210 @@
+"""Map storage: every robot's LocalMap as one structure of arrays, and its compact checkpoint form.
+
+One concept, one home: every robot's LocalMap is a row of one :class:`LocalMaps`, the cell of an entry is
+always ``cell_of(position)``, and a cell is empty exactly when its fitness is :data:`EMPTY`. A single map
+(a MemoryMap, the merged map of EDQD-M1, the swarm-map) is a :class:`LocalMaps` with one row. The maps
+carry their :class:`~edqd.maps.EliteRule`, fixed when they are made.
+
+The Numba kernels take the raw field arrays in :data:`FIELDS` order, so a caller writes
+``insert_entry(*maps.arrays(), r, ...)`` and ``merge_row(*dst.arrays(), i, *src.arrays(), j, ...)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from edqd.maps._descriptor import N_BINS
+from edqd.maps._rule import AUTHORS_RULE, EliteRule
+
+__all__ = ["EMPTY", "FIELDS", "LocalMaps"]
+
+EMPTY = -1.0
+"""Fitness of an empty cell, as in the authors' code (authors-code §11). Real fitness is a token count >= 0."""
+
+FIELDS: tuple[str, ...] = ("fitness", "position", "genome", "sigma", "robot", "birth")
+"""The fields of :class:`LocalMaps`, in the order the kernels take them."""
+
+
+@dataclass(frozen=True, slots=True)
+class LocalMaps:
+    """Every robot's LocalMap; ``[r, i, j]`` is robot r's elite in cell (i, j) (authors-code §10-11).
+
+    Shapes use R = number of maps (robots), B = bins per dimension, G = genome length. An empty cell
+    has ``fitness == EMPTY``; its other fields hold the fill values of :meth:`empty` (position 0,
+    genome 0, sigma 0, robot -1, birth -1) and mean nothing. A whole entry (all six fields) is
+    always written together.
+
+    Attributes:
+        fitness: (R, B, B) float32, the fitness recorded by the robot that ran the genome.
+        position: (R, B, B, 2) float64, the scaled features (p0, p1) in [0, bin_scale], in double as the
+            authors store them (authors-code §10.3): the cell and the tie-break are taken from this double.
+        genome: (R, B, B, G) float32.
+        sigma: (R, B, B) float32, the mutation step size that travels with the genome (authors-code §14).
+        robot: (R, B, B) int32, id of the robot that ran the genome.
+        birth: (R, B, B) int32, birth iteration of that genome (with ``robot``, the authors' id pair).
+        rule: the elite rule every insert into and merge of these maps applies (not a stored array).
+    """
+
+    fitness: np.ndarray
+    position: np.ndarray
+    genome: np.ndarray
+    sigma: np.ndarray
+    robot: np.ndarray
+    birth: np.ndarray
+    rule: EliteRule = field(default=AUTHORS_RULE)
+
+    def __post_init__(self) -> None:
+        """Check dtypes and that every field shares the leading (R, B, B) axes."""
+        expected = {"fitness": np.float32, "position": np.float64, "genome": np.float32,
+                    "sigma": np.float32, "robot": np.int32, "birth": np.int32}
+        for name, dtype in expected.items():
+            arr = getattr(self, name)
+            if not isinstance(arr, np.ndarray) or arr.dtype != dtype:
+                got = arr.dtype if isinstance(arr, np.ndarray) else type(arr).__name__
+                raise TypeError(f"LocalMaps.{name} must be a {np.dtype(dtype)} ndarray, got {got}")
+        if self.fitness.ndim != 3 or self.fitness.shape[1] != self.fitness.shape[2]:
+            raise ValueError(f"LocalMaps.fitness must have shape (R, B, B), got {self.fitness.shape}")
+        r, b, _ = self.fitness.shape
+        shapes = {"position": (r, b, b, 2), "sigma": (r, b, b), "robot": (r, b, b), "birth": (r, b, b)}
+        for name, shape in shapes.items():
+            if getattr(self, name).shape != shape:
+                raise ValueError(f"LocalMaps.{name} must have shape {shape}, got {getattr(self, name).shape}")
+        if self.genome.ndim != 4 or self.genome.shape[:3] != (r, b, b):
+            raise ValueError(f"LocalMaps.genome must have shape ({r}, {b}, {b}, G), got {self.genome.shape}")
+        if not isinstance(self.rule, EliteRule):
+            raise TypeError(f"LocalMaps.rule must be an EliteRule, got {type(self.rule).__name__}")
+
+    @classmethod
+    def empty(cls, n_robots: int, n_weights: int, n_bins: int = N_BINS, rule: EliteRule = AUTHORS_RULE) -> LocalMaps:
+        """Return ``n_robots`` empty maps of ``n_bins`` x ``n_bins`` cells (authors-code §9: all start empty).
+
+        A single map (MemoryMap, merged map, swarm-map) is ``LocalMaps.empty(1, n_weights)``.
+
+        Raises:
+            ValueError: ``n_robots`` < 1, ``n_weights`` < 0 or ``n_bins`` < 1.
+        """
+        if n_robots < 1:
+            raise ValueError(f"n_robots must be >= 1, got {n_robots}")
+        if n_weights < 0:
+            raise ValueError(f"n_weights must be >= 0, got {n_weights}")
+        if n_bins < 1:
+            raise ValueError(f"n_bins must be >= 1, got {n_bins}")
+        cells = (n_robots, n_bins, n_bins)
+        return cls(
+            fitness=np.full(cells, EMPTY, dtype=np.float32),
+            position=np.zeros((*cells, 2), dtype=np.float64),
+            genome=np.zeros((*cells, n_weights), dtype=np.float32),
+            sigma=np.zeros(cells, dtype=np.float32),
+            robot=np.full(cells, -1, dtype=np.int32),
+            birth=np.full(cells, -1, dtype=np.int32),
+            rule=rule,
+        )
+
+    @classmethod
+    def from_dict(cls, data: dict[str, np.ndarray], rule: EliteRule = AUTHORS_RULE) -> LocalMaps:
+        """Rebuild from :meth:`as_dict` output (e.g. a loaded ``.npz``); extra keys are ignored.
+
+        Raises:
+            KeyError: a field of :data:`FIELDS` is missing.
+        """
+        missing = [name for name in FIELDS if name not in data]
+        if missing:
+            raise KeyError(f"LocalMaps fields missing: {missing}; expected all of {list(FIELDS)}")
+        return cls(**{name: np.asarray(data[name]) for name in FIELDS}, rule=rule)
+
+    @property
+    def n_robots(self) -> int:
+        """Number of maps R."""
+        return self.fitness.shape[0]
+
+    @property
+    def n_bins(self) -> int:
+        """Bins per dimension B."""
+        return self.fitness.shape[1]
+
+    @property
+    def n_weights(self) -> int:
+        """Genome length G."""
+        return self.genome.shape[3]
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The six field arrays in :data:`FIELDS` order, to unpack into the kernels."""
+        return (self.fitness, self.position, self.genome, self.sigma, self.robot, self.birth)
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        """Field name -> array, so that saving iterates over the fields and cannot miss one."""
+        return dict(zip(FIELDS, self.arrays(), strict=True))
+
+    def copy(self) -> LocalMaps:
+        """Deep copy (a merge copies whole entries; received maps are read live, authors-code §8)."""
+        return LocalMaps(*(a.copy() for a in self.arrays()), rule=self.rule)
+
+    def row(self, r: int) -> LocalMaps:
+        """Robot ``r``'s map as a one-row :class:`LocalMaps` *view*: writes go to ``self``.
+
+        Raises:
+            IndexError: ``r`` is outside ``[0, n_robots)``.
+        """
+        check_row(r, self.n_robots, "r")
+        return LocalMaps(*(a[r : r + 1] for a in self.arrays()), rule=self.rule)
+
+    # ------------------------------------------------------------------ the checkpoint form
+    def compact(self) -> dict[str, np.ndarray]:
+        """These maps with each distinct entry of their filled cells stored once (empty cells: defaults).
+
+        Map entries spread by copying: in EDQD-M3 after 150 generations 44,800 filled cells hold 230
+        distinct entries. Each filled cell's fields other than fitness, as 32-bit words (the float64
+        position is two words per coordinate), form one row; the distinct rows are kept with an index per
+        filled cell, exactly (bit patterns, not values). :meth:`load_compact` is the inverse.
+        """
+        filled = self.fitness != EMPTY
+        n = int(filled.sum())
+        fields = [arr for name, arr in self.as_dict().items() if name != "fitness"]
+        widths = [int(np.prod(arr.shape[3:], dtype=np.int64)) * arr.itemsize // 4 for arr in fields]
+        rows = np.empty((n, sum(widths)), np.uint32)  # filled column block by block: no second copy
+        k = 0
+        for arr, w in zip(fields, widths, strict=True):
+            rows[:, k:k + w] = arr[filled].reshape(n, w * 4 // arr.itemsize).view(np.uint32)
+            k += w
+        # distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows.
+        # The hash is a sum mod 2^64, accumulated column by column (the same value as a row sum, without an
+        # (n, width) 64-bit temporary: the peak memory of a checkpoint of EDQD-M3's dense maps)
+        mult = (np.arange(1, rows.shape[1] + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
+        h = np.zeros(n, np.uint64)
+        for c in range(rows.shape[1]):
+            h += rows[:, c].astype(np.uint64) * mult[c]
+        _, first, index = np.unique(h, return_index=True, return_inverse=True)
+        entries = rows[first]
+        index = index.reshape(-1)
+        chunk = 1 << 13
+        if not all(np.array_equal(entries[index[s:s + chunk]], rows[s:s + chunk]) for s in range(0, n, chunk)):
+            entries, index = np.unique(rows, axis=0, return_inverse=True)
+        return {"fitness": self.fitness.copy(), "entries": entries, "index": index.reshape(-1).astype(np.int32)}
+
+    def load_compact(self, d: dict[str, np.ndarray]) -> None:
+        """Fill these maps in place from :meth:`compact` output.
+
+        Raises:
+            ValueError: its rows are not this layout's width (e.g. a checkpoint of float32 positions).
+        """
+        fields = [(name, arr) for name, arr in self.as_dict().items() if name != "fitness"]
+        words = [int(np.prod(arr.shape[3:], dtype=np.int64)) * arr.itemsize // 4 for _, arr in fields]
+        if d["entries"].shape[1] != sum(words):
+            raise ValueError(f"a checkpoint's map entries have {d['entries'].shape[1]} 32-bit words, this version's "
+                             f"{sum(words)} (a checkpoint of an edqd that stored positions in float32?): remove it to "
+                             f"run again from generation 0")
+        filled = d["fitness"] != EMPTY
+        self.fitness[...] = d["fitness"]
+        rows = d["entries"][d["index"]]
+        k = 0
+        for (_, arr), width in zip(fields, words, strict=True):
+            arr[filled] = np.ascontiguousarray(rows[:, k:k + width]).view(arr.dtype).reshape((-1, *arr.shape[3:]))
+            k += width
+
+
+def check_row(r: int, n: int, name: str) -> None:
+    """IndexError naming ``name`` unless ``0 <= r < n`` (a map row)."""
+    if not 0 <= r < n:
+        raise IndexError(f"{name} must be in [0, {n}), got {r}")
