@@ -351,8 +351,19 @@ def swarm_map(maps: LocalMaps) -> LocalMaps:
         A new one-row :class:`LocalMaps` with the same rule.
     """
     out = LocalMaps.empty(1, maps.n_weights, maps.n_bins, maps.rule)
-    dst, src = out.arrays(), maps.arrays()
     rule = maps.rule
-    for r in range(maps.n_robots):
-        merge_row(*dst, 0, *src, r, float(rule.merge_eps), bool(rule.merge_tie_break), int(rule.tie_mode))
+    _merge_every_row(*out.arrays(), *maps.arrays(), float(rule.merge_eps), bool(rule.merge_tie_break),
+                     int(rule.tie_mode))
     return out
+
+
+@njit(cache=True)
+def _merge_every_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth,
+                     src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, fit_eps, tie_break,
+                     tie_mode):
+    # every source row into row 0 of the target, in ascending row order: one call, not one per robot (the
+    # history takes the swarm-map every generation)
+    for r in range(src_fitness.shape[0]):
+        merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, 0,
+                  src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, r,
+                  fit_eps, tie_break, tie_mode)

@@ -117,9 +117,7 @@ def filled_cells(map_fitness: np.ndarray, n_bins: int | None = None) -> int | np
     Raises:
         ValueError, TypeError: as :func:`check_maps`.
     """
-    m = check_maps("map_fitness", map_fitness, n_bins)
-    n = np.count_nonzero(m != EMPTY, axis=(-2, -1))
-    return int(n) if m.ndim == 2 else n
+    return _filled_cells(check_maps("map_fitness", map_fitness, n_bins))
 
 
 def coverage(map_fitness: np.ndarray, n_bins: int | None = None) -> float | np.ndarray:
@@ -131,8 +129,7 @@ def coverage(map_fitness: np.ndarray, n_bins: int | None = None) -> float | np.n
     Raises:
         ValueError, TypeError: as :func:`check_maps`.
     """
-    m = check_maps("map_fitness", map_fitness, n_bins)
-    return filled_cells(m) / float(m.shape[-1] * m.shape[-1])
+    return _coverage(check_maps("map_fitness", map_fitness, n_bins))
 
 
 def qd_score(map_fitness: np.ndarray, n_bins: int | None = None) -> float | np.ndarray:
@@ -144,9 +141,7 @@ def qd_score(map_fitness: np.ndarray, n_bins: int | None = None) -> float | np.n
     Raises:
         ValueError, TypeError: as :func:`check_maps`.
     """
-    m = check_maps("map_fitness", map_fitness, n_bins)
-    s = np.where(m != EMPTY, m.astype(np.float64), 0.0).sum(axis=(-2, -1))
-    return float(s) if m.ndim == 2 else s
+    return _qd_score(check_maps("map_fitness", map_fitness, n_bins))
 
 
 def n_occ(cells: np.ndarray, active: np.ndarray, n_bins: int = N_BINS) -> int:
@@ -182,5 +177,20 @@ def map_metrics(map_fitness: np.ndarray) -> dict[str, float | int]:
     Raises:
         ValueError, TypeError: as :func:`check_maps` for one map.
     """
-    m = check_maps("map_fitness", map_fitness, single=True)
-    return {"filled_cells": filled_cells(m), "coverage": coverage(m), "qd_score": qd_score(m)}
+    m = check_maps("map_fitness", map_fitness, single=True)  # checked once: the history calls it every generation
+    return {"filled_cells": _filled_cells(m), "coverage": _coverage(m), "qd_score": _qd_score(m)}
+
+
+# the arithmetic of the three scores, on checked maps (the public functions check, then call these)
+def _filled_cells(m: np.ndarray) -> int | np.ndarray:
+    n = np.count_nonzero(m != EMPTY, axis=(-2, -1))
+    return int(n) if m.ndim == 2 else n
+
+
+def _coverage(m: np.ndarray) -> float | np.ndarray:
+    return _filled_cells(m) / float(m.shape[-1] * m.shape[-1])
+
+
+def _qd_score(m: np.ndarray) -> float | np.ndarray:
+    s = np.where(m != EMPTY, m.astype(np.float64), 0.0).sum(axis=(-2, -1))
+    return float(s) if m.ndim == 2 else s
