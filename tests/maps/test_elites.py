@@ -180,7 +180,7 @@ def test_insert_stores_and_bins_the_double_position(how):
     assert maps.position[0, 6, 2, 0] == 7.0 - 1e-9
 
 
-def test_insert_one_validates_arguments():
+def test_insert_single_validates_arguments():
     maps = LocalMaps.empty(2, G)
     with pytest.raises(IndexError, match=r"r must be in \[0, 2\)"):
         insert_single(maps, 2, 1.0, (0.0, 0.0), genome_of(1.0), 0.1, 0, 0)
@@ -190,7 +190,7 @@ def test_insert_one_validates_arguments():
         insert_single(maps, 0, 1.0, (0.0, 0.0), np.zeros(4), 0.1, 0, 0)
 
 
-def test_insert_all_validates_arguments():
+def test_insert_validates_arguments():
     maps = LocalMaps.empty(2, G)
     ok = {"fitness": np.ones(2), "position": np.zeros((2, 2)), "genome": np.zeros((2, G)),
           "sigma": np.ones(2), "robot": np.arange(2), "birth": np.zeros(2)}
@@ -203,7 +203,7 @@ def test_insert_all_validates_arguments():
     np.testing.assert_array_equal(insert(maps, **ok), [True, True])
 
 
-def test_insert_all_puts_each_candidate_in_its_own_map():
+def test_insert_puts_each_candidate_in_its_own_map():
     maps = LocalMaps.empty(3, G)
     stored = insert(maps, np.array([1.0, 2.0, 3.0]), np.array([[0.5, 0.5], [7.25, 0.0], [14.5, 14.5]]),
                         np.repeat(np.arange(3.0)[:, None], G, axis=1), np.full(3, 0.1), np.arange(3),
@@ -343,7 +343,7 @@ def filled(cands, n_robots: int = 3, eps: float = 1.0, tie_mode: int = TIE_MISSC
 
 @given(candidates, eps_values, tie_modes)
 @PROPERTY
-def test_insert_one_and_kernel_agree(cands, eps, tie_mode):
+def test_insert_single_and_kernel_agree(cands, eps, tie_mode):
     a, b = LocalMaps.empty(3, G), LocalMaps.empty(3, G)
     for k, (r, f, p0, p1) in enumerate(cands):
         sa = insert_single(ruled(a, eps, tie_mode), r, f, (p0, p1), genome_of(k), 0.1, r, k)
@@ -545,7 +545,7 @@ def test_sweep_positions_and_cells_match_the_spec_emulation():
 
 @pytest.mark.parametrize("eps", [1.0, 0.0])
 def test_sweep_insert_and_merge_decisions_match_the_spec_emulation(eps):
-    """10,000 inserts into 4 LocalMaps (insert_all, as the boundary does), then the swarm-map, against §11-§12."""
+    """10,000 inserts into 4 LocalMaps (the batch insert, as the boundary), then the swarm-map, against §11-§12."""
     rng = np.random.default_rng(150 + int(eps))
     n_robots, steps = 4, 2_500
     maps = LocalMaps.empty(n_robots, G)

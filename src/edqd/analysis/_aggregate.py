@@ -9,6 +9,7 @@ Everything is computed from the record of each run (run.npz, read by ``edqd.reco
     is_edqd                True for the four EDQD variants (they have LocalMaps in the paper's account)
     optimum_of_runs        the experiment's optimum map (EDQD final LocalMaps, mEDEA-fps expressed maps)
     run_metrics            one row of metrics for one run
+    swarm_map_of_run       the swarm-map of a run's stored LocalMaps, under the run's own merge rule (a check)
     METRIC_COLUMNS, HISTORY_COLUMNS_OUT   columns of the two CSV files
 """
 
