@@ -32,6 +32,7 @@ import pandas as pd
 
 from edqd.analysis._aggregate import _sort_runs
 from edqd.analysis._names import is_edqd
+from edqd.analysis._robustness_results import baseline_comparisons as _robustness_comparisons
 from edqd.analysis._robustness_results import baseline_fitness, recovery_generations
 from edqd.analysis._stats import pairwise_table
 
@@ -240,26 +241,13 @@ def deploy_tests(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float,
     return pd.DataFrame(rows, columns=cols)
 
 
-def _favours(row: Mapping[str, object], edqd_first: bool) -> str:
-    """Which side a Holm-significant pair favours: 'EDQD', 'mEDEA-fps' or '' (not significant)."""
-    if str(row["significant_holm"]).lower() != "true":
-        return ""
-    higher_better = METRICS[str(row["metric"])][2]
-    a_higher = row["direction"] == ">"
-    edqd_higher = a_higher if edqd_first else not a_higher
-    return "EDQD" if edqd_higher == higher_better else "mEDEA-fps"
-
-
 def baseline_comparisons(stats: pd.DataFrame, baseline: str = "mEDEA-fps") -> pd.DataFrame:
-    """The rows of ``stats`` that compare an EDQD variant with ``baseline``, with the side each favours."""
-    rows = []
-    for r in stats.to_dict("records"):
-        a, b = r["treatment_a"], r["treatment_b"]
-        if baseline not in (a, b) or not (is_edqd(a) or is_edqd(b)):
-            continue
-        rows.append({"change": r["change"], "metric": r["metric"], "variant": a if b == baseline else b,
-                     "favours": _favours(r, edqd_first=(b == baseline)), "p_holm": r["p_holm"]})
-    return pd.DataFrame(rows, columns=["change", "metric", "variant", "favours", "p_holm"])
+    """The rows of ``stats`` that compare an EDQD variant with ``baseline``, with the side each favours after Holm.
+
+    The robustness experiment's rule (edqd.analysis._robustness_results) on the battery's metrics and its
+    Holm-adjusted columns.
+    """
+    return _robustness_comparisons(stats, baseline, metrics=METRICS, significant="significant_holm", p="p_holm")
 
 
 def verdict(comparisons: pd.DataFrame) -> str:

@@ -179,26 +179,33 @@ def robustness_stats(metrics: pd.DataFrame, treatments: Sequence[str], alpha: fl
     return pd.concat(out, ignore_index=True) if out else pd.DataFrame(columns=["change", "metric"])
 
 
-def _favours(row: Mapping[str, object], edqd_first: bool) -> str:
+def _favours(row: Mapping[str, object], edqd_first: bool, metrics: Mapping[str, tuple[str, str, bool]],
+             significant: str) -> str:
     """Which side a significant pair favours: 'EDQD', 'mEDEA-fps' or '' (not significant)."""
-    if str(row["significant"]).lower() != "true":
+    if str(row[significant]).lower() != "true":
         return ""
-    higher_better = METRICS[str(row["metric"])][2]
+    higher_better = metrics[str(row["metric"])][2]
     a_higher = row["direction"] == ">"
     edqd_higher = a_higher if edqd_first else not a_higher
     return "EDQD" if edqd_higher == higher_better else "mEDEA-fps"
 
 
-def baseline_comparisons(stats: pd.DataFrame, baseline: str = "mEDEA-fps") -> pd.DataFrame:
-    """The rows of ``stats`` that compare an EDQD variant with ``baseline``, with the side each favours."""
+def baseline_comparisons(stats: pd.DataFrame, baseline: str = "mEDEA-fps", *,
+                         metrics: Mapping[str, tuple[str, str, bool]] = METRICS, significant: str = "significant",
+                         p: str = "p") -> pd.DataFrame:
+    """The rows of ``stats`` that compare an EDQD variant with ``baseline``, with the side each favours.
+
+    ``metrics`` says for each metric whether higher is better; ``significant`` and ``p`` name the columns
+    of ``stats`` to read (the battery reads the Holm-adjusted ones) and ``p`` the output's p column.
+    """
     rows = []
     for r in stats.to_dict("records"):
         a, b = r["treatment_a"], r["treatment_b"]
         if baseline not in (a, b) or not (is_edqd(a) or is_edqd(b)):
             continue
         rows.append({"change": r["change"], "metric": r["metric"], "variant": a if b == baseline else b,
-                     "favours": _favours(r, edqd_first=(b == baseline)), "p": r["p"]})
-    return pd.DataFrame(rows, columns=["change", "metric", "variant", "favours", "p"])
+                     "favours": _favours(r, b == baseline, metrics, significant), p: r[p]})
+    return pd.DataFrame(rows, columns=["change", "metric", "variant", "favours", p])
 
 
 def verdict(comparisons: pd.DataFrame) -> str:
