@@ -33,8 +33,7 @@ import pandas as pd
 from edqd.analysis._aggregate import _sort_runs
 from edqd.analysis._names import is_edqd
 from edqd.analysis._robustness_results import baseline_comparisons as _robustness_comparisons
-from edqd.analysis._robustness_results import baseline_fitness, recovery_generations
-from edqd.analysis._stats import pairwise_table
+from edqd.analysis._robustness_results import baseline_fitness, recovery_generations, stats_per_change
 
 log = logging.getLogger("edqd.analysis")
 
@@ -194,21 +193,7 @@ def battery_stats(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float
 
     Columns: change, metric, then those of :func:`edqd.analysis.pairwise_table`.
     """
-    out = []
-    for change in changes_in(metrics, changes):
-        sub = metrics.loc[metrics["change"] == change]
-        for metric in METRICS:
-            vals = sub.loc[sub["treatment"].isin(treatments), ["treatment", metric]].rename(columns={metric: "value"})
-            vals = vals.loc[vals["value"].notna()].astype({"value": np.float64})
-            present = [t for t in treatments if t in set(vals["treatment"])]
-            if len(present) < 2:
-                log.warning("battery %s, %s: fewer than two treatments with values", change, metric)
-                continue
-            t = pairwise_table(vals, alpha=alpha, order=present)
-            t.insert(0, "metric", metric)
-            t.insert(0, "change", change)
-            out.append(t)
-    return pd.concat(out, ignore_index=True) if out else pd.DataFrame(columns=["change", "metric"])
+    return stats_per_change(metrics, changes_in(metrics, changes), list(METRICS), treatments, alpha, "battery")
 
 
 def deploy_tests(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float,

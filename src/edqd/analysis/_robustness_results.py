@@ -162,15 +162,26 @@ def robustness_stats(metrics: pd.DataFrame, treatments: Sequence[str], alpha: fl
     Columns: change, metric, then those of :func:`edqd.analysis.pairwise_table`. Runs without a value
     are left out (logged); a metric with fewer than two treatments with values has no rows.
     """
+    changes = [c for c in CHANGES if c in set(metrics["change"])]
+    return stats_per_change(metrics, changes, list(METRICS), treatments, alpha, "robustness")
+
+
+def stats_per_change(metrics: pd.DataFrame, changes: Sequence[str], metric_names: Sequence[str],
+                     treatments: Sequence[str], alpha: float, label: str) -> pd.DataFrame:
+    """The pairwise test chain for each of ``changes`` and ``metric_names``, one long table (also the battery's).
+
+    Runs without a value are left out; a metric with fewer than two treatments with values has no rows
+    (logged, under ``label``).
+    """
     out = []
-    for change in [c for c in CHANGES if c in set(metrics["change"])]:
+    for change in changes:
         sub = metrics.loc[metrics["change"] == change]
-        for metric in METRICS:
+        for metric in metric_names:
             vals = sub.loc[sub["treatment"].isin(treatments), ["treatment", metric]].rename(columns={metric: "value"})
             vals = vals.loc[vals["value"].notna()].astype({"value": np.float64})
             present = [t for t in treatments if t in set(vals["treatment"])]
             if len(present) < 2:
-                log.warning("robustness %s, %s: fewer than two treatments with values", change, metric)
+                log.warning("%s %s, %s: fewer than two treatments with values", label, change, metric)
                 continue
             t = pairwise_table(vals, alpha=alpha, order=present)
             t.insert(0, "metric", metric)
