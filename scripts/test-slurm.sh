@@ -20,7 +20,9 @@
 # is an hour so that squeue and scontrol still see the finished jobs when the checks run.
 # It ends with a line "N passed, N failed" and exits non-zero if any check failed or it could not run here.
 # Environment: EDQD_VENV (default .venv), EDQD_SLURM_TIMEOUT (seconds for the cluster run, default 1200),
-# EDQD_SLURM_KEEP=1 keeps the temporary directory (its path is printed).
+# EDQD_SLURM_KEEP=1 keeps the temporary directory (its path is printed), EDQD_SLURM_LOCAL_RESULTS names a
+# directory holding the results/ of a finished local smoke run of this same tree and environment (the test
+# suite's, which .ci/run keeps with EDQD_SMOKE_RESULTS_COPY) to compare with instead of making the local run again.
 set -uo pipefail
 
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -207,11 +209,17 @@ copy_tree "$WORK/local"
 copy_tree "$WORK/cluster"
 
 t0=$SECONDS
-run_in "$WORK/local" "$WORK/local.log" 1800 --workflow-profile workflow/profiles/default --cores 2 --config preset=smoke
-rc=$?
-local_s=$((SECONDS - t0))
-check "local run (--cores 2, smoke preset): exit $rc in ${local_s} s" test "$rc" -eq 0
-[ "$rc" -eq 0 ] || tail -n 30 "$WORK/local.log"
+if [ -n "${EDQD_SLURM_LOCAL_RESULTS:-}" ] && [ -d "$EDQD_SLURM_LOCAL_RESULTS/results" ]; then
+  cp -a "$EDQD_SLURM_LOCAL_RESULTS/results" "$WORK/local/results"
+  local_s="taken from $EDQD_SLURM_LOCAL_RESULTS, made by the test suite's smoke run"
+  check "local run (--cores 2, smoke preset): $local_s, $(find "$WORK/local/results" -type f | wc -l) files" true
+else
+  run_in "$WORK/local" "$WORK/local.log" 1800 --workflow-profile workflow/profiles/default --cores 2 --config preset=smoke
+  rc=$?
+  local_s="$((SECONDS - t0)) s"
+  check "local run (--cores 2, smoke preset): exit $rc in ${local_s}" test "$rc" -eq 0
+  [ "$rc" -eq 0 ] || tail -n 30 "$WORK/local.log"
+fi
 
 t0=$SECONDS
 run_in "$WORK/cluster" "$WORK/cluster.log" "$TIMEOUT" --workflow-profile workflow/profiles/slurm --config preset=smoke
@@ -246,7 +254,7 @@ check "every SLURM job COMPLETED with ExitCode 0:0 (not: ${not_ok[*]:-none})" te
 queued="$(squeue -h -t all -o %i 2>/dev/null | wc -l)"
 check "the cluster ran exactly the submitted jobs ($queued in its queue, ${#ids[@]} submitted)" test "$queued" -eq "${#ids[@]}"
 jobs_line="$(grep -m 1 -E '^total +[0-9]+' "$WORK/cluster.log" | awk '{print $2}')"
-echo "the cluster run: ${jobs_line:-?} Snakemake jobs in ${#ids[@]} SLURM jobs, ${cluster_s} s wall (local: ${local_s} s)"
+echo "the cluster run: ${jobs_line:-?} Snakemake jobs in ${#ids[@]} SLURM jobs, ${cluster_s} s wall (local: ${local_s})"
 
 # ---------------------------------------------------------------------------------------------------------
 # results/ byte for byte

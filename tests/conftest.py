@@ -27,3 +27,15 @@ def modules_loaded_by():
         return eval(out)  # a list of str, printed by the child
 
     return run
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under ``pytest -n N --dist loadgroup`` (scripts/test.sh) a worker takes whole groups: a test module with its
+    module-scoped fixtures, and every test that reads the one smoke run (tests/workflow/conftest.py), which is then
+    made once, not once per worker."""
+    uses_smoke = [item for item in items if "smoke" in getattr(item, "fixturenames", ())]
+    for item in items:
+        item.add_marker(pytest.mark.xdist_group("smoke" if item in uses_smoke else item.nodeid.split("::")[0]))
+    if config.getoption("dist", "no") != "no":
+        # the smoke group is the longest: it goes first, so that the other workers share out the rest beside it
+        items[:] = uses_smoke + [item for item in items if item not in uses_smoke]

@@ -20,6 +20,9 @@ def smoke(tmp_path_factory) -> Path:
 
     EDQD_SMOKE_DIR names a finished smoke run (with its report) to use instead, for working on the tests that
     read one; the tests of the run itself (its job counts, its terminal output) then read that run's.
+    EDQD_SMOKE_RESULTS_COPY names a directory that gets a copy of the run's results/ as the run left them, before
+    any test adds to them: CI's cluster check (scripts/test-slurm.sh) compares its SLURM run with it instead of
+    making the same local run again.
     """
     import os
 
@@ -32,6 +35,10 @@ def smoke(tmp_path_factory) -> Path:
     r = snakemake(wd, "--cores", "2", "--config", "preset=smoke")  # profiles/default loads by itself
     assert r.returncode == 0, r.stdout[-5000:]
     assert "Using workflow specific profile profiles/default" in r.stdout, r.stdout[:2000]
+    if os.environ.get("EDQD_SMOKE_RESULTS_COPY"):
+        import shutil
+
+        shutil.copytree(wd / "results", Path(os.environ["EDQD_SMOKE_RESULTS_COPY"]) / "results", symlinks=True)
     (wd / "snakemake-run.txt").write_text(r.stdout)  # what the terminal showed (test_workflow reads it)
     counts = job_counts(r.stdout)
     assert counts == jobs(10), r.stdout[-3000:]
