@@ -7,6 +7,9 @@ Treatments and the generation boundary (``_config``, ``_evolution``, ``_boundary
     TREATMENTS, Treatment, treatment    the five treatments' keys (EDQD-R/M1/M2/M3, mEDEA-fps)
     EvoConfig, EvoConfigError           evolution parameters and quirk switches, validated
     Evolution, Behaviours               one run's maps and state; insert and select at a boundary
+    EvoParams, evo_params               the selection kernels' switches, fixed once per run
+    select_random_map, select_merged_map, select_fps
+                                        one selection kernel per method (EDQD-R; EDQD-M1..M3; mEDEA-fps)
     contacts_from_pairs                 the contact lists selection reads, from (sender, receiver) pairs
     select_filled_cell                  uniform pick among a map's filled cells by rejection (Numba, §13.2)
 
@@ -16,7 +19,14 @@ Variation (``_variation``; authors-code §14, quirks Q24, Q33, Q34):
     INIT_DISCRETE_800, INIT_UNIFORM, INIT_WEIGHTS_MODES, init_mode_code
 """
 
-from edqd.evo._boundary import contacts_from_pairs, select_filled_cell
+from edqd.evo._boundary import (
+    EvoParams,
+    contacts_from_pairs,
+    select_filled_cell,
+    select_fps,
+    select_merged_map,
+    select_random_map,
+)
 from edqd.evo._config import (
     FPS_ALL_ZERO,
     M3_MODES,
@@ -26,7 +36,7 @@ from edqd.evo._config import (
     Treatment,
     treatment,
 )
-from edqd.evo._evolution import Behaviours, Evolution
+from edqd.evo._evolution import Behaviours, Evolution, evo_params
 from edqd.evo._variation import (
     BOUNDS_CLIP,
     BOUNDS_REFLECT,
@@ -54,6 +64,11 @@ __all__ = [
     "M3_MODES",
     "Evolution",
     "Behaviours",
+    "EvoParams",
+    "evo_params",
+    "select_random_map",
+    "select_merged_map",
+    "select_fps",
     "contacts_from_pairs",
     "select_filled_cell",
     # variation

@@ -4,30 +4,68 @@ The simulator records, per generation, who reached whom and, for mEDEA-fps, the 
 last contact: per receiver a list of senders in ascending id (``ptr``, ``sender``, ``fitness``: receiver i
 heard ``sender[ptr[i]:ptr[i + 1]]``; see ``contacts_from_pairs``). Because a LocalMap changes
 only at boundaries, "receiving a map" needs no copy: the receiver reads its senders' maps here, at its
-own selection time (authors-code §8). This module turns that into the five treatments of authors-code §13.
+own selection time (authors-code §8). This module turns that into the five treatments of authors-code §13:
+one kernel per selection method (``select_random_map`` for EDQD-R, ``select_merged_map`` for EDQD-M1..M3,
+``select_fps`` for mEDEA-fps), which ``Evolution`` chooses once from the treatment. They share the
+helpers that load a child (``_load_child``) or restart a robot that received nothing (``_fresh_start``),
+and read their switches from one ``EvoParams``.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from edqd.evo._config import METHOD_FPS, METHOD_RANDOM_MAP
 from edqd.evo._variation import init_weights, vary
 from edqd.maps import EMPTY, merge_row
 
-# memory modes of the EDQD treatments
+# memory modes of the merged-map treatments (EvoParams.memory)
 MEM_NONE = 0  # R, M1: the merged map is re-created empty at every reservoir clear
 MEM_PERSISTENT = 1  # M2, M3: the merged map persists as the MemoryMap
 MEM_PAPER_M3 = 2  # Q15 "paper": SelectMap = merge(received, LocalMap); LocalMap absorbs the received maps
 
-# indices into the integer option vector of ``select_all``
-O_METHOD, O_MEMORY, O_M3_INTO_LOCAL, O_INCLUDE_LOCAL, O_REQUIRES_CONTACT = range(5)
-O_FPS_UNIFORM, O_KEEP_SIGMA, O_STALE_DIST, O_BOUNDS, O_INIT, O_TIE, O_MERGE_TIE = range(5, 12)
-N_OPTIONS = 12
-# indices into the float option vector
-X_MERGE_EPS, X_SIGMA_REF, X_PROB, X_STEP, X_SMIN, X_SMAX = range(6)
-N_XOPTIONS = 6
+
+class EvoParams(NamedTuple):
+    """The switches and rates the selection kernels read, fixed once per run (``Evolution`` makes it).
+
+    A NamedTuple of scalars, so that Numba passes it by value and the kernels read it by name.
+    """
+
+    # selection (authors-code §13; Q12, Q14, Q15)
+    memory: int  # MEM_NONE, MEM_PERSISTENT or MEM_PAPER_M3
+    m3_into_local: bool  # EDQD-M3: after selection the MemoryMap joins the LocalMap
+    include_local: bool  # Q15 gEDQDIncludeLocalMapForSelectionMerge
+    memory_requires_contact: bool  # Q14: a robot that heard nobody does not select from its MemoryMap
+    fps_uniform: bool  # Q12: all senders' fitness 0 -> a uniform pick (else the lowest id)
+    # merge rule (Q5), of the run's EliteRule
+    merge_eps: float
+    merge_tie_break: bool
+    tie_mode: int
+    # variation (authors-code §14; Q24, Q34)
+    sigma_update_prob: float
+    sigma_update_step: float
+    sigma_min: float
+    sigma_max: float
+    bounds_mode: int
+    # a robot that received nothing (authors-code §15; Q9, Q11, Q33)
+    init_mode: int
+    sigma_ref: float
+    keep_sigma: bool
+    stale_distance: bool
+
+
+class Robots(NamedTuple):
+    """The robots' state a boundary writes (the simulator's and the evolution's arrays, not copies)."""
+
+    genome: np.ndarray  # (N, G) float64
+    sigma: np.ndarray  # (N,) float64
+    active: np.ndarray  # (N,) bool
+    start: np.ndarray  # (N, 2): a robot that loads a genome starts its lifetime where it stands
+    max_dist: np.ndarray  # (N,)
+    birth: np.ndarray  # (N,) int64: the boundary iteration a genome was loaded at
+    position: np.ndarray  # (N, 2) current positions
 
 
 @njit(cache=True)
@@ -79,7 +117,7 @@ def select_filled_cell(fitness_row: np.ndarray, rng: np.random.Generator) -> tup
 def contacts_from_pairs(n, pairs, fitness=None):
     """The contact lists of ``n`` robots from (sender, receiver) pairs; ``fitness`` {(receiver, sender): f}.
 
-    The layout ``select_all`` reads (and ``edqd.sim.Swarm.contacts`` returns): (ptr, sender, fitness).
+    The layout the selection kernels read (and ``edqd.sim.Swarm.contacts`` returns): (ptr, sender, fitness).
     For tests and hand-made boundaries.
     """
     pairs = sorted({(int(r), int(s)) for s, r in pairs})
@@ -93,110 +131,141 @@ def contacts_from_pairs(n, pairs, fitness=None):
     return ptr, sender, fit
 
 
+# ---------------------------------------------------------------------- shared by the selection kernels
 @njit(cache=True)
-def select_all(order, it, cptr, csender, cfit, genome_prev, sigma_prev, L, R, M, S, genome, sigma, active, start,
-               pos, max_dist, birth, rng_sel, rng_mut, rng_init, opt, xopt):
-    """Selection, variation and (in)activation of every robot, one at a time in the update order.
+def _load_child(i, parent, parent_sigma, it, robots, rng_mut, p):
+    """Robot i runs a mutated copy of ``parent`` from now on, active, its lifetime starting here (§14)."""
+    r = robots
+    r.sigma[i] = vary(parent, np.float64(parent_sigma), rng_mut, r.genome[i], p.sigma_update_prob,
+                      p.sigma_update_step, p.sigma_min, p.sigma_max, p.bounds_mode)
+    r.active[i] = True
+    r.start[i, 0] = r.position[i, 0]
+    r.start[i, 1] = r.position[i, 1]
+    r.max_dist[i] = 0.0
+    r.birth[i] = it
 
-    Args:
-        order: (N,) the boundary's shuffled order (authors-code §2); M3's choices depend on it (Q16).
-        it: the boundary iteration, the birth date of every genome loaded here.
-        cptr, csender, cfit: the contacts of the generation that ended: receiver i heard
-            ``csender[cptr[i]:cptr[i + 1]]`` (ascending ids), each with its fitness (float32) at the
-            last contact.
-        genome_prev, sigma_prev: what each robot ran in the generation that ended (mEDEA sends these).
-        L: the LocalMaps, six arrays in FIELDS order; M3 writes them.
-        R: the maps the receivers read: ``L`` itself when received maps are live (Q6), else a copy
-            taken before this boundary's inserts.
-        M: the MemoryMaps (M2, M3), six arrays; S: a one-row scratch map (the merged map of M1).
-        genome, sigma, active, start, max_dist, birth: the robots' state; written.
-        pos: (N, 2) current positions (the new start of a robot that loads a genome).
-        rng_sel, rng_mut, rng_init: the selection, mutation and controller-init streams.
-        opt, xopt: integer and float options (O_*, X_* indices).
+
+@njit(cache=True)
+def _fresh_start(i, robots, rng_init, p):
+    """Nothing to select: a fresh random genome, inactive until contacted (authors-code §15; Q9, Q11)."""
+    r = robots
+    if r.active[i]:
+        init_weights(rng_init, r.genome.shape[1], r.genome[i], p.init_mode)
+        if not p.keep_sigma:
+            r.sigma[i] = p.sigma_ref
+        if not p.stale_distance:
+            r.max_dist[i] = 0.0
+        r.active[i] = False
+
+
+@njit(cache=True)
+def _merge(dst, d, src, s, p):
+    """Row ``s`` of the maps ``src`` (six arrays) into row ``d`` of ``dst``, by the run's merge rule (§12)."""
+    merge_row(dst[0], dst[1], dst[2], dst[3], dst[4], dst[5], d, src[0], src[1], src[2], src[3], src[4], src[5], s,
+              p.merge_eps, p.merge_tie_break, p.tie_mode)
+
+
+# ---------------------------------------------------------------------- one kernel per selection method
+# Each visits the robots in the boundary's shuffled ``order`` (authors-code §2; M3's choices depend on it,
+# Q16); ``it`` is the boundary iteration, the birth date of every genome loaded; ``contacts`` is the ended
+# generation's (ptr, sender, fitness); ``robots`` is written; rng_sel, rng_mut, rng_init are the
+# selection, mutation and controller-init streams.
+@njit(cache=True)
+def select_random_map(order, it, contacts, received, robots, rng_sel, rng_mut, rng_init, p):
+    """EDQD-R (authors-code §13.3): one received map drawn uniformly, then one of its filled cells.
+
+    ``received``: the maps receivers read (six arrays): the live LocalMaps (Q6), or a copy taken after
+    this boundary's inserts.
     """
-    n = order.shape[0]
-    g = genome.shape[1]
-    method = opt[O_METHOD]
-    memory = opt[O_MEMORY]
-    eps = xopt[X_MERGE_EPS]
-    tie = opt[O_TIE]
-    mtie = opt[O_MERGE_TIE] != 0
-    parent = np.empty(g)
-    for k in range(n):
+    ptr, sender, _ = contacts
+    for k in range(order.shape[0]):
         i = order[k]
-        a = cptr[i]
-        ns = cptr[i + 1] - a
-        senders = csender[a:a + ns]  # ascending sender id, as the authors' lists are ordered
-        fits = cfit[a:a + ns]
-        ok = False
-        psig = 0.0
-        if method == METHOD_FPS:
-            if ns > 0:
-                total = np.float32(0.0)
-                for s in range(ns):
-                    total += fits[s]
-                if total == 0.0 and opt[O_FPS_UNIFORM] != 0:
-                    pick = senders[rng_sel.integers(0, ns)]
-                else:  # authors-code §13.7: the first sender whose running total reaches U x sum
-                    target = rng_sel.random() * total
-                    run = np.float32(0.0)
-                    pick = senders[ns - 1]
-                    for s in range(ns):
-                        run += fits[s]
-                        if run >= target:
-                            pick = senders[s]
-                            break
-                parent[:] = genome_prev[pick]
-                psig = sigma_prev[pick]
-                ok = True
-        else:
-            use_memory = memory == MEM_PERSISTENT and ns == 0 and opt[O_REQUIRES_CONTACT] == 0 and _has_entry(M[0], i)
-            if ns > 0 or use_memory:
-                if method == METHOD_RANDOM_MAP:  # EDQD-R: one received map, then one of its filled cells
-                    src = senders[rng_sel.integers(0, ns)]
-                    ci, cj = select_filled_cell(R[0][src], rng_sel)
-                    if ci >= 0:
-                        parent[:] = R[2][src, ci, cj]
-                        psig = R[3][src, ci, cj]
-                        ok = True
-                else:
-                    if memory == MEM_PERSISTENT:  # M2, M3: the MemoryMap accumulates
-                        T = M
-                        t = i
-                    else:  # M1 (and the paper's M3): a fresh merged map
-                        T = S
-                        t = 0
-                        _clear_row(S[0], 0)
-                    for s in range(ns):
-                        merge_row(T[0], T[1], T[2], T[3], T[4], T[5], t, R[0], R[1], R[2], R[3], R[4], R[5],
-                                  senders[s], eps, mtie, tie)
-                    if opt[O_INCLUDE_LOCAL] != 0 or memory == MEM_PAPER_M3:
-                        merge_row(T[0], T[1], T[2], T[3], T[4], T[5], t, L[0], L[1], L[2], L[3], L[4], L[5], i,
-                                  eps, mtie, tie)
-                    ci, cj = select_filled_cell(T[0][t], rng_sel)
-                    if ci >= 0:
-                        parent[:] = T[2][t, ci, cj]
-                        psig = T[3][t, ci, cj]
-                        ok = True
-                    if memory == MEM_PAPER_M3:  # the LocalMap absorbs the received maps
-                        for s in range(ns):
-                            merge_row(L[0], L[1], L[2], L[3], L[4], L[5], i, R[0], R[1], R[2], R[3], R[4], R[5],
-                                      senders[s], eps, mtie, tie)
-        if ok:
-            sigma[i] = vary(parent, psig, rng_mut, genome[i], xopt[X_PROB], xopt[X_STEP], xopt[X_SMIN],
-                            xopt[X_SMAX], opt[O_BOUNDS])
-            active[i] = True
-            start[i, 0] = pos[i, 0]
-            start[i, 1] = pos[i, 1]
-            max_dist[i] = 0.0
-            birth[i] = it
-            if opt[O_M3_INTO_LOCAL] != 0:  # EDQD-M3: after selection the MemoryMap joins the LocalMap
-                merge_row(L[0], L[1], L[2], L[3], L[4], L[5], i, M[0], M[1], M[2], M[3], M[4], M[5], i, eps,
-                          mtie, tie)
-        elif active[i]:  # nothing received: a fresh random genome, inactive until contacted (authors-code §15)
-            init_weights(rng_init, g, genome[i], opt[O_INIT])
-            if opt[O_KEEP_SIGMA] == 0:
-                sigma[i] = xopt[X_SIGMA_REF]
-            if opt[O_STALE_DIST] == 0:
-                max_dist[i] = 0.0
-            active[i] = False
+        ns = ptr[i + 1] - ptr[i]
+        if ns == 0:
+            _fresh_start(i, robots, rng_init, p)
+            continue
+        src = sender[ptr[i] + rng_sel.integers(0, ns)]
+        ci, cj = select_filled_cell(received[0][src], rng_sel)
+        if ci < 0:
+            _fresh_start(i, robots, rng_init, p)
+            continue
+        _load_child(i, received[2][src, ci, cj], received[3][src, ci, cj], it, robots, rng_mut, p)
+
+
+@njit(cache=True)
+def select_merged_map(order, it, contacts, local, received, memory, scratch, robots, rng_sel, rng_mut, rng_init, p):
+    """EDQD-M1..M3 (authors-code §13.4-§13.6): one filled cell of the merge of every received map.
+
+    The merge goes into the robot's MemoryMap where it persists (M2, M3: ``memory``), else into the
+    one-row ``scratch``, cleared first (M1, and the paper's M3, which also merges the LocalMap in and then
+    lets the LocalMap absorb the received maps, Q15). EDQD-M3's MemoryMap joins the LocalMap after a
+    selection. ``local``, ``received``, ``memory``, ``scratch``: six arrays each (``received`` as in
+    ``select_random_map``); ``local`` and ``memory`` are written.
+    """
+    ptr, sender, _ = contacts
+    for k in range(order.shape[0]):
+        i = order[k]
+        senders = sender[ptr[i]:ptr[i + 1]]  # ascending sender id, as the authors' lists are ordered
+        ns = senders.shape[0]
+        use_memory = (p.memory == MEM_PERSISTENT and ns == 0 and not p.memory_requires_contact
+                      and _has_entry(memory[0], i))
+        if ns == 0 and not use_memory:
+            _fresh_start(i, robots, rng_init, p)
+            continue
+        if p.memory == MEM_PERSISTENT:  # M2, M3: the MemoryMap accumulates
+            T, t = memory, i
+        else:  # M1 (and the paper's M3): a fresh merged map
+            T, t = scratch, 0
+            _clear_row(scratch[0], 0)
+        for s in range(ns):
+            _merge(T, t, received, senders[s], p)
+        if p.include_local or p.memory == MEM_PAPER_M3:
+            _merge(T, t, local, i, p)
+        ci, cj = select_filled_cell(T[0][t], rng_sel)
+        if p.memory == MEM_PAPER_M3:  # the LocalMap absorbs the received maps (T is the scratch)
+            for s in range(ns):
+                _merge(local, i, received, senders[s], p)
+        if ci < 0:
+            _fresh_start(i, robots, rng_init, p)
+            continue
+        _load_child(i, T[2][t, ci, cj], T[3][t, ci, cj], it, robots, rng_mut, p)
+        if p.m3_into_local:
+            _merge(local, i, memory, i, p)
+
+
+@njit(cache=True)
+def _fps_pick(senders, fits, rng_sel, uniform):
+    """The sender chosen fitness-proportionately (authors-code §13.7): the first whose running total
+    reaches U x sum (float32 sums, as the authors'); all fitness 0 gives the lowest id, or with
+    ``uniform`` (Q12) a uniform pick."""
+    ns = senders.shape[0]
+    total = np.float32(0.0)
+    for s in range(ns):
+        total += fits[s]
+    if total == 0.0 and uniform:
+        return senders[rng_sel.integers(0, ns)]
+    target = rng_sel.random() * total
+    run = np.float32(0.0)
+    for s in range(ns):
+        run += fits[s]
+        if run >= target:
+            return senders[s]
+    return senders[ns - 1]
+
+
+@njit(cache=True)
+def select_fps(order, it, contacts, genome_sent, sigma_sent, robots, rng_sel, rng_mut, rng_init, p):
+    """mEDEA-fps (authors-code §13.7): a received genome chosen by the senders' fitness at the last contact.
+
+    ``genome_sent``, ``sigma_sent``: what each robot ran in the generation that ended (what mEDEA
+    broadcasts), copies, since ``robots`` is written in order.
+    """
+    ptr, sender, fit = contacts
+    for k in range(order.shape[0]):
+        i = order[k]
+        a, b = ptr[i], ptr[i + 1]
+        if b == a:
+            _fresh_start(i, robots, rng_init, p)
+            continue
+        pick = _fps_pick(sender[a:b], fit[a:b], rng_sel, p.fps_uniform)
+        _load_child(i, genome_sent[pick], sigma_sent[pick], it, robots, rng_mut, p)

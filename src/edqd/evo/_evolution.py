@@ -3,7 +3,8 @@
 ``Evolution`` owns what the simulator does not: the maps and the per-purpose random streams of
 selection, mutation and initial genomes. At every generation boundary the run driver calls
 ``insert`` (authors-code §9 step 3) and then ``select`` (authors-code §9 step 4) between the simulator's two halves
-of the boundary iteration.
+of the boundary iteration. The selection kernel is the treatment's, chosen once (``_SELECTION``), with its
+switches in one ``EvoParams`` (``evo_params``).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from numba import njit
 
 from edqd._rng import stream
 from edqd.evo import _boundary as B
-from edqd.evo._config import METHOD_FPS, EvoConfig, Treatment
+from edqd.evo._config import METHOD_FPS, METHOD_MERGED_MAP, METHOD_RANDOM_MAP, EvoConfig, Treatment
 from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES, init_weights
 from edqd.maps import LocalMaps, cells_of, descriptor_positions, insert, swarm_map
 
@@ -37,6 +38,55 @@ def _init_all(rng, genome, mode):
         init_weights(rng, genome.shape[1], genome[i], mode)
 
 
+def evo_params(config: EvoConfig, treatment: Treatment) -> B.EvoParams:
+    """The selection kernels' switches for ``treatment`` under ``config``, read once (authors-code §13-§15)."""
+    c, rule = config, config.elite_rule
+    persistent = treatment.map_selection and not treatment.only_keep_maps_for_generation
+    paper_m3 = treatment.merge_all_maps_into_local_map and c.m3_mode == "paper"
+    return B.EvoParams(
+        memory=B.MEM_PAPER_M3 if paper_m3 else (B.MEM_PERSISTENT if persistent else B.MEM_NONE),
+        m3_into_local=treatment.merge_all_maps_into_local_map and not paper_m3,
+        include_local=c.include_local_map_in_select,
+        memory_requires_contact=c.memory_map_requires_contact,
+        fps_uniform=c.fps_all_zero == "uniform",
+        merge_eps=float(rule.merge_eps),
+        merge_tie_break=bool(rule.merge_tie_break),
+        tie_mode=int(rule.tie_mode),
+        sigma_update_prob=float(c.sigma_update_prob),
+        sigma_update_step=float(c.sigma_update_step),
+        sigma_min=float(c.sigma_min),
+        sigma_max=float(c.sigma_max),
+        bounds_mode=MUTATION_BOUNDS_MODES[c.mutation_bounds],
+        init_mode=INIT_WEIGHTS_MODES[c.init_weights],
+        sigma_ref=float(c.sigma_ref),
+        keep_sigma=c.inactive_keep_sigma,
+        stale_distance=c.inactive_stale_distance,
+    )
+
+
+# The selection step of each method (authors-code §13): what its kernel reads, from the run's maps and streams.
+def _select_random_map(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: B.Robots,
+                       received: LocalMaps) -> None:
+    B.select_random_map(order, it, contacts, received.arrays(), robots, ev.rng_selection, ev.rng_mutation,
+                        ev.rng_init, ev.params)
+
+
+def _select_merged_map(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: B.Robots,
+                       received: LocalMaps) -> None:
+    B.select_merged_map(order, it, contacts, ev.maps.arrays(), received.arrays(), ev.memory.arrays(),
+                        ev.scratch.arrays(), robots, ev.rng_selection, ev.rng_mutation, ev.rng_init, ev.params)
+
+
+def _select_fps(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: B.Robots,
+                received: LocalMaps) -> None:
+    B.select_fps(order, it, contacts, robots.genome.copy(), robots.sigma.copy(), robots, ev.rng_selection,
+                 ev.rng_mutation, ev.rng_init, ev.params)
+
+
+_SELECTION = {METHOD_RANDOM_MAP: _select_random_map, METHOD_MERGED_MAP: _select_merged_map,
+              METHOD_FPS: _select_fps}
+
+
 class Evolution:
     """The maps and evolutionary state of one run of one treatment."""
 
@@ -50,40 +100,22 @@ class Evolution:
         self.rng_init = stream(seed, "controller_init")
         nb = config.n_bins
         rule = config.elite_rule  # fixed once: every map of the run inserts and merges by it
+        self.params = evo_params(config, treatment)
+        if treatment.selection_method not in _SELECTION:
+            raise ValueError(f"treatment {treatment.name}: selection_method {treatment.selection_method}, "
+                             f"allowed: {sorted(_SELECTION)}")
+        self._select = _SELECTION[treatment.selection_method]  # the treatment's method, chosen once
         self.maps = LocalMaps.empty(n_robots, n_weights, nb, rule)
-        persistent = treatment.map_selection and not treatment.only_keep_maps_for_generation
-        paper_m3 = treatment.merge_all_maps_into_local_map and config.m3_mode == "paper"
-        self.memory = LocalMaps.empty(n_robots if persistent and not paper_m3 else 1, n_weights, nb, rule)
+        persistent = self.params.memory == B.MEM_PERSISTENT
+        self.memory = LocalMaps.empty(n_robots if persistent else 1, n_weights, nb, rule)
         self.scratch = LocalMaps.empty(1, n_weights, nb, rule)
         self.sigma = np.full(n_robots, config.sigma_ref)
         self.birth = np.zeros(n_robots, np.int64)
-        c = config
-        opt = np.zeros(B.N_OPTIONS, np.int64)
-        opt[B.O_METHOD] = treatment.selection_method
-        opt[B.O_MEMORY] = B.MEM_PAPER_M3 if paper_m3 else (B.MEM_PERSISTENT if persistent else B.MEM_NONE)
-        opt[B.O_M3_INTO_LOCAL] = treatment.merge_all_maps_into_local_map and not paper_m3
-        opt[B.O_INCLUDE_LOCAL] = c.include_local_map_in_select
-        opt[B.O_REQUIRES_CONTACT] = c.memory_map_requires_contact
-        opt[B.O_FPS_UNIFORM] = c.fps_all_zero == "uniform"
-        opt[B.O_KEEP_SIGMA] = c.inactive_keep_sigma
-        opt[B.O_STALE_DIST] = c.inactive_stale_distance
-        opt[B.O_BOUNDS] = MUTATION_BOUNDS_MODES[c.mutation_bounds]
-        opt[B.O_INIT] = INIT_WEIGHTS_MODES[c.init_weights]
-        opt[B.O_TIE] = rule.tie_mode
-        opt[B.O_MERGE_TIE] = rule.merge_tie_break
-        xopt = np.zeros(B.N_XOPTIONS)
-        xopt[B.X_MERGE_EPS] = rule.merge_eps
-        xopt[B.X_SIGMA_REF] = c.sigma_ref
-        xopt[B.X_PROB] = c.sigma_update_prob
-        xopt[B.X_STEP] = c.sigma_update_step
-        xopt[B.X_SMIN] = c.sigma_min
-        xopt[B.X_SMAX] = c.sigma_max
-        self.opt, self.xopt = opt, xopt
 
     def initial_genomes(self, n_robots: int, n_weights: int) -> np.ndarray:
         """The random genomes of iteration 0 (authors-code §14), from the controller-init stream."""
         g = np.zeros((n_robots, n_weights))
-        _init_all(self.rng_init, g, int(self.opt[B.O_INIT]))
+        _init_all(self.rng_init, g, self.params.init_mode)
         return g
 
     def behaviours(self, tokens: np.ndarray, fitness: np.ndarray, max_dist: np.ndarray, active: np.ndarray,
@@ -120,17 +152,13 @@ class Evolution:
                received: LocalMaps | None = None) -> None:
         """Selection and variation of every robot in ``order`` (authors-code §9 step 4, §13-§15).
 
-        ``received`` is the maps receivers read: None means the live LocalMaps (Q6); the run driver
-        passes a copy taken before the inserts for the paper's reading. ``contacts`` is the generation's
+        Runs the kernel of the treatment's selection method, chosen in ``__init__``. ``received`` is the
+        maps receivers read: None means the live LocalMaps (Q6); the run driver passes a copy taken after
+        the inserts, before any selection, for the paper's reading. ``contacts`` is the generation's
         (ptr, sender, fitness): receiver i heard ``sender[ptr[i]:ptr[i + 1]]`` (``contacts_from_pairs``).
         """
-        rec = self.maps if received is None else received
-        genome_prev = genome.copy() if self.treatment.selection_method == METHOD_FPS else genome[:1]
-        sigma_prev = self.sigma.copy()
-        ptr, sender, fit = contacts
-        B.select_all(order, it, ptr, sender, fit, genome_prev, sigma_prev, self.maps.arrays(), rec.arrays(),
-                     self.memory.arrays(), self.scratch.arrays(), genome, self.sigma, active, start, position,
-                     max_dist, self.birth, self.rng_selection, self.rng_mutation, self.rng_init, self.opt, self.xopt)
+        robots = B.Robots(genome, self.sigma, active, start, max_dist, self.birth, position)
+        self._select(self, order, it, contacts, robots, self.maps if received is None else received)
 
     def swarm_map(self) -> LocalMaps:
         """The merge of every robot's LocalMap, with this run's merge rule (one row)."""
