@@ -11,9 +11,10 @@ The evolved state is ``final_state.pkl`` of ``edqd.run.run`` (the state before a
 ``--evo-generations`` generations (default 100), cached in ``$EDQD_BENCH_CACHE`` (default
 ``~/.cache/edqd/bench-states``) under a key of the edqd sources' hash (every .py of the package, so each tree
 of an A/B comparison makes its own) and the parameters. A timed lifetime loads it into a fresh ``Run`` and
-continues the run generation by generation: ``Run.start_generation`` (the boundary: collection, inserts,
-selection, variation, and the boundary iteration's controllers and moves) is timed as "evolution", the
-``lifetime - 1`` ordinary iterations of ``Swarm.step`` as the simulator.
+continues the run generation by generation: ``Run.boundary`` (collection, inserts, selection, variation,
+and the boundary iteration's controllers and moves) is timed as "evolution", the ``lifetime - 1`` ordinary
+iterations of ``Swarm.step`` as the simulator. The workloads call the boundary's verbs through
+``_swarm_verbs`` and ``_run_verbs``, so that ab.py can run them on a base from before their names (issue 11 step 4).
 
 Child entry (what ab.py and sim_throughput.py start, one process per measurement, with PYTHONPATH choosing
 the edqd tree): ``python benchmarks/_workloads.py WORKLOAD [--lifetime 800] [--generations 3] [--reps 1]``
@@ -186,14 +187,41 @@ def _clocks() -> tuple[float, float]:
     return time.perf_counter(), time.process_time()
 
 
+def _swarm_verbs(sw: Any) -> tuple[Any, Any]:
+    """``sw.boundary_collect`` and ``sw.boundary_move``; on an A/B base older than these names (issue 11 step 4)
+    the same steps are ``begin_boundary`` and ``end_boundary``."""
+    if hasattr(sw, "boundary_collect"):
+        return sw.boundary_collect, sw.boundary_move
+    return sw.begin_boundary, sw.end_boundary
+
+
+def _run_verbs(r: Any) -> tuple[Any, Any]:
+    """``r.boundary`` and ``r.collect_and_insert``; ``start_generation`` and ``finish`` on an older base."""
+    if hasattr(r, "collect_and_insert"):
+        return r.boundary, r.collect_and_insert
+    return r.start_generation, r.finish
+
+
+def lifetime_without_evolution(sw: Any, lifetime: int) -> None:
+    """One lifetime of unchanged genomes: after the first, the boundary iteration's two halves with nothing
+    between, then ``lifetime - 1`` ordinary iterations."""
+    if sw.iteration == 0:
+        sw.step(lifetime)
+        return
+    collect, move = _swarm_verbs(sw)
+    collect()
+    move()
+    sw.step(lifetime - 1)
+
+
 def time_random(cfg: Any, seed: int, lifetime: int, generations: int) -> dict[str, Any]:
-    """``generations`` lifetimes of ``Swarm.run_generation`` from a fresh swarm (placement not timed)."""
+    """``generations`` lifetimes without evolution from a fresh swarm (placement not timed)."""
     from edqd.sim import Swarm
 
     sw = Swarm(cfg, seed)
     w0, c0 = _clocks()
     for _ in range(generations):
-        sw.run_generation(lifetime)
+        lifetime_without_evolution(sw, lifetime)
     w1, c1 = _clocks()
     return {"wall_s": w1 - w0, "cpu_s": c1 - c0, "robot_steps": cfg.n_robots * lifetime * generations,
             "checksum": state_checksum(sw.state), "state_mib": state_mib(sw.state)}
@@ -206,11 +234,12 @@ def time_evolved(treatment: str, state: Path, robots: int, lifetime: int, evo_ge
 
     r = Run(scaled_run_config(robots, lifetime, evo_generations), treatment, seed)
     load_state(r, state)
+    boundary, _ = _run_verbs(r)
     sim_w = sim_c = evo_w = evo_c = 0.0
     steps = 0
     for _ in range(generations):
         w0, c0 = _clocks()
-        n = r.start_generation()
+        n = boundary()
         w1, c1 = _clocks()
         r.swarm.step(n)
         w2, c2 = _clocks()
@@ -245,15 +274,15 @@ def warm_up(kind: str, robots: int, lifetime: int, evo_generations: int, seed: i
     from edqd.sim import Swarm
 
     sw = Swarm(scaled_config(robots), seed)
-    sw.run_generation(2)
-    sw.run_generation(2)
+    lifetime_without_evolution(sw, 2)
+    lifetime_without_evolution(sw, 2)
     if kind == "random":
         return None
     treatment = TREATMENTS[kind]
     r = Run(RunConfig(generations=2, lifetime=4), treatment, seed)
     for _ in range(3):
         r.step_generation()
-    r.finish()
+    _run_verbs(r)[1]()
     return evolved_state(treatment, evo_generations, lifetime, robots, seed)
 
 

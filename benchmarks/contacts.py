@@ -49,7 +49,7 @@ def record_events(workload: str, lifetimes: int, lifetime: int) -> tuple[np.ndar
         r = Run(W.scaled_run_config(W.PAPER_ROBOTS, lifetime, 100), W.TREATMENTS[workload], 0)
         load_state(r, W.evolved_state(W.TREATMENTS[workload], 100, lifetime))
         sw = r.swarm
-        advance = r.start_generation
+        advance = r.boundary
     n = sw.config.n_robots
     ev: list[np.ndarray] = []
     fit: list[np.ndarray] = []
@@ -61,8 +61,8 @@ def record_events(workload: str, lifetimes: int, lifetime: int) -> tuple[np.ndar
         else:
             m = lifetime if g == 0 else lifetime - 1
             if g:
-                sw.begin_boundary()
-                sw.end_boundary()
+                sw.boundary_collect()
+                sw.boundary_move()
         for _ in range(m):
             st = sw.state
             sender, ray = np.nonzero((st.stype == HIT_ROBOT) & st.active[:, None])

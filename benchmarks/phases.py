@@ -154,12 +154,13 @@ class Timer:
 
 
 def lifetime(sw: Swarm, n: int, step) -> None:
-    """One lifetime as Swarm.run_generation does it, its ordinary iterations by ``step(sw, k)``."""
+    """One lifetime without evolution (the boundary iteration's two halves, nothing between), its ordinary
+    iterations by ``step(sw, k)``."""
     if sw.iteration == 0:
         step(sw, n)
     else:
-        sw.begin_boundary()
-        sw.end_boundary()
+        sw.boundary_collect()
+        sw.boundary_move()
         step(sw, n - 1)
 
 
@@ -187,7 +188,7 @@ def main() -> None:
     sw = Swarm(cfg, a.seed)
     w0, c0 = time.perf_counter(), time.process_time()
     for _ in range(a.generations):
-        sw.run_generation(a.lifetime)
+        lifetime(sw, a.lifetime, lambda s, k: s.step(k))
     fused_w, fused_c = time.perf_counter() - w0, time.process_time() - c0
     fused_sum = state_checksum(sw.state)
 

@@ -26,7 +26,7 @@ def main() -> None:
     warm = Run(RunConfig(generations=2, lifetime=4), a.treatment, 0)
     for _ in range(3):
         warm.step_generation()
-    warm.finish()
+    warm.collect_and_insert()
     rates, shares = [], []
     for rep in range(a.reps):
         r = Run(cfg, a.treatment, rep)

@@ -148,14 +148,14 @@ def test_the_deployed_swarm_starts_from_the_librarys_best_genome(runs, monkeypat
     from edqd import run as run_module
 
     seen = []
-    orig = run_module.Run.begin_generation
+    orig = run_module.Run.select_and_vary
 
     def spy(self, after_selection=None):
         out = orig(self, after_selection)
         seen.append((after_selection is not None, self.swarm.state.genome.copy(), self.swarm.state.active.copy()))
         return out
 
-    monkeypatch.setattr(run_module.Run, "begin_generation", spy)
+    monkeypatch.setattr(run_module.Run, "select_and_vary", spy)
     best = np.full(SIM.n_weights, 0.25)
     adapt(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], change_named("poison-green", SETTINGS), K, deploy=best)
     assert not seen[0][0]  # the replay of the run's final generation, before the change

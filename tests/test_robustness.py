@@ -79,9 +79,9 @@ def test_the_remaining_count_is_as_configured(runs):
         r = Run(tiny(), "EDQD-M2", 1)
         load_state(r, runs["EDQD-M2"] / "final_state.pkl")
         r.step_generation()
-        r.end_lifetime()
+        r.collect_and_insert()
         r.swarm.remove_token_group(0, move)
-        r.swarm.step(r.begin_generation())
+        r.swarm.step(r.select_and_vary())
         st = r.swarm.state
         assert not (st.tgroup[st.tvis] == 0).any()
         assert int((st.tvis | st.tpending).sum()) == expected
@@ -146,13 +146,13 @@ def test_library_batches_evaluate_every_genome_once_the_padding_is_dropped(monke
     rng = np.random.default_rng(0)
     genomes = rng.uniform(-1, 1, (n + 3, SIM.n_weights))
     seen = []
-    real_step = Run.end_lifetime
+    real_step = Run.collect_and_insert
 
     def spy(self):
         seen.append(self.swarm.state.genome.copy())
         return real_step(self)
 
-    monkeypatch.setattr(Run, "end_lifetime", spy)
+    monkeypatch.setattr(Run, "collect_and_insert", spy)
     res = evaluate_library(tiny(), "EDQD-R", 4, genomes, 0)
     assert res.shape == (n + 3, 3)
     assert len(seen) == 2

@@ -165,7 +165,7 @@ def test_state_dict_round_trip_continues_identically(tmp_path, reference):
     b.load_state_dict(saved)
     while b.generation < GENS:
         b.step_generation()
-    run_module.write_outputs(b, b.finish(), tmp_path)
+    run_module.write_outputs(b, b.collect_and_insert(), tmp_path)
     assert outputs(tmp_path) == reference["EDQD-M2"][1]
 
 
@@ -227,7 +227,7 @@ def test_final_state_replays_the_final_generation_exactly(reference, name):
     load_state(r, d / FINAL_STATE_FILE)
     assert r.generation == GENS - 1
     r.step_generation()
-    b = r.finish()
+    b = r.collect_and_insert()
     ref = read_run(d / RUN_FILE).arrays()
     np.testing.assert_array_equal(b.fitness, ref["behaviour_fitness"])
     np.testing.assert_array_equal(b.cell, ref["behaviour_cell"])
@@ -364,7 +364,7 @@ def test_full_size_run_files_are_small(tmp_path):
     for arr in r.evolution.maps.arrays():
         arr[...] = rng.random(arr.shape) * 10
     full = tmp_path / "full"
-    run_module.write_outputs(r, r.finish(), full)
+    run_module.write_outputs(r, r.collect_and_insert(), full)
     assert (full / RUN_FILE).stat().st_size < 5_000_000
 
 

@@ -61,7 +61,7 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
     load_state(r, run_dir / FINAL_STATE_FILE)
     g_last = r.generation
     r.step_generation()
-    r.end_lifetime()
+    r.collect_and_insert()
     _check_replay(r.history[-1], run_dir / HISTORY_FILE, g_last)
     what = change.apply(r.swarm)
     log.info("%s seed %d: after generation %d, %s%s; %d generations of evolution follow", r.treatment.name, r.seed,
@@ -77,7 +77,7 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
             st.active[:] = True
 
     t0 = time.perf_counter()
-    r.swarm.step(r.begin_generation(hook))
+    r.swarm.step(r.select_and_vary(hook))
     for k in range(1, generations):
         r.step_generation()
         if k % max(1, generations // 10) == 0:
@@ -85,7 +85,7 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
             log.info("adaptation %d/%d: generation %d mean fitness %.2f, active %d, n_occ %d; elapsed %.1fs", k,
                      generations, h["generation"], h["mean_fitness"], h["active"], h["n_occ"],
                      time.perf_counter() - t0)
-    r.finish()
+    r.collect_and_insert()
     rows = pd.DataFrame(r.history[g_last + 1:], columns=list(HISTORY_COLUMNS))
     rows.insert(1, "since_change", np.arange(len(rows)))
     assert len(rows) == generations
@@ -107,7 +107,7 @@ def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.n
         r.swarm.state.genome[:] = genomes[idx]
         change.apply(r.swarm)
         r.swarm.step(config.lifetime)
-        beh = r.end_lifetime()
+        beh = r.collect_and_insert()
         k = min(n, L - lo)
         out[lo:lo + k, 0] = beh.fitness[:k]
         out[lo:lo + k, 1:] = beh.tokens[:k]

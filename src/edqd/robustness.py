@@ -81,14 +81,14 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, gro
     load_state(r, run_dir / FINAL_STATE_FILE)
     g_last = r.generation  # index of the run's final lifetime
     r.step_generation()
-    r.end_lifetime()
+    r.collect_and_insert()
     _check_replay(r.history[-1], run_dir / HISTORY_FILE, g_last)
     removed = r.swarm.remove_token_group(group, move_to_other)
     log.info("%s seed %d: after generation %d, %d %s tokens vanish%s; %d generations of evolution follow",
              r.treatment.name, r.seed, g_last, removed, GROUP_NAMES[group],
              " (their count moves to the other colour)" if move_to_other else "", generations)
     t0 = time.perf_counter()
-    r.swarm.step(r.begin_generation())
+    r.swarm.step(r.select_and_vary())
     for k in range(1, generations):
         r.step_generation()
         if k % max(1, generations // 10) == 0:
@@ -96,7 +96,7 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, gro
             log.info("adaptation %d/%d: generation %d mean fitness %.2f, active %d, n_occ %d; elapsed %.1fs", k,
                      generations, h["generation"], h["mean_fitness"], h["active"], h["n_occ"],
                      time.perf_counter() - t0)
-    r.finish()
+    r.collect_and_insert()
     rows = pd.DataFrame(r.history[g_last + 1:], columns=list(HISTORY_COLUMNS))
     rows.insert(1, "since_change", np.arange(len(rows)))
     assert len(rows) == generations
@@ -162,7 +162,7 @@ def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.n
         st.genome[:] = genomes[idx]
         r.swarm.remove_token_group(group, move_to_other)
         r.swarm.step(config.lifetime)
-        beh = r.end_lifetime()
+        beh = r.collect_and_insert()
         k = min(n, L - lo)
         out[lo:lo + k, 0] = beh.fitness[:k]
         out[lo:lo + k, 1:] = beh.tokens[:k]

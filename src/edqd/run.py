@@ -1,11 +1,12 @@
 """One run: (config, treatment, seed) -> run.npz + history.csv, resumable, identical bytes every time.
 
 The generation loop follows authors-code §9. Generation 0 is iterations 0..lifetime-1. Every later
-generation starts with a boundary iteration, split in the middle: the simulator's token step,
-update order and token collection; then every robot's LocalMap insert and, robot by robot in that
-order, selection and variation; then the simulator's controllers and moves. After the last
-generation the run ends with the first half of one more boundary (collection and inserts, no
-selection), so the final LocalMaps hold the last lifetime's genomes and the final behaviours are
+generation starts with a boundary iteration (``Run.boundary``), split in the middle:
+``Run.collect_and_insert`` (the simulator's token step, update order and token collection,
+``Swarm.boundary_collect``; then every robot's LocalMap insert) and ``Run.select_and_vary`` (robot by
+robot in that order, selection and variation; then the simulator's controllers and moves,
+``Swarm.boundary_move``). After the last generation the run ends with one more ``collect_and_insert``
+(no selection), so the final LocalMaps hold the last lifetime's genomes and the final behaviours are
 the ones those genomes expressed.
 """
 
@@ -61,48 +62,51 @@ class Run:
         self.swarm = Swarm(sc, self.seed, genomes=self.evolution.initial_genomes(sc.n_robots, sc.n_weights))
         self.generation = 0  # generations completed
         self.history: list[dict[str, float]] = []
-        self.seconds_evolution = 0.0  # time spent between the two halves of the boundaries (benchmarks)
+        self.seconds_evolution = 0.0  # time in the boundaries but their controllers and moves (benchmarks)
 
     # ------------------------------------------------------------------ the generation loop
-    def end_lifetime(self) -> Behaviours:
-        """First half of a boundary: collection, then every robot's insert (authors-code §9 step 3).
-
-        Appends the ended lifetime's history row and returns its behaviours. Between this and
-        ``begin_generation`` the world may be changed (the robustness experiment removes a colour).
-        """
-        sw, ev = self.swarm, self.evolution
-        st = sw.state
-        lifetime_start = st.start.copy()
-        sw.begin_boundary()
-        b = ev.behaviours(st.tokens, st.fitness, st.max_dist, st.active, sw.robot_pos, lifetime_start,
-                          sw.config.token_values)
-        ev.insert(b, st.genome)
-        self.history.append(self._history_row(b))
-        return b
-
+    # A generation is its boundary (none before generation 0), then its lifetime. The boundary has two
+    # halves: ``collect_and_insert`` (the simulator's collection, every robot's insert) and ``select_and_vary``
+    # (selection and variation robot by robot, then the boundary iteration's controllers and moves). Between
+    # them the world may be changed (the robustness experiment, the battery).
     def step_generation(self) -> None:
         """Run one more generation: for g >= 1 its boundary first (authors-code §9), then the lifetime."""
-        self.swarm.step(self.start_generation())
+        self.swarm.step(self.boundary())
 
-    def start_generation(self) -> int:
-        """Begin the next generation; return how many ordinary iterations its lifetime has left.
+    def boundary(self) -> int:
+        """The next generation's boundary, both halves; return how many ordinary iterations its lifetime has left.
 
-        Generation 0 has no boundary (``lifetime`` iterations left). Every later one starts with its
-        boundary iteration: ``end_lifetime`` (collection, every robot's insert), then
-        ``begin_generation`` (selection and variation robot by robot, controllers and moves;
-        ``lifetime - 1`` left). Counts the generation as begun.
+        Generation 0 has no boundary (``lifetime`` iterations left); every later one has its boundary
+        iteration (``lifetime - 1`` left). Counts the generation as begun.
         """
         if self.generation == 0:
             self.generation = 1
             return self.config.lifetime
-        t0 = time.perf_counter()
-        self.end_lifetime()
-        self.seconds_evolution += time.perf_counter() - t0
-        return self.begin_generation()
+        self.collect_and_insert()
+        return self.select_and_vary()
 
-    def begin_generation(self, after_selection: Callable[[Run], None] | None = None) -> int:
-        """Second half of a boundary, after ``end_lifetime``: selection and variation, then the controllers
-        and moves of the boundary iteration. Counts the generation as begun; returns the iterations left.
+    def collect_and_insert(self) -> Behaviours:
+        """First half of a boundary: collection, then every robot's insert (authors-code §9 step 3).
+
+        Appends the ended lifetime's history row and returns its behaviours. After the last lifetime the
+        run ends with this half alone (no selection), so the final maps hold the last lifetime's genomes.
+        """
+        sw, ev = self.swarm, self.evolution
+        st = sw.state
+        t0 = time.perf_counter()
+        lifetime_start = st.start.copy()
+        sw.boundary_collect()
+        b = ev.behaviours(st.tokens, st.fitness, st.max_dist, st.active, sw.robot_pos, lifetime_start,
+                          sw.config.token_values)
+        ev.insert(b, st.genome)
+        self.history.append(self._history_row(b))
+        self.seconds_evolution += time.perf_counter() - t0
+        return b
+
+    def select_and_vary(self, after_selection: Callable[[Run], None] | None = None) -> int:
+        """Second half of a boundary, after ``collect_and_insert``: selection and variation (authors-code §9
+        step 4), then the controllers and moves of the boundary iteration. Counts the generation as begun;
+        returns the iterations left.
 
         ``after_selection(run)`` runs between selection and the controllers (the battery deploys a library's
         genome there, so that selection does not overwrite it).
@@ -122,12 +126,8 @@ class Run:
         if after_selection is not None:
             after_selection(self)
         self.seconds_evolution += time.perf_counter() - t0
-        sw.end_boundary()
+        sw.boundary_move()
         return T - 1
-
-    def finish(self) -> Behaviours:
-        """After the last lifetime: its collection and inserts, no selection. Returns its behaviours."""
-        return self.end_lifetime()
 
     def _history_row(self, b: Behaviours) -> dict[str, float]:
         fit = b.fitness[b.active]
@@ -343,7 +343,7 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
                 line += (f"; generation {h['generation']}: active {h['active']}, n_occ {h['n_occ']}, "
                          f"mean fitness {h['mean_fitness']:.2f}")
             log.info("%s; elapsed %.1fs, eta %.1fs", line, el, eta)
-    b = r.finish()
+    b = r.collect_and_insert()
     write_outputs(r, b, out)
     ckpt.unlink(missing_ok=True)
     log.info("done in %.1fs: %s", time.perf_counter() - t0, out / RUN_FILE)

@@ -590,7 +590,7 @@ def test_driver_normalises_the_distance_from_the_end_or_the_start_position(from_
     r.step_generation()
     st = r.swarm.state
     d, end = st.max_dist[0], r.swarm.robot_pos[0].copy()
-    b = r.finish()
+    b = r.collect_and_insert()
     assert abs(end[0] - 500.0) < 3.0
     assert d > 40
     by_end = math.floor(d / (math.hypot(end[0] - 500.0, end[1] - 500.0) + 60.0) * 14.5)

@@ -70,9 +70,9 @@ def test_the_run_driver_clears_the_contacts_after_selection():
     r = Run(RunConfig(sim=SimConfig(), evo=EvoConfig(), lifetime=100, generations=3), "EDQD-M3", 0)
     r.step_generation()
     assert len(r.swarm.contacts()[1]) > 0  # the generation's contacts, there for selection
-    r.end_lifetime()
+    r.collect_and_insert()
     assert len(r.swarm.contacts()[1]) > 0
-    r.begin_generation()  # selection read them: the new generation starts with none
+    r.select_and_vary()  # selection read them: the new generation starts with none
     assert len(r.swarm.contacts()[1]) == 0
     assert r.swarm.contact_matrix()[0].sum() == 0
 

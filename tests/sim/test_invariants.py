@@ -45,9 +45,11 @@ def test_long_random_run_keeps_every_invariant():
 
 def test_same_seed_same_trajectories_different_seed_differs():
     a, b, c = Swarm(SimConfig(n_robots=50), 4), Swarm(SimConfig(n_robots=50), 4), Swarm(SimConfig(n_robots=50), 5)
-    for sw in (a, b, c):
-        sw.run_generation(200)
-        sw.run_generation(200)
+    for sw in (a, b, c):  # two lifetimes without evolution: the boundary iteration's halves with nothing between
+        sw.step(200)
+        sw.boundary_collect()
+        sw.boundary_move()
+        sw.step(199)
     np.testing.assert_array_equal(a.state.opos, b.state.opos)
     np.testing.assert_array_equal(a.state.heading, b.state.heading)
     np.testing.assert_array_equal(a.state.tokens, b.state.tokens)

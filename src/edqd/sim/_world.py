@@ -60,8 +60,8 @@ class Swarm:
 
     A generation is ``lifetime`` iterations. Iteration 0 of the run is an ordinary iteration; every
     later generation starts with a boundary iteration, split in two so that evolution can run between
-    the agent step and the controllers (authors-code §9): ``begin_boundary()``, evolution, ``end_boundary()``,
-    then ``step(lifetime - 1)``.
+    the agent step and the controllers (authors-code §9): ``boundary_collect()``, evolution, ``boundary_move()``,
+    then ``step(lifetime - 1)``. A lifetime without evolution is the same without the middle.
     """
 
     def __init__(self, config: SimConfig, seed: int, genomes: np.ndarray | None = None,
@@ -200,7 +200,7 @@ class Swarm:
             if done < n_iter:
                 st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, need)
 
-    def begin_boundary(self) -> np.ndarray:
+    def boundary_collect(self) -> np.ndarray:
         """First half of a boundary iteration: token step, new order, collection, start := position.
 
         Returns the update order, which evolution must follow for order-dependent choices (Q16).
@@ -214,8 +214,9 @@ class Swarm:
         st.start[:] = st.opos[: self.config.n_robots]
         return st.order
 
-    def end_boundary(self) -> None:
-        """Second half: controllers (counters reset, no broadcast) and moves, in the same order."""
+    def boundary_move(self) -> None:
+        """Second half of a boundary iteration, after evolution: controllers (counters reset, no broadcast) and
+        moves, in the same order."""
         self.controller_phase(boundary=True)
         self.move_phase()
         self.iteration += 1
@@ -239,15 +240,6 @@ class Swarm:
         K.moves(st.order, st.opos, st.orad, self.otype, self.oid, st.heading, st.speed, st.des_v, st.des_rot, st.head,
                 st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground,
                 self.rbest, self.rhit)
-
-    def run_generation(self, lifetime: int) -> None:
-        """One lifetime without evolution (genomes unchanged): for demos and benchmarks."""
-        if self.iteration == 0:
-            self.step(lifetime)
-        else:
-            self.begin_boundary()
-            self.end_boundary()
-            self.step(lifetime - 1)
 
     def remove_token_group(self, group: int, move_to_other: bool = False) -> int:
         """A changed world: every token of ``group`` vanishes now and never respawns.

@@ -395,8 +395,8 @@ def behaviour_cells(evolution: Evolution) -> Callable[[Swarm], np.ndarray]:
 
 
 def start_lifetime(r: Run) -> int:
-    """Begin the run's next lifetime (``Run.start_generation``); return the iterations left in it."""
-    return r.start_generation()
+    """Begin the run's next lifetime (its boundary, ``Run.boundary``); return the iterations left in it."""
+    return r.boundary()
 
 
 def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, *, generations: int | None = None,
