@@ -37,7 +37,7 @@ from edqd._io import (
 from edqd._rng import check_seed
 from edqd.config import RunConfig
 from edqd.evo import Behaviours, Evolution, treatment
-from edqd.maps import map_metrics, n_occ, swarm_map
+from edqd.maps import map_metrics, n_occ, swarm_map_fitness
 from edqd.record import RUN_FILE, RUN_KEYS, RunRecord, read_run
 from edqd.sim import CONTACT_FIELDS, SimState, Swarm
 
@@ -131,7 +131,7 @@ class Run:
 
     def _history_row(self, b: Behaviours) -> dict[str, float]:
         fit = b.fitness[b.active]
-        sm = map_metrics(swarm_map(self.evolution.maps).fitness[0])
+        sm = map_metrics(swarm_map_fitness(self.evolution.maps))
         return {
             "generation": len(self.history),
             "active": int(b.active.sum()),

@@ -29,6 +29,7 @@ from edqd.maps import (
     FIELDS,
     TIE_CELL_CENTRE,
     TIE_MISSCALED,
+    EliteRule,
     LocalMaps,
     cell_of,
     cells_of,
@@ -42,6 +43,7 @@ from edqd.maps import (
     merge_row,
     qd_score,
     swarm_map,
+    swarm_map_fitness,
     tiebreak,
 )
 from edqd.maps._elites import _c_round
@@ -432,9 +434,19 @@ def test_swarm_map_is_the_cellwise_max_of_all_maps(cands):
     maps = filled(cands)
     sm = swarm_map(maps)
     np.testing.assert_array_equal(sm.fitness[0], maps.fitness.max(axis=0))
+    np.testing.assert_array_equal(swarm_map_fitness(maps), sm.fitness[0])  # the history's shortcut
     assert filled_cells(sm.fitness[0]) == np.count_nonzero((maps.fitness != EMPTY).any(axis=0))
     best = maps.fitness.max(axis=0)
     assert math.isclose(qd_score(sm.fitness[0]), float(best[best != EMPTY].sum()))
+
+
+def test_swarm_map_fitness_under_a_merge_epsilon_is_the_merged_one_not_the_max():
+    maps = LocalMaps.empty(2, G, rule=EliteRule(merge_eps=1.0))
+    insert_entry(*maps.arrays(), 0, 2.0, 0.53, 0.53, genome_of(0), 0.1, 0, 0, 1.0, TIE_MISSCALED)
+    insert_entry(*maps.arrays(), 1, 1.5, 0.5, 0.5, genome_of(1), 0.1, 1, 0, 1.0, TIE_MISSCALED)  # tie-break 0
+    got = swarm_map_fitness(maps)
+    assert got[0, 0] == 1.5  # within merge_eps and a smaller tie-break: the lower fitness is kept
+    np.testing.assert_array_equal(got, swarm_map(maps).fitness[0])
 
 
 # --------------------------------------------------------------------------------------------------

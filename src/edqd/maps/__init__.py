@@ -24,6 +24,7 @@ Insert and merge under the rule (``_elites``; authors-code §11-12):
     insert_single              the readable twin: one candidate into one map (plain Python)
     merge                      one map row into another
     swarm_map                  the merge of all LocalMaps, in robot order: the one swarm-map
+    swarm_map_fitness          its fitness alone (the history's, every generation)
     tiebreak, insert_entry, merge_row   the Numba kernels, for evolution's boundary kernel
 
 Scores (``_scores``):
@@ -51,6 +52,7 @@ from edqd.maps._elites import (
     merge,
     merge_row,
     swarm_map,
+    swarm_map_fitness,
     tiebreak,
 )
 from edqd.maps._rule import (
@@ -99,6 +101,7 @@ __all__ = [
     "insert_single",
     "merge",
     "swarm_map",
+    "swarm_map_fitness",
     "tiebreak",
     "insert_entry",
     "merge_row",

@@ -357,6 +357,19 @@ def swarm_map(maps: LocalMaps) -> LocalMaps:
     return out
 
 
+def swarm_map_fitness(maps: LocalMaps) -> np.ndarray:
+    """The fitness (B, B) of :func:`swarm_map`, for the history row of every generation.
+
+    Under the authors' merge (``merge_eps`` = 0) a merge takes a cell only for a fitness at least as high,
+    so the swarm-map's fitness is the cell-wise maximum over the LocalMaps (EMPTY, -1, is below every
+    fitness): a reduction, without merging 200 maps' genomes (a tenth of the time). With ``merge_eps`` > 0
+    it is ``swarm_map``'s.
+    """
+    if maps.rule.merge_eps == 0:
+        return maps.fitness.max(axis=0)
+    return swarm_map(maps).fitness[0]
+
+
 @njit(cache=True)
 def _merge_every_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth,
                      src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, fit_eps, tie_break,
