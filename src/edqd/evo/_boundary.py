@@ -132,7 +132,7 @@ def contacts_from_pairs(n, pairs, fitness=None):
 
 
 # ---------------------------------------------------------------------- shared by the selection kernels
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
 def _load_child(i, parent, parent_sigma, it, robots, rng_mut, p):
     """Robot i runs a mutated copy of ``parent`` from now on, active, its lifetime starting here (§14)."""
     r = robots
@@ -145,7 +145,7 @@ def _load_child(i, parent, parent_sigma, it, robots, rng_mut, p):
     r.birth[i] = it
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
 def _fresh_start(i, robots, rng_init, p):
     """Nothing to select: a fresh random genome, inactive until contacted (authors-code §15; Q9, Q11)."""
     r = robots
@@ -158,7 +158,7 @@ def _fresh_start(i, robots, rng_init, p):
         r.active[i] = False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
 def _merge(dst, d, src, s, p):
     """Row ``s`` of the maps ``src`` (six arrays) into row ``d`` of ``dst``, by the run's merge rule (§12)."""
     merge_row(dst[0], dst[1], dst[2], dst[3], dst[4], dst[5], d, src[0], src[1], src[2], src[3], src[4], src[5], s,
@@ -233,7 +233,7 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
             _merge(local, i, memory, i, p)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
 def _fps_pick(senders, fits, rng_sel, uniform):
     """The sender chosen fitness-proportionately (authors-code §13.7): the first whose running total
     reaches U x sum (float32 sums, as the authors'); all fitness 0 gives the lowest id, or with
