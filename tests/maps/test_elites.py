@@ -440,6 +440,27 @@ def test_swarm_map_is_the_cellwise_max_of_all_maps(cands):
     assert math.isclose(qd_score(sm.fitness[0]), float(best[best != EMPTY].sum()))
 
 
+@given(candidates, eps_values, st.booleans())
+@PROPERTY
+def test_merge_with_origin_records_the_source_instead_of_copying_the_genome(cands, eps, tie_break):
+    maps = filled(cands)
+    plain, tagged = LocalMaps.empty(1, G), LocalMaps.empty(1, G)
+    origin = np.full((maps.n_bins, maps.n_bins), -1, np.int64)
+    for r in range(3):  # rows 0, 1, 2 in turn, as M1's merged map takes its senders' maps
+        before = plain.fitness[0].copy(), plain.position[0].copy()
+        merge_row(*plain.arrays(), 0, *maps.arrays(), r, eps, tie_break)
+        merge_row(*tagged.arrays(), 0, *maps.arrays(), r, eps, tie_break, TIE_MISSCALED, origin, 10 + r)
+        taken = (plain.fitness[0] != before[0]) | (plain.position[0] != before[1]).any(axis=-1)
+        assert (origin[taken] == 10 + r).all()
+    for name in ("fitness", "position", "sigma", "robot", "birth"):
+        np.testing.assert_array_equal(getattr(tagged, name), getattr(plain, name))
+    assert (tagged.genome == 0).all()  # never copied
+    full = plain.fitness[0] != EMPTY
+    assert ((origin >= 10) == full).all()
+    for i, j in zip(*np.nonzero(full), strict=True):  # each cell's genome is its recorded source's
+        np.testing.assert_array_equal(plain.genome[0, i, j], maps.genome[origin[i, j] - 10, i, j])
+
+
 def test_swarm_map_fitness_under_a_merge_epsilon_is_the_merged_one_not_the_max():
     maps = LocalMaps.empty(2, G, rule=EliteRule(merge_eps=1.0))
     insert_entry(*maps.arrays(), 0, 2.0, 0.53, 0.53, genome_of(0), 0.1, 0, 0, 1.0, TIE_MISSCALED)

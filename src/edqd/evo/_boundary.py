@@ -165,6 +165,14 @@ def _merge(dst, d, src, s, p):
               p.merge_eps, p.merge_tie_break, p.tie_mode)
 
 
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
+def _merge_into_scratch(scratch, src, s, p, origin, tag):
+    """Row ``s`` of ``src`` into the one-row ``scratch`` by the run's merge rule, recording ``tag`` in ``origin``
+    for each cell taken instead of copying its genome (``merge_row``'s ``origin``)."""
+    merge_row(scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5], 0, src[0], src[1], src[2],
+              src[3], src[4], src[5], s, p.merge_eps, p.merge_tie_break, p.tie_mode, origin, tag)
+
+
 # ---------------------------------------------------------------------- one kernel per selection method
 # Each visits the robots in the boundary's shuffled ``order`` (authors-code §2; M3's choices depend on it,
 # Q16); ``it`` is the boundary iteration, the birth date of every genome loaded; ``contacts`` is the ended
@@ -196,41 +204,54 @@ def select_random_map(order, it, contacts, received, robots, rng_sel, rng_mut, r
 def select_merged_map(order, it, contacts, local, received, memory, scratch, robots, rng_sel, rng_mut, rng_init, p):
     """EDQD-M1..M3 (authors-code §13.4-§13.6): one filled cell of the merge of every received map.
 
-    The merge goes into the robot's MemoryMap where it persists (M2, M3: ``memory``), else into the
-    one-row ``scratch``, cleared first (M1, and the paper's M3, which also merges the LocalMap in and then
-    lets the LocalMap absorb the received maps, Q15). EDQD-M3's MemoryMap joins the LocalMap after a
-    selection. ``local``, ``received``, ``memory``, ``scratch``: six arrays each (``received`` as in
-    ``select_random_map``); ``local`` and ``memory`` are written.
+    The merge goes into the robot's MemoryMap where it persists (M2, M3: ``memory``); EDQD-M3's MemoryMap
+    then joins the LocalMap after a selection. Otherwise (M1, and the paper's M3, which also merges the
+    LocalMap in and then lets the LocalMap absorb the received maps, Q15) it goes into the one-row
+    ``scratch``, cleared first, without genomes: each cell records which map it came from, and the one
+    selected cell's genome is read from there. ``local``, ``received``, ``memory``, ``scratch``: six arrays
+    each (``received`` as in ``select_random_map``); ``local`` and ``memory`` are written.
     """
     ptr, sender, _ = contacts
+    n_bins = scratch[0].shape[1]
+    origin = np.zeros((n_bins, n_bins), np.int64)  # scratch cell -> the sender (0..ns-1) or the LocalMap (ns)
     for k in range(order.shape[0]):
         i = order[k]
         senders = sender[ptr[i]:ptr[i + 1]]  # ascending sender id, as the authors' lists are ordered
         ns = senders.shape[0]
-        use_memory = (p.memory == MEM_PERSISTENT and ns == 0 and not p.memory_requires_contact
-                      and _has_entry(memory[0], i))
-        if ns == 0 and not use_memory:
+        if p.memory == MEM_PERSISTENT:  # M2, M3: the MemoryMap accumulates
+            if ns == 0 and (p.memory_requires_contact or not _has_entry(memory[0], i)):
+                _fresh_start(i, robots, rng_init, p)
+                continue
+            for s in range(ns):
+                _merge(memory, i, received, senders[s], p)
+            if p.include_local:
+                _merge(memory, i, local, i, p)
+            ci, cj = select_filled_cell(memory[0][i], rng_sel)
+            if ci < 0:
+                _fresh_start(i, robots, rng_init, p)
+                continue
+            _load_child(i, memory[2][i, ci, cj], memory[3][i, ci, cj], it, robots, rng_mut, p)
+            if p.m3_into_local:
+                _merge(local, i, memory, i, p)
+            continue
+        if ns == 0:
             _fresh_start(i, robots, rng_init, p)
             continue
-        if p.memory == MEM_PERSISTENT:  # M2, M3: the MemoryMap accumulates
-            T, t = memory, i
-        else:  # M1 (and the paper's M3): a fresh merged map
-            T, t = scratch, 0
-            _clear_row(scratch[0], 0)
+        _clear_row(scratch[0], 0)
         for s in range(ns):
-            _merge(T, t, received, senders[s], p)
+            _merge_into_scratch(scratch, received, senders[s], p, origin, s)
         if p.include_local or p.memory == MEM_PAPER_M3:
-            _merge(T, t, local, i, p)
-        ci, cj = select_filled_cell(T[0][t], rng_sel)
-        if p.memory == MEM_PAPER_M3:  # the LocalMap absorbs the received maps (T is the scratch)
+            _merge_into_scratch(scratch, local, i, p, origin, ns)
+        ci, cj = select_filled_cell(scratch[0][0], rng_sel)
+        if ci >= 0:  # the parent is read before the LocalMap may change below
+            tag = origin[ci, cj]
+            parent = received[2][senders[tag], ci, cj] if tag < ns else local[2][i, ci, cj]
+            _load_child(i, parent, scratch[3][0, ci, cj], it, robots, rng_mut, p)
+        if p.memory == MEM_PAPER_M3:  # the LocalMap absorbs the received maps
             for s in range(ns):
                 _merge(local, i, received, senders[s], p)
         if ci < 0:
             _fresh_start(i, robots, rng_init, p)
-            continue
-        _load_child(i, T[2][t, ci, cj], T[3][t, ci, cj], it, robots, rng_mut, p)
-        if p.m3_into_local:
-            _merge(local, i, memory, i, p)
 
 
 @njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays

@@ -263,6 +263,7 @@ def merge_row(
     src_fitness: np.ndarray, src_position: np.ndarray, src_genome: np.ndarray, src_sigma: np.ndarray,
     src_robot: np.ndarray, src_birth: np.ndarray, src_r: int,
     fit_eps: float = 0.0, tie_break: bool = True, tie_mode: int = TIE_MISSCALED,
+    origin: np.ndarray | None = None, tag: int = 0,
 ) -> int:
     """Numba kernel: merge source row ``src_r`` into target row ``dst_r``, cell by cell (authors-code §12).
 
@@ -279,6 +280,11 @@ def merge_row(
     The whole entry is copied and fitness is not re-evaluated. An empty source cell is never
     copied; on a full tie (equal fitness and tie-break) the target is kept, so merging maps in turn
     keeps the one merged first. Source and target may be the same arrays.
+
+    With ``origin`` (a (B, B) int array) a taken cell records ``tag`` there instead of copying its genome:
+    for a merged map of which only one cell's genome is ever read (the M1 selection's), from the source
+    that ``origin`` names, unchanged since. Without it (the default, pruned at compile time) the genome
+    is copied.
 
     Returns:
         Number of target cells that changed.
@@ -308,7 +314,10 @@ def merge_row(
                 dst_fitness[dst_r, i, j] = sf
                 dst_position[dst_r, i, j, 0] = src_position[src_r, i, j, 0]
                 dst_position[dst_r, i, j, 1] = src_position[src_r, i, j, 1]
-                dst_genome[dst_r, i, j, :] = src_genome[src_r, i, j, :]
+                if origin is None:
+                    dst_genome[dst_r, i, j, :] = src_genome[src_r, i, j, :]
+                else:
+                    origin[i, j] = tag
                 dst_sigma[dst_r, i, j] = src_sigma[src_r, i, j]
                 dst_robot[dst_r, i, j] = src_robot[src_r, i, j]
                 dst_birth[dst_r, i, j] = src_birth[src_r, i, j]
