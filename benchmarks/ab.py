@@ -33,6 +33,7 @@ from _workloads import parse_workload  # noqa: E402
 
 
 def git(*args: str, cwd: Path = REPO) -> str:
+    """``git ARGS`` in ``cwd``; its stdout, stripped."""
     return subprocess.run(["git", *args], cwd=cwd, check=True, capture_output=True, text=True).stdout.strip()
 
 
@@ -62,10 +63,12 @@ def rates(rec: dict[str, Any]) -> tuple[float, float]:
 
 
 def spread(xs: list[float]) -> str:
+    """Median and min-max, as the tables print them."""
     return f"{statistics.median(xs):.3f} [{min(xs):.3f}-{max(xs):.3f}]"
 
 
 def main() -> None:
+    """Build the base, warm both Numba caches, then the alternating rounds and the table."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--base", required=True, help="git ref of A (B is this working tree, uncommitted edits included)")
     ap.add_argument("--rounds", type=int, default=5)

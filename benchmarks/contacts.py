@@ -30,10 +30,10 @@ import numpy as np
 from numba import njit
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _workloads as W  # noqa: E402
+import _workloads as workloads
 
-from edqd.sim import HIT_ROBOT  # noqa: E402
-from edqd.sim import _kernels as K  # noqa: E402
+from edqd.sim import HIT_ROBOT
+from edqd.sim import _kernels as kernels
 
 
 def record_events(workload: str, lifetimes: int, lifetime: int) -> tuple[np.ndarray, np.ndarray, int, int]:
@@ -46,8 +46,8 @@ def record_events(workload: str, lifetimes: int, lifetime: int) -> tuple[np.ndar
     else:
         from edqd.run import Run, load_state
 
-        r = Run(W.scaled_run_config(W.PAPER_ROBOTS, lifetime, 100), W.TREATMENTS[workload], 0)
-        load_state(r, W.evolved_state(W.TREATMENTS[workload], 100, lifetime))
+        r = Run(workloads.scaled_run_config(workloads.PAPER_ROBOTS, lifetime, 100), workloads.TREATMENTS[workload], 0)
+        load_state(r, workloads.evolved_state(workloads.TREATMENTS[workload], 100, lifetime))
         sw = r.swarm
         advance = r.start_generation
     n = sw.config.n_robots
@@ -80,6 +80,7 @@ def record_events(workload: str, lifetimes: int, lifetime: int) -> tuple[np.ndar
 # contacts at each boundary), and compiles as the kernels do, without reference counting (_nrt=False).
 @njit(cache=True, _nrt=False)
 def replay_matrix(ev, fit, n, contact, contact_fit):
+    """The n x n form (before the lists): a flag and a fitness per (receiver, sender) pair."""
     contact[:] = False
     contact_fit[:] = 0.0
     for e in range(ev.shape[0]):
@@ -92,6 +93,7 @@ def replay_matrix(ev, fit, n, contact, contact_fit):
 
 @njit(cache=True, _nrt=False)
 def replay_lists(ev, fit, n, chead, cnext, csend, cfit):
+    """The linked lists per receiver (the form before the table): a walk of the list per event."""
     chead[:] = -1
     count = 0
     for e in range(ev.shape[0]):
@@ -122,21 +124,23 @@ def replay_lists(ev, fit, n, chead, cnext, csend, cfit):
 
 @njit(cache=True, _nrt=False)
 def replay_table(ev, fit, n, ckey, cfit, ccount):
-    """As the kernels: the growth check per iteration, the step's events as the bound (``contact_need``);
-    -1 if the table would have had to grow (the caller sizes it as the simulator would have grown it)."""
+    """As the kernels: the growth check per iteration, the step's events as the bound (``contact_need``).
+
+    Returns -1 if the table would have had to grow (the caller sizes it as the simulator would have grown it).
+    """
     ckey[:] = -1
     cfit[:] = 0.0
     ccount[0] = 0
-    shift = K._table_shift(ckey.shape[0])
+    shift = kernels._table_shift(ckey.shape[0])
     e = 0
     while e < ev.shape[0]:
         end = e
         while end < ev.shape[0] and ev[end, 2] == ev[e, 2]:
             end += 1
-        if K.CONTACT_ROOM * (ccount[0] + end - e) > ckey.shape[0]:
+        if kernels.CONTACT_ROOM * (ccount[0] + end - e) > ckey.shape[0]:
             return -1
         for m in range(e, end):
-            K._add_contact(ev[m, 0] * n + ev[m, 1], fit[m], ckey, cfit, ccount, shift)
+            kernels._add_contact(ev[m, 0] * n + ev[m, 1], fit[m], ckey, cfit, ccount, shift)
         e = end
     return ccount[0]
 
@@ -165,8 +169,9 @@ def _pairs_table(out: tuple, n: int) -> dict:
 
 
 def main() -> None:
+    """Record the events once, then replay them through the three forms in alternating rounds."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--workload", default="evolved-m3", choices=["random", *W.TREATMENTS])
+    ap.add_argument("--workload", default="evolved-m3", choices=["random", *workloads.TREATMENTS])
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--lifetimes", type=int, default=3)
     ap.add_argument("--lifetime", type=int, default=800)
@@ -179,7 +184,7 @@ def main() -> None:
     # the table the simulator grows to: room for a generation's records and a step's events
     records = max(len(np.unique(g[:, 0] * n + g[:, 1])) for g in gens)
     per_step = max(int(np.bincount(g[:, 2] - g[0, 2]).max()) for g in gens)
-    cap0 = 1 << max(6, int(K.CONTACT_ROOM * (records + per_step) - 1).bit_length())
+    cap0 = 1 << max(6, int(kernels.CONTACT_ROOM * (records + per_step) - 1).bit_length())
     big = max(len(g) for g in gens) + 1
     arrays = {
         "matrix": (np.zeros((n, n), np.bool_), np.zeros((n, n), np.float32)),

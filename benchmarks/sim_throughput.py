@@ -25,6 +25,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def main() -> None:
+    """Time the simulator per swarm size and print the table of rates and costs per robot-step."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--robots", type=int, nargs="+", default=[200])
     ap.add_argument("--lifetime", type=int, default=800)

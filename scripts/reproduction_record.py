@@ -21,6 +21,7 @@ ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_survival", "library_bes
 
 
 def md_table(df: pd.DataFrame) -> str:
+    """A DataFrame as a Markdown table, its cells as they print."""
     cols = [str(c) for c in df.columns]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     lines += ["| " + " | ".join(str(v) for v in row) + " |" for row in df.itertuples(index=False)]
@@ -28,6 +29,7 @@ def md_table(df: pd.DataFrame) -> str:
 
 
 def table3(comp: pd.DataFrame) -> str:
+    """Table 3 (numBehaviours): the paper's single run and median beside ours, one row per treatment."""
     t3 = comp.loc[comp["table"].str.startswith("Table 3")].copy()
     t3["treatment"] = t3["item"].str.split(":").str[0]
     t3["kind"] = t3["item"].str.contains("single").map({True: "single", False: "median"})
@@ -43,6 +45,7 @@ def table3(comp: pd.DataFrame) -> str:
 
 
 def pairs(comp: pd.DataFrame) -> str:
+    """Every pairwise conclusion of Tables 2, 4 and 5, the paper's beside ours, with a count per table."""
     rows = comp.loc[~comp["table"].str.startswith("Table 3")].copy()
     rows["agree"] = rows["agree"].map({"yes": "✓", "no": "✗"}).fillna("")
     parts = []
@@ -55,6 +58,7 @@ def pairs(comp: pd.DataFrame) -> str:
 
 
 def robustness(root: Path) -> str:
+    """The robustness medians per vanished colour and treatment, then the result paragraph of its summary."""
     m = pd.read_csv(root / "results/robustness/metrics.csv")
     cols = {"relative_fitness_after_change": "fitness after / before", "recovery_generations": "generations to recover",
             "recovered": "runs recovered", "fitness_auc": "area under curve (1 = no loss)",
@@ -74,6 +78,7 @@ def robustness(root: Path) -> str:
 
 
 def timings(root: Path) -> str:
+    """Job times and peak memory per rule from Snakemake's benchmark files (the ablation left out)."""
     rows = []
     for f in sorted((root / "benchmarks").rglob("*.tsv")):
         rel = f.relative_to(root / "benchmarks").parts
@@ -92,6 +97,7 @@ def timings(root: Path) -> str:
 
 
 def small_figures(root: Path, dest: Path) -> list[Path]:
+    """Half-size copies of the paper's and the robustness figures in ``dest``; the files written."""
     from PIL import Image
 
     dest.mkdir(parents=True, exist_ok=True)
@@ -111,6 +117,7 @@ def small_figures(root: Path, dest: Path) -> list[Path]:
 
 
 def main() -> None:
+    """Print the record's generated parts as Markdown (and write the small figures with --figures)."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--root", type=Path, default=Path("."))
     ap.add_argument("--figures", type=Path, default=None)

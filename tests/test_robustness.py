@@ -110,7 +110,7 @@ def test_a_final_state_that_does_not_replay_the_run_is_refused(tmp_path, runs):
 
 @pytest.mark.parametrize("bad", [2, -1, "blue", True, 0.5])
 def test_bad_group_is_refused_naming_what_is_allowed(bad):
-    with pytest.raises(ValueError, match="vanish: got .* allowed: 0, 1, 'green' or 'red'"):
+    with pytest.raises(ValueError, match=r"vanish: got .* allowed: 0, 1, 'green' or 'red'"):
         check_group(bad)
 
 

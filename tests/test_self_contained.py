@@ -30,7 +30,7 @@ NAMED_FILES = re.compile(r"\b((?:design|style|spec|authors-code|fidelity|metrics
 # A path into the repository's docs; it must exist.
 DOC_PATH = re.compile(r"(?<![\w./-])(docs/[\w./-]*\w\.(?:md|png|rst|csv))")
 # "docs/X.md §N", "`docs/X.md` §N" (also "§N.M", "§N-M", "§N, §M", "§9 step 3, §11"): the sections must exist.
-SECTION_LIST = r"§\s*\d+(?:\.\d+)*(?:(?:\s*(?:[-–,]|and|to)\s*|\s+step\s+\d+\s*,?\s*)§?\s*\d+(?:\.\d+)*)*"
+SECTION_LIST = r"§\s*\d+(?:\.\d+)*(?:(?:\s*(?:[-\u2013,]|and|to)\s*|\s+step\s+\d+\s*,?\s*)§?\s*\d+(?:\.\d+)*)*"
 DOC_SECTIONS = re.compile(r"(?<![\w./-])(docs/[\w/-]+\.md|authors-code)(?:\.md)?`?\s*,?\s*(" + SECTION_LIST + ")")
 QUIRK = re.compile(r"\bQ(\d+)\b")
 HEADING = re.compile(r"^#{2,6}\s+(\d+(?:\.\d+)*)\.?\s", re.MULTILINE)
@@ -133,6 +133,6 @@ def test_every_quirk_number_is_defined_in_authors_code():
 
 
 @pytest.mark.parametrize(("refs", "numbers"), [("§9 step 3, §11", ["9", "11"]), ("§10-14", ["10", "14"]),
-                                                 ("§3.4–3.5", ["3.4", "3.5"]), ("§13-§15", ["13", "15"])])
+                                                 ("§3.4\u20133.5", ["3.4", "3.5"]), ("§13-§15", ["13", "15"])])
 def test_section_lists_are_read_as_their_numbers(refs, numbers):
     assert section_numbers(re.fullmatch(SECTION_LIST, refs).group(0)) == numbers

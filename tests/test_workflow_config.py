@@ -61,7 +61,7 @@ def test_bad_values_are_refused_in_one_line_naming_the_field(change, message):
     from edqd.config import deep_merge
 
     cfg = deep_merge(_config(preset="smoke"), change)
-    with pytest.raises(wf.WorkflowConfigError, match="^invalid config") as e:
+    with pytest.raises(wf.WorkflowConfigError, match=r"^invalid config") as e:
         wf.resolve(cfg, {"preset": "smoke", **change}, _validate)
     assert message in str(e.value)
     assert "\n" not in str(e.value)

@@ -121,6 +121,7 @@ class RunConfig:
     log_every: int = 10  # generations between progress lines
 
     def __post_init__(self) -> None:
+        """Check every run field's type and range at construction, naming the field (ConfigFileError)."""
         check_types(self, "run", ConfigFileError, skip=("sim", "evo"))
 
         def need(ok: bool, name: str, allowed: str) -> None:
@@ -153,6 +154,7 @@ class RunConfig:
         return cls(sim=SimConfig.from_dict(cfg["sim"] or {}), evo=EvoConfig.from_dict(cfg["evo"] or {}), **run)
 
     def to_dict(self) -> dict[str, Any]:
+        """The config as the config file's three sections, ``{"sim": ..., "evo": ..., "run": ...}``."""
         d = asdict(self)
         d.pop("sim")
         return {"sim": self.sim.to_dict(), "evo": d.pop("evo"), "run": d}
@@ -164,4 +166,5 @@ class RunConfig:
         return d
 
     def digest(self) -> str:
+        """16 hex digits of the simulation_dict's SHA-256: a run's checkpoint belongs to this config only."""
         return hashlib.sha256(json.dumps(self.simulation_dict(), sort_keys=True).encode()).hexdigest()[:16]

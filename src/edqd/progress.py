@@ -45,6 +45,7 @@ class Job:
 
     @property
     def seconds(self) -> float | None:
+        """How long the job ran; None while it runs or if its start was not seen."""
         return (self.end - self.start).total_seconds() if self.start and self.end else None
 
 
@@ -58,9 +59,11 @@ class Progress:
     log: Path | None = None
 
     def done(self, rule: str) -> int:
+        """How many of ``rule``'s jobs have finished."""
         return sum(1 for j in self.jobs.values() if j.rule == rule and j.end is not None)
 
     def running(self, rule: str | None = None) -> list[Job]:
+        """The jobs started and not finished, of ``rule`` or of every rule."""
         return [j for j in self.jobs.values() if j.end is None and (rule is None or j.rule == rule)]
 
 

@@ -71,6 +71,7 @@ class RunRecord:
     # ------------------------------------------------------------------ the map's geometry, the run's own
     @property
     def n_robots(self) -> int:
+        """The swarm's size, from the LocalMaps (one per robot)."""
         return int(self.localmap_fitness.shape[0])
 
     @property

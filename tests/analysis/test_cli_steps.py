@@ -145,7 +145,7 @@ def test_tables_need_every_stats_file(tmp_path, capsys, chain):
 
 
 def test_metrics_outputs_are_deterministic(chain, experiment, tmp_path):
-    out, opt, m, _ = chain
+    _out, opt, m, _ = chain
     _, runs, histories = experiment
     again = [tmp_path / "again" / k for k in ("runs.csv", "n_occ_history.csv", "maps.npz", "localmaps.csv")]
     assert main(["metrics", "--runs", *map(str, runs), "--histories", *map(str, histories), "--optimum", str(opt),

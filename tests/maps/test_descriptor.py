@@ -100,7 +100,7 @@ def test_cell_of_clamps_to_grid():
 
 
 def test_descriptor_rejects_bad_arguments():
-    with pytest.raises(ValueError, match="bin_scale must be n_bins - 0.5"):
+    with pytest.raises(ValueError, match=r"bin_scale must be n_bins - 0\.5"):
         descriptor_position(0, 0, 0, 900.0, bin_scale=10.0)
     with pytest.raises(ValueError, match="norm must be > 0"):
         descriptor_position(0, 0, 1, 0.0)

@@ -48,9 +48,9 @@ def test_from_dict_round_trips_and_names_missing_field():
 
 def test_localmaps_rejects_wrong_dtype_and_shape():
     maps = LocalMaps.empty(2, G)
-    with pytest.raises(TypeError, match="LocalMaps.robot must be a int32"):
+    with pytest.raises(TypeError, match=r"LocalMaps\.robot must be a int32"):
         LocalMaps(*maps.arrays()[:4], maps.robot.astype(np.int64), maps.birth)
-    with pytest.raises(TypeError, match="LocalMaps.position must be a float64"):  # double, authors-code §10.3
+    with pytest.raises(TypeError, match=r"LocalMaps\.position must be a float64"):  # double, authors-code §10.3
         LocalMaps(maps.fitness, maps.position.astype(np.float32), *maps.arrays()[2:])
     with pytest.raises(ValueError, match=r"LocalMaps.sigma must have shape \(2, 15, 15\)"):
         LocalMaps(*maps.arrays()[:3], maps.sigma[:1], maps.robot, maps.birth)
@@ -83,7 +83,7 @@ def test_maps_carry_their_rule_through_copies_views_and_rebuilds():
     assert maps.row(1).rule is rule
     assert LocalMaps.from_dict(maps.as_dict(), rule).rule is rule
     assert LocalMaps.empty(1, G).rule == EliteRule()  # the authors' rule by default
-    with pytest.raises(TypeError, match="LocalMaps.rule must be an EliteRule"):
+    with pytest.raises(TypeError, match=r"LocalMaps\.rule must be an EliteRule"):
         LocalMaps(*maps.arrays(), rule="authors")
 
 

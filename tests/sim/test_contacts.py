@@ -8,7 +8,7 @@ import pytest
 
 from edqd.evo import contacts_from_pairs
 from edqd.sim import HIT_ROBOT, SimConfig, Swarm
-from edqd.sim import _kernels as K
+from edqd.sim import _kernels as kernels
 
 
 def _expected_step(sw: Swarm, expected: dict[tuple[int, int], np.float32]) -> None:
@@ -56,7 +56,7 @@ def test_contacts_are_the_first_hit_robots_of_every_step_with_the_last_fitness(c
     # records plus one step's headroom (at most a record per ray), rounded up to a power of two
     cap = len(st.ckey)
     assert cap & (cap - 1) == 0
-    room = K.CONTACT_ROOM
+    room = kernels.CONTACT_ROOM
     assert room * len(expected) <= cap
     assert cap == allocated or cap < 2 * room * (len(expected) + sw.config.n_robots * sw.config.n_sensors)
     assert np.count_nonzero(st.ckey >= 0) == len(expected)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -79,7 +80,7 @@ def test_frames_show_the_motion_and_the_same_run_gives_the_same_bytes(tmp_path):
     assert a.read_bytes() == b.read_bytes()
     frames = _frames_rgb(a)
     assert frames[0].std() > 20  # not blank
-    assert all(np.any(f0 != f1) for f0, f1 in zip(frames, frames[1:], strict=False))  # robots moved, text changed
+    assert all(np.any(f0 != f1) for f0, f1 in itertools.pairwise(frames))  # robots moved, text changed
 
 
 def test_colouring_by_cell_with_inactive_robots_and_hidden_tokens(tmp_path):

@@ -68,7 +68,7 @@ def test_pdf_by_suffix(swarm, tmp_path):
 
 
 def test_bad_suffix_and_zoom_are_refused(swarm, tmp_path):
-    with pytest.raises(ValueError, match="suffix|end in"):
+    with pytest.raises(ValueError, match=r"suffix|end in"):
         snapshot(swarm, tmp_path / "arena.jpg")
     with pytest.raises(ValueError, match="half-width"):
         snapshot(swarm, tmp_path / "arena.png", zoom=(500.0, 500.0, 0.0))

@@ -41,9 +41,9 @@ def test_gif_svg_holds_the_gif_at_its_size(tmp_path):
 def test_gif_svg_refuses_what_is_not_a_gif(tmp_path):
     png = tmp_path / "a.png"
     Image.new("RGB", (3, 2)).save(png)
-    with pytest.raises(ValueError, match="needs a .gif"):
+    with pytest.raises(ValueError, match=r"needs a \.gif"):
         gif_svg(png)
     fake = tmp_path / "b.gif"
     fake.write_bytes(png.read_bytes())
-    with pytest.raises(ValueError, match="needs a .gif"):
+    with pytest.raises(ValueError, match=r"needs a \.gif"):
         gif_svg(fake)

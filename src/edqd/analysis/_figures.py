@@ -26,16 +26,16 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from matplotlib.colors import ListedColormap, Normalize  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from matplotlib.colors import ListedColormap, Normalize
+from matplotlib.figure import Figure
 
-from edqd.analysis._metrics import EMPTY  # noqa: E402
-from edqd.analysis._names import is_edqd  # noqa: E402
-from edqd.maps import BIN_SCALE_AUTHORS  # noqa: E402
-from edqd.viz.figure import save_figure  # noqa: E402
+from edqd.analysis._metrics import EMPTY
+from edqd.analysis._names import is_edqd
+from edqd.maps import BIN_SCALE_AUTHORS
+from edqd.viz.figure import save_figure
 
 log = logging.getLogger("edqd.analysis")
 logging.getLogger("fontTools").setLevel(logging.WARNING)  # its PDF font subsetting logs every glyph at INFO
@@ -291,8 +291,10 @@ def fig_swarm_map_fitness(data: FigureData) -> Figure:
 
 
 def fig_n_occ_generations(data: FigureData) -> Figure:
-    """Fig. 5 [fig:swarmdiversityOneRun]: n_occ over the generations: (a) median and quartiles over runs,
-    (b) the drawn run; both smoothed with a centred rolling mean."""
+    """Fig. 5 [fig:swarmdiversityOneRun]: n_occ over the generations.
+
+    (a) median and quartiles over runs, (b) the drawn run; both smoothed with a centred rolling mean.
+    """
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(7.0, 2.7), sharey=True, layout="constrained")
     h = data.history
     n_gen = int(h["generation"].max()) + 1 if len(h) else 1
@@ -355,8 +357,11 @@ def _precision_figure(data: FigureData, column_a: str, column_b: str) -> Figure:
 
 
 def fig_precision_localmap_violin(data: FigureData) -> Figure:
-    """Fig. 7 [fig:precisionLM]: (a) median precision of the swarm's LocalMaps, one value per run;
-    (b) precision of the map of mEDEA-fps' expressed behaviours."""
+    """Fig. 7 [fig:precisionLM]: the precision of the swarm's LocalMaps and of mEDEA-fps' behaviours.
+
+    (a) median precision of the swarm's LocalMaps, one value per run; (b) precision of the map of mEDEA-fps'
+    expressed behaviours.
+    """
     return _precision_figure(data, "localmap_precision", "expressed_precision")
 
 

@@ -176,7 +176,8 @@ def compare_pair(
     (``test="none"``, p = 1). Kruskal-Wallis p and effect sizes are reported whatever the path.
 
     Args:
-        a, b: 1-D samples (e.g. one value per run); any sizes >= 1.
+        a: 1-D sample (e.g. one value per run); any size >= 1.
+        b: the other 1-D sample, any size >= 1.
         alpha: significance level for every step.
 
     Returns:

@@ -122,7 +122,7 @@ def pairwise_csv(stats: pd.DataFrame) -> pd.DataFrame:
 
 
 def pairwise_latex(stats: pd.DataFrame, stem: str, alpha: float) -> str:
-    """The pairwise table as the paper typesets it (``$<$ \\textbf{9.21e-06}``), in a ``table`` float."""
+    r"""The pairwise table as the paper typesets it (``$<$ \\textbf{9.21e-06}``), in a ``table`` float."""
     rows, cols, cells = pairwise_layout(stats)
     lines = ["\\begin{table}[ht]", "\\centering", f"\\begin{{tabular}}{{l{'l' * len(cols)}}}", "  \\hline",
              " & " + " & ".join(cols) + " \\\\ ", "  \\hline"]

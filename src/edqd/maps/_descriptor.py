@@ -89,7 +89,8 @@ def descriptor_position(
     i.e. p1 to at most 15, and keeps the coordinate otherwise; :func:`cell_of` puts 15 into bin 14.
 
     Args:
-        n0, n1: tokens of group 0 and group 1 collected in the lifetime.
+        n0: tokens of group 0 collected in the lifetime.
+        n1: tokens of group 1 collected in the lifetime.
         max_dist: maximum (integer) distance from the start point (authors-code §10.2, Q32).
         norm: the normaliser D = |P - c| + radius (> 0; Q1, Q2).
         bin_scale: 14.5 (authors, default) or 15 (paper), quirk Q19.

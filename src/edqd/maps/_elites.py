@@ -148,7 +148,10 @@ def insert_single(
         r: map row in ``[0, maps.n_robots)``.
         fitness: the candidate's fitness (>= 0), stored as float32.
         position: scaled features (p0, p1) from :func:`descriptor_position`, stored and binned as float64.
-        genome: (G,) weights; sigma, robot, birth: the rest of the entry.
+        genome: (G,) weights.
+        sigma: the mutation step of the genome's lifetime.
+        robot: the robot that lived it.
+        birth: the iteration the genome was born in (with robot, the authors' id pair).
 
     Returns:
         True if the candidate was stored.
@@ -216,8 +219,12 @@ def insert(
 
     Args:
         maps: all LocalMaps (R rows); written in place.
-        fitness: (R,) fitness >= 0; position: (R, 2) scaled features; genome: (R, G);
-            sigma, robot, birth: (R,).
+        fitness: (R,) fitness >= 0.
+        position: (R, 2) scaled features.
+        genome: (R, G) weights.
+        sigma: (R,) mutation steps.
+        robot: (R,) the robots that lived them.
+        birth: (R,) the iterations the genomes were born in.
         mask: (R,) bool, robots that insert; None = all. False rows are skipped, e.g. inactive
             robots when ``inactive_insert_into_localmap`` is false (Q9).
 

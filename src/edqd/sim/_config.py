@@ -116,7 +116,6 @@ class SimConfig:
     # --- validation ---------------------------------------------------------------------------
     def validate(self) -> None:
         """Raise ConfigError naming the field, the value given and what is allowed."""
-
         check_types(self, "sim", ConfigError)
 
         def need(ok: bool, name: str, allowed: str) -> None:
@@ -185,8 +184,10 @@ class SimConfig:
 
     # --- conversion ---------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """The fields as a mapping; the battery's rules only when set (BEYOND_THE_PAPER), so that a run of the
-        paper's world keeps the config record, digest and checkpoints it had before they existed."""
+        """The fields as a mapping; the battery's rules only when set (BEYOND_THE_PAPER).
+
+        So a run of the paper's world keeps the config record, digest and checkpoints it had before they existed.
+        """
         d = asdict(self)
         for name in BEYOND_THE_PAPER:
             if d[name] == _DEFAULTS[name]:

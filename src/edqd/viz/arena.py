@@ -96,6 +96,7 @@ class TokenLayers:
 
     def __init__(self, ax: Axes, config: SimConfig, pos: np.ndarray, groups: np.ndarray, shown: np.ndarray,
                  lw: float) -> None:
+        """Draw every token in ``pos`` (groups, shown mask) on ``ax`` at the arena's scale; ``lw``: ring width."""
         c = config
         self._group_rgba = to_rgba_array(list(_TOKEN))
         self._edge = np.array(to_rgba(_TOKEN_EDGE))
