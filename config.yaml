@@ -82,6 +82,7 @@ battery:
   scarcity_counts: [30, 30]  # tokens kept per colour
   generations: 50        # K: generations after the change, online and deployed (docs/metrics.md: why 50)
   deploy: true           # also the library deployed
+  deploy_maps: library   # the maps at deployment: the library at its new-world fitness (keep: old elites; clear: empty)
   recovery_fraction: 0.9 # recovered: the mean fitness reaches this fraction of the change's new-world reference
   reference_window: 10   # reference: the best 10-generation mean fitness of any run of any treatment
   baseline_window: 10    # fitness after / before: the level before is the mean over the run's last generations

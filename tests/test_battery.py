@@ -27,6 +27,7 @@ GENS, K = 4, 3
 NAMES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green", "poison-red",
          "relocate", "scarcity"]
 SETTINGS = {"poison_value": -1.0, "relocate_min_radius": 0.7, "scarcity_counts": [5, 5]}
+KEEP_SHA256 = "8fb8173398ccdb3e76cd3eb990c4510d00745ba5dc68f3f386b50af71c410ddd"  # see the test using it
 
 
 def tiny() -> RunConfig:
@@ -180,3 +181,100 @@ def test_cli_runs_a_change_and_refuses_a_bad_one(tmp_path, runs, capsys):
     assert not (tmp_path / "c" / "experiment.json").exists()  # checked before the first change runs
     assert main([*args, "--change", "relocate", "--out", str(tmp_path / "c"), str(tmp_path / "d")]) == 2
     assert "--out: got 2 directories, allowed: one per --change (1)" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------------------------- the maps at deployment
+def _maps_after_deployment(monkeypatch, cfg, treatment, run_dir, change, deploy_maps):
+    """Run the deployed adaptation; return (the library's genomes, table, map, the maps before and after the
+    deployment's boundary: (LocalMaps, MemoryMaps) copies, and the boundary's iteration)."""
+    from edqd import run as run_module
+    from edqd.battery import library_rows
+
+    genomes, lib, lib_map = library_rows(cfg, treatment, 1, run_dir, change)
+    best = int(lib["fitness"].idxmax())
+    seen = []
+    orig = run_module.Run.begin_generation
+
+    def spy(self, after_selection=None):
+        before = (self.evolution.maps.copy(), self.evolution.memory.copy(), self.swarm.iteration)
+        out = orig(self, after_selection)
+        if after_selection is not None:
+            seen.append((*before, self.evolution.maps.copy(), self.evolution.memory.copy()))
+        return out
+
+    monkeypatch.setattr(run_module.Run, "begin_generation", spy)
+    adapt(cfg, treatment, 1, run_dir, change, K, deploy=genomes[best], deploy_maps=deploy_maps, deployed_map=lib_map)
+    assert len(seen) == 1
+    return genomes, lib, lib_map, seen[0]
+
+
+def test_deployed_with_library_maps_no_cell_keeps_a_fitness_from_before_the_change(runs, monkeypatch):
+    from edqd.maps import EMPTY, cell_of
+
+    cfg = tiny()
+    change = change_named("poison-green", SETTINGS)
+    genomes, lib, lib_map, (old_maps, old_memory, it, maps, memory) = _maps_after_deployment(
+        monkeypatch, cfg, "EDQD-M2", runs["EDQD-M2"], change, "library")
+    assert memory.n_robots == maps.n_robots == SIM.n_robots  # EDQD-M2: a MemoryMap per robot
+    for m in (maps, memory):
+        np.testing.assert_array_equal(m.fitness, np.broadcast_to(lib_map.fitness, m.fitness.shape))
+        np.testing.assert_array_equal(m.genome, np.broadcast_to(lib_map.genome, m.genome.shape))
+        assert (m.birth[m.fitness != EMPTY] == it).all()
+    assert not np.array_equal(old_maps.fitness, maps.fitness)  # the old world's maps were replaced
+    # each filled cell holds a library genome at its changed-world fitness, in its changed-world cell
+    res = evaluate_library(cfg, "EDQD-M2", 1, genomes, change)
+    filled = np.argwhere(lib_map.fitness[0] != EMPTY)
+    assert len(filled) > 0
+    for i, j in filled:
+        k = int(np.flatnonzero((genomes.astype(np.float32) == lib_map.genome[0, i, j]).all(axis=1))[0])
+        assert lib_map.fitness[0, i, j] == np.float32(res[k, 0]) == np.float32(lib["fitness"].iloc[k])
+        assert cell_of(res[k, 3], res[k, 4], cfg.evo.n_bins) == (i, j)
+    # and the best genome is there, at its changed-world fitness
+    assert lib_map.fitness.max() == np.float32(lib["fitness"].max())
+
+
+def test_deployed_with_cleared_maps_empties_every_map(runs, monkeypatch):
+    from edqd.maps import EMPTY
+
+    *_, (old_maps, _, _, maps, memory) = _maps_after_deployment(
+        monkeypatch, tiny(), "EDQD-M2", runs["EDQD-M2"], change_named("relocate", SETTINGS), "clear")
+    assert (old_maps.fitness != EMPTY).any()
+    assert (maps.fitness == EMPTY).all()
+    assert (memory.fitness == EMPTY).all()
+
+
+def test_deployed_with_kept_maps_gives_the_first_forms_bytes(tmp_path, runs):
+    # sha256 of deployed.csv as the battery wrote it before `deploy_maps` (commit f2264f9)
+    battery_run(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], tmp_path, change_named("poison-green", SETTINGS), K,
+                deploy_maps="keep")
+    assert hashlib.sha256((tmp_path / DEPLOYED_FILE).read_bytes()).hexdigest() == KEEP_SHA256
+    assert json.loads((tmp_path / "experiment.json").read_text())["deploy_maps"] == "keep"
+
+
+def test_for_medea_the_maps_at_deployment_change_no_genome_or_fitness(tmp_path, runs):
+    """mEDEA-fps selects from the genomes it hears, never from a map: its deployed curve is the same under each
+    form (only the history's map columns differ), so the forms cannot favour EDQD by what they do to mEDEA."""
+    tables = {}
+    for mode in ("library", "clear", "keep"):
+        battery_run(tiny(), "mEDEA-fps", 1, runs["mEDEA-fps"], tmp_path / mode, change_named("poison-red", SETTINGS),
+                    K, deploy_maps=mode)
+        tables[mode] = pd.read_csv(tmp_path / mode / DEPLOYED_FILE)
+    cols = ["generation", "active", "n_occ", "mean_fitness", "max_fitness", "tokens_group0", "tokens_group1"]
+    for mode in ("clear", "keep"):
+        pd.testing.assert_frame_equal(tables[mode][cols], tables["library"][cols])
+    assert not tables["clear"]["qd_score"].equals(tables["keep"]["qd_score"])  # the maps did differ
+
+
+def test_a_bad_deploy_maps_is_refused_naming_the_field(tmp_path, runs, capsys):
+    from edqd.battery import check_deploy_maps
+
+    with pytest.raises(ValueError, match=re.escape("battery.deploy_maps: got 'stale', allowed: one of "
+                                                   "['library', 'clear', 'keep']")):
+        check_deploy_maps("stale")
+    cfg = tmp_path / "run.json"
+    cfg.write_text(json.dumps(tiny().to_dict()))
+    assert main(["battery", "--treatment", "EDQD-M2", "--seed", "1", "--run-dir", str(runs["EDQD-M2"]),
+                 "--generations", str(K), "--config-json", f"@{cfg}", "--change", "scarcity",
+                 "--battery-json", json.dumps({**SETTINGS, "deploy_maps": "stale"}), "--out", str(tmp_path / "a")]) == 2
+    assert "battery.deploy_maps: got 'stale'" in capsys.readouterr().err
+    assert not (tmp_path / "a" / "experiment.json").exists()

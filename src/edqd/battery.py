@@ -17,6 +17,11 @@ Per run and change three responses: online adaptation (evolution goes on for K g
 robustness experiment), library reuse (every library genome for one lifetime in the changed world, as there),
 and the library deployed: after the first selection in the changed world every robot runs the library's best
 genome (by its evaluation in the changed world), and evolution continues from there for K generations.
+
+What the robots' maps hold at deployment (``deploy_maps``, docs/metrics.md "The battery"): ``library`` (the
+default) puts the library as re-evaluated in every LocalMap and MemoryMap, each genome in its cell of the
+changed world at its fitness there, so that no map keeps a fitness of the old world; ``clear`` empties them;
+``keep`` leaves the old world's elites with their old fitness (the first form, kept for comparison).
 Nothing here writes into the run's directory.
 """
 
@@ -34,7 +39,8 @@ import pandas as pd
 from edqd._io import atomic_write_bytes
 from edqd.changes import COLOURED, DEFAULTS, KINDS, Change, battery_changes, change_named
 from edqd.config import RunConfig
-from edqd.record import RUN_FILE, read_run
+from edqd.maps import EMPTY, LocalMaps, insert_single
+from edqd.record import RUN_FILE, RunRecord, read_run
 from edqd.robustness import ADAPTATION_COLUMNS, LIBRARY_COLUMNS, _check_generations, _check_replay, library
 from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, Run, load_state
 
@@ -44,18 +50,63 @@ ADAPTATION_FILE = "adaptation.csv"
 DEPLOYED_FILE = "deployed.csv"
 LIBRARY_FILE = "library.csv"
 EXPERIMENT_FILE = "experiment.json"
+DEPLOY_MAPS = ("library", "clear", "keep")
+"""What every robot's maps hold when the library is deployed; the first is the default (docs/metrics.md)."""
+
+
+def check_deploy_maps(value: object) -> str:
+    """``battery.deploy_maps``: one of DEPLOY_MAPS (ValueError naming the field otherwise)."""
+    if not isinstance(value, str) or value not in DEPLOY_MAPS:
+        raise ValueError(f"battery.deploy_maps: got {value!r}, allowed: one of {list(DEPLOY_MAPS)}")
+    return value
+
+
+def library_map(template: LocalMaps, genomes: np.ndarray, position: np.ndarray, fitness: np.ndarray,
+                sigma: np.ndarray, robot: np.ndarray, birth: int = -1) -> LocalMaps:
+    """One map of the library as re-evaluated: each genome in the cell of its changed-world behaviour
+    (``position``, scaled features) at its changed-world fitness, inserted in library order under the maps'
+    own elite rule, so two genomes that now share a cell compete as any two inserts would. (``adapt`` sets
+    the birth of every entry to the deployment's iteration, as selection does for the genomes it loads.)"""
+    m = LocalMaps.empty(1, template.n_weights, template.n_bins, template.rule)
+    for k in range(len(genomes)):
+        insert_single(m, 0, float(fitness[k]), (float(position[k, 0]), float(position[k, 1])), genomes[k],
+                      float(sigma[k]), int(robot[k]), int(birth))
+    return m
+
+
+def _fill_rows(maps: LocalMaps, row: LocalMaps) -> None:
+    """Every row of ``maps`` becomes a copy of the one-row map ``row``, in place."""
+    for dst, src in zip(maps.arrays(), row.arrays(), strict=True):
+        dst[...] = src[0]
+
+
+def _library_entries(record: RunRecord) -> tuple[np.ndarray, np.ndarray]:
+    """(sigma, robot) of each library genome, in the order of edqd.robustness.library: the step size that
+    travels with it and the robot that ran it (swarm-map entries for EDQD, the expressing robots for mEDEA)."""
+    if record.treatment.startswith("EDQD"):
+        cells = np.flatnonzero(record.swarm_map_fitness.reshape(-1) != EMPTY)
+        return record.swarm_map_sigma.reshape(-1)[cells], record.swarm_map_robot.reshape(-1)[cells]
+    robots = np.flatnonzero(record.active)
+    return record.sigma[robots], robots
 
 
 # --------------------------------------------------------------------------------------------- adaptation
 def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, change: Change, generations: int,
-          deploy: np.ndarray | None = None) -> pd.DataFrame:
+          deploy: np.ndarray | None = None, deploy_maps: str = "keep",
+          deployed_map: LocalMaps | None = None) -> pd.DataFrame:
     """Evolution for ``generations`` lifetimes after ``change``; with ``deploy``, every robot starts from it.
 
     As edqd.robustness.adapt (the same rows, ADAPTATION_COLUMNS, for a vanish without deploy). ``deploy`` is
     one genome: after the first selection in the changed world every robot runs it (and is active), so the
     first lifetime after the change is the library's best genome's, then evolution goes on from there.
+    At that moment every LocalMap and MemoryMap is left as it is (``deploy_maps="keep"``), emptied
+    (``"clear"``) or made a copy of ``deployed_map`` (``"library"``, required then: ``library_map``), so that
+    the next selections do not pick old-world elites by their stale fitness.
     """
     generations = _check_generations(generations)
+    deploy_maps = check_deploy_maps(deploy_maps)
+    if deploy is not None and deploy_maps == "library" and deployed_map is None:
+        raise ValueError("deploy_maps='library' needs deployed_map (battery.library_map)")
     run_dir = Path(run_dir)
     r = Run(config, treatment, seed)
     load_state(r, run_dir / FINAL_STATE_FILE)
@@ -65,8 +116,8 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
     _check_replay(r.history[-1], run_dir / HISTORY_FILE, g_last)
     what = change.apply(r.swarm)
     log.info("%s seed %d: after generation %d, %s%s; %d generations of evolution follow", r.treatment.name, r.seed,
-             g_last, what, " and every robot runs the library's best genome" if deploy is not None else "",
-             generations)
+             g_last, what, f" and every robot runs the library's best genome (maps: {deploy_maps})"
+             if deploy is not None else "", generations)
     hook: Callable[[Run], None] | None = None
     if deploy is not None:
         genome = np.asarray(deploy, np.float64).reshape(-1)
@@ -75,6 +126,13 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
             st = run.swarm.state
             st.genome[:] = genome
             st.active[:] = True
+            ev = run.evolution
+            if deploy_maps != "keep":
+                row = deployed_map if deploy_maps == "library" else LocalMaps.empty(
+                    1, ev.maps.n_weights, ev.maps.n_bins, ev.maps.rule)
+                for m in (ev.maps, ev.memory):
+                    _fill_rows(m, row)
+                    m.birth[m.fitness != EMPTY] = run.swarm.iteration
 
     t0 = time.perf_counter()
     r.swarm.step(r.begin_generation(hook))
@@ -94,13 +152,14 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
 
 # --------------------------------------------------------------------------------------------- the library
 def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.ndarray, change: Change) -> np.ndarray:
-    """Fitness and tokens per group of each genome over one lifetime in the changed world, (L, 3).
+    """Fitness, tokens per group and behaviour (p0, p1) of each genome over one lifetime in the changed world,
+    (L, 5); the behaviour places the genome in the changed world's map (the library deployed, ``library_map``).
 
     As edqd.robustness.evaluate_library: batches of ``n_robots`` genomes on a fresh arena each, changed
     before its first iteration (relocate: every token is placed in the ring); the padding is dropped.
     """
     n, L = config.sim.n_robots, len(genomes)
-    out = np.zeros((L, 3))
+    out = np.zeros((L, 5))
     for b, lo in enumerate(range(0, L, n)):
         idx = np.arange(lo, lo + n) % L
         r = Run(config, treatment, change.batch_seed(seed, b))
@@ -110,44 +169,54 @@ def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.n
         beh = r.end_lifetime()
         k = min(n, L - lo)
         out[lo:lo + k, 0] = beh.fitness[:k]
-        out[lo:lo + k, 1:] = beh.tokens[:k]
+        out[lo:lo + k, 1:3] = beh.tokens[:k]
+        out[lo:lo + k, 3:] = beh.position[:k]
     return out
 
 
 def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | str,
-                 change: Change) -> tuple[np.ndarray, pd.DataFrame]:
-    """(genomes, LIBRARY_COLUMNS rows): the run's library, each genome evaluated in the changed world."""
-    genomes, meta = library(read_run(Path(run_dir) / RUN_FILE))
+                 change: Change) -> tuple[np.ndarray, pd.DataFrame, LocalMaps]:
+    """(genomes, LIBRARY_COLUMNS rows, the library map): the run's library, each genome evaluated in the changed
+    world, and the map of those evaluations (``library_map``: what the maps hold when it is deployed)."""
+    record = read_run(Path(run_dir) / RUN_FILE)
+    genomes, meta = library(record)
     res = evaluate_library(config, treatment, seed, genomes, change)
     meta.insert(0, "genome", np.arange(len(meta)))
     meta["fitness"] = res[:, 0]
     meta["tokens_group0"] = res[:, 1].astype(np.int64)
     meta["tokens_group1"] = res[:, 2].astype(np.int64)
-    return genomes, meta[list(LIBRARY_COLUMNS)]
+    sigma, robot = _library_entries(record)
+    template = LocalMaps.empty(1, config.sim.n_weights, config.evo.n_bins, config.evo.elite_rule)
+    lib_map = library_map(template, genomes, res[:, 3:], res[:, 0], sigma, robot)
+    return genomes, meta[list(LIBRARY_COLUMNS)], lib_map
 
 
 # --------------------------------------------------------------------------------------------- the job
 def battery_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, out: Path | str, change: Change,
-                generations: int, deploy: bool = True) -> list[Path]:
-    """One run's experiment for one change: library.csv, adaptation.csv, deployed.csv (with ``deploy``) and,
-    last, experiment.json, each written atomically under ``out``. Returns their paths."""
+                generations: int, deploy: bool = True, deploy_maps: str = DEPLOY_MAPS[0]) -> list[Path]:
+    """One run's experiment for one change: library.csv, adaptation.csv, deployed.csv (with ``deploy``, the
+    maps at deployment as ``deploy_maps`` says) and, last, experiment.json, each written atomically under
+    ``out``. Returns their paths."""
     generations = _check_generations(generations)
+    deploy_maps = check_deploy_maps(deploy_maps)
     change.check(config.sim.token_counts)
     out = Path(out)
     t0 = time.perf_counter()
-    genomes, lib = library_rows(config, treatment, seed, run_dir, change)
+    genomes, lib, lib_map = library_rows(config, treatment, seed, run_dir, change)
     best = int(np.argmax(lib["fitness"].to_numpy())) if len(lib) else None
     log.info("library of %d genomes evaluated in %.1fs: best fitness %.1f (genome %s), median %.1f", len(lib),
              time.perf_counter() - t0, lib["fitness"].max(), best, lib["fitness"].median())
     tables = {LIBRARY_FILE: lib, ADAPTATION_FILE: adapt(config, treatment, seed, run_dir, change, generations)}
     if deploy and best is not None:
-        tables[DEPLOYED_FILE] = adapt(config, treatment, seed, run_dir, change, generations, genomes[best])
+        tables[DEPLOYED_FILE] = adapt(config, treatment, seed, run_dir, change, generations, genomes[best],
+                                      deploy_maps, lib_map)
     paths = []
     for name, table in tables.items():
         atomic_write_bytes(out / name, table.to_csv(index=False, float_format="%.6g").encode())
         paths.append(out / name)
     meta = {"treatment": treatment, "seed": int(seed), "change": change.name, **change.params(),
             "run_dir": str(run_dir), "generations": generations, "deployed": DEPLOYED_FILE in tables,
+            "deploy_maps": deploy_maps if DEPLOYED_FILE in tables else None,
             "deployed_genome": best, "deployed_cell": None if best is None else int(lib["cell"].iloc[best])}
     atomic_write_bytes(out / EXPERIMENT_FILE, (json.dumps(meta, indent=1) + "\n").encode())
     paths.append(out / EXPERIMENT_FILE)
@@ -156,5 +225,5 @@ def battery_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
 
 
 __all__ = ["Change", "KINDS", "COLOURED", "battery_changes", "change_named", "adapt", "evaluate_library",
-           "library_rows", "battery_run", "ADAPTATION_FILE", "DEPLOYED_FILE", "LIBRARY_FILE", "EXPERIMENT_FILE",
-           "DEFAULTS"]
+           "library_rows", "library_map", "check_deploy_maps", "DEPLOY_MAPS", "battery_run", "ADAPTATION_FILE",
+           "DEPLOYED_FILE", "LIBRARY_FILE", "EXPERIMENT_FILE", "DEFAULTS"]

@@ -432,7 +432,8 @@ def cmd_robustness_figures(args: argparse.Namespace) -> int:
 
 
 def _battery_json(args: argparse.Namespace) -> dict:
-    """``--battery-json``: the changes' parameters (poison_value, relocate_min_radius, scarcity_counts)."""
+    """``--battery-json``: the changes' parameters (poison_value, relocate_min_radius, scarcity_counts) and what
+    the maps hold when the library is deployed (deploy_maps)."""
     if not args.battery_json:
         return {}
     s = _config_json(argparse.Namespace(config_json=args.battery_json))
@@ -442,11 +443,12 @@ def _battery_json(args: argparse.Namespace) -> dict:
 
 
 def cmd_battery(args: argparse.Namespace) -> int:
-    from edqd.battery import battery_run
+    from edqd.battery import DEPLOY_MAPS, battery_run, check_deploy_maps
     from edqd.changes import change_named
     from edqd.config import RunConfig
 
     params = _battery_json(args)
+    deploy_maps = check_deploy_maps(params.get("deploy_maps", DEPLOY_MAPS[0]))
     changes = [change_named(name, params) for name in args.change]
     if len(args.out) != len(changes):
         raise ConfigFileError(f"--out: got {len(args.out)} directories, allowed: one per --change ({len(changes)})")
@@ -455,7 +457,7 @@ def cmd_battery(args: argparse.Namespace) -> int:
         change.check(cfg.sim.token_counts)
     for change, out in zip(changes, args.out, strict=True):
         battery_run(cfg, args.treatment, args.seed, args.run_dir, out, change, args.generations,
-                    deploy=not args.no_deploy)
+                    deploy=not args.no_deploy, deploy_maps=deploy_maps)
     return 0
 
 
@@ -753,8 +755,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="K: generations of evolution after the change")
     p.add_argument("--no-deploy", action="store_true", help="skip the library deployed (no deployed.csv)")
     p.add_argument("--battery-json", default=None,
-                   help='the changes\' parameters, or @FILE: {"poison_value": -1, "relocate_min_radius": 0.7, '
-                        '"scarcity_counts": [30, 30]}')
+                   help='the changes\' parameters and the maps at deployment, or @FILE: {"poison_value": -1, '
+                        '"relocate_min_radius": 0.7, "scarcity_counts": [30, 30], "deploy_maps": "library"}')
     p.add_argument("--out", required=True, nargs="+", type=_OUT_DIR,
                    help="output directory of each change's experiment, in the order of --change")
     p.set_defaults(func=_analysis_step(cmd_battery))

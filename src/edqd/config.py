@@ -38,7 +38,7 @@ CONFIG_KEYS: dict[str, tuple[str, ...] | None] = {
                    "plot_before"),
     "animation": ("treatments", "every", "fps", "dpi"),
     "battery": ("changes", "colours", "poison_value", "relocate_min_radius", "scarcity_counts", "generations",
-                "deploy", "recovery_fraction", "reference_window", "baseline_window", "plot_before"),
+                "deploy", "deploy_maps", "recovery_fraction", "reference_window", "baseline_window", "plot_before"),
     "ablation": ("preset", "paper_reading"),
     "sim": None,
     "evo": None,

@@ -426,6 +426,10 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
     assert _dry(smoke, "--configfile", str(tmp_path / "b.yaml")) == {}
     assert _dry(smoke, "battery", "--configfile", str(tmp_path / "b.yaml")) == {"battery_analyse": 1,
                                                                               "battery_figures": 1, "battery": 1}
+    (tmp_path / "d.yaml").write_text("battery:\n  deploy_maps: keep\n")  # read by the battery's jobs alone
+    assert _dry(smoke, "--configfile", str(tmp_path / "d.yaml")) == {}
+    assert _dry(smoke, "battery", "--configfile", str(tmp_path / "d.yaml")) == {
+        "battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
     counts = dry_runs(smoke, {"battery.py": ("battery.py", ["battery"]),
                               "_battery.py": ("analysis/_battery.py", ["battery"]),
                               "robustness.py": ("robustness.py", ["battery"])})

@@ -191,6 +191,13 @@ properties:
         type: boolean
         default: true
         description: Also run the library deployed (every robot starts from the library's best genome).
+      deploy_maps:
+        enum: [library, clear, keep]
+        default: library
+        description: >-
+          What every LocalMap and MemoryMap holds when the library is deployed: the library as re-evaluated, each
+          genome in its changed-world cell at its changed-world fitness (library), nothing (clear), or the old
+          world's elites at their old fitness (keep). Fixed before the paper-size runs (docs/metrics.md).
       recovery_fraction:
         type: number
         exclusiveMinimum: 0
