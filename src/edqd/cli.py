@@ -499,7 +499,9 @@ def cmd_battery_analyse(args: argparse.Namespace) -> int:
     order = s.get("changes") or None
     stats = battery_stats(metrics, s["treatments"], s["alpha"], order)
     deploy = deploy_tests(metrics, s["treatments"], s["alpha"], order)
-    settings = {**s, "battery_generations": int(metrics["horizon"].max()) if len(metrics) else 0}
+    forms = sorted({m.get("deploy_maps", "keep") for _, _, m, *_ in jobs if m.get("deployed")})  # older: keep
+    settings = {**s, "battery_generations": int(metrics["horizon"].max()) if len(metrics) else 0,
+                "deploy_maps": forms}
     tables = {"metrics": metrics, "curves": curves, "references": refs, "stats": stats, "deploy": deploy,
               "cells": cell_table(metrics, order)}
     for name, path in out.items():

@@ -81,6 +81,11 @@ def test_a_verdict_per_change_by_the_stated_rule_and_a_summary_from_the_numbers(
                                              "battery_generations": 20, "reference_window": 10}, order)
     for s in ("Hypothesis", "Verdict per change, fixed before", "contradicted", "gain of deploying"):
         assert s in page
+    assert "maps" not in page.split("Library deployed")[1].split(". ")[0]  # no experiment.json said: nothing
+    page = B.summary_html(m, stats, deploy, {"recovery_fraction": 0.9, "generations": 400, "seeds": 10,
+                                             "battery_generations": 20, "reference_window": 10,
+                                             "deploy_maps": ["clear", "keep"]}, order)
+    assert "best genome, the maps at deployment differing between runs (clear, keep), then evolution" in page
     assert "relocate" in B.stats_html(stats, 0.05, order)
 
 
@@ -125,7 +130,9 @@ def test_the_battery_through_the_command_end_to_end(tmp_path):
         assert refs[c] == pytest.approx(best, rel=1e-5)  # the best of any run, online or deployed
     assert (m["auc"] <= 1 + 1e-9).all()
     assert m["deployed_auc"].notna().all()
-    assert "The battery" in (out / "summary.html").read_text()
+    summary = (out / "summary.html").read_text()
+    assert "The battery" in summary
+    assert "best genome, every robot's maps holding the library as re-evaluated" in summary  # the default
     figs = [str(out / f"{c}.png") for c in changes] + [str(out / "relocate.pdf")]
     assert main(["battery-figures", "--curves", str(out / "curves.csv"), "--references", str(out / "references.csv"),
                  "--config-json", json.dumps({"treatments": TWO, "dpi": 50}), "--out", *figs]) == 0

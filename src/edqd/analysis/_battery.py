@@ -323,6 +323,23 @@ def summary_paragraph(metrics: pd.DataFrame, stats: pd.DataFrame, deploy: pd.Dat
 
 
 # ----------------------------------------------------------------------------------------------- report
+DEPLOY_MAPS_WORDS = {
+    "library": "every robot's maps holding the library as re-evaluated (each genome in its changed-world cell at "
+               "its changed-world fitness)",
+    "clear": "every robot's maps emptied",
+    "keep": "every robot's maps keeping the old world's elites at their old fitness",
+}
+
+
+def _deploy_maps_words(forms: object) -> str:
+    """What the maps held at deployment (``battery.deploy_maps``, from experiment.json), for the design text."""
+    if not isinstance(forms, list | tuple) or not forms:
+        return ""
+    if len(forms) > 1:
+        return f", the maps at deployment differing between runs ({', '.join(map(str, forms))})"
+    return ", " + DEPLOY_MAPS_WORDS.get(str(forms[0]), f"maps: {forms[0]}")
+
+
 def summary_html(metrics: pd.DataFrame, stats: pd.DataFrame, deploy: pd.DataFrame, settings: Mapping[str, object],
                  changes: Sequence[str] | None = None) -> str:
     """The report's section: hypothesis, design, verdict rule, the generated result, the change x treatment table."""
@@ -341,7 +358,8 @@ def summary_html(metrics: pd.DataFrame, stats: pd.DataFrame, deploy: pd.DataFram
               "generations of evolution from the run's final state. Library reuse: every genome of the final "
               "swarm-map (EDQD) or every expressed genome (mEDEA-fps) for one lifetime in the changed world. "
               "Library deployed: after the first selection in the changed world every robot runs the library's best "
-              f"genome, then evolution goes on for K generations. Reference per change: the best "
+              f"genome{_deploy_maps_words(s.get('deploy_maps'))}, then evolution goes on for K generations. "
+              "Reference per change: the best "
               f"{s['reference_window']}-generation mean fitness of any run of any treatment (online or deployed); "
               f"recovered: the mean fitness reaches {s['recovery_fraction']} of it. Verdict per change, fixed before "
               "the runs: over that change's EDQD vs mEDEA-fps comparisons of the metrics below, significant after "
