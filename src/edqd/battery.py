@@ -30,7 +30,6 @@ from __future__ import annotations
 import json
 import logging
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -41,8 +40,9 @@ from edqd.changes import COLOURED, DEFAULTS, KINDS, Change, battery_changes, cha
 from edqd.config import RunConfig
 from edqd.maps import EMPTY, LocalMaps, insert_single
 from edqd.record import RUN_FILE, RunRecord, read_run
-from edqd.robustness import ADAPTATION_COLUMNS, LIBRARY_COLUMNS, _check_generations, _check_replay, library
-from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, Run, load_state
+from edqd.robustness import LIBRARY_COLUMNS, _check_generations, adapt_after, library
+from edqd.run import Run
+from edqd.sim import Swarm
 
 log = logging.getLogger("edqd.battery")
 
@@ -103,51 +103,29 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
     (``"clear"``) or made a copy of ``deployed_map`` (``"library"``, required then: ``library_map``), so that
     the next selections do not pick old-world elites by their stale fitness.
     """
-    generations = _check_generations(generations)
     deploy_maps = check_deploy_maps(deploy_maps)
-    if deploy is not None and deploy_maps == "library" and deployed_map is None:
+    if deploy is None:
+        return adapt_after(config, treatment, seed, run_dir, change.apply, generations, logger=log)
+    if deploy_maps == "library" and deployed_map is None:
         raise ValueError("deploy_maps='library' needs deployed_map (battery.library_map)")
-    run_dir = Path(run_dir)
-    r = Run(config, treatment, seed)
-    load_state(r, run_dir / FINAL_STATE_FILE)
-    g_last = r.generation
-    r.step_generation()
-    r.end_lifetime()
-    _check_replay(r.history[-1], run_dir / HISTORY_FILE, g_last)
-    what = change.apply(r.swarm)
-    log.info("%s seed %d: after generation %d, %s%s; %d generations of evolution follow", r.treatment.name, r.seed,
-             g_last, what, f" and every robot runs the library's best genome (maps: {deploy_maps})"
-             if deploy is not None else "", generations)
-    hook: Callable[[Run], None] | None = None
-    if deploy is not None:
-        genome = np.asarray(deploy, np.float64).reshape(-1)
+    genome = np.asarray(deploy, np.float64).reshape(-1)
 
-        def hook(run: Run) -> None:
-            st = run.swarm.state
-            st.genome[:] = genome
-            st.active[:] = True
-            ev = run.evolution
-            if deploy_maps != "keep":
-                row = deployed_map if deploy_maps == "library" else LocalMaps.empty(
-                    1, ev.maps.n_weights, ev.maps.n_bins, ev.maps.rule)
-                for m in (ev.maps, ev.memory):
-                    _fill_rows(m, row)
-                    m.birth[m.fitness != EMPTY] = run.swarm.iteration
+    def deployed(swarm: Swarm) -> str:
+        return f"{change.apply(swarm)} and every robot runs the library's best genome (maps: {deploy_maps})"
 
-    t0 = time.perf_counter()
-    r.swarm.step(r.begin_generation(hook))
-    for k in range(1, generations):
-        r.step_generation()
-        if k % max(1, generations // 10) == 0:
-            h = r.history[-1]
-            log.info("adaptation %d/%d: generation %d mean fitness %.2f, active %d, n_occ %d; elapsed %.1fs", k,
-                     generations, h["generation"], h["mean_fitness"], h["active"], h["n_occ"],
-                     time.perf_counter() - t0)
-    r.finish()
-    rows = pd.DataFrame(r.history[g_last + 1:], columns=list(HISTORY_COLUMNS))
-    rows.insert(1, "since_change", np.arange(len(rows)))
-    assert len(rows) == generations
-    return rows[list(ADAPTATION_COLUMNS)]
+    def hook(run: Run) -> None:
+        st = run.swarm.state
+        st.genome[:] = genome
+        st.active[:] = True
+        ev = run.evolution
+        if deploy_maps != "keep":
+            row = deployed_map if deploy_maps == "library" else LocalMaps.empty(
+                1, ev.maps.n_weights, ev.maps.n_bins, ev.maps.rule)
+            for m in (ev.maps, ev.memory):
+                _fill_rows(m, row)
+                m.birth[m.fitness != EMPTY] = run.swarm.iteration
+
+    return adapt_after(config, treatment, seed, run_dir, deployed, generations, hook, logger=log)
 
 
 # --------------------------------------------------------------------------------------------- the library

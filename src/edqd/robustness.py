@@ -22,6 +22,7 @@ import json
 import logging
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,7 @@ from edqd.config import RunConfig
 from edqd.maps import EMPTY
 from edqd.record import RUN_FILE, RunRecord, read_run
 from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, Run, load_state
+from edqd.sim import Swarm
 
 log = logging.getLogger("edqd.robustness")
 
@@ -75,7 +77,27 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, gro
         ReplayError: the final state does not replay the run's last generation.
         RunFileError / FileNotFoundError: a missing or unreadable final_state.pkl or history.csv.
     """
-    group, generations = check_group(group), _check_generations(generations)
+    group = check_group(group)
+
+    def vanish(swarm: Swarm) -> str:
+        removed = swarm.remove_token_group(group, move_to_other)
+        return (f"{removed} {GROUP_NAMES[group]} tokens vanish"
+                + (" (their count respawns as the other colour)" if move_to_other else ""))
+
+    return adapt_after(config, treatment, seed, run_dir, vanish, generations)
+
+
+def adapt_after(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, change: Callable[[Swarm], str],
+                generations: int, after_selection: Callable[[Run], None] | None = None,
+                logger: logging.Logger = log) -> pd.DataFrame:
+    """The run's final generation replayed (checked against its history), ``change(swarm)`` applied at the
+    boundary after it (it returns what happened, for the log), then ``generations`` lifetimes of evolution;
+    ``after_selection`` runs once, after the first selection in the changed world (the battery's deployment).
+
+    One implementation for the robustness experiment and the battery (edqd.battery.adapt), so that a vanish
+    there is this experiment's, byte for byte. Returns the ADAPTATION_COLUMNS rows; raises as ``adapt``.
+    """
+    generations = _check_generations(generations)
     run_dir = Path(run_dir)
     r = Run(config, treatment, seed)
     load_state(r, run_dir / FINAL_STATE_FILE)
@@ -83,19 +105,18 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, gro
     r.step_generation()
     r.end_lifetime()
     _check_replay(r.history[-1], run_dir / HISTORY_FILE, g_last)
-    removed = r.swarm.remove_token_group(group, move_to_other)
-    log.info("%s seed %d: after generation %d, %d %s tokens vanish%s; %d generations of evolution follow",
-             r.treatment.name, r.seed, g_last, removed, GROUP_NAMES[group],
-             " (their count moves to the other colour)" if move_to_other else "", generations)
+    what = change(r.swarm)
+    logger.info("%s seed %d: after generation %d, %s; %d generations of evolution follow", r.treatment.name, r.seed,
+                g_last, what, generations)
     t0 = time.perf_counter()
-    r.swarm.step(r.begin_generation())
+    r.swarm.step(r.begin_generation(after_selection))
     for k in range(1, generations):
         r.step_generation()
         if k % max(1, generations // 10) == 0:
             h = r.history[-1]
-            log.info("adaptation %d/%d: generation %d mean fitness %.2f, active %d, n_occ %d; elapsed %.1fs", k,
-                     generations, h["generation"], h["mean_fitness"], h["active"], h["n_occ"],
-                     time.perf_counter() - t0)
+            logger.info("adaptation %d/%d: generation %d mean fitness %.2f, active %d, n_occ %d; elapsed %.1fs", k,
+                        generations, h["generation"], h["mean_fitness"], h["active"], h["n_occ"],
+                        time.perf_counter() - t0)
     r.finish()
     rows = pd.DataFrame(r.history[g_last + 1:], columns=list(HISTORY_COLUMNS))
     rows.insert(1, "since_change", np.arange(len(rows)))
@@ -203,6 +224,6 @@ def robustness_run(config: RunConfig, treatment: str, seed: int, run_dir: Path |
     return paths
 
 
-__all__ = ["adapt", "library", "evaluate_library", "library_rows", "robustness_run", "check_group", "ReplayError",
-           "GROUP_NAMES", "ADAPTATION_COLUMNS", "LIBRARY_COLUMNS", "ADAPTATION_FILE", "LIBRARY_FILE",
+__all__ = ["adapt", "adapt_after", "library", "evaluate_library", "library_rows", "robustness_run", "check_group",
+           "ReplayError", "GROUP_NAMES", "ADAPTATION_COLUMNS", "LIBRARY_COLUMNS", "ADAPTATION_FILE", "LIBRARY_FILE",
            "EXPERIMENT_FILE"]
