@@ -389,6 +389,21 @@ def _robustness_settings(args: argparse.Namespace) -> dict:
     return s
 
 
+def _read_experiments(dirs: list[Path], command: str) -> list[tuple[dict, Path]]:
+    """(experiment.json's content, its directory) of each directory that `edqd {command}` wrote (robustness,
+    battery): one reading for both analyses, so that a missing or broken file is refused alike."""
+    out = []
+    for d in dirs:
+        try:
+            meta = json.loads((d / "experiment.json").read_text())
+        except FileNotFoundError:
+            raise RunFileError(f"{d / 'experiment.json'}: missing (run `edqd {command}` first)") from None
+        except json.JSONDecodeError as e:
+            raise RunFileError(f"{d / 'experiment.json'}: unreadable ({e})") from e
+        out.append((meta, d))
+    return out
+
+
 def cmd_robustness_analyse(args: argparse.Namespace) -> int:
     from edqd._io import atomic_write_bytes
     from edqd.analysis._robustness_results import METRICS, collect, metric_html, robustness_stats, summary_html
@@ -396,15 +411,8 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
     s = _robustness_settings(args)
     out = _out_names(args.out, {"metrics": (".csv",), "curves": (".csv",), "stats": (".csv",),
                                 "summary": (".html",), **{m: (".html",) for m in METRICS}})
-    jobs = []
-    for d in args.experiments:
-        try:
-            meta = json.loads((d / "experiment.json").read_text())
-        except FileNotFoundError:
-            raise RunFileError(f"{d / 'experiment.json'}: missing (run `edqd robustness` first)") from None
-        except json.JSONDecodeError as e:
-            raise RunFileError(f"{d / 'experiment.json'}: unreadable ({e})") from e
-        jobs.append((meta["treatment"], meta["seed"], meta["change"], Path(meta["run_dir"]), d))
+    jobs = [(meta["treatment"], meta["seed"], meta["change"], Path(meta["run_dir"]), d)
+            for meta, d in _read_experiments(args.experiments, "robustness")]
     metrics, curves = collect(jobs, s["recovery_fraction"], s["baseline_window"], s["plot_before"])
     stats = robustness_stats(metrics, s["treatments"], s["alpha"])
     settings = {**s, "robustness_generations": int(metrics["horizon"].max()) if len(metrics) else 0,
@@ -485,15 +493,8 @@ def cmd_battery_analyse(args: argparse.Namespace) -> int:
     s = _battery_settings(args)
     out = _out_names(args.out, {k: (".csv",) for k in ("metrics", "curves", "references", "stats", "deploy",
                                                         "cells")} | {"summary": (".html",), "tests": (".html",)})
-    jobs = []
-    for d in args.experiments:
-        try:
-            meta = json.loads((d / "experiment.json").read_text())
-        except FileNotFoundError:
-            raise RunFileError(f"{d / 'experiment.json'}: missing (run `edqd battery` first)") from None
-        except json.JSONDecodeError as e:
-            raise RunFileError(f"{d / 'experiment.json'}: unreadable ({e})") from e
-        jobs.append((meta["treatment"], meta["seed"], meta, Path(meta["run_dir"]), d))
+    jobs = [(meta["treatment"], meta["seed"], meta, Path(meta["run_dir"]), d)
+            for meta, d in _read_experiments(args.experiments, "battery")]
     metrics, curves, refs = collect(jobs, s["recovery_fraction"], s["reference_window"], s["baseline_window"],
                                     s["plot_before"])
     order = s.get("changes") or None
@@ -615,6 +616,17 @@ _OUT_DIR = _out(check_out_dir, "a writable directory")
 _OUT_FILE = _out(check_out_file, "a writable file")
 
 
+def _add_final_state_args(p: argparse.ArgumentParser) -> None:
+    """The arguments of a job that goes on from a finished run's final state in a changed world (`edqd
+    robustness`, `edqd battery`): the run's config, which run, where it is, and K."""
+    _add_config_args(p)
+    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
+    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
+    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    p.add_argument("--generations", required=True, type=_int_at_least(1),
+                   help="K: generations of evolution after the change")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
@@ -718,13 +730,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_progress)
 
     p = sub.add_parser("robustness", help="a run's final swarm in a world where one token colour vanished")
-    _add_config_args(p)
-    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
-    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
-    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    _add_final_state_args(p)
     p.add_argument("--vanish", required=True, help="the colour that vanishes: green (group 0) or red (group 1)")
-    p.add_argument("--generations", required=True, type=_int_at_least(1),
-                   help="K: generations of evolution after the change")
     p.add_argument("--move-to-other", action="store_true", help="the vanished count moves to the other colour")
     p.add_argument("--out", required=True, type=_OUT_DIR, help="output directory of the experiment")
     p.set_defaults(func=_analysis_step(cmd_robustness))
@@ -746,15 +753,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_analysis_step(cmd_robustness_figures))
 
     p = sub.add_parser("battery", help="a run's final swarm after one named change of the battery (issue 12)")
-    _add_config_args(p)
-    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
-    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
-    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    _add_final_state_args(p)
     p.add_argument("--change", required=True, nargs="+",
                    help="one or more of vanish-{green,red}, vanish_replace-{green,red}, poison-{green,red}, "
                         "relocate, scarcity (one after the other, each from the run's final state)")
-    p.add_argument("--generations", required=True, type=_int_at_least(1),
-                   help="K: generations of evolution after the change")
     p.add_argument("--no-deploy", action="store_true", help="skip the library deployed (no deployed.csv)")
     p.add_argument("--battery-json", default=None,
                    help='the changes\' parameters and the maps at deployment, or @FILE: {"poison_value": -1, '

@@ -33,7 +33,7 @@ import pandas as pd
 from edqd.analysis._aggregate import _sort_runs
 from edqd.analysis._names import is_edqd
 from edqd.analysis._robustness_results import baseline_comparisons as _robustness_comparisons
-from edqd.analysis._robustness_results import baseline_fitness, recovery_generations, stats_per_change
+from edqd.analysis._robustness_results import baseline_fitness, recovery_generations, stats_per_change, verdict
 
 log = logging.getLogger("edqd.analysis")
 
@@ -235,22 +235,9 @@ def baseline_comparisons(stats: pd.DataFrame, baseline: str = "mEDEA-fps") -> pd
     return _robustness_comparisons(stats, baseline, metrics=METRICS, significant="significant_holm", p="p_holm")
 
 
-def verdict(comparisons: pd.DataFrame) -> str:
-    """One change's verdict by the rule of docs/metrics.md ("The battery"), fixed before any run.
-
-    Over that change's EDQD vs mEDEA-fps comparisons, significant after Holm: supported if some favours EDQD
-    and none favours mEDEA-fps; contradicted for the reverse; mixed if both occur; not supported if none does.
-    """
-    n_edqd = int((comparisons["favours"] == "EDQD").sum())
-    n_base = int((comparisons["favours"] == "mEDEA-fps").sum())
-    if n_edqd and not n_base:
-        return "supported"
-    if n_base and not n_edqd:
-        return "contradicted"
-    return "mixed" if n_edqd else "not supported"
-
-
 def verdicts(stats: pd.DataFrame, changes: Sequence[str]) -> dict[str, str]:
+    """Each change's verdict by the rule of docs/metrics.md ("The battery"), fixed before any run: the
+    robustness experiment's rule (``verdict``), over that change's EDQD vs mEDEA-fps comparisons."""
     comp = baseline_comparisons(stats)
     return {c: verdict(comp.loc[comp["change"] == c]) for c in changes}
 
