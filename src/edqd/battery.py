@@ -99,9 +99,10 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
     As edqd.robustness.adapt (the same rows, ADAPTATION_COLUMNS, for a vanish without deploy). ``deploy`` is
     one genome: after the first selection in the changed world every robot runs it (and is active), so the
     first lifetime after the change is the library's best genome's, then evolution goes on from there.
-    At that moment every LocalMap and MemoryMap is left as it is (``deploy_maps="keep"``), emptied
-    (``"clear"``) or made a copy of ``deployed_map`` (``"library"``, required then: ``library_map``), so that
-    the next selections do not pick old-world elites by their stale fitness.
+    At that moment every LocalMap and MemoryMap is left as it is (``deploy_maps="keep"``, the default here since
+    it needs nothing more), emptied (``"clear"``) or made a copy of ``deployed_map`` (``"library"``, required
+    then: ``library_map``); the last two keep the next selections from drawing old-world elites by their stale
+    fitness. ``battery_run`` defaults to ``"library"`` (docs/metrics.md).
     """
     deploy_maps = check_deploy_maps(deploy_maps)
     if deploy is None:
