@@ -389,6 +389,21 @@ def _robustness_settings(args: argparse.Namespace) -> dict:
     return s
 
 
+def _read_experiments(dirs: list[Path], command: str) -> list[tuple[dict, Path]]:
+    """(experiment.json's content, its directory) of each directory that `edqd {command}` wrote (robustness,
+    battery): one reading for both analyses, so that a missing or broken file is refused alike."""
+    out = []
+    for d in dirs:
+        try:
+            meta = json.loads((d / "experiment.json").read_text())
+        except FileNotFoundError:
+            raise RunFileError(f"{d / 'experiment.json'}: missing (run `edqd {command}` first)") from None
+        except json.JSONDecodeError as e:
+            raise RunFileError(f"{d / 'experiment.json'}: unreadable ({e})") from e
+        out.append((meta, d))
+    return out
+
+
 def cmd_robustness_analyse(args: argparse.Namespace) -> int:
     from edqd._io import atomic_write_bytes
     from edqd.analysis._robustness_results import METRICS, collect, metric_html, robustness_stats, summary_html
@@ -396,15 +411,8 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
     s = _robustness_settings(args)
     out = _out_names(args.out, {"metrics": (".csv",), "curves": (".csv",), "stats": (".csv",),
                                 "summary": (".html",), **{m: (".html",) for m in METRICS}})
-    jobs = []
-    for d in args.experiments:
-        try:
-            meta = json.loads((d / "experiment.json").read_text())
-        except FileNotFoundError:
-            raise RunFileError(f"{d / 'experiment.json'}: missing (run `edqd robustness` first)") from None
-        except json.JSONDecodeError as e:
-            raise RunFileError(f"{d / 'experiment.json'}: unreadable ({e})") from e
-        jobs.append((meta["treatment"], meta["seed"], meta["change"], Path(meta["run_dir"]), d))
+    jobs = [(meta["treatment"], meta["seed"], meta["change"], Path(meta["run_dir"]), d)
+            for meta, d in _read_experiments(args.experiments, "robustness")]
     metrics, curves = collect(jobs, s["recovery_fraction"], s["baseline_window"], s["plot_before"])
     stats = robustness_stats(metrics, s["treatments"], s["alpha"])
     settings = {**s, "robustness_generations": int(metrics["horizon"].max()) if len(metrics) else 0,
@@ -432,7 +440,8 @@ def cmd_robustness_figures(args: argparse.Namespace) -> int:
 
 
 def _battery_json(args: argparse.Namespace) -> dict:
-    """``--battery-json``: the changes' parameters (poison_value, relocate_min_radius, scarcity_counts)."""
+    """``--battery-json``: the changes' parameters (poison_value, relocate_min_radius, scarcity_counts) and what
+    the maps hold when the library is deployed (deploy_maps)."""
     if not args.battery_json:
         return {}
     s = _config_json(argparse.Namespace(config_json=args.battery_json))
@@ -442,11 +451,12 @@ def _battery_json(args: argparse.Namespace) -> dict:
 
 
 def cmd_battery(args: argparse.Namespace) -> int:
-    from edqd.battery import battery_run
+    from edqd.battery import DEPLOY_MAPS, battery_run, check_deploy_maps
     from edqd.changes import change_named
     from edqd.config import RunConfig
 
     params = _battery_json(args)
+    deploy_maps = check_deploy_maps(params.get("deploy_maps", DEPLOY_MAPS[0]))
     changes = [change_named(name, params) for name in args.change]
     if len(args.out) != len(changes):
         raise ConfigFileError(f"--out: got {len(args.out)} directories, allowed: one per --change ({len(changes)})")
@@ -455,7 +465,7 @@ def cmd_battery(args: argparse.Namespace) -> int:
         change.check(cfg.sim.token_counts)
     for change, out in zip(changes, args.out, strict=True):
         battery_run(cfg, args.treatment, args.seed, args.run_dir, out, change, args.generations,
-                    deploy=not args.no_deploy)
+                    deploy=not args.no_deploy, deploy_maps=deploy_maps)
     return 0
 
 
@@ -483,21 +493,16 @@ def cmd_battery_analyse(args: argparse.Namespace) -> int:
     s = _battery_settings(args)
     out = _out_names(args.out, {k: (".csv",) for k in ("metrics", "curves", "references", "stats", "deploy",
                                                         "cells")} | {"summary": (".html",), "tests": (".html",)})
-    jobs = []
-    for d in args.experiments:
-        try:
-            meta = json.loads((d / "experiment.json").read_text())
-        except FileNotFoundError:
-            raise RunFileError(f"{d / 'experiment.json'}: missing (run `edqd battery` first)") from None
-        except json.JSONDecodeError as e:
-            raise RunFileError(f"{d / 'experiment.json'}: unreadable ({e})") from e
-        jobs.append((meta["treatment"], meta["seed"], meta, Path(meta["run_dir"]), d))
+    jobs = [(meta["treatment"], meta["seed"], meta, Path(meta["run_dir"]), d)
+            for meta, d in _read_experiments(args.experiments, "battery")]
     metrics, curves, refs = collect(jobs, s["recovery_fraction"], s["reference_window"], s["baseline_window"],
                                     s["plot_before"])
     order = s.get("changes") or None
     stats = battery_stats(metrics, s["treatments"], s["alpha"], order)
     deploy = deploy_tests(metrics, s["treatments"], s["alpha"], order)
-    settings = {**s, "battery_generations": int(metrics["horizon"].max()) if len(metrics) else 0}
+    forms = sorted({m.get("deploy_maps", "keep") for _, _, m, *_ in jobs if m.get("deployed")})  # older: keep
+    settings = {**s, "battery_generations": int(metrics["horizon"].max()) if len(metrics) else 0,
+                "deploy_maps": forms}
     tables = {"metrics": metrics, "curves": curves, "references": refs, "stats": stats, "deploy": deploy,
               "cells": cell_table(metrics, order)}
     for name, path in out.items():
@@ -611,6 +616,17 @@ _OUT_DIR = _out(check_out_dir, "a writable directory")
 _OUT_FILE = _out(check_out_file, "a writable file")
 
 
+def _add_final_state_args(p: argparse.ArgumentParser) -> None:
+    """The arguments of a job that goes on from a finished run's final state in a changed world (`edqd
+    robustness`, `edqd battery`): the run's config, which run, where it is, and K."""
+    _add_config_args(p)
+    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
+    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
+    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    p.add_argument("--generations", required=True, type=_int_at_least(1),
+                   help="K: generations of evolution after the change")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
@@ -714,13 +730,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_progress)
 
     p = sub.add_parser("robustness", help="a run's final swarm in a world where one token colour vanished")
-    _add_config_args(p)
-    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
-    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
-    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    _add_final_state_args(p)
     p.add_argument("--vanish", required=True, help="the colour that vanishes: green (group 0) or red (group 1)")
-    p.add_argument("--generations", required=True, type=_int_at_least(1),
-                   help="K: generations of evolution after the change")
     p.add_argument("--move-to-other", action="store_true", help="the vanished count moves to the other colour")
     p.add_argument("--out", required=True, type=_OUT_DIR, help="output directory of the experiment")
     p.set_defaults(func=_analysis_step(cmd_robustness))
@@ -742,19 +753,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_analysis_step(cmd_robustness_figures))
 
     p = sub.add_parser("battery", help="a run's final swarm after one named change of the battery (issue 12)")
-    _add_config_args(p)
-    p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
-    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
-    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    _add_final_state_args(p)
     p.add_argument("--change", required=True, nargs="+",
                    help="one or more of vanish-{green,red}, vanish_replace-{green,red}, poison-{green,red}, "
                         "relocate, scarcity (one after the other, each from the run's final state)")
-    p.add_argument("--generations", required=True, type=_int_at_least(1),
-                   help="K: generations of evolution after the change")
     p.add_argument("--no-deploy", action="store_true", help="skip the library deployed (no deployed.csv)")
     p.add_argument("--battery-json", default=None,
-                   help='the changes\' parameters, or @FILE: {"poison_value": -1, "relocate_min_radius": 0.7, '
-                        '"scarcity_counts": [30, 30]}')
+                   help='the changes\' parameters and the maps at deployment, or @FILE: {"poison_value": -1, '
+                        '"relocate_min_radius": 0.7, "scarcity_counts": [30, 30], "deploy_maps": "library"}')
     p.add_argument("--out", required=True, nargs="+", type=_OUT_DIR,
                    help="output directory of each change's experiment, in the order of --change")
     p.set_defaults(func=_analysis_step(cmd_battery))
