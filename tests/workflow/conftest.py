@@ -32,7 +32,8 @@ def smoke(tmp_path_factory) -> Path:
         return Path(os.environ["EDQD_SMOKE_DIR"])
 
     wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
-    r = snakemake(wd, "--cores", "2", "--config", "preset=smoke")  # profiles/default loads by itself
+    # profiles/default loads by itself; the limit is for a hang, not for a loaded machine (2 min when quiet)
+    r = snakemake(wd, "--cores", "2", "--config", "preset=smoke", timeout=1800)
     assert r.returncode == 0, r.stdout[-5000:]
     assert "Using workflow specific profile profiles/default" in r.stdout, r.stdout[:2000]
     if os.environ.get("EDQD_SMOKE_RESULTS_COPY"):

@@ -406,7 +406,7 @@ def test_robustness_settings_rerun_only_the_robustness_steps(smoke, tmp_path):
 def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tmp_path):
     """The target `battery` on the finished smoke run: its outputs; then the default target has nothing to do, a
     battery setting reruns only the battery's steps, and an edit of the battery's code only the steps importing it."""
-    r = snakemake(smoke, "--cores", "2", "battery", "--config", "preset=smoke")
+    r = snakemake(smoke, "--cores", "2", "battery", "--config", "preset=smoke", timeout=1800)
     assert r.returncode == 0, r.stdout[-5000:]
     assert job_counts(r.stdout) == {"battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
     for rel in ("summary.html", "tests.html", "metrics.csv", "references.csv", "deploy.csv", "cells.csv",
