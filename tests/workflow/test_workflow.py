@@ -406,7 +406,7 @@ def test_robustness_settings_rerun_only_the_robustness_steps(smoke, tmp_path):
 def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tmp_path):
     """The target `battery` on the finished smoke run: its outputs; then the default target has nothing to do, a
     battery setting reruns only the battery's steps, and an edit of the battery's code only the steps importing it."""
-    r = snakemake(smoke, "--cores", "2", "battery", "--config", "preset=smoke")
+    r = snakemake(smoke, "--cores", "2", "battery", "--config", "preset=smoke", timeout=1800)
     assert r.returncode == 0, r.stdout[-5000:]
     assert job_counts(r.stdout) == {"battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
     for rel in ("summary.html", "tests.html", "metrics.csv", "references.csv", "deploy.csv", "cells.csv",
@@ -426,6 +426,10 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
     assert _dry(smoke, "--configfile", str(tmp_path / "b.yaml")) == {}
     assert _dry(smoke, "battery", "--configfile", str(tmp_path / "b.yaml")) == {"battery_analyse": 1,
                                                                               "battery_figures": 1, "battery": 1}
+    (tmp_path / "d.yaml").write_text("battery:\n  deploy_maps: keep\n")  # read by the battery's jobs alone
+    assert _dry(smoke, "--configfile", str(tmp_path / "d.yaml")) == {}
+    assert _dry(smoke, "battery", "--configfile", str(tmp_path / "d.yaml")) == {
+        "battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
     counts = dry_runs(smoke, {"battery.py": ("battery.py", ["battery"]),
                               "_battery.py": ("analysis/_battery.py", ["battery"]),
                               "robustness.py": ("robustness.py", ["battery"])})
