@@ -25,7 +25,7 @@ Insert and merge under the rule (``_elites``; authors-code §11-12):
     merge                      one map row into another
     swarm_map                  the merge of all LocalMaps, in robot order: the one swarm-map
     swarm_map_fitness          its fitness alone (the history's, every generation)
-    tiebreak, insert_entry, merge_row   the Numba kernels, for evolution's boundary kernel
+    tiebreak, insert_entry, merge_row   the Numba kernels, for evolution's selection kernels
 
 Scores (``_scores``):
     map_metrics                filled cells, coverage and QD-score of one map (history and analysis alike)
