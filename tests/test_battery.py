@@ -213,7 +213,7 @@ def test_deployed_with_library_maps_no_cell_keeps_a_fitness_from_before_the_chan
 
     cfg = tiny()
     change = change_named("poison-green", SETTINGS)
-    genomes, lib, lib_map, (old_maps, old_memory, it, maps, memory) = _maps_after_deployment(
+    genomes, lib, lib_map, (old_maps, _old_memory, it, maps, memory) = _maps_after_deployment(
         monkeypatch, cfg, "EDQD-M2", runs["EDQD-M2"], change, "library")
     assert memory.n_robots == maps.n_robots == SIM.n_robots  # EDQD-M2: a MemoryMap per robot
     for m in (maps, memory):

@@ -132,7 +132,7 @@ def test_the_battery_is_resolved_apart_with_its_preset_and_its_changes():
                                              "vanish_replace-red", "poison-green", "poison-red", "relocate",
                                              "scarcity"]
     assert wf.battery_job_settings(r.battery) == {"poison_value": -1.0, "relocate_min_radius": 0.7,
-                                                  "scarcity_counts": [5, 5]}
+                                                  "scarcity_counts": [5, 5], "deploy_maps": "library"}
     a = wf.battery_analysis_settings(r.config, r.battery)
     assert a["changes"][-1] == "scarcity"
     assert (a["reference_window"], a["generations"], a["seeds"]) == (2, 8, 2)

@@ -63,10 +63,13 @@ def check_deploy_maps(value: object) -> str:
 
 def library_map(template: LocalMaps, genomes: np.ndarray, position: np.ndarray, fitness: np.ndarray,
                 sigma: np.ndarray, robot: np.ndarray, birth: int = -1) -> LocalMaps:
-    """One map of the library as re-evaluated: each genome in the cell of its changed-world behaviour
-    (``position``, scaled features) at its changed-world fitness, inserted in library order under the maps'
-    own elite rule, so two genomes that now share a cell compete as any two inserts would. (``adapt`` sets
-    the birth of every entry to the deployment's iteration, as selection does for the genomes it loads.)"""
+    """One map of the library as re-evaluated in the changed world.
+
+    Each genome goes into the cell of its changed-world behaviour (``position``, scaled features) at its
+    changed-world fitness, inserted in library order under the maps' own elite rule, so two genomes that now
+    share a cell compete as any two inserts would. (``adapt`` sets the birth of every entry to the deployment's
+    iteration, as selection does for the genomes it loads.)
+    """
     m = LocalMaps.empty(1, template.n_weights, template.n_bins, template.rule)
     for k in range(len(genomes)):
         insert_single(m, 0, float(fitness[k]), (float(position[k, 0]), float(position[k, 1])), genomes[k],
@@ -81,8 +84,11 @@ def _fill_rows(maps: LocalMaps, row: LocalMaps) -> None:
 
 
 def _library_entries(record: RunRecord) -> tuple[np.ndarray, np.ndarray]:
-    """(sigma, robot) of each library genome, in the order of edqd.robustness.library: the step size that
-    travels with it and the robot that ran it (swarm-map entries for EDQD, the expressing robots for mEDEA)."""
+    """(sigma, robot) of each library genome, in the order of edqd.robustness.library.
+
+    The step size that travels with it and the robot that ran it (swarm-map entries for EDQD, the expressing
+    robots for mEDEA-fps).
+    """
     if record.treatment.startswith("EDQD"):
         cells = np.flatnonzero(record.swarm_map_fitness.reshape(-1) != EMPTY)
         return record.swarm_map_sigma.reshape(-1)[cells], record.swarm_map_robot.reshape(-1)[cells]
@@ -131,22 +137,24 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
 
 # --------------------------------------------------------------------------------------------- the library
 def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.ndarray, change: Change) -> np.ndarray:
-    """Fitness, tokens per group and behaviour (p0, p1) of each genome over one lifetime in the changed world,
-    (L, 5); the behaviour places the genome in the changed world's map (the library deployed, ``library_map``).
+    """Fitness, tokens per group and behaviour (p0, p1) of each genome over one lifetime in the changed world.
+
+    Returns (L, 5); the behaviour places the genome in the changed world's map (the library deployed,
+    ``library_map``).
 
     As edqd.robustness.evaluate_library: batches of ``n_robots`` genomes on a fresh arena each, changed
     before its first iteration (relocate: every token is placed in the ring); the padding is dropped.
     """
-    n, L = config.sim.n_robots, len(genomes)
-    out = np.zeros((L, 5))
-    for b, lo in enumerate(range(0, L, n)):
-        idx = np.arange(lo, lo + n) % L
+    n, n_lib = config.sim.n_robots, len(genomes)
+    out = np.zeros((n_lib, 5))
+    for b, lo in enumerate(range(0, n_lib, n)):
+        idx = np.arange(lo, lo + n) % n_lib
         r = Run(config, treatment, change.batch_seed(seed, b))
         r.swarm.state.genome[:] = genomes[idx]
         change.apply(r.swarm)
         r.swarm.step(config.lifetime)
         beh = r.end_lifetime()
-        k = min(n, L - lo)
+        k = min(n, n_lib - lo)
         out[lo:lo + k, 0] = beh.fitness[:k]
         out[lo:lo + k, 1:3] = beh.tokens[:k]
         out[lo:lo + k, 3:] = beh.position[:k]
@@ -155,8 +163,10 @@ def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.n
 
 def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | str,
                  change: Change) -> tuple[np.ndarray, pd.DataFrame, LocalMaps]:
-    """(genomes, LIBRARY_COLUMNS rows, the library map): the run's library, each genome evaluated in the changed
-    world, and the map of those evaluations (``library_map``: what the maps hold when it is deployed)."""
+    """(genomes, LIBRARY_COLUMNS rows, the library map): the run's library evaluated in the changed world.
+
+    The map is that of those evaluations (``library_map``: what the maps hold when the library is deployed).
+    """
     record = read_run(Path(run_dir) / RUN_FILE)
     genomes, meta = library(record)
     res = evaluate_library(config, treatment, seed, genomes, change)
@@ -173,9 +183,11 @@ def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | s
 # --------------------------------------------------------------------------------------------- the job
 def battery_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, out: Path | str, change: Change,
                 generations: int, deploy: bool = True, deploy_maps: str = DEPLOY_MAPS[0]) -> list[Path]:
-    """One run's experiment for one change: library.csv, adaptation.csv, deployed.csv (with ``deploy``, the
-    maps at deployment as ``deploy_maps`` says) and, last, experiment.json, each written atomically under
-    ``out``. Returns their paths."""
+    """One run's experiment for one change; returns the paths of the files written.
+
+    library.csv, adaptation.csv, deployed.csv (with ``deploy``, the maps at deployment as ``deploy_maps`` says)
+    and, last, experiment.json, each written atomically under ``out``.
+    """
     generations = _check_generations(generations)
     deploy_maps = check_deploy_maps(deploy_maps)
     change.check(config.sim.token_counts)

@@ -45,6 +45,7 @@ class Change:
     counts: tuple[int, int] = (30, 30)  # ``scarcity``: tokens kept per colour
 
     def __post_init__(self) -> None:
+        """Refuse a change that cannot be made, naming the config field, the value and what is allowed."""
         if self.kind not in KINDS:
             raise ValueError(f"battery.changes: got {self.kind!r}, allowed: {list(KINDS)}")
         if (self.kind in COLOURED) != (self.group in (0, 1)):
@@ -65,6 +66,7 @@ class Change:
 
     @property
     def name(self) -> str:
+        """The change's name in the config and the results' paths, e.g. ``poison-green``, ``relocate``."""
         return self.kind if self.group is None else f"{self.kind}-{GROUP_NAMES[self.group]}"
 
     def params(self) -> dict[str, object]:
@@ -114,8 +116,9 @@ class Change:
         return int(np.random.SeedSequence([k % 2**32 for k in key]).generate_state(1)[0])
 
     def expected_cells(self, n_bins: int) -> np.ndarray | None:
-        """The map's cells (n_bins x n_bins, rows the token ratio of green, columns the distance) whose genomes
-        should suit the changed world, or None (scarcity: no axis is favoured).
+        """The map's cells whose genomes should suit the changed world, or None (scarcity: no axis is favoured).
+
+        A boolean (n_bins, n_bins) mask: rows the token ratio of green, columns the distance.
 
         Colour changes: the half of the ratio axis of the colour that stays good (the middle bin excluded);
         relocate: the far half of the distance axis (the middle bin excluded).

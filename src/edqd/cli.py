@@ -83,6 +83,7 @@ def _add_config_args(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    """`edqd run`: one run of one treatment and seed to run.npz and history.csv, resuming its checkpoint."""
     from edqd.config import RunConfig
     from edqd.run import run
 
@@ -94,6 +95,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
+    """`edqd snapshot`: a PNG of the arena after some iterations with random controllers."""
     from edqd.config import RunConfig
     from edqd.sim import Swarm
     from edqd.viz.arena import snapshot
@@ -108,6 +110,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 
 
 def cmd_animate(args: argparse.Namespace) -> int:
+    """`edqd animate`: a GIF (or MP4) of one lifetime of a run, robots coloured by behaviour cell."""
     from edqd.config import RunConfig
     from edqd.viz.animation import animate_run
 
@@ -191,6 +194,7 @@ def _read_stats(path: Path):
 
 
 def cmd_optimum(args: argparse.Namespace) -> int:
+    """`edqd optimum`: the best fitness per cell over every run of every treatment (precision's reference)."""
     import numpy as np
 
     from edqd._io import save_npz
@@ -210,6 +214,7 @@ def cmd_optimum(args: argparse.Namespace) -> int:
 
 
 def cmd_metrics(args: argparse.Namespace) -> int:
+    """`edqd metrics`: per-run metrics, the n_occ history and the maps of every run."""
     from edqd._io import atomic_write_bytes, load_npz, save_npz
     from edqd.analysis._aggregate import metrics_tables
 
@@ -229,6 +234,7 @@ def cmd_metrics(args: argparse.Namespace) -> int:
 
 
 def cmd_stats(args: argparse.Namespace) -> int:
+    """`edqd stats`: the paper's test chain for every pair of treatments, per metric."""
     from edqd._io import atomic_write_bytes
     from edqd.analysis._aggregate import PAIRWISE, omnibus_stats, pairwise_stats
 
@@ -245,6 +251,7 @@ def cmd_stats(args: argparse.Namespace) -> int:
 
 
 def cmd_tables(args: argparse.Namespace) -> int:
+    """`edqd tables`: the paper's tables (CSV, LaTeX, HTML) and the comparison with the paper's numbers."""
     from edqd.analysis._aggregate import PAIRWISE
     from edqd.analysis._tables import table_name, write_table
 
@@ -270,6 +277,7 @@ def cmd_tables(args: argparse.Namespace) -> int:
 
 
 def cmd_figures(args: argparse.Namespace) -> int:
+    """`edqd figures`: the paper's figures (PNG, PDF), the map geometry read from the runs."""
     from edqd._io import load_npz
     from edqd.analysis._figures import FigureData, figure_name, write_figures
     from edqd.record import map_geometry, read_run
@@ -291,6 +299,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
 
 
 def cmd_config_report(args: argparse.Namespace) -> int:
+    """`edqd config-report`: the resolved config as YAML and HTML, for the report."""
     import yaml
 
     from edqd._io import atomic_write_bytes
@@ -317,6 +326,7 @@ def cmd_config_report(args: argparse.Namespace) -> int:
 
 
 def cmd_ablation_compare(args: argparse.Namespace) -> int:
+    """`edqd ablation-compare`: the paper's conclusions under the authors' code and under its text."""
     from edqd.analysis._ablation import READINGS, ablation_comparison, write_comparison
     from edqd.analysis._aggregate import PAIRWISE
 
@@ -345,6 +355,7 @@ def cmd_ablation_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_progress(args: argparse.Namespace) -> int:
+    """`edqd progress`: where the latest workflow run stands (jobs done, runs going, time left)."""
     import time
 
     from edqd.progress import latest_log, parse_log, report
@@ -364,6 +375,7 @@ def cmd_progress(args: argparse.Namespace) -> int:
 
 
 def cmd_robustness(args: argparse.Namespace) -> int:
+    """`edqd robustness`: a run's final swarm in a world where one token colour vanished."""
     from edqd.config import RunConfig
     from edqd.robustness import check_group, robustness_run
 
@@ -390,8 +402,10 @@ def _robustness_settings(args: argparse.Namespace) -> dict:
 
 
 def _read_experiments(dirs: list[Path], command: str) -> list[tuple[dict, Path]]:
-    """(experiment.json's content, its directory) of each directory that `edqd {command}` wrote (robustness,
-    battery): one reading for both analyses, so that a missing or broken file is refused alike."""
+    """(experiment.json's content, its directory) of each directory that `edqd {command}` wrote.
+
+    One reading for both analyses (robustness, battery), so that a missing or broken file is refused alike.
+    """
     out = []
     for d in dirs:
         try:
@@ -405,6 +419,7 @@ def _read_experiments(dirs: list[Path], command: str) -> list[tuple[dict, Path]]
 
 
 def cmd_robustness_analyse(args: argparse.Namespace) -> int:
+    """`edqd robustness-analyse`: metrics, statistics and summary of the robustness experiment."""
     from edqd._io import atomic_write_bytes
     from edqd.analysis._robustness_results import METRICS, collect, metric_html, robustness_stats, summary_html
 
@@ -430,6 +445,7 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
 
 
 def cmd_robustness_figures(args: argparse.Namespace) -> int:
+    """`edqd robustness-figures`: the robustness experiment's figures (PNG, PDF)."""
     from edqd.analysis._robustness_results import write_figures
 
     s = _robustness_settings(args)
@@ -440,8 +456,10 @@ def cmd_robustness_figures(args: argparse.Namespace) -> int:
 
 
 def _battery_json(args: argparse.Namespace) -> dict:
-    """``--battery-json``: the changes' parameters (poison_value, relocate_min_radius, scarcity_counts) and what
-    the maps hold when the library is deployed (deploy_maps)."""
+    """``--battery-json``: the changes' parameters and what the maps hold when the library is deployed.
+
+    The keys: poison_value, relocate_min_radius, scarcity_counts, deploy_maps.
+    """
     if not args.battery_json:
         return {}
     s = _config_json(argparse.Namespace(config_json=args.battery_json))
@@ -451,6 +469,7 @@ def _battery_json(args: argparse.Namespace) -> dict:
 
 
 def cmd_battery(args: argparse.Namespace) -> int:
+    """`edqd battery`: a run's final swarm after one named change of the battery."""
     from edqd.battery import DEPLOY_MAPS, battery_run, check_deploy_maps
     from edqd.changes import change_named
     from edqd.config import RunConfig
@@ -480,6 +499,7 @@ def _battery_settings(args: argparse.Namespace) -> dict:
 
 
 def cmd_battery_analyse(args: argparse.Namespace) -> int:
+    """`edqd battery-analyse`: metrics, statistics, verdicts and summary of the battery."""
     from edqd._io import atomic_write_bytes
     from edqd.analysis._battery import (
         battery_stats,
@@ -517,6 +537,7 @@ def cmd_battery_analyse(args: argparse.Namespace) -> int:
 
 
 def cmd_battery_figures(args: argparse.Namespace) -> int:
+    """`edqd battery-figures`: one figure per change of the battery (PNG, PDF)."""
     from edqd.analysis._battery import write_figures
 
     s = _battery_settings(args)
@@ -617,8 +638,10 @@ _OUT_FILE = _out(check_out_file, "a writable file")
 
 
 def _add_final_state_args(p: argparse.ArgumentParser) -> None:
-    """The arguments of a job that goes on from a finished run's final state in a changed world (`edqd
-    robustness`, `edqd battery`): the run's config, which run, where it is, and K."""
+    """The arguments of a job that goes on from a finished run's final state in a changed world.
+
+    For `edqd robustness` and `edqd battery`: the run's config, which run, where it is, and K.
+    """
     _add_config_args(p)
     p.add_argument("--treatment", required=True, help="EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps")
     p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
@@ -628,6 +651,7 @@ def _add_final_state_args(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The `edqd` command line: every subcommand with its arguments (the workflow's rules call them)."""
     ap = _Parser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)

@@ -90,9 +90,11 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, gro
 def adapt_after(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, change: Callable[[Swarm], str],
                 generations: int, after_selection: Callable[[Run], None] | None = None,
                 logger: logging.Logger = log) -> pd.DataFrame:
-    """The run's final generation replayed (checked against its history), ``change(swarm)`` applied at the
-    boundary after it (it returns what happened, for the log), then ``generations`` lifetimes of evolution;
-    ``after_selection`` runs once, after the first selection in the changed world (the battery's deployment).
+    """The run's final generation replayed, the world changed, then ``generations`` lifetimes of evolution.
+
+    The replay is checked against the run's history; ``change(swarm)`` is applied at the boundary after it (it
+    returns what happened, for the log); ``after_selection`` runs once, after the first selection in the changed
+    world (the battery's deployment).
 
     One implementation for the robustness experiment and the battery (edqd.battery.adapt), so that a vanish
     there is this experiment's, byte for byte. Returns the ADAPTATION_COLUMNS rows; raises as ``adapt``.
@@ -174,17 +176,17 @@ def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.n
     last batch is filled up with genomes from the start of the library, whose results are dropped.
     """
     group = check_group(group)
-    n, L = config.sim.n_robots, len(genomes)
-    out = np.zeros((L, 3))
-    for b, lo in enumerate(range(0, L, n)):
-        idx = np.arange(lo, lo + n) % L
+    n, n_lib = config.sim.n_robots, len(genomes)
+    out = np.zeros((n_lib, 3))
+    for b, lo in enumerate(range(0, n_lib, n)):
+        idx = np.arange(lo, lo + n) % n_lib
         r = Run(config, treatment, _batch_seed(seed, group, b))
         st = r.swarm.state
         st.genome[:] = genomes[idx]
         r.swarm.remove_token_group(group, move_to_other)
         r.swarm.step(config.lifetime)
         beh = r.end_lifetime()
-        k = min(n, L - lo)
+        k = min(n, n_lib - lo)
         out[lo:lo + k, 0] = beh.fitness[:k]
         out[lo:lo + k, 1:] = beh.tokens[:k]
     return out
@@ -205,8 +207,11 @@ def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | s
 # --------------------------------------------------------------------------------------------- the job
 def robustness_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, out: Path | str,
                    group: int, generations: int, move_to_other: bool = False) -> tuple[Path, Path, Path]:
-    """One run's whole experiment for one change: out/adaptation.csv, out/library.csv and, last,
-    out/experiment.json (what was run, for the analysis), each written atomically."""
+    """One run's whole experiment for one change; returns the paths of the three files.
+
+    out/adaptation.csv, out/library.csv and, last, out/experiment.json (what was run, for the analysis), each
+    written atomically.
+    """
     group, generations = check_group(group), _check_generations(generations)
     out = Path(out)
     t0 = time.perf_counter()

@@ -110,10 +110,12 @@ class Resolved:
 
     @property
     def ablation(self) -> dict[str, Any]:
+        """The ablation's section as given (its own presets, resolved by analysis._ablation)."""
         return self.given["ablation"]
 
     @property
     def treatments(self) -> list[str]:
+        """The treatments to run, in the config's order."""
         return list(self.config["treatments"])
 
 
@@ -210,8 +212,11 @@ def battery_changes(battery: dict[str, Any]) -> list[str]:
 
 
 def check_battery(cfg: dict[str, Any], what: str = "config") -> None:
-    """What the schema cannot say of the battery: scarcity keeps at most the tokens there are, and the ring of
-    relocate leaves room for a token (the checks of sim), so a bad value stops the workflow before any job."""
+    """What the schema cannot say of the battery, checked so that a bad value stops the workflow before any job.
+
+    Scarcity keeps at most the tokens there are, and the ring of relocate leaves room for a token (the checks
+    of sim).
+    """
     b = cfg["battery"]
     try:
         changes = _battery_changes(b)

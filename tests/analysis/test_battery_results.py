@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from edqd.analysis import _battery as B
+from edqd.analysis import _battery as battery_results
 from edqd.cli import main
 
 TWO = ["EDQD-M3", "mEDEA-fps"]
@@ -17,22 +17,22 @@ TWO = ["EDQD-M3", "mEDEA-fps"]
 
 # ------------------------------------------------------------------------------------------------- metrics
 def test_the_reference_is_the_best_window_mean_of_any_curve():
-    assert B.best_window_mean([1.0, 5.0, 3.0, 9.0, 1.0], 2) == 6.0
-    assert B.best_window_mean([1.0, 5.0], 10) == 3.0  # a window longer than the curve: all of it
-    assert B.best_window_mean([np.nan, 4.0], 1) == 4.0  # no active robot counts as 0
-    assert B.reference([np.array([1.0, 2.0, 3.0]), np.array([4.0, 0.0, 0.0])], 2) == 2.5
+    assert battery_results.best_window_mean([1.0, 5.0, 3.0, 9.0, 1.0], 2) == 6.0
+    assert battery_results.best_window_mean([1.0, 5.0], 10) == 3.0  # a window longer than the curve: all of it
+    assert battery_results.best_window_mean([np.nan, 4.0], 1) == 4.0  # no active robot counts as 0
+    assert battery_results.reference([np.array([1.0, 2.0, 3.0]), np.array([4.0, 0.0, 0.0])], 2) == 2.5
 
 
 def test_curve_metrics_against_the_reference():
-    m = B.curve_metrics(np.array([2.0, 6.0, 9.0, 10.0]), ref=10.0, recovery_fraction=0.9, window=2)
+    m = battery_results.curve_metrics(np.array([2.0, 6.0, 9.0, 10.0]), ref=10.0, recovery_fraction=0.9, window=2)
     assert m["fraction_after_change"] == pytest.approx(0.2)
     assert (m["recovery_generations"], m["recovered"]) == (2, True)
     assert m["auc"] == pytest.approx(27 / 40)
     assert m["final_fraction"] == pytest.approx(0.95)
-    never = B.curve_metrics(np.array([1.0, 2.0]), 10.0, 0.9, 10)
+    never = battery_results.curve_metrics(np.array([1.0, 2.0]), 10.0, 0.9, 10)
     assert (never["recovery_generations"], never["recovered"]) == (2, False)  # censored at K
     with pytest.raises(ValueError, match=r"recovery_fraction: got 0.0, allowed: a number in \(0, 1\]"):
-        B.curve_metrics(np.array([1.0]), 1.0, 0.0, 1)
+        battery_results.curve_metrics(np.array([1.0]), 1.0, 0.0, 1)
 
 
 # ------------------------------------------------------------------------------------------------- verdicts
@@ -60,33 +60,33 @@ def test_a_verdict_per_change_by_the_stated_rule_and_a_summary_from_the_numbers(
                    _metrics({"EDQD-M3": low, "mEDEA-fps": high}, "relocate"),
                    _metrics({"EDQD-M3": high, "mEDEA-fps": high}, "scarcity")], ignore_index=True)
     order = ["poison-green", "relocate", "scarcity"]
-    stats = B.battery_stats(m, TWO, 0.05, order)
-    assert set(stats["metric"]) == set(B.METRICS)
+    stats = battery_results.battery_stats(m, TWO, 0.05, order)
+    assert set(stats["metric"]) == set(battery_results.METRICS)
     assert {"p_holm", "significant_holm", "a12", "hedges_g"} <= set(stats.columns)
-    assert B.verdicts(stats, order) == {"poison-green": "supported", "relocate": "contradicted",
+    assert battery_results.verdicts(stats, order) == {"poison-green": "supported", "relocate": "contradicted",
                                         "scarcity": "not supported"}
-    deploy = B.deploy_tests(m, TWO, 0.05, order)
+    deploy = battery_results.deploy_tests(m, TWO, 0.05, order)
     assert len(deploy) == 6
     assert (deploy["median_gain"] > 0).all()
-    cells = B.cell_table(m, order)
+    cells = battery_results.cell_table(m, order)
     assert cells.loc[0, ["change", "treatment", "runs", "winner_expected"]].tolist() == ["poison-green", "EDQD-M3",
                                                                                          10, 5]
-    text = B.summary_paragraph(m, stats, deploy, {"recovery_fraction": 0.9}, order)
+    text = battery_results.summary_paragraph(m, stats, deploy, {"recovery_fraction": 0.9}, order)
     assert f"{100 * np.median(high) / 10:.0f}% (EDQD-M3)" in text
     assert f"in 5/10 runs of EDQD-M3 (library share 40%; best fitness there {2 * np.median(high):.1f}" in text
     assert "cells that collected mostly red tokens" in text
     assert "favour EDQD and 0 mEDEA-fps after Holm: supported" in text
     assert text.index("poison-green") < text.index("relocate") < text.index("scarcity")
-    page = B.summary_html(m, stats, deploy, {"recovery_fraction": 0.9, "generations": 400, "seeds": 10,
+    page = battery_results.summary_html(m, stats, deploy, {"recovery_fraction": 0.9, "generations": 400, "seeds": 10,
                                              "battery_generations": 20, "reference_window": 10}, order)
     for s in ("Hypothesis", "Verdict per change, fixed before", "contradicted", "gain of deploying"):
         assert s in page
     assert "maps" not in page.split("Library deployed")[1].split(". ")[0]  # no experiment.json said: nothing
-    page = B.summary_html(m, stats, deploy, {"recovery_fraction": 0.9, "generations": 400, "seeds": 10,
+    page = battery_results.summary_html(m, stats, deploy, {"recovery_fraction": 0.9, "generations": 400, "seeds": 10,
                                              "battery_generations": 20, "reference_window": 10,
                                              "deploy_maps": ["clear", "keep"]}, order)
     assert "best genome, the maps at deployment differing between runs (clear, keep), then evolution" in page
-    assert "relocate" in B.stats_html(stats, 0.05, order)
+    assert "relocate" in battery_results.stats_html(stats, 0.05, order)
 
 
 # ------------------------------------------------------------------------------------------------- end to end
@@ -120,12 +120,12 @@ def test_the_battery_through_the_command_end_to_end(tmp_path):
                  "--out", *(str(out / n) for n in names)]) == 0
     m = pd.read_csv(out / "metrics.csv")
     assert len(m) == 12
-    assert list(m.columns) == list(B.RUN_COLUMNS)
+    assert list(m.columns) == list(battery_results.RUN_COLUMNS)
     refs = pd.read_csv(out / "references.csv").set_index("change")["reference"]
     curves = pd.read_csv(out / "curves.csv")
     for c in changes:
         after = curves.loc[(curves["change"] == c) & (curves["since_change"] >= 0)]
-        best = max(B.best_window_mean(g.sort_values("since_change")["mean_fitness"].to_numpy(), 2)
+        best = max(battery_results.best_window_mean(g.sort_values("since_change")["mean_fitness"].to_numpy(), 2)
                    for _, g in after.groupby(["treatment", "seed", "arm"]))
         assert refs[c] == pytest.approx(best, rel=1e-5)  # the best of any run, online or deployed
     assert (m["auc"] <= 1 + 1e-9).all()

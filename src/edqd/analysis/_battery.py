@@ -198,8 +198,11 @@ def battery_stats(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float
 
 def deploy_tests(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float,
                  changes: Sequence[str] | None = None) -> pd.DataFrame:
-    """Deployed against online adaptation of the same runs: Wilcoxon's signed-rank test of the paired AUCs,
-    per change and treatment, Holm-adjusted over the treatments of each change."""
+    """Deployed against online adaptation of the same runs.
+
+    Wilcoxon's signed-rank test of the paired AUCs, per change and treatment, Holm-adjusted over the treatments
+    of each change.
+    """
     from scipy import stats
     from statsmodels.stats.multitest import multipletests
 
@@ -236,8 +239,10 @@ def baseline_comparisons(stats: pd.DataFrame, baseline: str = "mEDEA-fps") -> pd
 
 
 def verdicts(stats: pd.DataFrame, changes: Sequence[str]) -> dict[str, str]:
-    """Each change's verdict by the rule of docs/metrics.md ("The battery"), fixed before any run: the
-    robustness experiment's rule (``verdict``), over that change's EDQD vs mEDEA-fps comparisons."""
+    """Each change's verdict by the rule of docs/metrics.md ("The battery"), fixed before any run.
+
+    The robustness experiment's rule (``verdict``), over that change's EDQD vs mEDEA-fps comparisons.
+    """
     comp = baseline_comparisons(stats)
     return {c: verdict(comp.loc[comp["change"] == c]) for c in changes}
 
