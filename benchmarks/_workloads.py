@@ -93,7 +93,7 @@ def scaled_config(n: int, base: Any = None) -> Any:
         arena_centre=(base.arena_centre[0] * s, base.arena_centre[1] * s),
         arena_radius=base.arena_radius * s,
         robot_init_area=(x * s, y * s, w * s, h * s),
-        token_counts=tuple(int(round(c * n / PAPER_ROBOTS)) for c in base.token_counts),
+        token_counts=tuple(round(c * n / PAPER_ROBOTS) for c in base.token_counts),
         token_init_centre=(base.token_init_centre[0] * s, base.token_init_centre[1] * s),
         token_init_size=(base.token_init_size[0] * s, base.token_init_size[1] * s),
     )
@@ -188,8 +188,10 @@ def _clocks() -> tuple[float, float]:
 
 
 def _swarm_verbs(sw: Any) -> tuple[Any, Any]:
-    """``sw.boundary_collect`` and ``sw.boundary_move``; on an A/B base older than these names (issue 11 step 4)
-    the same steps are ``begin_boundary`` and ``end_boundary``."""
+    """``sw.boundary_collect`` and ``sw.boundary_move``, or their older names on an older A/B base.
+
+    On a base older than these names (issue 11 step 4) the same steps are ``begin_boundary`` and ``end_boundary``.
+    """
     if hasattr(sw, "boundary_collect"):
         return sw.boundary_collect, sw.boundary_move
     return sw.begin_boundary, sw.end_boundary
@@ -203,8 +205,11 @@ def _run_verbs(r: Any) -> tuple[Any, Any]:
 
 
 def lifetime_without_evolution(sw: Any, lifetime: int) -> None:
-    """One lifetime of unchanged genomes: after the first, the boundary iteration's two halves with nothing
-    between, then ``lifetime - 1`` ordinary iterations."""
+    """One lifetime of unchanged genomes.
+
+    After the first, the boundary iteration's two halves with nothing between, then ``lifetime - 1`` ordinary
+    iterations.
+    """
     if sw.iteration == 0:
         sw.step(lifetime)
         return

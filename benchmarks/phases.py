@@ -38,10 +38,10 @@ import numpy as np
 from numba import njit
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _workloads import scaled_config, state_checksum  # noqa: E402
+from _workloads import scaled_config, state_checksum
 
-from edqd.sim import Swarm  # noqa: E402
-from edqd.sim import _kernels as K  # noqa: E402
+from edqd.sim import Swarm
+from edqd.sim import _kernels as K
 
 PHASES = ("token_step", "shuffle_order", "agent_step", "controller_step", "moves")
 ESTIMATES = ("~grid query", "~rays", "~network")
@@ -126,6 +126,7 @@ class Timer:
     """Swarm.step's work through _timed_iterations, accumulating the phases' CPU time over calls."""
 
     def __init__(self, sw: Swarm, sample: int) -> None:
+        """Scratch copies of the swarm's arrays for the estimates, and the accumulators."""
         st = sw.state
         self.sw, self.sample = sw, sample
         self.acc = np.zeros(len(PHASES))
@@ -136,6 +137,7 @@ class Timer:
         self.iterations = 0
 
     def __call__(self, sw: Swarm, n_iter: int) -> None:
+        """Run ``n_iter`` iterations of ``sw`` through the timed loop (growing the contact table as Swarm.step)."""
         st = sw.state
         done = 0
         while done < n_iter:
@@ -154,8 +156,10 @@ class Timer:
 
 
 def lifetime(sw: Swarm, n: int, step) -> None:
-    """One lifetime without evolution (the boundary iteration's two halves, nothing between), its ordinary
-    iterations by ``step(sw, k)``."""
+    """One lifetime without evolution, its ordinary iterations by ``step(sw, k)``.
+
+    The boundary iteration's two halves come first, with nothing between.
+    """
     if sw.iteration == 0:
         step(sw, n)
     else:
@@ -165,6 +169,7 @@ def lifetime(sw: Swarm, n: int, step) -> None:
 
 
 def main() -> None:
+    """Time the phases of random-controller lifetimes and print the table per phase."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--robots", type=int, default=200)
     ap.add_argument("--lifetime", type=int, default=800)

@@ -17,6 +17,7 @@ from edqd.run import Run
 
 
 def main() -> None:
+    """Time one treatment's runs and print the simulator's and the evolution's shares."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--treatment", default="EDQD-M3")
     ap.add_argument("--generations", type=int, default=30)

@@ -63,7 +63,7 @@ def forked(args: list[str], log: Path, exit_at: str | None = None) -> tuple[int,
                 os.environ["EDQD_TEST_EXIT"] = exit_at
             else:
                 os.environ.pop("EDQD_TEST_EXIT", None)
-            sys.stderr = open(log, "w", buffering=1)  # noqa: SIM115 (line-buffered: the hook exits unflushed)
+            sys.stderr = open(log, "w", buffering=1)
             logging.root.handlers.clear()
             code = cli.main(args)
         finally:

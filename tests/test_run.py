@@ -45,7 +45,7 @@ def outputs(d) -> tuple[bytes, bytes]:
     return (d / RUN_FILE).read_bytes(), (d / HISTORY_FILE).read_bytes()
 
 
-class Killed(RuntimeError):
+class KilledError(RuntimeError):
     pass
 
 
@@ -55,7 +55,7 @@ def kill_at(monkeypatch, generation: int) -> None:
 
     def step(self):
         if self.generation == generation:
-            raise Killed(f"killed after generation {generation}")
+            raise KilledError(f"killed after generation {generation}")
         real(self)
 
     monkeypatch.setattr(Run, "step_generation", step)
@@ -126,7 +126,7 @@ def test_bookkeeping_settings_do_not_change_the_results(tmp_path, reference):
 def test_killed_run_resumes_to_the_same_bytes(tmp_path, monkeypatch, caplog, reference, name):
     with monkeypatch.context() as m:
         kill_at(m, 3)
-        with pytest.raises(Killed):
+        with pytest.raises(KilledError):
             run(tiny(), name, 0, tmp_path)
     ckpt = tmp_path / CHECKPOINT_FILE
     assert ckpt.exists()
@@ -146,7 +146,7 @@ def test_checkpoint_resumes_under_other_bookkeeping_settings(tmp_path, monkeypat
     """checkpoint_every and log_every do not change the results, so they do not orphan a checkpoint."""
     with monkeypatch.context() as m:
         kill_at(m, 3)
-        with pytest.raises(Killed):
+        with pytest.raises(KilledError):
             run(tiny(), "EDQD-M2", 0, tmp_path)
     calls = count_steps(monkeypatch)
     run(tiny(checkpoint_every=3, log_every=2), "EDQD-M2", 0, tmp_path)
@@ -172,7 +172,7 @@ def test_state_dict_round_trip_continues_identically(tmp_path, reference):
 def _foreign_checkpoint(tmp_path, monkeypatch, config: RunConfig, name: str, seed: int) -> None:
     with monkeypatch.context() as m:
         kill_at(m, 3)
-        with pytest.raises(Killed):
+        with pytest.raises(KilledError):
             run(config, name, seed, tmp_path)
     assert (tmp_path / CHECKPOINT_FILE).exists()
 
@@ -302,12 +302,12 @@ def test_history_agrees_with_run_npz(reference):
 def test_run_npz_holds_every_documented_key_with_its_shape(reference, name):
     z = read_run(reference[name][0] / RUN_FILE).arrays()
     assert set(z) == set(RUN_KEYS)
-    B, W = 15, SIM.n_weights
-    shapes = {"localmap_fitness": (N, B, B), "localmap_position": (N, B, B, 2), "active": (N,),
+    b, w = 15, SIM.n_weights
+    shapes = {"localmap_fitness": (N, b, b), "localmap_position": (N, b, b, 2), "active": (N,),
               "behaviour_position": (N, 2), "behaviour_cell": (N, 2), "behaviour_fitness": (N,),
-              "behaviour_tokens": (N, 2), "swarm_map_fitness": (B, B), "swarm_map_position": (B, B, 2),
-              "swarm_map_genome": (B, B, W), "swarm_map_sigma": (B, B), "swarm_map_robot": (B, B),
-              "swarm_map_birth": (B, B), "genome": (N, W), "sigma": (N,), "treatment": (), "seed": (),
+              "behaviour_tokens": (N, 2), "swarm_map_fitness": (b, b), "swarm_map_position": (b, b, 2),
+              "swarm_map_genome": (b, b, w), "swarm_map_sigma": (b, b), "swarm_map_robot": (b, b),
+              "swarm_map_birth": (b, b), "genome": (N, w), "sigma": (N,), "treatment": (), "seed": (),
               "generations": (), "config_json": ()}
     assert {k: z[k].shape for k in RUN_KEYS} == shapes
     assert z["active"].dtype == bool
@@ -317,7 +317,7 @@ def test_run_npz_holds_every_documented_key_with_its_shape(reference, name):
     np.testing.assert_array_equal(z["behaviour_cell"], np.floor(z["behaviour_position"]))
     assert np.issubdtype(z["behaviour_cell"].dtype, np.integer)
     assert z["behaviour_cell"].min() >= 0
-    assert z["behaviour_cell"].max() < B
+    assert z["behaviour_cell"].max() < b
     assert str(z["treatment"]) == name
     assert int(z["seed"]) == 0
     assert int(z["generations"]) == GENS

@@ -54,6 +54,7 @@ class Run:
     """A run in progress: the simulator, the evolutionary state and the history so far."""
 
     def __init__(self, config: RunConfig, treatment_name: str, seed: int) -> None:
+        """A run at its start: the swarm and the evolution from the seed's streams, generation 0 not yet run."""
         self.config = config
         self.treatment = treatment(treatment_name)
         self.seed = check_seed(seed)
@@ -104,14 +105,15 @@ class Run:
         return b
 
     def select_and_vary(self, after_selection: Callable[[Run], None] | None = None) -> int:
-        """Second half of a boundary, after ``collect_and_insert``: selection and variation (authors-code §9
-        step 4), then the controllers and moves of the boundary iteration. Counts the generation as begun;
-        returns the iterations left.
+        """Second half of a boundary, after ``collect_and_insert``: selection and variation, then the moves.
+
+        Selection and variation as authors-code §9 step 4, then the controllers and moves of the boundary
+        iteration. Counts the generation as begun; returns the iterations left.
 
         ``after_selection(run)`` runs between selection and the controllers (the battery deploys a library's
         genome there, so that selection does not overwrite it).
         """
-        sw, ev, T = self.swarm, self.evolution, self.config.lifetime
+        sw, ev, lifetime = self.swarm, self.evolution, self.config.lifetime
         self.generation += 1
         st = sw.state
         t0 = time.perf_counter()
@@ -127,7 +129,7 @@ class Run:
             after_selection(self)
         self.seconds_evolution += time.perf_counter() - t0
         sw.boundary_move()
-        return T - 1
+        return lifetime - 1
 
     def _history_row(self, b: Behaviours) -> dict[str, float]:
         fit = b.fitness[b.active]
@@ -166,6 +168,7 @@ class Run:
         }
 
     def load_state_dict(self, d: dict[str, Any]) -> None:
+        """Put back a ``state_dict``: the run goes on with the same bytes as if it had never stopped."""
         sw, ev = self.swarm, self.evolution
         if "contacts" not in d:
             raise RunFileError("a run state of an older edqd (its radio contacts are n x n matrices): it cannot be "
@@ -323,22 +326,22 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
     if resumable:
         r.load_state_dict(load_pickle(ckpt))
         log.info("resumed %s seed %d from %s at generation %d", r.treatment.name, r.seed, ckpt, r.generation)
-    G = config.generations
+    n_gen = config.generations
     log.info("run %s seed %d: %d robots, %d generations of %d iterations, config %s", r.treatment.name, r.seed,
-             config.sim.n_robots, G, config.lifetime, config.digest())
+             config.sim.n_robots, n_gen, config.lifetime, config.digest())
     g_start, t_start = r.generation, time.perf_counter()
-    while r.generation < G:
-        if r.generation == G - 1:  # kept: replaying the last lifetime from it continues the run exactly
+    while r.generation < n_gen:
+        if r.generation == n_gen - 1:  # kept: replaying the last lifetime from it continues the run exactly
             save_pickle(out / FINAL_STATE_FILE, r.state_dict())
         r.step_generation()
         g = r.generation
-        if g % config.checkpoint_every == 0 and g < G:
+        if g % config.checkpoint_every == 0 and g < n_gen:
             save_pickle(ckpt, r.state_dict())
-        if g % config.log_every == 0 or g == G:
+        if g % config.log_every == 0 or g == n_gen:
             h = r.history[-1] if r.history else None
             el = time.perf_counter() - t_start
-            eta = el / (g - g_start) * (G - g) if g > g_start else float("nan")
-            line = f"{g}/{G} generations run"
+            eta = el / (g - g_start) * (n_gen - g) if g > g_start else float("nan")
+            line = f"{g}/{n_gen} generations run"
             if h is not None:  # a lifetime is evaluated at the boundary that ends it
                 line += (f"; generation {h['generation']}: active {h['active']}, n_occ {h['n_occ']}, "
                          f"mean fitness {h['mean_fitness']:.2f}")

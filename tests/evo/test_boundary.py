@@ -80,17 +80,17 @@ KERNEL_OF = {"EDQD-R": "select_random_map", "EDQD-M1": "select_merged_map", "EDQ
 
 @pytest.mark.parametrize("name", list(TREATMENTS))
 def test_each_treatment_runs_the_kernel_of_its_selection_method(monkeypatch, name):
-    import edqd.evo._boundary as B
+    import edqd.evo._boundary as boundary
 
     called = []
     for kernel in set(KERNEL_OF.values()):
-        real = getattr(B, kernel)
+        real = getattr(boundary, kernel)
 
         def spy(*args, _real=real, _name=kernel):
             called.append(_name)
             return _real(*args)
 
-        monkeypatch.setattr(B, kernel, spy)
+        monkeypatch.setattr(boundary, kernel, spy)
     n = 3
     ev = Evolution(EvoConfig(), treatment(name), n, G, 0)
     ev.select(np.arange(n), 800, contacts_from_pairs(n, [(0, 1)]), np.zeros((n, G)), np.ones(n, bool),

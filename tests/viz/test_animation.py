@@ -16,7 +16,7 @@ from edqd.config import RunConfig
 from edqd.evo import EvoConfig
 from edqd.run import Run
 from edqd.sim import SimConfig, Swarm
-from edqd.viz import animation as A
+from edqd.viz import animation as anim
 from edqd.viz.animation import animate, animate_run, behaviour_cells, frame_count, start_lifetime
 from edqd.viz.colours import cell_colours
 
@@ -67,7 +67,7 @@ def test_gif_has_the_documented_frames_and_the_swarm_advanced_exactly(tmp_path, 
     assert out == tmp_path / "sub" / "a.gif"
     im = _gif(out)
     assert im.n_frames == frame_count(iterations, every) == 1 + -(-iterations // every)
-    assert im.size == (round(A._FIG_W * 40), round((A._ARENA + 2 * A._MARGIN) * 40))
+    assert im.size == (round(anim._FIG_W * 40), round((anim._ARENA + 2 * anim._MARGIN) * 40))
     twin.step(iterations)  # drawing only reads: the same as stepping without it
     assert sw.iteration == twin.iteration == 5 + iterations
     for name, value in _state(twin).items():
@@ -112,7 +112,7 @@ def test_robots_in_the_picture_take_the_colour_of_their_cell(tmp_path):
 
     out = animate(sw, tmp_path / "cells.gif", iterations=2, every=2, cell_of=cell_of, dpi=60)
     first, last = _frames_rgb(out)
-    arena = slice(0, round((2 * A._MARGIN + A._ARENA) * 60))  # the key on the right holds every colour
+    arena = slice(0, round((2 * anim._MARGIN + anim._ARENA) * 60))  # the key on the right holds every colour
 
     def count(frame, cell):
         rgb = np.round(cell_colours()[cell] * 255).astype(np.uint8)
@@ -136,7 +136,7 @@ def test_bad_arguments_are_refused_before_stepping(tmp_path, monkeypatch):
     for kw, match in (({"every": 0}, "every"), ({"iterations": -1}, "iterations"), ({"fps": 0}, "fps")):
         with pytest.raises(ValueError, match=match):
             animate(sw, tmp_path / "a.gif", **{"iterations": 2, **kw})
-    monkeypatch.setattr(A.animation.writers, "is_available", lambda name: False)
+    monkeypatch.setattr(anim.animation.writers, "is_available", lambda name: False)
     with pytest.raises(ValueError, match="ffmpeg"):
         animate(sw, tmp_path / "a.mp4", iterations=2)
     assert sw.iteration == 0
@@ -144,7 +144,7 @@ def test_bad_arguments_are_refused_before_stepping(tmp_path, monkeypatch):
         animate(sw, tmp_path / "a.gif", iterations=2, cell_of=lambda s: np.zeros((3, 2), int))
 
 
-@pytest.mark.skipif(not A.animation.writers.is_available("ffmpeg"), reason="ffmpeg not installed")
+@pytest.mark.skipif(not anim.animation.writers.is_available("ffmpeg"), reason="ffmpeg not installed")
 def test_mp4_with_ffmpeg(tmp_path):
     out = animate(Swarm(TINY, seed=0), tmp_path / "a.mp4", iterations=4, every=2, dpi=40)
     assert out.stat().st_size > 0
@@ -202,9 +202,9 @@ def test_animate_run_refuses_a_checkpoint_of_another_run(tmp_path):
     with pytest.raises(ValueError, match="already at generation 1"):
         animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "checkpoint.pkl", generations=0)
     (tmp_path / "bad.pkl").write_bytes(b"not a pickle")
-    with pytest.raises(RunFileError, match="bad.pkl"):
+    with pytest.raises(RunFileError, match=r"bad\.pkl"):
         animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "bad.pkl")
-    with pytest.raises(FileNotFoundError, match="missing.pkl"):
+    with pytest.raises(FileNotFoundError, match=r"missing\.pkl"):
         animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "missing.pkl")
     assert not (tmp_path / "a.gif").exists()
 

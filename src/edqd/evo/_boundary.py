@@ -167,8 +167,10 @@ def _merge(dst, d, src, s, p):
 
 @njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
 def _merge_into_scratch(scratch, src, s, p, origin, tag):
-    """Row ``s`` of ``src`` into the one-row ``scratch`` by the run's merge rule, recording ``tag`` in ``origin``
-    for each cell taken instead of copying its genome (``merge_row``'s ``origin``)."""
+    """Row ``s`` of ``src`` into the one-row ``scratch`` by the run's merge rule, genomes by reference.
+
+    Records ``tag`` in ``origin`` for each cell taken instead of copying its genome (``merge_row``'s ``origin``).
+    """
     merge_row(scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5], 0, src[0], src[1], src[2],
               src[3], src[4], src[5], s, p.merge_eps, p.merge_tie_break, p.tie_mode, origin, tag)
 
@@ -256,9 +258,11 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
 
 @njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
 def _fps_pick(senders, fits, rng_sel, uniform):
-    """The sender chosen fitness-proportionately (authors-code §13.7): the first whose running total
-    reaches U x sum (float32 sums, as the authors'); all fitness 0 gives the lowest id, or with
-    ``uniform`` (Q12) a uniform pick."""
+    """The sender chosen fitness-proportionately (authors-code §13.7).
+
+    The first whose running total reaches U x sum (float32 sums, as the authors'); all fitness 0 gives the
+    lowest id, or with ``uniform`` (Q12) a uniform pick.
+    """
     ns = senders.shape[0]
     total = np.float32(0.0)
     for s in range(ns):

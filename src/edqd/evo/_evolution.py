@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from edqd._rng import stream
-from edqd.evo import _boundary as B
+from edqd.evo import _boundary as boundary
 from edqd.evo._config import METHOD_FPS, METHOD_MERGED_MAP, METHOD_RANDOM_MAP, EvoConfig, Treatment
 from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES, init_weights
 from edqd.maps import LocalMaps, cells_of, descriptor_positions, insert, swarm_map
@@ -38,13 +38,13 @@ def _init_all(rng, genome, mode):
         init_weights(rng, genome.shape[1], genome[i], mode)
 
 
-def evo_params(config: EvoConfig, treatment: Treatment) -> B.EvoParams:
+def evo_params(config: EvoConfig, treatment: Treatment) -> boundary.EvoParams:
     """The selection kernels' switches for ``treatment`` under ``config``, read once (authors-code §13-§15)."""
     c, rule = config, config.elite_rule
     persistent = treatment.map_selection and not treatment.only_keep_maps_for_generation
     paper_m3 = treatment.merge_all_maps_into_local_map and c.m3_mode == "paper"
-    return B.EvoParams(
-        memory=B.MEM_PAPER_M3 if paper_m3 else (B.MEM_PERSISTENT if persistent else B.MEM_NONE),
+    return boundary.EvoParams(
+        memory=boundary.MEM_PAPER_M3 if paper_m3 else (boundary.MEM_PERSISTENT if persistent else boundary.MEM_NONE),
         m3_into_local=treatment.merge_all_maps_into_local_map and not paper_m3,
         include_local=c.include_local_map_in_select,
         memory_requires_contact=c.memory_map_requires_contact,
@@ -65,21 +65,21 @@ def evo_params(config: EvoConfig, treatment: Treatment) -> B.EvoParams:
 
 
 # The selection step of each method (authors-code §13): what its kernel reads, from the run's maps and streams.
-def _select_random_map(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: B.Robots,
+def _select_random_map(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: boundary.Robots,
                        received: LocalMaps) -> None:
-    B.select_random_map(order, it, contacts, received.arrays(), robots, ev.rng_selection, ev.rng_mutation,
+    boundary.select_random_map(order, it, contacts, received.arrays(), robots, ev.rng_selection, ev.rng_mutation,
                         ev.rng_init, ev.params)
 
 
-def _select_merged_map(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: B.Robots,
+def _select_merged_map(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: boundary.Robots,
                        received: LocalMaps) -> None:
-    B.select_merged_map(order, it, contacts, ev.maps.arrays(), received.arrays(), ev.memory.arrays(),
+    boundary.select_merged_map(order, it, contacts, ev.maps.arrays(), received.arrays(), ev.memory.arrays(),
                         ev.scratch.arrays(), robots, ev.rng_selection, ev.rng_mutation, ev.rng_init, ev.params)
 
 
-def _select_fps(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: B.Robots,
+def _select_fps(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: boundary.Robots,
                 received: LocalMaps) -> None:
-    B.select_fps(order, it, contacts, robots.genome.copy(), robots.sigma.copy(), robots, ev.rng_selection,
+    boundary.select_fps(order, it, contacts, robots.genome.copy(), robots.sigma.copy(), robots, ev.rng_selection,
                  ev.rng_mutation, ev.rng_init, ev.params)
 
 
@@ -106,7 +106,7 @@ class Evolution:
                              f"allowed: {sorted(_SELECTION)}")
         self._select = _SELECTION[treatment.selection_method]  # the treatment's method, chosen once
         self.maps = LocalMaps.empty(n_robots, n_weights, nb, rule)
-        persistent = self.params.memory == B.MEM_PERSISTENT
+        persistent = self.params.memory == boundary.MEM_PERSISTENT
         self.memory = LocalMaps.empty(n_robots if persistent else 1, n_weights, nb, rule)
         self.scratch = LocalMaps.empty(1, n_weights, nb, rule)
         self.sigma = np.full(n_robots, config.sigma_ref)
@@ -157,7 +157,7 @@ class Evolution:
         the inserts, before any selection, for the paper's reading. ``contacts`` is the generation's
         (ptr, sender, fitness): receiver i heard ``sender[ptr[i]:ptr[i + 1]]`` (``contacts_from_pairs``).
         """
-        robots = B.Robots(genome, self.sigma, active, start, max_dist, self.birth, position)
+        robots = boundary.Robots(genome, self.sigma, active, start, max_dist, self.birth, position)
         self._select(self, order, it, contacts, robots, self.maps if received is None else received)
 
     def swarm_map(self) -> LocalMaps:

@@ -219,7 +219,7 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def _collides(i, x, y, cand, ncand, opos, orad, P):
-    """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body? (authors-code §6.2)"""
+    """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body (authors-code §6.2)?"""
     rr = P[P_RR]
     ax = x - P[P_CX]
     ay = y - P[P_CY]
@@ -395,7 +395,7 @@ def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, 
 # ============================================================================== the network
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def _tanh(x):
-    """tanh from one exp: about twice as fast as libm's here, within 1e-16 of it in absolute terms."""
+    """Tanh from one exp: about twice as fast as libm's here, within 1e-16 of it in absolute terms."""
     return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
 
 

@@ -215,8 +215,10 @@ class Swarm:
         return st.order
 
     def boundary_move(self) -> None:
-        """Second half of a boundary iteration, after evolution: controllers (counters reset, no broadcast) and
-        moves, in the same order."""
+        """Second half of a boundary iteration, after evolution: controllers and moves, in the same order.
+
+        The controllers' counters are reset and nothing is broadcast.
+        """
         self.controller_phase(boundary=True)
         self.move_phase()
         self.iteration += 1
@@ -329,8 +331,10 @@ class Swarm:
         self.state.ccount[0] = 0
 
     def contact_matrix(self) -> tuple[np.ndarray, np.ndarray]:
-        """The contacts as dense matrices, for tests and small swarms: (reached [sender, receiver] bool,
-        fitness [receiver, sender] float32)."""
+        """The contacts as dense matrices, for tests and small swarms.
+
+        Returns (reached [sender, receiver] bool, fitness [receiver, sender] float32).
+        """
         n = self.config.n_robots
         ptr, sender, fit = self.contacts()
         reached = np.zeros((n, n), bool)
@@ -417,6 +421,6 @@ def _param_vectors(c: SimConfig) -> tuple[np.ndarray, np.ndarray]:
     FL[K.F_MAXDIST_INT] = c.max_dist_integer
     FL[K.F_SHARED_CREDIT] = c.shared_token_credit
     FL[K.F_TOKEN_UNIFORM] = c.token_distribution == "uniform_disc"
-    FL[K.F_GRID_W] = int(math.ceil(c.world_size / c.grid_cell))
+    FL[K.F_GRID_W] = math.ceil(c.world_size / c.grid_cell)
     FL[K.F_N_ROBOTS] = c.n_robots
     return P, FL

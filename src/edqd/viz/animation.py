@@ -413,7 +413,9 @@ def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, 
             ``config.generations``, or the checkpoint's generation when ``state`` is given; with a
             state, generations beyond the checkpoint's are run on from it.
         state: a checkpoint.pkl of ``edqd run`` (same config, treatment and seed) to start from.
-        every, fps, dpi: as :func:`animate`.
+        every: draw every ``every``-th iteration, as :func:`animate`.
+        fps: frames per second, as :func:`animate`.
+        dpi: resolution, as :func:`animate`.
         title: text above the arena; default: treatment, seed, generation and iterations.
 
     Returns:
@@ -444,11 +446,11 @@ def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, 
         log.info("running %s seed %d from generation %d to %d", r.treatment.name, r.seed, r.generation, target)
     while r.generation < target:
         r.step_generation()
-    g, T = r.generation, config.lifetime
-    first = g * T
+    g, lifetime = r.generation, config.lifetime
+    first = g * lifetime
     if title is None:
         title = (f"{r.treatment.name}, seed {r.seed}: the lifetime of generation {g} "
-                 f"(iterations {first}\u2013{first + T - 1})")
+                 f"(iterations {first}\u2013{first + lifetime - 1})")
     left = start_lifetime(r)
     log.info("animating generation %d: %d iterations, a frame every %d -> %s", g, left, every, path)
     return animate(r.swarm, path, iterations=left, every=every, fps=fps, cell_of=behaviour_cells(r.evolution),
