@@ -40,7 +40,7 @@ from edqd.changes import COLOURED, DEFAULTS, KINDS, Change, battery_changes, cha
 from edqd.config import RunConfig
 from edqd.maps import EMPTY, LocalMaps, insert_single
 from edqd.record import RUN_FILE, RunRecord, read_run
-from edqd.robustness import LIBRARY_COLUMNS, _check_generations, adapt_after, library
+from edqd.robustness import LIBRARY_COLUMNS, _check_generations, adapt_after, evaluate_genomes, library
 from edqd.run import Run
 from edqd.sim import Swarm
 
@@ -142,23 +142,10 @@ def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.n
     Returns (L, 5); the behaviour places the genome in the changed world's map (the library deployed,
     ``library_map``).
 
-    As edqd.robustness.evaluate_library: batches of ``n_robots`` genomes on a fresh arena each, changed
-    before its first iteration (relocate: every token is placed in the ring); the padding is dropped.
+    The robustness experiment's loop (edqd.robustness.evaluate_genomes): batches of ``n_robots`` genomes on a
+    fresh arena each, changed before its first iteration (relocate: every token is placed in the ring).
     """
-    n, n_lib = config.sim.n_robots, len(genomes)
-    out = np.zeros((n_lib, 5))
-    for b, lo in enumerate(range(0, n_lib, n)):
-        idx = np.arange(lo, lo + n) % n_lib
-        r = Run(config, treatment, change.batch_seed(seed, b))
-        r.swarm.state.genome[:] = genomes[idx]
-        change.apply(r.swarm)
-        r.swarm.step(config.lifetime)
-        beh = r.collect_and_insert()
-        k = min(n, n_lib - lo)
-        out[lo:lo + k, 0] = beh.fitness[:k]
-        out[lo:lo + k, 1:3] = beh.tokens[:k]
-        out[lo:lo + k, 3:] = beh.position[:k]
-    return out
+    return evaluate_genomes(config, treatment, genomes, lambda b: change.batch_seed(seed, b), change.apply)
 
 
 def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | str,

@@ -168,28 +168,37 @@ def _batch_seed(seed: int, group: int, batch: int) -> int:
     return int(np.random.SeedSequence((seed, 0x11B, group, batch)).generate_state(1)[0])
 
 
-def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.ndarray, group: int,
-                     move_to_other: bool = False) -> np.ndarray:
-    """Fitness and tokens per group of each genome over one lifetime in the changed world, (L, 3).
+def evaluate_genomes(config: RunConfig, treatment: str, genomes: np.ndarray, batch_seed: Callable[[int], int],
+                     change: Callable[[Swarm], object]) -> np.ndarray:
+    """Fitness, tokens per group and behaviour (p0, p1) of each genome over one lifetime in a changed world, (L, 5).
 
-    Fitness as the run defines it (``Evolution.behaviours``). Batches of ``n_robots`` genomes; the
-    last batch is filled up with genomes from the start of the library, whose results are dropped.
+    Fitness as the run defines it (``Evolution.behaviours``). Batches of ``n_robots`` genomes, batch b on a
+    fresh arena from ``batch_seed(b)``, changed by ``change(swarm)`` before its first iteration; the last batch
+    is filled up with genomes from the start of the library, whose results are dropped. One loop for the
+    robustness experiment's library and the battery's (edqd.battery.evaluate_library).
     """
-    group = check_group(group)
     n, n_lib = config.sim.n_robots, len(genomes)
-    out = np.zeros((n_lib, 3))
+    out = np.zeros((n_lib, 5))
     for b, lo in enumerate(range(0, n_lib, n)):
         idx = np.arange(lo, lo + n) % n_lib
-        r = Run(config, treatment, _batch_seed(seed, group, b))
-        st = r.swarm.state
-        st.genome[:] = genomes[idx]
-        r.swarm.remove_token_group(group, move_to_other)
+        r = Run(config, treatment, batch_seed(b))
+        r.swarm.state.genome[:] = genomes[idx]
+        change(r.swarm)
         r.swarm.step(config.lifetime)
         beh = r.collect_and_insert()
         k = min(n, n_lib - lo)
         out[lo:lo + k, 0] = beh.fitness[:k]
-        out[lo:lo + k, 1:] = beh.tokens[:k]
+        out[lo:lo + k, 1:3] = beh.tokens[:k]
+        out[lo:lo + k, 3:] = beh.position[:k]
     return out
+
+
+def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.ndarray, group: int,
+                     move_to_other: bool = False) -> np.ndarray:
+    """Fitness and tokens per group of each genome over one lifetime with one colour gone, (L, 3)."""
+    group = check_group(group)
+    return evaluate_genomes(config, treatment, genomes, lambda b: _batch_seed(seed, group, b),
+                            lambda sw: sw.remove_token_group(group, move_to_other))[:, :3]
 
 
 def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, group: int,
