@@ -17,7 +17,7 @@ from edqd.evo import EvoConfig
 from edqd.run import Run
 from edqd.sim import SimConfig, Swarm
 from edqd.viz import animation as anim
-from edqd.viz.animation import animate, animate_run, behaviour_cells, frame_count, start_lifetime
+from edqd.viz.animation import animate, animate_run, behaviour_cells, frame_count
 from edqd.viz.colours import cell_colours
 
 CONFIG_YAML = Path(__file__).resolve().parents[2] / "config.yaml"
@@ -155,22 +155,23 @@ def test_mp4_with_ffmpeg(tmp_path):
 # --------------------------------------------------------------------------------------------------
 
 
-def test_start_lifetime_then_the_rest_equals_step_generation():
+def test_a_boundary_then_the_rest_equals_step_generation():
+    """animate_run starts the animated lifetime with Run.boundary, then steps the swarm frame by frame."""
     a, b = Run(TINY_RUN, "EDQD-M3", 4), Run(TINY_RUN, "EDQD-M3", 4)
     for r in (a, b):
         r.step_generation()
         r.step_generation()
     a.step_generation()
-    left = start_lifetime(b)
+    left = b.boundary()
     assert left == TINY_RUN.lifetime - 1
     b.swarm.step(left)
     assert (a.generation, a.swarm.iteration, a.history) == (b.generation, b.swarm.iteration, b.history)
     np.testing.assert_equal(a.state_dict(), b.state_dict())
 
 
-def test_start_lifetime_of_generation_0_has_no_boundary():
+def test_the_boundary_of_generation_0_is_none():
     r = Run(TINY_RUN, "EDQD-R", 0)
-    assert start_lifetime(r) == TINY_RUN.lifetime
+    assert r.boundary() == TINY_RUN.lifetime
     assert (r.generation, r.swarm.iteration, r.history) == (1, 0, [])
 
 

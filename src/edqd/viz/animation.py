@@ -394,11 +394,6 @@ def behaviour_cells(evolution: Evolution) -> Callable[[Swarm], np.ndarray]:
     return cell_of
 
 
-def start_lifetime(r: Run) -> int:
-    """Begin the run's next lifetime (its boundary, ``Run.boundary``); return the iterations left in it."""
-    return r.boundary()
-
-
 def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, *, generations: int | None = None,
                 state: Path | str | None = None, every: int = 4, fps: float = 20, dpi: int = 100,
                 title: str | None = None) -> Path:
@@ -451,10 +446,10 @@ def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, 
     if title is None:
         title = (f"{r.treatment.name}, seed {r.seed}: the lifetime of generation {g} "
                  f"(iterations {first}\u2013{first + lifetime - 1})")
-    left = start_lifetime(r)
+    left = r.boundary()  # the animated lifetime's boundary; the iterations left in it
     log.info("animating generation %d: %d iterations, a frame every %d -> %s", g, left, every, path)
     return animate(r.swarm, path, iterations=left, every=every, fps=fps, cell_of=behaviour_cells(r.evolution),
                    title=title, dpi=dpi, n_bins=config.evo.n_bins)
 
 
-__all__ = ["animate", "animate_run", "behaviour_cells", "check_path", "frame_count", "start_lifetime"]
+__all__ = ["animate", "animate_run", "behaviour_cells", "check_path", "frame_count"]
