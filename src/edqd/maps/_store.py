@@ -159,28 +159,38 @@ class LocalMaps:
         position is two words per coordinate), form one row; the distinct rows are kept with an index per
         filled cell, exactly (bit patterns, not values). :meth:`load_compact` is the inverse.
         """
-        filled = self.fitness != EMPTY
-        n = int(filled.sum())
-        fields = [arr for name, arr in self.as_dict().items() if name != "fitness"]
-        widths = [int(np.prod(arr.shape[3:], dtype=np.int64)) * arr.itemsize // 4 for arr in fields]
-        rows = np.empty((n, sum(widths)), np.uint32)  # filled column block by block: no second copy
-        k = 0
-        for arr, w in zip(fields, widths, strict=True):
-            rows[:, k:k + w] = arr[filled].reshape(n, w * 4 // arr.itemsize).view(np.uint32)
-            k += w
-        # distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows.
-        # The hash is a sum mod 2^64, accumulated column by column (the same value as a row sum, without an
-        # (n, width) 64-bit temporary: the peak memory of a checkpoint of EDQD-M3's dense maps)
-        mult = (np.arange(1, rows.shape[1] + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
-        h = np.zeros(n, np.uint64)
-        for c in range(rows.shape[1]):
-            h += rows[:, c].astype(np.uint64) * mult[c]
-        _, first, index = np.unique(h, return_index=True, return_inverse=True)
-        entries = rows[first]
-        index = index.reshape(-1)
+        flat = np.flatnonzero(self.fitness != EMPTY)  # the filled cells, in C order (as a boolean mask picks)
+        n = flat.shape[0]
+        fields = [arr.reshape(-1, *arr.shape[3:]) for name, arr in self.as_dict().items() if name != "fitness"]
+        widths = [int(np.prod(arr.shape[1:], dtype=np.int64)) * arr.itemsize // 4 for arr in fields]
+        width = sum(widths)
+
+        def rows_of(cells: np.ndarray) -> np.ndarray:
+            """The rows of these filled cells, filled column block by block."""
+            rows = np.empty((cells.shape[0], width), np.uint32)
+            k = 0
+            for arr, w in zip(fields, widths, strict=True):
+                rows[:, k:k + w] = arr[cells].reshape(cells.shape[0], w * 4 // arr.itemsize).view(np.uint32)
+                k += w
+            return rows
+
+        # Distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows.
+        # The hash is a sum mod 2^64 over the columns. Rows are made a chunk at a time, for the hash and then
+        # for the check: the peak memory of a checkpoint of EDQD-M3's dense maps was the (n, width) rows and
+        # the genome's (n, G) gather beside them, about 45 MB at the paper's size.
+        mult = (np.arange(1, width + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
         chunk = 1 << 13
-        if not all(np.array_equal(entries[index[s:s + chunk]], rows[s:s + chunk]) for s in range(0, n, chunk)):
-            entries, index = np.unique(rows, axis=0, return_inverse=True)
+        h = np.zeros(n, np.uint64)
+        for s in range(0, n, chunk):
+            rows = rows_of(flat[s:s + chunk])
+            hs = h[s:s + chunk]
+            for c in range(width):
+                hs += rows[:, c].astype(np.uint64) * mult[c]
+        _, first, index = np.unique(h, return_index=True, return_inverse=True)
+        entries = rows_of(flat[first])
+        index = index.reshape(-1)
+        if not all(np.array_equal(entries[index[s:s + chunk]], rows_of(flat[s:s + chunk])) for s in range(0, n, chunk)):
+            entries, index = np.unique(rows_of(flat), axis=0, return_inverse=True)
         return {"fitness": self.fitness.copy(), "entries": entries, "index": index.reshape(-1).astype(np.int32)}
 
     def load_compact(self, d: dict[str, np.ndarray]) -> None:
