@@ -1,4 +1,4 @@
-"""Where an iteration's time goes: the simulator's kernels timed one by one, random controllers, one core.
+"""Where an iteration's time goes: the simulator's kernels timed one by one, one core.
 
 ``Swarm.step`` is one fused Numba loop (``_kernels.run_iterations``) over five kernels per iteration. This
 script runs a copy of that loop, compiled here, that reads the process CPU clock (libc ``clock()``, 1 us
@@ -23,7 +23,9 @@ iteration, on copies of the state (nothing the run reads is changed), the loop a
 For a finer split inside the fused kernels use a sampling profiler on the native code, e.g.
 ``perf record -g python benchmarks/sim_throughput.py --reps 1`` and ``perf report`` (Numba's symbols carry
 the kernel names), or ``py-spy record --native``. The world is ``_workloads.scaled_config(--robots)``.
-Run: ``python benchmarks/phases.py [--robots 200] [--lifetime 800] [--generations 2]``.
+Run: ``python benchmarks/phases.py [--workload random|evolved-m3|evolved-medea] [--robots 200] [--lifetime 800]
+[--generations 2]``; an evolved workload continues the swarm of a short run's final state with its genomes fixed
+(``_workloads.evolved_state``, made once and cached).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ import numpy as np
 from numba import njit
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _workloads
 from _workloads import scaled_config, state_checksum
 
 from edqd.sim import Swarm
@@ -171,6 +174,9 @@ def lifetime(sw: Swarm, n: int, step) -> None:
 def main() -> None:
     """Time the phases of random-controller lifetimes and print the table per phase."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--workload", default="random", choices=["random", *_workloads.TREATMENTS],
+                    help="random controllers, or the swarm at the end of a short run (its genomes then fixed)")
+    ap.add_argument("--evo-generations", type=int, default=100, help="length of the run an evolved state ends")
     ap.add_argument("--robots", type=int, default=200)
     ap.add_argument("--lifetime", type=int, default=800)
     ap.add_argument("--generations", type=int, default=2)
@@ -178,9 +184,22 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()
     cfg = scaled_config(a.robots)
+    if a.workload == "random":
+        def swarm() -> Swarm:
+            return Swarm(cfg, a.seed)
+    else:  # an evolved swarm moves, collides and collects otherwise than random controllers
+        from edqd.run import Run, load_state
+
+        state = _workloads.evolved_state(_workloads.TREATMENTS[a.workload], a.evo_generations, a.lifetime, a.robots)
+
+        def swarm() -> Swarm:
+            r = Run(_workloads.scaled_run_config(a.robots, a.lifetime, a.evo_generations),
+                    _workloads.TREATMENTS[a.workload], 0)
+            load_state(r, state)
+            return r.swarm
 
     # warm-up (compile), and the check that the timed loop is the fused one
-    ref, split = Swarm(cfg, a.seed), Swarm(cfg, a.seed)
+    ref, split = swarm(), swarm()
     warm = Timer(split, 2)
     for _ in range(2):
         lifetime(ref, 5, lambda s, k: s.step(k))
@@ -190,14 +209,14 @@ def main() -> None:
     per_read, _ = _clock_cost(100_000)  # us per clock() reading
 
     # the fused loop, for the total
-    sw = Swarm(cfg, a.seed)
+    sw = swarm()
     w0, c0 = time.perf_counter(), time.process_time()
     for _ in range(a.generations):
         lifetime(sw, a.lifetime, lambda s, k: s.step(k))
     fused_w, fused_c = time.perf_counter() - w0, time.process_time() - c0
     fused_sum = state_checksum(sw.state)
 
-    sw = Swarm(cfg, a.seed)
+    sw = swarm()
     timer = Timer(sw, a.sample)
     c0 = time.process_time()
     for _ in range(a.generations):
@@ -210,8 +229,8 @@ def main() -> None:
     n_iter = timer.iterations
     net = {p: max(timer.acc[k] / n_iter - per_read, 0.0) for k, p in enumerate(PHASES)}  # us per iteration
     total = sum(net.values())
-    print(f"{a.robots} robots, arena radius {cfg.arena_radius:.1f}, {cfg.n_tokens} tokens, {a.generations} x "
-          f"{a.lifetime} iterations; fused loop: {fused_w / steps * 1e9:.1f} ns/robot-step wall, "
+    print(f"{a.workload}: {a.robots} robots, arena radius {cfg.arena_radius:.1f}, {cfg.n_tokens} tokens, "
+          f"{a.generations} x {a.lifetime} iterations; fused loop: {fused_w / steps * 1e9:.1f} ns/robot-step wall, "
           f"{fused_c / steps * 1e9:.1f} cpu; the timed loop {timed_c / steps * 1e9:.1f} cpu (estimates included)")
     print(f"process CPU time per phase (clock() reading: {per_read:.2f} us, subtracted once per phase)")
     print(f"{'phase':<16} {'us/iteration':>12} {'ns/robot-step':>14} {'share':>6}")
