@@ -65,39 +65,38 @@ def _clock_cost(n):
 
 
 @njit(_nrt=False)  # as the kernels: no reference counting (it would add atomic operations to every helper call)
-def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch_g, cand2, rbest2, rhit2, rng_order,
-                      rng_tokens, order, opos, orad, otype, oid, heading, speed, des_v, des_rot, active, genome, tokens,
-                      fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis, tpending, ckey, cfit, ccount,
-                      head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
+def _timed_iterations(n_iter, sample, acc, est, sensors2, scratch2, rng_order, rng_tokens, order, obj, motion, ctl,
+                      sensors, tk, contacts, grid, sens, prm, scratch):
     """_kernels.run_iterations with a clock reading between its kernels (acc: us per phase; est: the estimates).
 
     Returns (iterations run, records needed), as run_iterations does: it stops early when the contact table
-    must grow (not timed: the caller grows it and goes on).
+    must grow (not timed: the caller grows it and goes on). ``sensors2``/``scratch2`` are copies the estimates
+    write to, so that the run never sees them.
     """
-    n = FL[K.F_N_ROBOTS]
+    n = prm.n_robots
+    opos, cand = obj.opos, scratch.cand
+    sdist, stype, sid, ground = sensors
     for it in range(n_iter):
-        need = K.contact_need(opos, active, stype, ccount, head, nxt, P, FL, cand)
-        if K.CONTACT_ROOM * need > ckey.shape[0]:
+        need = K.contact_need(opos, ctl.active, stype, contacts.ccount, grid, prm, cand)
+        if K.CONTACT_ROOM * need > contacts.ckey.shape[0]:
             return it, need
         if it % sample == 0:  # the finer phases, on copies: the run never sees them
-            sd, sid2 = scratch_i32[0], scratch_i32[1]
             for i in range(n):  # element by element: a whole-array copy may allocate, which needs the NRT
-                scratch_g[i] = ground[i]
+                sensors2.ground[i] = ground[i]
                 for k in range(sdist.shape[1]):
-                    sd[i, k] = sdist[i, k]
-                    sid2[i, k] = sid[i, k]
-                    scratch_i8[i, k] = stype[i, k]
+                    sensors2.sdist[i, k] = sdist[i, k]
+                    sensors2.sid[i, k] = sid[i, k]
+                    sensors2.stype[i, k] = stype[i, k]
             t0 = _clock()
             for i in range(n):
-                K.gather(opos[i, 0], opos[i, 1], P[K.P_GATHER], i, opos, head, nxt, P, FL, cand2)
+                K.gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, opos, grid, prm, scratch2.cand)
             t1 = _clock()
             for i in range(n):
-                K.refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, cand2, sd, scratch_i8,
-                                  sid2, scratch_g, rbest2, rhit2)
+                K.refresh_sensors(i, obj, motion.heading, grid, sens, prm, sensors2, scratch2)
             t2 = _clock()
             s = 0.0
             for i in range(n):
-                v, r = K.perceptron(i, genome, sdist, stype, ground, tgroup, P, FL)
+                v, r = K.perceptron(i, ctl.genome, sensors, tk.tgroup, prm)
                 s += v + r
             t3 = _clock()
             est[0] += t1 - t0
@@ -105,17 +104,15 @@ def _timed_iterations(n_iter, sample, acc, est, scratch_i32, scratch_i8, scratch
             est[2] += t3 - t2
             est[3] += 1 + s * 0.0
         t0 = _clock()
-        K.token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
+        K.token_step(rng_tokens, opos, tk, grid, prm, cand)
         t1 = _clock()
         K.shuffle_order(rng_order, order)
         t2 = _clock()
-        K.agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
+        K.agent_step(order, ground, ctl.tokens, tk, grid, prm)
         t3 = _clock()
-        K.controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist, stype,
-                          sid, ground, tgroup, ckey, cfit, ccount, head, nxt, P, FL, cand)
+        K.controller_step(False, opos, ctl, motion, sensors, tk.tgroup, contacts, grid, prm, cand)
         t4 = _clock()
-        K.moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
-                sdist, stype, sid, ground, rbest, rhit)
+        K.moves(order, obj, motion, grid, sens, prm, sensors, scratch)
         t5 = _clock()
         acc[0] += t1 - t0
         acc[1] += t2 - t1
@@ -134,23 +131,19 @@ class Timer:
         self.sw, self.sample = sw, sample
         self.acc = np.zeros(len(PHASES))
         self.est = np.zeros(len(ESTIMATES) + 1)  # the last: how many samples
-        self.scratch_i32 = np.zeros((2, *st.sdist.shape), st.sdist.dtype)
-        self.scratch_i8 = np.zeros_like(st.stype)
-        self.scratch_g = np.zeros_like(st.ground)
+        self.sensors2 = K.Sensors(st.sdist.copy(), st.stype.copy(), st.sid.copy(), st.ground.copy())
         self.iterations = 0
 
     def __call__(self, sw: Swarm, n_iter: int) -> None:
         """Run ``n_iter`` iterations of ``sw`` through the timed loop (growing the contact table as Swarm.step)."""
         st = sw.state
+        scratch2 = K.Scratch(sw.cand.copy(), sw.rbest.copy(), sw.rhit.copy())
         done = 0
         while done < n_iter:
             k, need = _timed_iterations(
-                n_iter - done, self.sample, self.acc, self.est, self.scratch_i32, self.scratch_i8, self.scratch_g,
-                sw.cand.copy(), sw.rbest.copy(), sw.rhit.copy(),
-                sw.rng_order, sw.rng_tokens, st.order, st.opos, st.orad, sw.otype, sw.oid, st.heading, st.speed,
-                st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist, st.sdist,
-                st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.ckey, st.cfit, st.ccount, st.head,
-                st.nxt, st.ocell, sw.sens, sw.P, sw.FL, sw.cand, sw.rbest, sw.rhit)
+                n_iter - done, self.sample, self.acc, self.est, self.sensors2, scratch2, sw.rng_order, sw.rng_tokens,
+                st.order, sw.objects(), sw.motion(), sw.controllers(), sw.sensors(), sw.tokens(), sw.contact_table(),
+                sw.grid(), sw.sens, sw.prm, sw.scratch())
             done += k
             if done < n_iter:
                 st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, need)

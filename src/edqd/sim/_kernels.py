@@ -4,6 +4,12 @@ Objects share one index space: robots are 0..N-1 and token t is object N+t, so o
 ``opos`` (N+T, 2), one radius array ``orad`` and one uniform grid (linked lists per cell) serve
 sensing, collisions and token placement alike. Kernels trust their inputs; ``_world.Swarm`` checks them.
 
+Interfaces: the kernels take the swarm's arrays in small named tuples, one per concept (:class:`Objects`,
+:class:`Grid`, :class:`Motion`, :class:`Controllers`, :class:`Sensors`, :class:`Tokens`, :class:`Contacts`,
+:class:`Scratch`), and the arena's constants as one :class:`Params` of named scalars, built from the
+config by ``_world.kernel_params``. Numba passes a named tuple as a struct of its fields, so reading
+``prm.sensor_range`` or ``grid.head`` costs what the flat arrays and the indexed parameter vectors did.
+
 The order of one iteration follows the authors' world loop (authors-code §2): token step, agent step
 (collection), controller step (broadcast, distance sample, network), moves (dynamics, collision,
 ray casts, ground read), each robot pass in the same shuffled order.
@@ -21,6 +27,7 @@ must grow, so that the growth, which allocates, happens in Python between calls.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -33,15 +40,115 @@ HIT_TOKEN1 = 2
 HIT_ROBOT = 3
 HIT_WALL = 4
 
-# --- indices into the float parameter vector ----------------------------------------------
-P_CX, P_CY, P_R, P_RR, P_TB, P_TF, P_RANGE, P_VMAX, P_DV, P_ROTMAX = range(10)
-P_INV_CELL, P_GATHER, P_RADIO, P_TIX, P_TIY, P_TIW, P_TIH, P_REACH = range(10, 18)
-P_VALUE0, P_VALUE1, P_RING2 = range(18, 21)  # the battery's rules: fitness per token, squared inner radius
-N_PARAMS = 21
-# --- indices into the integer flag vector -------------------------------------------------
-F_DOUBLE_ROT, F_SKIP_REFRESH, F_RADIO_DISC, F_FLOOR_DISPLAY, F_MAXDIST_INT = range(5)
-F_SHARED_CREDIT, F_TOKEN_UNIFORM, F_GRID_W, F_N_ROBOTS = range(5, 9)
-N_FLAGS = 9
+
+
+class Params(NamedTuple):
+    """The arena's constants and the authors'-code switches, as the kernels read them (``_world.kernel_params``)."""
+
+    cx: float  # arena centre
+    cy: float
+    arena_r: float  # radius of the free disc
+    robot_r: float  # robot body radius
+    token_body_r: float  # token body radius (an obstacle)
+    footprint_r: float  # token footprint radius (collection)
+    sensor_range: float  # ray length
+    vmax: float  # maximum speed
+    dv_max: float  # maximum speed change per iteration
+    rot_max: float  # maximum rotation per iteration, degrees
+    inv_cell: float  # 1 / grid cell side
+    gather_r2: float  # squared radius of a robot's ray neighbourhood (``gather``)
+    radio_r: float  # radio disc radius (disc mode)
+    tinit_x: float  # the authors' token distribution: centre and half-sizes (authors-code §3.5)
+    tinit_y: float
+    tinit_w: float
+    tinit_h: float
+    reach: float  # farthest a ray reaches from the robot centre
+    value0: float  # fitness per token of group 0 and 1 (the battery's poison: negative)
+    value1: float
+    ring2: float  # squared inner radius of the token ring (the battery's relocate; 0: anywhere)
+    double_rot: bool  # Q17: a collision at full speed re-runs the move, rotating twice
+    skip_refresh: bool  # Q18: no sensor refresh after a collision below full speed
+    radio_disc: bool  # Q8: radio to every robot within radio_r, not along the rays
+    floor_display: bool  # Q22/Q30: the ground sensor reads the displayed colour, not the token id code
+    maxdist_int: bool  # Q32: distances from the start truncated to integers
+    shared_credit: bool  # Q29: a second robot on a footprint in the same step counts the token too
+    token_uniform: bool  # tokens uniform on the disc instead of the authors' distribution
+    grid_w: int  # grid cells per side
+    n_robots: int
+
+
+class Objects(NamedTuple):
+    """Every object (robots 0..N-1, then tokens): where it is, its body, and what a ray that hits it reports.
+
+    ``otype``/``oid`` have two more entries, for "nothing" (index N+T) and "wall" (N+T+1).
+    """
+
+    opos: np.ndarray  # (N+T, 2) float64
+    orad: np.ndarray  # (N+T,) body radius
+    otype: np.ndarray  # (N+T+2,) int8 HIT_* code
+    oid: np.ndarray  # (N+T+2,) int32 robot or token id, -1
+
+
+class Grid(NamedTuple):
+    """The uniform grid: a linked list of objects per cell."""
+
+    head: np.ndarray  # (W*W,) int64 first object of each cell, -1
+    nxt: np.ndarray  # (N+T,) int64 next object in the same cell, -1
+    ocell: np.ndarray  # (N+T,) int64 cell of each object, -1 when not in the grid
+
+
+class Motion(NamedTuple):
+    """The robots' dynamics: heading, speed, and what their controllers asked for."""
+
+    heading: np.ndarray  # (N,) degrees in (-180, 180]
+    speed: np.ndarray  # (N,)
+    des_v: np.ndarray  # (N,)
+    des_rot: np.ndarray  # (N,)
+
+
+class Controllers(NamedTuple):
+    """What the controller step reads and updates per robot, besides its sensors and motion."""
+
+    active: np.ndarray  # (N,) bool
+    genome: np.ndarray  # (N, n_weights) float64
+    tokens: np.ndarray  # (N, 2) int64 collected per group in this lifetime
+    fitness: np.ndarray  # (N,) float64
+    start: np.ndarray  # (N, 2) start of the lifetime
+    max_dist: np.ndarray  # (N,) maximum distance from the start
+
+
+class Sensors(NamedTuple):
+    """Each robot's ray readings and ground reading."""
+
+    sdist: np.ndarray  # (N, S) int32
+    stype: np.ndarray  # (N, S) int8 HIT_*
+    sid: np.ndarray  # (N, S) int32
+    ground: np.ndarray  # (N,) int32 token under the centre, -1
+
+
+class Tokens(NamedTuple):
+    """The tokens' colour groups and whether each is in the arena or waits to respawn."""
+
+    tgroup: np.ndarray  # (T,) int64
+    tvis: np.ndarray  # (T,) bool
+    tpending: np.ndarray  # (T,) bool
+
+
+class Contacts(NamedTuple):
+    """This generation's radio contacts (see "radio contacts" below); rebuilt when the table grows."""
+
+    ckey: np.ndarray  # (C,) int64
+    cfit: np.ndarray  # (C,) float32
+    ccount: np.ndarray  # (1,) int64
+
+
+class Scratch(NamedTuple):
+    """Work arrays of one robot's sensing; their contents mean nothing between calls."""
+
+    cand: np.ndarray  # (N+T,) int64 objects near a point (``gather``)
+    rbest: np.ndarray  # (S,) nearest hit per ray
+    rhit: np.ndarray  # (S,) int64 object hit per ray
+
 
 TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
 
@@ -73,17 +180,18 @@ def _cell_of(x, y, inv_cs, gw):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def grid_insert(o, opos, head, nxt, ocell, P, FL):
+def grid_insert(o, opos, grid, prm):
     """Put object ``o`` into the cell of its current position."""
-    c = _cell_of(opos[o, 0], opos[o, 1], P[P_INV_CELL], FL[F_GRID_W])
-    nxt[o] = head[c]
-    head[c] = o
-    ocell[o] = c
+    c = _cell_of(opos[o, 0], opos[o, 1], prm.inv_cell, prm.grid_w)
+    grid.nxt[o] = grid.head[c]
+    grid.head[c] = o
+    grid.ocell[o] = c
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def grid_remove(o, head, nxt, ocell):
+def grid_remove(o, grid):
     """Unlink object ``o`` from its cell (hidden tokens are not in the grid)."""
+    head, nxt, ocell = grid
     c = ocell[o]
     if c < 0:
         return
@@ -103,24 +211,25 @@ def grid_remove(o, head, nxt, ocell):
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def _grid_moved(o, opos, head, nxt, ocell, P, FL):
-    c = _cell_of(opos[o, 0], opos[o, 1], P[P_INV_CELL], FL[F_GRID_W])
-    if c != ocell[o]:
-        grid_remove(o, head, nxt, ocell)
-        nxt[o] = head[c]
-        head[c] = o
-        ocell[o] = c
+def _grid_moved(o, opos, grid, prm):
+    c = _cell_of(opos[o, 0], opos[o, 1], prm.inv_cell, prm.grid_w)
+    if c != grid.ocell[o]:
+        grid_remove(o, grid)
+        grid.nxt[o] = grid.head[c]
+        grid.head[c] = o
+        grid.ocell[o] = c
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
+def gather(x, y, r2, skip, opos, grid, prm, out):
     """Write into ``out`` the objects within sqrt(r2) of (x, y), except ``skip``; return their count.
 
     The grid's cell is at least the largest interaction distance, so the 3 x 3 block around the
     point's cell holds every candidate.
     """
-    inv_cs = P[P_INV_CELL]
-    gw = FL[F_GRID_W]
+    head, nxt = grid.head, grid.nxt
+    inv_cs = prm.inv_cell
+    gw = prm.grid_w
     gx = min(max(int(x * inv_cs), 0), gw - 1)
     gy = min(max(int(y * inv_cs), 0), gw - 1)
     n = 0
@@ -140,41 +249,45 @@ def gather(x, y, r2, skip, opos, head, nxt, P, FL, out):
 
 # ============================================================================== sensing
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground, rbest, rhit):
+def cast_rays(i, ch, sh, ncand, obj, sens, prm, sensors, scratch):
     """Refresh robot ``i``'s proximity sensors and its ground sensor (authors-code §4).
 
     Each ray starts at its sensor origin on the body (heading cos/sin ``ch``, ``sh``), runs
     ``sensor_range`` px, and reports only its first hit: the integer part of the distance, and what
     was hit (nothing, wall, token of a group, robot with its id). The ground sensor gives the token
-    whose footprint holds the robot centre. ``cand`` holds every object near robot ``i`` (``gather``).
+    whose footprint holds the robot centre. ``scratch.cand[:ncand]`` holds every object near robot ``i``
+    (``gather``).
 
     Speed: the candidates are turned once into the robot's frame (forward, right), where every ray's
     origin and direction are constants (``sens`` rows: forward, right, cos, sin of the angle); the
-    inner loop over the rays is branch-free so that it vectorises. ``otype``/``oid`` map an object
+    inner loop over the rays is branch-free so that it vectorises. ``obj.otype``/``obj.oid`` map an object
     index (plus "nothing" and "wall" at the end) to what a ray reports.
     """
-    n_robots = FL[F_N_ROBOTS]
+    opos, orad, otype, oid = obj
+    sdist, stype, sid, ground = sensors
+    cand, rbest, rhit = scratch
+    n_robots = prm.n_robots
     n_obj = opos.shape[0]
     ns = sens.shape[1]
     x = opos[i, 0]
     y = opos[i, 1]
-    ax = P[P_CX] - x
-    ay = P[P_CY] - y
-    near_wall = math.sqrt(ax * ax + ay * ay) + P[P_REACH] >= P[P_R]
+    ax = prm.cx - x
+    ay = prm.cy - y
+    near_wall = math.sqrt(ax * ax + ay * ay) + prm.reach >= prm.arena_r
     if ncand == 0 and not near_wall:  # the common case of an empty neighbourhood: every ray sees nothing
-        free = int(P[P_RANGE])
+        free = int(prm.sensor_range)
         for k in range(ns):
             sdist[i, k] = free
             stype[i, k] = HIT_NONE
             sid[i, k] = -1
         ground[i] = -1
         return
-    limit = P[P_RANGE] * (1.0 + 1e-12)  # a hit exactly at the ray end still counts
+    limit = prm.sensor_range * (1.0 + 1e-12)  # a hit exactly at the ray end still counts
     for k in range(ns):
         rbest[k] = limit
         rhit[k] = n_obj  # "nothing"
     g = -1
-    tf2 = P[P_TF] * P[P_TF]
+    tf2 = prm.footprint_r * prm.footprint_r
     for c in range(ncand):
         o = cand[c]
         dx = opos[o, 0] - x
@@ -200,7 +313,7 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist
     if near_wall:
         wu = ax * ch + ay * sh
         ww = ay * ch - ax * sh
-        r2w = P[P_R] * P[P_R]
+        r2w = prm.arena_r * prm.arena_r
         for k in range(ns):
             mx = sens[0, k] - wu
             my = sens[1, k] - ww
@@ -210,7 +323,7 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist
             better = t < rbest[k]
             rbest[k] = t if better else rbest[k]
             rhit[k] = n_obj + 1 if better else rhit[k]
-    rng_ = P[P_RANGE]
+    rng_ = prm.sensor_range
     for k in range(ns):
         sdist[i, k] = int(min(rbest[k], rng_))
         stype[i, k] = otype[rhit[k]]
@@ -218,12 +331,12 @@ def cast_rays(i, ch, sh, cand, ncand, opos, orad, otype, oid, sens, P, FL, sdist
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def _collides(i, x, y, cand, ncand, opos, orad, P):
+def _collides(i, x, y, cand, ncand, opos, orad, prm):
     """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body (authors-code §6.2)?"""
-    rr = P[P_RR]
-    ax = x - P[P_CX]
-    ay = y - P[P_CY]
-    lim = P[P_R] - rr
+    rr = prm.robot_r
+    ax = x - prm.cx
+    ay = y - prm.cy
+    lim = prm.arena_r - rr
     if ax * ax + ay * ay > lim * lim:
         return True
     for c in range(ncand):
@@ -239,19 +352,17 @@ def _collides(i, x, y, cand, ncand, opos, orad, P):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, cand, sdist, stype, sid, ground, rbest,
-                    rhit):
+def refresh_sensors(i, obj, heading, grid, sens, prm, sensors, scratch):
     """Cast robot ``i``'s rays and read its ground sensor where it stands now."""
-    n = gather(opos[i, 0], opos[i, 1], P[P_GATHER], i, opos, head, nxt, P, FL, cand)
+    opos = obj.opos
+    n = gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, opos, grid, prm, scratch.cand)
     h = heading[i] * DEG
-    cast_rays(i, math.cos(h), math.sin(h), cand, n, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground,
-              rbest, rhit)
+    cast_rays(i, math.cos(h), math.sin(h), n, obj, sens, prm, sensors, scratch)
 
 
 # ============================================================================== motion
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
-               sdist, stype, sid, ground, rbest, rhit):
+def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
     """One move of robot ``i`` (authors-code §6): dynamics, collision, then ray casts and the ground read.
 
     Speed approaches the desired speed by at most ``max_speed_delta`` and is clamped; the rotation is
@@ -259,9 +370,12 @@ def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, 
     was, the speed drops to 0 and the rotation is kept; the authors' code then re-runs the move at full
     speed, rotating twice (Q17), and skips the sensor refresh below full speed (Q18).
     """
-    vmax = P[P_VMAX]
-    dvmax = P[P_DV]
-    rmax = P[P_ROTMAX]
+    opos, orad = obj.opos, obj.orad
+    heading, speed, des_v, des_rot = motion
+    cand = scratch.cand
+    vmax = prm.vmax
+    dvmax = prm.dv_max
+    rmax = prm.rot_max
     x = opos[i, 0]
     y = opos[i, 1]
     for _pass in range(3):
@@ -281,13 +395,13 @@ def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, 
         sh = math.sin(h)
         nx = x + v * ch
         ny = y + v * sh
-        n = gather(nx, ny, P[P_GATHER], i, opos, head, nxt, P, FL, cand)
-        if v == 0.0 or not _collides(i, nx, ny, cand, n, opos, orad, P):
+        n = gather(nx, ny, prm.gather_r2, i, opos, grid, prm, cand)
+        if v == 0.0 or not _collides(i, nx, ny, cand, n, opos, orad, prm):
             opos[i, 0] = nx
             opos[i, 1] = ny
             if v != 0.0:
-                _grid_moved(i, opos, head, nxt, ocell, P, FL)
-            cast_rays(i, ch, sh, cand, n, opos, orad, otype, oid, sens, P, FL, sdist, stype, sid, ground, rbest, rhit)
+                _grid_moved(i, opos, grid, prm)
+            cast_rays(i, ch, sh, n, obj, sens, prm, sensors, scratch)
             return
         # collision: stay, desired speed 0, speed one step towards 0 (authors-code §6.2)
         des_v[i] = 0.0
@@ -298,18 +412,17 @@ def move_robot(i, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, 
         if abs(v) < 1.0:
             v = 0.0
         speed[i] = v
-        if v != 0.0 and FL[F_DOUBLE_ROT] != 0:
+        if v != 0.0 and prm.double_rot:
             continue  # the authors' recursive second pass: speed -> 0, rotation again, rays cast
         speed[i] = 0.0
-        if v != 0.0 or FL[F_SKIP_REFRESH] == 0:
-            refresh_sensors(i, opos, orad, otype, oid, heading, head, nxt, sens, P, FL, cand, sdist, stype, sid,
-                            ground, rbest, rhit)
+        if v != 0.0 or not prm.skip_refresh:
+            refresh_sensors(i, obj, heading, grid, sens, prm, sensors, scratch)
         return
 
 
 # ============================================================================== tokens
 @njit(cache=True, error_model="numpy", _nrt=False)
-def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
+def place_token(t, rng, opos, tvis, grid, prm, cand):
     """Draw token ``t`` a new place with the authors' distribution and rejection rules (authors-code §3.5).
 
     Accepted only if its footprint lies in the arena, clear of every robot body and every other
@@ -317,17 +430,17 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
     ``sim.token_min_radius`` > 0 (the battery's ``relocate``), beyond that ring: a draw inside it is redrawn.
     Returns False if no place was found in TOKEN_MAX_TRIALS draws (the token stays hidden).
     """
-    n_robots = FL[F_N_ROBOTS]
+    n_robots = prm.n_robots
     o = n_robots + t
-    cx = P[P_CX]
-    cy = P[P_CY]
-    tf = P[P_TF]
-    lim_w = (P[P_R] - tf) * (P[P_R] - tf)
-    lim_r = (tf + P[P_RR]) * (tf + P[P_RR])
+    cx = prm.cx
+    cy = prm.cy
+    tf = prm.footprint_r
+    lim_w = (prm.arena_r - tf) * (prm.arena_r - tf)
+    lim_r = (tf + prm.robot_r) * (tf + prm.robot_r)
     lim_t = 4.0 * tf * tf
     for _ in range(TOKEN_MAX_TRIALS):
-        if FL[F_TOKEN_UNIFORM] != 0:
-            rad = (P[P_R] - tf) * math.sqrt(rng.random())
+        if prm.token_uniform:
+            rad = (prm.arena_r - tf) * math.sqrt(rng.random())
             th = 2.0 * math.pi * rng.random()
             x = cx + rad * math.cos(th)
             y = cy + rad * math.sin(th)
@@ -335,13 +448,13 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
             z1 = rng.standard_normal() / 3.0
             z2 = rng.standard_normal() / 3.0
             th = draw_below(rng, 1000) / 1000.0 * 2.0 * math.pi  # only 1000 angles, as the authors'
-            x = P[P_TIX] + abs(z1) * P[P_TIW] * math.cos(th)
-            y = P[P_TIY] + abs(z2) * P[P_TIH] * math.sin(th)
+            x = prm.tinit_x + abs(z1) * prm.tinit_w * math.cos(th)
+            y = prm.tinit_y + abs(z2) * prm.tinit_h * math.sin(th)
         ax = x - cx
         ay = y - cy
-        if ax * ax + ay * ay > lim_w or ax * ax + ay * ay < P[P_RING2]:  # the ring: 0 (anywhere) by default
+        if ax * ax + ay * ay > lim_w or ax * ax + ay * ay < prm.ring2:  # the ring: 0 (anywhere) by default
             continue
-        n = gather(x, y, lim_t, o, opos, head, nxt, P, FL, cand)
+        n = gather(x, y, lim_t, o, opos, grid, prm, cand)
         ok = True
         for c in range(n):
             q = cand[c]
@@ -355,29 +468,32 @@ def place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
             opos[o, 0] = x
             opos[o, 1] = y
             tvis[t] = True
-            grid_insert(o, opos, head, nxt, ocell, P, FL)
+            grid_insert(o, opos, grid, prm)
             return True
     return False
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def token_step(rng, opos, tvis, tpending, head, nxt, ocell, P, FL, cand):
+def token_step(rng, opos, tk, grid, prm, cand):
     """Relocate the tokens collected in the previous iteration, in id order (authors-code §2 step 1)."""
+    tvis, tpending = tk.tvis, tk.tpending
     for t in range(tvis.shape[0]):
         if tpending[t]:
-            if place_token(t, rng, opos, tvis, head, nxt, ocell, P, FL, cand):
+            if place_token(t, rng, opos, tvis, grid, prm, cand):
                 tpending[t] = False
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL):
+def agent_step(order, ground, tokens, tk, grid, prm):
     """Token collection from each robot's last ground reading (authors-code §7), in the shuffled order.
 
-    A collected token is hidden at once and relocates at the next token step. With shared credit
-    (Q29) a second robot on the same footprint in the same step counts the token too.
+    ``tokens`` are the robots' counts per group. A collected token is hidden at once and relocates at the
+    next token step. With shared credit (Q29) a second robot on the same footprint in the same step counts
+    the token too.
     """
-    n_robots = FL[F_N_ROBOTS]
-    shared = FL[F_SHARED_CREDIT] != 0
+    tgroup, tvis, tpending = tk
+    n_robots = prm.n_robots
+    shared = prm.shared_credit
     for k in range(order.shape[0]):
         i = order[k]
         g = ground[i]
@@ -387,7 +503,7 @@ def agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, 
             tokens[i, tgroup[g]] += 1
             tvis[g] = False
             tpending[g] = True
-            grid_remove(n_robots + g, head, nxt, ocell)
+            grid_remove(n_robots + g, grid)
         elif shared and tpending[g]:
             tokens[i, tgroup[g]] += 1
 
@@ -400,14 +516,15 @@ def _tanh(x):
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
+def perceptron(i, genome, sensors, tgroup, prm):
     """The 63-input, 2-output tanh perceptron without bias (authors-code §5); returns (v, rotation) desired.
 
     Inputs per sensor: distance / range and four flags (token group 0, token group 1, robot, wall);
     then the three ground values. The weight from input ii to output j is genome[2 ii + j].
     """
+    sdist, stype, ground = sensors.sdist, sensors.stype, sensors.ground
     ns = sdist.shape[1]
-    inv_range = 1.0 / P[P_RANGE]
+    inv_range = 1.0 / prm.sensor_range
     s0 = 0.0
     s1 = 0.0
     for k in range(ns):
@@ -424,7 +541,7 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
         cr = 1.0
         cg = 1.0
         cb = 1.0
-    elif FL[F_FLOOR_DISPLAY] != 0:  # group 0 is displayed green, group 1 red (Q22, Q30)
+    elif prm.floor_display:  # group 0 is displayed green, group 1 red (Q22, Q30)
         cr = 1.0 if tgroup[g] == 1 else 0.0
         cg = 1.0 if tgroup[g] == 0 else 0.0
         cb = 0.0
@@ -436,7 +553,7 @@ def perceptron(i, genome, sdist, stype, ground, tgroup, P, FL):
     w = 10 * ns
     s0 += cr * genome[i, w] + cg * genome[i, w + 2] + cb * genome[i, w + 4]
     s1 += cr * genome[i, w + 1] + cg * genome[i, w + 3] + cb * genome[i, w + 5]
-    return P[P_VMAX] * _tanh(s0), P[P_ROTMAX] * _tanh(s1)
+    return prm.vmax * _tanh(s0), prm.rot_max * _tanh(s1)
 
 
 # ============================================================================== radio contacts
@@ -543,7 +660,7 @@ def contact_lists(ckey, cfit, n_robots):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def contact_need(opos, active, stype, ccount, head, nxt, P, FL, cand):
+def contact_need(opos, active, stype, ccount, grid, prm, cand):
     """How many records the table may hold after the next controller step: today's plus an upper bound.
 
     With the rays a sender reaches at most the robots its rays hit (counted here, a pass over the ray
@@ -551,19 +668,19 @@ def contact_need(opos, active, stype, ccount, head, nxt, P, FL, cand):
     the rays are not recast, between an iteration's start and its controller step. A tight bound keeps
     the table small (a few times the records), so that its probes stay in the cache.
     """
-    n_robots = FL[F_N_ROBOTS]
+    n_robots = prm.n_robots
     need = ccount[0]
-    if FL[F_RADIO_DISC] == 0:
+    if not prm.radio_disc:
         for i in range(n_robots):
             if active[i]:
                 for k in range(stype.shape[1]):
                     if stype[i, k] == HIT_ROBOT:
                         need += 1
         return need
-    r2 = P[P_RADIO] * P[P_RADIO]
+    r2 = prm.radio_r * prm.radio_r
     for i in range(n_robots):
         if active[i]:
-            n = gather(opos[i, 0], opos[i, 1], r2, i, opos, head, nxt, P, FL, cand)
+            n = gather(opos[i, 0], opos[i, 1], r2, i, opos, grid, prm, cand)
             for c in range(n):
                 if cand[c] < n_robots:
                     need += 1
@@ -572,8 +689,7 @@ def contact_need(opos, active, stype, ccount, head, nxt, P, FL, cand):
 
 # ============================================================================== controller
 @njit(cache=True, error_model="numpy", _nrt=False)
-def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot,
-                    sdist, stype, sid, ground, tgroup, ckey, cfit, ccount, head, nxt, P, FL, cand):
+def controller_step(boundary, opos, ctl, motion, sensors, tgroup, contacts, grid, prm, cand):
     """The controllers of all robots (authors-code §8, §9 step 4, §10.2).
 
     Between boundaries an active robot broadcasts to the robots its rays hit first (or, in disc mode,
@@ -583,9 +699,13 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
 
     The contact table must have room for what this step adds (``contact_need``; the caller grows it).
     """
-    n_robots = FL[F_N_ROBOTS]
-    disc = FL[F_RADIO_DISC] != 0
-    r2 = P[P_RADIO] * P[P_RADIO]
+    active, genome, tokens, fitness, start, max_dist = ctl
+    des_v, des_rot = motion.des_v, motion.des_rot
+    stype, sid = sensors.stype, sensors.sid
+    ckey, cfit, ccount = contacts
+    n_robots = prm.n_robots
+    disc = prm.radio_disc
+    r2 = prm.radio_r * prm.radio_r
     shift = _table_shift(ckey.shape[0])
     for i in range(n_robots):
         if boundary:
@@ -599,27 +719,27 @@ def controller_step(boundary, opos, active, genome, tokens, fitness, start, max_
         if not boundary:
             f = np.float32(fitness[i])
             if disc:
-                n = gather(opos[i, 0], opos[i, 1], r2, i, opos, head, nxt, P, FL, cand)
+                n = gather(opos[i, 0], opos[i, 1], r2, i, opos, grid, prm, cand)
                 for c in range(n):
                     j = cand[c]
                     if j < n_robots:
                         _add_contact(j * n_robots + i, f, ckey, cfit, ccount, shift)
             else:
-                for k in range(sdist.shape[1]):
+                for k in range(stype.shape[1]):
                     if stype[i, k] == HIT_ROBOT:
                         _add_contact(np.int64(sid[i, k]) * n_robots + i, f, ckey, cfit, ccount, shift)
             dx = opos[i, 0] - start[i, 0]
             dy = opos[i, 1] - start[i, 1]
             d = math.sqrt(dx * dx + dy * dy)
-            if FL[F_MAXDIST_INT] != 0:
+            if prm.maxdist_int:
                 d = math.floor(d)
             if d > max_dist[i]:
                 max_dist[i] = d
-        v, rot = perceptron(i, genome, sdist, stype, ground, tgroup, P, FL)
+        v, rot = perceptron(i, genome, sensors, tgroup, prm)
         des_v[i] = v
         des_rot[i] = rot
         if not boundary:
-            fitness[i] = max(tokens[i, 0] * P[P_VALUE0] + tokens[i, 1] * P[P_VALUE1], 0.0)  # values 1, 1: t0 + t1
+            fitness[i] = max(tokens[i, 0] * prm.value0 + tokens[i, 1] * prm.value1, 0.0)  # values 1, 1: t0 + t1
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
@@ -633,32 +753,28 @@ def shuffle_order(rng, order):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
-          sdist, stype, sid, ground, rbest, rhit):
+def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
     """All robots move one after the other; each sees the earlier ones at their new places (authors-code §2)."""
     for k in range(order.shape[0]):
-        move_robot(order[k], opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL,
-                   cand, sdist, stype, sid, ground, rbest, rhit)
+        move_robot(order[k], obj, motion, grid, sens, prm, sensors, scratch)
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def run_iterations(n_iter, rng_order, rng_tokens, order, opos, orad, otype, oid, heading, speed, des_v, des_rot,
-                   active, genome, tokens, fitness, start, max_dist, sdist, stype, sid, ground, tgroup, tvis,
-                   tpending, ckey, cfit, ccount, head, nxt, ocell, sens, P, FL, cand, rbest, rhit):
+def run_iterations(n_iter, rng_order, rng_tokens, order, obj, motion, ctl, sensors, tk, contacts, grid, sens, prm,
+                   scratch):
     """Run ``n_iter`` whole iterations that are not generation boundaries (authors-code §2).
 
     Returns (iterations run, records needed): it stops early, before an iteration whose contacts might not
     fit in the table (``contact_need``), for the caller to grow it (``grow_contacts``) and go on.
     """
+    opos, cand = obj.opos, scratch.cand
     for it in range(n_iter):
-        need = contact_need(opos, active, stype, ccount, head, nxt, P, FL, cand)
-        if CONTACT_ROOM * need > ckey.shape[0]:
+        need = contact_need(opos, ctl.active, sensors.stype, contacts.ccount, grid, prm, cand)
+        if CONTACT_ROOM * need > contacts.ckey.shape[0]:
             return it, need
-        token_step(rng_tokens, opos, tvis, tpending, head, nxt, ocell, P, FL, cand)
+        token_step(rng_tokens, opos, tk, grid, prm, cand)
         shuffle_order(rng_order, order)
-        agent_step(order, ground, tokens, tgroup, tvis, tpending, head, nxt, ocell, FL)
-        controller_step(False, opos, active, genome, tokens, fitness, start, max_dist, des_v, des_rot, sdist, stype,
-                        sid, ground, tgroup, ckey, cfit, ccount, head, nxt, P, FL, cand)
-        moves(order, opos, orad, otype, oid, heading, speed, des_v, des_rot, head, nxt, ocell, sens, P, FL, cand,
-              sdist, stype, sid, ground, rbest, rhit)
+        agent_step(order, sensors.ground, ctl.tokens, tk, grid, prm)
+        controller_step(False, opos, ctl, motion, sensors, tk.tgroup, contacts, grid, prm, cand)
+        moves(order, obj, motion, grid, sens, prm, sensors, scratch)
     return n_iter, 0

@@ -72,7 +72,7 @@ class Swarm:
         self.rng_tokens = stream(seed, "tokens")
         self.iteration = 0
         n, t, s = config.n_robots, config.n_tokens, config.n_sensors
-        self.P, self.FL = _param_vectors(config)
+        self.prm = kernel_params(config)
         self.sens = np.ascontiguousarray(config.sensor_table().T)  # (4, S): forward, right, cos, sin
         self.cand = np.zeros(n + t, np.int64)  # scratch: objects near a robot
         self.rbest = np.zeros(s)  # scratch: nearest hit per ray
@@ -81,7 +81,7 @@ class Swarm:
         token_types = K.HIT_TOKEN0 + np.repeat(np.arange(2), config.token_counts)
         self.otype = np.concatenate([np.full(n, K.HIT_ROBOT), token_types, [K.HIT_NONE, K.HIT_WALL]]).astype(np.int8)
         self.oid = np.concatenate([np.arange(n), np.arange(t), [-1, -1]]).astype(np.int32)
-        gw = int(self.FL[K.F_GRID_W])
+        gw = self.prm.grid_w
         orad = np.empty(n + t)
         orad[:n] = config.robot_radius
         orad[n:] = config.token_body_radius
@@ -132,8 +132,9 @@ class Swarm:
         st.heading[:] = robots[:, 2]
         st.start[:] = robots[:, :2]
         st.tvis[:] = True
+        grid = sw.grid()
         for o in range(n + config.n_tokens):
-            K.grid_insert(o, st.opos, st.head, st.nxt, st.ocell, sw.P, sw.FL)
+            K.grid_insert(o, st.opos, grid, sw.prm)
         for i in range(n):
             sw.refresh_sensors(i)
         return sw
@@ -143,8 +144,9 @@ class Swarm:
         """Tokens first (their draw-and-reject routine), then robots at integer positions."""
         c, st = self.config, self.state
         n = c.n_robots
+        grid = self.grid()
         for t in range(c.n_tokens):
-            if not K.place_token(t, rng, st.opos, st.tvis, st.head, st.nxt, st.ocell, self.P, self.FL, self.cand):
+            if not K.place_token(t, rng, st.opos, st.tvis, grid, self.prm, self.cand):
                 raise PlacementError(f"sim.token_counts: got {c.token_counts}, allowed: as many tokens as fit the "
                                      f"arena (token {t} found no free place in {K.TOKEN_MAX_TRIALS} draws)")
         x0, y0, w, h = c.robot_init_area
@@ -174,27 +176,68 @@ class Swarm:
         st.start[:] = placed
         st.heading[:] = rng.uniform(-180.0, 180.0, size=n)
         for i in range(n):
-            K.grid_insert(i, st.opos, st.head, st.nxt, st.ocell, self.P, self.FL)
+            K.grid_insert(i, st.opos, grid, self.prm)
         for i in range(n):
             self.refresh_sensors(i)
+
+    # ------------------------------------------------------------------ the kernels' views of the state
+    # The kernels take the state's arrays grouped by concept (sim._kernels' named tuples). They are made
+    # per call, not kept: a tuple would go stale when an array is replaced (the contact table grows so).
+    def objects(self) -> K.Objects:
+        """Every object's position and body, and what a ray that hits it reports."""
+        st = self.state
+        return K.Objects(st.opos, st.orad, self.otype, self.oid)
+
+    def grid(self) -> K.Grid:
+        """The uniform grid of objects."""
+        st = self.state
+        return K.Grid(st.head, st.nxt, st.ocell)
+
+    def motion(self) -> K.Motion:
+        """The robots' headings, speeds and desired moves."""
+        st = self.state
+        return K.Motion(st.heading, st.speed, st.des_v, st.des_rot)
+
+    def controllers(self) -> K.Controllers:
+        """What the controller step reads and updates per robot."""
+        st = self.state
+        return K.Controllers(st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist)
+
+    def sensors(self) -> K.Sensors:
+        """The robots' ray and ground readings."""
+        st = self.state
+        return K.Sensors(st.sdist, st.stype, st.sid, st.ground)
+
+    def tokens(self) -> K.Tokens:
+        """The tokens' groups and states."""
+        st = self.state
+        return K.Tokens(st.tgroup, st.tvis, st.tpending)
+
+    def contact_table(self) -> K.Contacts:
+        """This generation's contact table as it is now."""
+        st = self.state
+        return K.Contacts(st.ckey, st.cfit, st.ccount)
+
+    def scratch(self) -> K.Scratch:
+        """The sensing work arrays."""
+        return K.Scratch(self.cand, self.rbest, self.rhit)
 
     # ------------------------------------------------------------------ stepping
     def refresh_sensors(self, i: int) -> None:
         """Cast robot ``i``'s rays and read its ground sensor where it stands (used at placement)."""
-        st = self.state
-        K.refresh_sensors(i, st.opos, st.orad, self.otype, self.oid, st.heading, st.head, st.nxt, self.sens, self.P,
-                          self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground, self.rbest, self.rhit)
+        K.refresh_sensors(i, self.objects(), self.state.heading, self.grid(), self.sens, self.prm, self.sensors(),
+                          self.scratch())
 
     def step(self, n_iter: int = 1) -> None:
         """Run ``n_iter`` ordinary (non-boundary) iterations."""
         st = self.state
+        obj, motion, ctl, sensors, tk, grid = (self.objects(), self.motion(), self.controllers(), self.sensors(),
+                                               self.tokens(), self.grid())
+        scratch = self.scratch()
         done = 0
         while done < n_iter:  # the kernel stops early when the contact table must grow first
-            k, need = K.run_iterations(
-                n_iter - done, self.rng_order, self.rng_tokens, st.order, st.opos, st.orad, self.otype, self.oid,
-                st.heading, st.speed, st.des_v, st.des_rot, st.active, st.genome, st.tokens, st.fitness, st.start,
-                st.max_dist, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.tvis, st.tpending, st.ckey, st.cfit,
-                st.ccount, st.head, st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, self.rbest, self.rhit)
+            k, need = K.run_iterations(n_iter - done, self.rng_order, self.rng_tokens, st.order, obj, motion, ctl,
+                                       sensors, tk, self.contact_table(), grid, self.sens, self.prm, scratch)
             done += k
             self.iteration += k
             if done < n_iter:
@@ -206,11 +249,10 @@ class Swarm:
         Returns the update order, which evolution must follow for order-dependent choices (Q16).
         """
         st = self.state
-        K.token_step(self.rng_tokens, st.opos, st.tvis, st.tpending, st.head, st.nxt, st.ocell, self.P, self.FL,
-                     self.cand)
+        tk, grid = self.tokens(), self.grid()
+        K.token_step(self.rng_tokens, st.opos, tk, grid, self.prm, self.cand)
         K.shuffle_order(self.rng_order, st.order)
-        K.agent_step(st.order, st.ground, st.tokens, st.tgroup, st.tvis, st.tpending, st.head, st.nxt, st.ocell,
-                     self.FL)
+        K.agent_step(st.order, st.ground, st.tokens, tk, grid, self.prm)
         st.start[:] = st.opos[: self.config.n_robots]
         return st.order
 
@@ -226,22 +268,18 @@ class Swarm:
     def controller_phase(self, boundary: bool = False) -> None:
         """Only the controllers of one iteration (authors-code §2 step 4): broadcast, distance, network."""
         st = self.state
+        grid = self.grid()
         if not boundary:
-            need = K.contact_need(st.opos, st.active, st.stype, st.ccount, st.head, st.nxt, self.P, self.FL,
-                                  self.cand)
+            need = K.contact_need(st.opos, st.active, st.stype, st.ccount, grid, self.prm, self.cand)
             if K.CONTACT_ROOM * need > len(st.ckey):
                 st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, need)
-        K.controller_step(
-            boundary, st.opos, st.active, st.genome, st.tokens, st.fitness, st.start, st.max_dist, st.des_v,
-            st.des_rot, st.sdist, st.stype, st.sid, st.ground, st.tgroup, st.ckey, st.cfit, st.ccount,
-            st.head, st.nxt, self.P, self.FL, self.cand)
+        K.controller_step(boundary, st.opos, self.controllers(), self.motion(), self.sensors(), st.tgroup,
+                          self.contact_table(), grid, self.prm, self.cand)
 
     def move_phase(self) -> None:
         """Only the moves of one iteration, in the current order (authors-code §2 step 5)."""
-        st = self.state
-        K.moves(st.order, st.opos, st.orad, self.otype, self.oid, st.heading, st.speed, st.des_v, st.des_rot, st.head,
-                st.nxt, st.ocell, self.sens, self.P, self.FL, self.cand, st.sdist, st.stype, st.sid, st.ground,
-                self.rbest, self.rhit)
+        K.moves(self.state.order, self.objects(), self.motion(), self.grid(), self.sens, self.prm, self.sensors(),
+                self.scratch())
 
     def remove_token_group(self, group: int, move_to_other: bool = False) -> int:
         """A changed world: every token of ``group`` vanishes now and never respawns.
@@ -252,11 +290,11 @@ class Swarm:
         """
         if group not in (0, 1):
             raise ValueError(f"group: got {group!r}, allowed: 0 or 1")
-        st, n = self.state, self.config.n_robots
+        st, n, grid = self.state, self.config.n_robots, self.grid()
         ids = np.flatnonzero(st.tgroup == group)
         for t in ids:
             if st.tvis[t]:
-                K.grid_remove(n + int(t), st.head, st.nxt, st.ocell)
+                K.grid_remove(n + int(t), grid)
             st.tvis[t] = False
             st.tpending[t] = move_to_other  # a retired token is neither visible nor pending: never placed again
             if move_to_other:
@@ -275,9 +313,10 @@ class Swarm:
         if len(keep) != 2 or any(isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 0 for k in keep):
             raise ValueError(f"keep: got {keep!r}, allowed: two integers >= 0 (tokens kept per group)")
         gone = [int(t) for g in (0, 1) for t in np.flatnonzero(st.tgroup == g)[int(keep[g]):]]
+        grid = self.grid()
         for t in gone:
             if st.tvis[t]:
-                K.grid_remove(n + t, st.head, st.nxt, st.ocell)
+                K.grid_remove(n + t, grid)
             st.tvis[t] = False
             st.tpending[t] = False  # neither visible nor pending: never placed again
         st.ground[np.isin(st.ground, gone)] = -1
@@ -297,7 +336,7 @@ class Swarm:
         if token_min_radius is not None:
             kw["token_min_radius"] = token_min_radius
         self.config = dataclasses.replace(self.config, **kw)
-        self.P, self.FL = _param_vectors(self.config)
+        self.prm = kernel_params(self.config)
 
     def respawn_tokens(self) -> int:
         """Every token in the arena vanishes now and respawns by the current rule at the next token step.
@@ -305,10 +344,10 @@ class Swarm:
         After ``set_token_rules(token_min_radius=...)`` this moves every token into the ring at once (the
         battery's ``relocate``). Returns how many tokens were taken up.
         """
-        st, n = self.state, self.config.n_robots
+        st, n, grid = self.state, self.config.n_robots, self.grid()
         ids = np.flatnonzero(st.tvis)
         for t in ids:
-            K.grid_remove(n + int(t), st.head, st.nxt, st.ocell)
+            K.grid_remove(n + int(t), grid)
         st.tvis[ids] = False
         st.tpending[ids] = True
         st.ground[np.isin(st.ground, ids)] = -1  # the footprint is gone: standing on it counts nothing
@@ -393,34 +432,28 @@ class Swarm:
         return x
 
 
-def _param_vectors(c: SimConfig) -> tuple[np.ndarray, np.ndarray]:
-    """Pack the config into the kernels' float parameter and integer flag vectors."""
-    P = np.zeros(K.N_PARAMS)
-    P[K.P_CX], P[K.P_CY] = c.arena_centre
-    P[K.P_R] = c.arena_radius
-    P[K.P_RR] = c.robot_radius
-    P[K.P_TB] = c.token_body_radius
-    P[K.P_TF] = c.token_footprint_radius
-    P[K.P_RANGE] = c.sensor_range
-    P[K.P_VMAX] = c.max_speed
-    P[K.P_DV] = c.max_speed_delta
-    P[K.P_ROTMAX] = c.max_rotation
-    P[K.P_INV_CELL] = 1.0 / c.grid_cell
-    P[K.P_GATHER] = (c.ray_reach + max(c.token_body_radius, c.robot_radius)) ** 2
-    P[K.P_RADIO] = c.radio_radius
-    P[K.P_TIX], P[K.P_TIY] = c.token_init_centre
-    P[K.P_TIW], P[K.P_TIH] = c.token_init_size
-    P[K.P_REACH] = c.ray_reach
-    P[K.P_VALUE0], P[K.P_VALUE1] = c.token_values
-    P[K.P_RING2] = (c.token_min_radius * c.arena_radius) ** 2
-    FL = np.zeros(K.N_FLAGS, np.int64)
-    FL[K.F_DOUBLE_ROT] = c.collision_double_rotation
-    FL[K.F_SKIP_REFRESH] = c.collision_skip_sensor_refresh
-    FL[K.F_RADIO_DISC] = c.radio_mode == "disc"
-    FL[K.F_FLOOR_DISPLAY] = c.floor_input == "display_colour"
-    FL[K.F_MAXDIST_INT] = c.max_dist_integer
-    FL[K.F_SHARED_CREDIT] = c.shared_token_credit
-    FL[K.F_TOKEN_UNIFORM] = c.token_distribution == "uniform_disc"
-    FL[K.F_GRID_W] = math.ceil(c.world_size / c.grid_cell)
-    FL[K.F_N_ROBOTS] = c.n_robots
-    return P, FL
+def kernel_params(c: SimConfig) -> K.Params:
+    """The config's values as the kernels read them: one named tuple of floats, switches and two counts.
+
+    Each field has one Python type (float, bool or int) whatever the config holds, so that Numba compiles,
+    and caches, one version of every kernel.
+    """
+    cx, cy = c.arena_centre
+    tix, tiy = c.token_init_centre
+    tiw, tih = c.token_init_size
+    v0, v1 = c.token_values
+    return K.Params(
+        cx=float(cx), cy=float(cy), arena_r=float(c.arena_radius), robot_r=float(c.robot_radius),
+        token_body_r=float(c.token_body_radius), footprint_r=float(c.token_footprint_radius),
+        sensor_range=float(c.sensor_range), vmax=float(c.max_speed), dv_max=float(c.max_speed_delta),
+        rot_max=float(c.max_rotation), inv_cell=1.0 / c.grid_cell,
+        gather_r2=float((c.ray_reach + max(c.token_body_radius, c.robot_radius)) ** 2),
+        radio_r=float(c.radio_radius), tinit_x=float(tix), tinit_y=float(tiy), tinit_w=float(tiw),
+        tinit_h=float(tih), reach=float(c.ray_reach), value0=float(v0), value1=float(v1),
+        ring2=float((c.token_min_radius * c.arena_radius) ** 2),
+        double_rot=bool(c.collision_double_rotation), skip_refresh=bool(c.collision_skip_sensor_refresh),
+        radio_disc=c.radio_mode == "disc", floor_display=c.floor_input == "display_colour",
+        maxdist_int=bool(c.max_dist_integer), shared_credit=bool(c.shared_token_credit),
+        token_uniform=c.token_distribution == "uniform_disc", grid_w=math.ceil(c.world_size / c.grid_cell),
+        n_robots=int(c.n_robots),
+    )
