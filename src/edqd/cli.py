@@ -444,15 +444,24 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
     return 0
 
 
+def _experiment_figures(args: argparse.Namespace, settings: dict, tables: dict[str, str], write) -> int:
+    """The figures of an experiment after the run (robustness, battery): ``write`` on its CSV tables.
+
+    ``tables``: the flag of each table (``metrics`` for ``--metrics``), in ``write``'s order -> what it is,
+    for the message when it is missing or damaged. The caller imports ``write``, so that each step reaches
+    only its own module (edqd.stages).
+    """
+    frames = [_read_csv(getattr(args, flag), label) for flag, label in tables.items()]
+    write(*frames, settings["treatments"], args.out, dpi=settings["dpi"])
+    return 0
+
+
 def cmd_robustness_figures(args: argparse.Namespace) -> int:
     """`edqd robustness-figures`: the robustness experiment's figures (PNG, PDF)."""
     from edqd.analysis._robustness_results import write_figures
 
-    s = _robustness_settings(args)
-    metrics = _read_csv(args.metrics, "robustness metrics")
-    curves = _read_csv(args.curves, "robustness curves")
-    write_figures(metrics, curves, s["treatments"], args.out, dpi=s["dpi"])
-    return 0
+    return _experiment_figures(args, _robustness_settings(args),
+                               {"metrics": "robustness metrics", "curves": "robustness curves"}, write_figures)
 
 
 def _battery_json(args: argparse.Namespace) -> dict:
@@ -540,11 +549,8 @@ def cmd_battery_figures(args: argparse.Namespace) -> int:
     """`edqd battery-figures`: one figure per change of the battery (PNG, PDF)."""
     from edqd.analysis._battery import write_figures
 
-    s = _battery_settings(args)
-    curves = _read_csv(args.curves, "battery curves")
-    refs = _read_csv(args.references, "battery references")
-    write_figures(curves, refs, s["treatments"], args.out, dpi=s["dpi"])
-    return 0
+    return _experiment_figures(args, _battery_settings(args),
+                               {"curves": "battery curves", "references": "battery references"}, write_figures)
 
 
 def _analysis_step(fn):
@@ -648,6 +654,18 @@ def _add_final_state_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
     p.add_argument("--generations", required=True, type=_int_at_least(1),
                    help="K: generations of evolution after the change")
+
+
+def _add_experiment_figures_args(p: argparse.ArgumentParser, analyse: str, tables: tuple[str, ...],
+                                 out_help: str) -> None:
+    """The arguments of an experiment's figures (`edqd robustness-figures`, `edqd battery-figures`).
+
+    One flag ``--{table}`` per table, {table}.csv of `edqd {analyse}`; ``--config-json``; the figure files.
+    """
+    for table in tables:
+        p.add_argument(f"--{table}", required=True, type=Path, help=f"{table}.csv of `edqd {analyse}`")
+    p.add_argument("--config-json", default=None, help='{"treatments": [...], "dpi": 200}')
+    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help=out_help)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -770,10 +788,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_analysis_step(cmd_robustness_analyse))
 
     p = sub.add_parser("robustness-figures", help="figures of the robustness experiment (PNG, PDF)")
-    p.add_argument("--metrics", required=True, type=Path, help="metrics.csv of `edqd robustness-analyse`")
-    p.add_argument("--curves", required=True, type=Path, help="curves.csv of `edqd robustness-analyse`")
-    p.add_argument("--config-json", default=None, help='{"treatments": [...], "dpi": 200}')
-    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="e.g. fitness_around_change.png")
+    _add_experiment_figures_args(p, "robustness-analyse", ("metrics", "curves"), "e.g. fitness_around_change.png")
     p.set_defaults(func=_analysis_step(cmd_robustness_figures))
 
     p = sub.add_parser("battery", help="a run's final swarm after one named change of the battery (issue 12)")
@@ -800,10 +815,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_analysis_step(cmd_battery_analyse))
 
     p = sub.add_parser("battery-figures", help="one figure per change of the battery (PNG, PDF)")
-    p.add_argument("--curves", required=True, type=Path, help="curves.csv of `edqd battery-analyse`")
-    p.add_argument("--references", required=True, type=Path, help="references.csv of `edqd battery-analyse`")
-    p.add_argument("--config-json", default=None, help='{"treatments": [...], "dpi": 200}')
-    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="{change}.png and/or .pdf")
+    _add_experiment_figures_args(p, "battery-analyse", ("curves", "references"), "{change}.png and/or .pdf")
     p.set_defaults(func=_analysis_step(cmd_battery_figures))
     return ap
 

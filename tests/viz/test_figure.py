@@ -8,7 +8,7 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from edqd.viz.figure import save_figure
+from edqd.viz.figure import save_figure, save_figures
 
 
 def _figure() -> Figure:
@@ -37,3 +37,24 @@ def test_the_format_follows_the_suffix(tmp_path):
     assert (tmp_path / "a.png").read_bytes().startswith(b"\x89PNG")
     assert (tmp_path / "a.pdf").read_bytes().startswith(b"%PDF")
     assert b"<svg" in (tmp_path / "a.svg").read_bytes()
+
+
+def test_save_figures_draws_each_file_afresh_so_a_file_does_not_depend_on_the_others_asked_for(tmp_path):
+    import matplotlib.pyplot as plt
+
+    drawn = []
+
+    def draw(stem: str) -> Figure:
+        drawn.append(stem)
+        fig, ax = plt.subplots(figsize=(2, 1.5), layout="constrained")
+        ax.plot([0, 1, 3], [1, 0, 2], label=stem)
+        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
+        return fig
+
+    style = {"savefig.bbox": "tight"}
+    open_before = set(plt.get_fignums())
+    save_figures([tmp_path / "both" / "f.png", tmp_path / "both" / "f.pdf"], draw, 50, style)
+    save_figures([tmp_path / "alone" / "f.pdf"], draw, 50, style)
+    assert drawn == ["f", "f", "f"]
+    assert (tmp_path / "both" / "f.pdf").read_bytes() == (tmp_path / "alone" / "f.pdf").read_bytes()
+    assert set(plt.get_fignums()) == open_before  # every figure closed

@@ -398,57 +398,33 @@ def stats_html(stats: pd.DataFrame, alpha: float, changes: Sequence[str] | None 
 # ----------------------------------------------------------------------------------------------- figures
 def fig_change(curves: pd.DataFrame, references: pd.DataFrame, change: str, treatments: Sequence[str]):
     """One change: mean fitness around it (median and quartiles over runs), online and deployed, the reference."""
-    import matplotlib.pyplot as plt
-
-    from edqd.analysis._figures import colour
+    from edqd.analysis._figures import curves_around_change, legend_right, light_grid, panels
 
     sub = curves.loc[curves["change"] == change]
     arms = [a for a in ARMS if a in set(sub["arm"])] or ["online"]
     ref = references.loc[references["change"] == change, "reference"]
-    fig, axes = plt.subplots(1, len(arms), figsize=(3.6 * len(arms), 2.7), sharey=True, squeeze=False,
-                             layout="constrained")
-    for ax, arm in zip(axes[0], arms, strict=True):
-        for t in treatments:
-            one = sub.loc[(sub["treatment"] == t) & ((sub["arm"] == arm) | (sub["since_change"] < 0))]
-            if one.empty:
-                continue
-            wide = one.pivot_table(index="since_change", columns="seed", values="mean_fitness")
-            g = wide.index.to_numpy()
-            q1, med, q3 = (np.nanpercentile(wide.to_numpy(dtype=np.float64), q, axis=1) for q in (25, 50, 75))
-            ax.fill_between(g, q1, q3, color=colour(t), alpha=0.2, linewidth=0)
-            ax.plot(g, med, color=colour(t), label=t)
-        ax.axvline(-0.5, color="0.3", linewidth=0.8, linestyle="--")
+    fig, axes = panels(len(arms), 3.6, 2.7)
+    for ax, arm in zip(axes, arms, strict=True):
+        curves_around_change(ax, sub.loc[(sub["arm"] == arm) | (sub["since_change"] < 0)], treatments)
         if len(ref) and np.isfinite(ref.iloc[0]):
             ax.axhline(float(ref.iloc[0]), color="0.2", linewidth=0.8, linestyle=":")
         ax.set_title(f"{change}, {'library deployed' if arm == 'deployed' else 'online adaptation'}", loc="left")
         ax.set_xlabel("generations since the change (dashed)")
-        ax.grid(color="0.92", linewidth=0.5)
-        ax.set_axisbelow(True)
-    axes[0][0].set_ylabel("mean fitness (dotted: the reference)")  # not tokens: poison weighs them
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    if handles:
-        axes[0][-1].legend(handles, labels, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+        light_grid(ax)
+    axes[0].set_ylabel("mean fitness (dotted: the reference)")  # not tokens: poison weighs them
+    legend_right(axes)
     return fig
 
 
 def write_figures(curves: pd.DataFrame, references: pd.DataFrame, treatments: Sequence[str],
                   paths: Sequence[Path | str], dpi: int = 200) -> None:
     """One figure per change, named by the path's stem (the change), in the path's format, written atomically."""
-    import matplotlib.pyplot as plt
-
-    from edqd.analysis._figures import FORMATS, STYLE
-    from edqd.viz.figure import save_figure
+    from edqd.analysis._figures import STYLE, check_figure_paths
+    from edqd.viz.figure import save_figures
 
     known = set(curves["change"])
-    for p in map(Path, paths):
-        if p.stem not in known or p.suffix.lower() not in FORMATS:
-            raise ValueError(f"--out: {p.name}: allowed: a change of curves.csv ({sorted(known)}) as "
-                             f"{' or '.join(FORMATS)}")
-    for p in map(Path, paths):
-        with plt.rc_context(STYLE):
-            fig = fig_change(curves, references, p.stem, list(treatments))
-            save_figure(fig, p, dpi)
-            plt.close(fig)
+    check_figure_paths(paths, known, f"a change of curves.csv ({sorted(known)})")
+    save_figures(paths, lambda stem: fig_change(curves, references, stem, list(treatments)), dpi, STYLE)
 
 
 __all__ = ["METRICS", "RUN_COLUMNS", "CURVE_COLUMNS", "ARMS", "best_window_mean", "reference", "curve_metrics",

@@ -18,7 +18,7 @@ with the authors' bin edges (bin 14 is half as wide with the 14.5 scale, authors
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -414,3 +414,56 @@ def write_figures(data: FigureData, paths: Sequence[Path | str], dpi: int = 200)
                 save_figure(fig, f, dpi)
             plt.close(fig)
         log.info("figure %s: %s", stem, ", ".join(map(str, files)))
+
+
+# --------------------------------------------------------------------------------------------------------
+# figures around a change: the parts the robustness experiment's and the battery's figures share
+# --------------------------------------------------------------------------------------------------------
+
+
+def check_figure_paths(paths: Sequence[Path | str], known: Iterable[str], allowed: str) -> None:
+    """Refuse, before anything is drawn, a path whose stem is not in ``known`` or whose format is not in FORMATS.
+
+    ``allowed`` says in the message what the names may be.
+    """
+    known = set(known)
+    for p in map(Path, paths):
+        if p.stem not in known or p.suffix.lower() not in FORMATS:
+            raise ValueError(f"--out: {p.name}: allowed: {allowed} as {' or '.join(FORMATS)}")
+
+
+def panels(n: int, width: float, height: float) -> tuple[Figure, np.ndarray]:
+    """A row of ``n`` panels sharing the y axis, each ``width`` x ``height`` inches: (figure, axes[0] of 1 x n)."""
+    fig, axes = plt.subplots(1, n, figsize=(width * n, height), sharey=True, squeeze=False, layout="constrained")
+    return fig, axes[0]
+
+
+def curves_around_change(ax, curves: pd.DataFrame, treatments: Sequence[str]) -> None:
+    """Mean fitness per generation since the change: median and quartiles over seeds per treatment; dashed: the change.
+
+    ``curves`` holds the rows to draw (columns treatment, seed, since_change, mean_fitness; negative
+    since_change is before the change).
+    """
+    for t in treatments:
+        one = curves.loc[curves["treatment"] == t]
+        if one.empty:
+            continue
+        wide = one.pivot_table(index="since_change", columns="seed", values="mean_fitness")
+        g = wide.index.to_numpy()
+        q1, med, q3 = (np.nanpercentile(wide.to_numpy(dtype=np.float64), q, axis=1) for q in (25, 50, 75))
+        ax.fill_between(g, q1, q3, color=colour(t), alpha=0.2, linewidth=0)
+        ax.plot(g, med, color=colour(t), label=t)
+    ax.axvline(-0.5, color="0.3", linewidth=0.8, linestyle="--")
+
+
+def light_grid(ax) -> None:
+    """The light grid behind the curves of a figure around a change."""
+    ax.grid(color="0.92", linewidth=0.5)
+    ax.set_axisbelow(True)
+
+
+def legend_right(axes: Sequence) -> None:
+    """The first panel's legend, right of the last panel (nothing when no curve was drawn)."""
+    handles, labels = axes[0].get_legend_handles_labels()
+    if handles:
+        axes[-1].legend(handles, labels, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)

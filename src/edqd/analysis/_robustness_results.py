@@ -343,55 +343,41 @@ def metric_html(stats: pd.DataFrame, metric: str, alpha: float) -> str:
 
 
 # ----------------------------------------------------------------------------------------------- figures
+def _changes(table: pd.DataFrame) -> list[str]:
+    """The changes of ``table`` in CHANGES order; the first alone when there is none (an empty panel)."""
+    return [c for c in CHANGES if c in set(table["change"])] or list(CHANGES[:1])
+
+
 def fig_fitness_around_change(curves: pd.DataFrame, treatments: Sequence[str]):
     """Mean fitness over the generations around the change: median and quartiles over runs, per change."""
-    import matplotlib.pyplot as plt
+    from edqd.analysis._figures import LABELS, curves_around_change, legend_right, light_grid, panels
 
-    from edqd.analysis._figures import LABELS, colour
-
-    changes = [c for c in CHANGES if c in set(curves["change"])] or list(CHANGES[:1])
-    fig, axes = plt.subplots(1, len(changes), figsize=(3.5 * len(changes), 2.7), sharey=True, squeeze=False,
-                             layout="constrained")
-    for ax, change in zip(axes[0], changes, strict=True):
-        sub = curves.loc[curves["change"] == change]
-        for t in treatments:
-            one = sub.loc[sub["treatment"] == t]
-            if one.empty:
-                continue
-            wide = one.pivot_table(index="since_change", columns="seed", values="mean_fitness")
-            g = wide.index.to_numpy()
-            q1, med, q3 = (np.nanpercentile(wide.to_numpy(dtype=np.float64), q, axis=1) for q in (25, 50, 75))
-            ax.fill_between(g, q1, q3, color=colour(t), alpha=0.2, linewidth=0)
-            ax.plot(g, med, color=colour(t), label=t)
-        ax.axvline(-0.5, color="0.3", linewidth=0.8, linestyle="--")
+    changes = _changes(curves)
+    fig, axes = panels(len(changes), 3.5, 2.7)
+    for ax, change in zip(axes, changes, strict=True):
+        curves_around_change(ax, curves.loc[curves["change"] == change], treatments)
         ax.set_title(f"{change} tokens vanish (dashed line)", loc="left")
         ax.set_xlabel("generations since the change")
-        ax.grid(color="0.92", linewidth=0.5)
-        ax.set_axisbelow(True)
-    axes[0][0].set_ylabel("mean " + LABELS["fitness"])
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    if handles:
-        axes[0][-1].legend(handles, labels, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+        light_grid(ax)
+    axes[0].set_ylabel("mean " + LABELS["fitness"])
+    legend_right(axes)
     return fig
 
 
 def fig_violins(metrics: pd.DataFrame, treatments: Sequence[str], column: str, ylabel: str):
     """Violins of one per-run metric, one panel per change (the paper's violin style)."""
-    import matplotlib.pyplot as plt
+    from edqd.analysis._figures import FigureData, _violins, panels
 
-    from edqd.analysis._figures import FigureData, _violins
-
-    changes = [c for c in CHANGES if c in set(metrics["change"])] or list(CHANGES[:1])
-    fig, axes = plt.subplots(1, len(changes), figsize=(3.5 * len(changes), 2.6), sharey=True, squeeze=False,
-                             layout="constrained")
+    changes = _changes(metrics)
+    fig, axes = panels(len(changes), 3.5, 2.6)
     rng = np.random.default_rng(0)  # the jitter of the points: the same figure every time
-    for ax, change in zip(axes[0], changes, strict=True):
+    for ax, change in zip(axes, changes, strict=True):
         sub = metrics.loc[metrics["change"] == change]
         data = FigureData(metrics=sub, history=pd.DataFrame(), maps={}, treatments=tuple(treatments), drawn_seed=0)
         _violins(ax, data, treatments, column, rng)
         ax.set_title(f"{change} tokens vanish", loc="left")
         ax.tick_params(axis="x", labelrotation=30)
-    axes[0][0].set_ylabel(ylabel)
+    axes[0].set_ylabel(ylabel)
     return fig
 
 
@@ -420,16 +406,13 @@ def fig_recovery_survival(metrics: pd.DataFrame, treatments: Sequence[str]):
     Recovery times are censored at K, the adaptation's length: a violin of them says nothing when most
     runs never recover, while this curve shows both how soon runs recover and how many never do.
     """
-    import matplotlib.pyplot as plt
+    from edqd.analysis._figures import colour, legend_right, light_grid, panels
 
-    from edqd.analysis._figures import colour
-
-    changes = [c for c in CHANGES if c in set(metrics["change"])] or list(CHANGES[:1])
+    changes = _changes(metrics)
     horizon = int(metrics["recovery_generations"].max()) if len(metrics) else 1
     curves = not_recovered(metrics, horizon)
-    fig, axes = plt.subplots(1, len(changes), figsize=(3.5 * len(changes), 2.6), sharey=True, squeeze=False,
-                             layout="constrained")
-    for ax, change in zip(axes[0], changes, strict=True):
+    fig, axes = panels(len(changes), 3.5, 2.6)
+    for ax, change in zip(axes, changes, strict=True):
         sub = curves.loc[curves["change"] == change]
         for k, t in enumerate(treatments):
             one = sub.loc[sub["treatment"] == t]
@@ -443,12 +426,9 @@ def fig_recovery_survival(metrics: pd.DataFrame, treatments: Sequence[str]):
         ax.set_title(f"{change} tokens vanish{note}", loc="left")
         ax.set_xlabel(f"generations since the change (K = {horizon})")
         ax.set_ylim(-0.05, 1.05)
-        ax.grid(color="0.92", linewidth=0.5)
-        ax.set_axisbelow(True)
-    axes[0][0].set_ylabel("runs not yet recovered")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    if handles:
-        axes[0][-1].legend(handles, labels, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+        light_grid(ax)
+    axes[0].set_ylabel("runs not yet recovered")
+    legend_right(axes)
     return fig
 
 
@@ -464,19 +444,11 @@ FIGURES = {
 def write_figures(metrics: pd.DataFrame, curves: pd.DataFrame, treatments: Sequence[str],
                   paths: Sequence[Path | str], dpi: int = 200) -> None:
     """Each figure named by a path's stem, in the path's format (PNG, PDF), written atomically."""
-    import matplotlib.pyplot as plt
+    from edqd.analysis._figures import STYLE, check_figure_paths
+    from edqd.viz.figure import save_figures
 
-    from edqd.analysis._figures import FORMATS, STYLE
-    from edqd.viz.figure import save_figure
-
-    for p in map(Path, paths):
-        if p.stem not in FIGURES or p.suffix.lower() not in FORMATS:
-            raise ValueError(f"--out: {p.name}: allowed: {sorted(FIGURES)} as {' or '.join(FORMATS)}")
-    for p in map(Path, paths):
-        with plt.rc_context(STYLE):
-            fig = FIGURES[p.stem](metrics, curves, list(treatments))
-            save_figure(fig, p, dpi)
-            plt.close(fig)
+    check_figure_paths(paths, FIGURES, str(sorted(FIGURES)))
+    save_figures(paths, lambda stem: FIGURES[stem](metrics, curves, list(treatments)), dpi, STYLE)
 
 
 __all__ = ["CHANGES", "METRICS", "RUN_COLUMNS", "recovery_generations", "fitness_auc", "baseline_fitness",

@@ -3,7 +3,8 @@
     arena        ``snapshot``: a PNG/PDF/SVG picture of the arena (robots, tokens, sensor rays)
     animation    ``animate`` (any swarm) and ``animate_run`` (one lifetime of a run, ``edqd animate``): GIF or MP4
     colours      the behaviour colour key: one colour per MAP-Elites cell
-    figure       ``save_figure``: the one writer of figures (atomic; the same picture, the same bytes)
+    figure       ``save_figure``, ``save_figures``: the one writer of figures (atomic; the same picture, the
+                 same bytes), and each figure named by its files drawn once for all their formats
     pages        ``page``, ``config_page``, ``gif_svg``: the HTML pages and the SVG of a GIF
 
 The names below are imported on first use, so ``import edqd.viz.pages`` (the analysis' tables) loads
@@ -22,6 +23,7 @@ _HOME = {
     "colour_of_cells": "colours",
     "colour_of_ratio": "colours",
     "save_figure": "figure",
+    "save_figures": "figure",
     "page": "pages",
     "config_page": "pages",
     "gif_svg": "pages",

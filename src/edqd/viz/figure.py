@@ -8,12 +8,16 @@ byte-identity checks compare files); an SVG carries no date (its element ids sti
 
 from __future__ import annotations
 
+import logging
+from collections.abc import Callable, Iterable, Mapping
 from io import BytesIO
 from pathlib import Path
 
 from matplotlib.figure import Figure
 
 from edqd._io import atomic_write_bytes
+
+log = logging.getLogger("edqd.viz")
 
 _METADATA = {".pdf": {"CreationDate": None}, ".svg": {"Date": None}}
 """Per format, the metadata that would change from one save to the next (the rest: PNG's software tag)."""
@@ -28,4 +32,23 @@ def save_figure(fig: Figure, path: Path | str, dpi: int) -> None:
     atomic_write_bytes(path, buf.getvalue())
 
 
-__all__ = ["save_figure"]
+def save_figures(paths: Iterable[Path | str], draw: Callable[[str], Figure], dpi: int,
+                 style: Mapping[str, object] | None = None) -> None:
+    """Save ``draw(stem)`` to each path, under ``style`` (rcParams), a fresh figure per file, closed after.
+
+    The robustness experiment's and the battery's figures are written here. A figure drawn afresh for each
+    file keeps a file's bytes independent of the other formats asked for: saving one figure as PNG and then
+    as PDF gives another PDF than saving it as PDF alone (the first save runs the layout at the PNG's dpi).
+    The caller checks the names first.
+    """
+    import matplotlib.pyplot as plt
+
+    for p in map(Path, paths):
+        with plt.rc_context(dict(style or {})):
+            fig = draw(p.stem)
+            save_figure(fig, p, dpi)
+            plt.close(fig)
+        log.debug("figure %s: %s", p.stem, p)
+
+
+__all__ = ["save_figure", "save_figures"]
