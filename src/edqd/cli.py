@@ -445,11 +445,9 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
 
 
 def _experiment_figures(args: argparse.Namespace, settings: dict, tables: dict[str, str], write) -> int:
-    """The figures of an experiment after the run (robustness, battery): ``write`` on its CSV tables.
+    """``write`` on the tables ``tables`` names (flag -> what it is, in ``write``'s order), the figures' settings.
 
-    ``tables``: the flag of each table (``metrics`` for ``--metrics``), in ``write``'s order -> what it is,
-    for the message when it is missing or damaged. The caller imports ``write``, so that each step reaches
-    only its own module (edqd.stages).
+    The caller imports ``write``: each step then reaches only its own module (edqd.stages).
     """
     frames = [_read_csv(getattr(args, flag), label) for flag, label in tables.items()]
     write(*frames, settings["treatments"], args.out, dpi=settings["dpi"])
@@ -658,10 +656,7 @@ def _add_final_state_args(p: argparse.ArgumentParser) -> None:
 
 def _add_experiment_figures_args(p: argparse.ArgumentParser, analyse: str, tables: tuple[str, ...],
                                  out_help: str) -> None:
-    """The arguments of an experiment's figures (`edqd robustness-figures`, `edqd battery-figures`).
-
-    One flag ``--{table}`` per table, {table}.csv of `edqd {analyse}`; ``--config-json``; the figure files.
-    """
+    """The flags of `edqd robustness-figures` and `edqd battery-figures`: each table of `edqd {analyse}`, the rest."""
     for table in tables:
         p.add_argument(f"--{table}", required=True, type=Path, help=f"{table}.csv of `edqd {analyse}`")
     p.add_argument("--config-json", default=None, help='{"treatments": [...], "dpi": 200}')
