@@ -13,7 +13,8 @@ reached module imports, at its top or inside a function (a lazy import counts: t
 ``__init__.py`` of every package on the way (Python runs them first). ``edqd/cli.py`` itself is part of every
 step: it holds the step's code. Only ``edqd.*`` is followed; the third-party packages are pinned by
 environment.lock instead. Imports by a computed name (``importlib.import_module(name)``) are not seen; the
-package has none.
+package has them only in the ``__getattr__`` of ``edqd.viz`` and ``edqd.analysis`` (their public names, imported
+on first use), through which the package's own code imports nothing.
 """
 
 from __future__ import annotations

@@ -12,8 +12,8 @@ import pandas as pd
 import pytest
 
 from edqd._io import RunFileError
-from edqd.analysis import EMPTY, pairwise_table
-from edqd.analysis._aggregate import (
+from edqd.analysis import (
+    EMPTY,
     METRIC_COLUMNS,
     drop_missing,
     is_edqd,
@@ -23,6 +23,7 @@ from edqd.analysis._aggregate import (
     optimum_of_runs,
     pairwise_columns,
     pairwise_stats,
+    pairwise_table,
     run_metrics,
     swarm_map_of_run,
 )

@@ -1,4 +1,4 @@
-"""The battery's metrics, tests, verdicts, summary and figures (edqd.analysis._battery), on hand-made numbers and
+"""The battery's metrics, tests, verdicts, summary and figures (edqd.analysis.battery_results), on hand-made numbers and
 on a few tiny runs end to end through the command."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from edqd.analysis import _battery as battery_results
+from edqd.analysis import battery_results
 from edqd.cli import main
 
 TWO = ["EDQD-M3", "mEDEA-fps"]

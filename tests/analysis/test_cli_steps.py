@@ -8,9 +8,7 @@ import pytest
 import yaml
 
 from edqd._io import load_npz
-from edqd.analysis import EMPTY
-from edqd.analysis._aggregate import METRIC_COLUMNS
-from edqd.analysis._figures import FIGURES
+from edqd.analysis import EMPTY, FIGURES, METRIC_COLUMNS
 from edqd.cli import main
 
 SETTINGS = json.dumps({"treatments": ["EDQD-R", "EDQD-M1", "mEDEA-fps"], "alpha": 0.05, "drawn_seed": 0,

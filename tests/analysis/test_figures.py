@@ -5,10 +5,11 @@ import pandas as pd
 import pytest
 from matplotlib import image
 
-from edqd.analysis import EMPTY, TREATMENTS
-from edqd.analysis._figures import (
+from edqd.analysis import (
+    EMPTY,
     FIGURES,
     TREATMENT_COLOURS,
+    TREATMENTS,
     FigureData,
     bin_edges,
     colour,

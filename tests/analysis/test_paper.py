@@ -1,4 +1,4 @@
-"""The paper's published numbers (edqd.analysis._paper) against the paper's LaTeX source, where it is available.
+"""The paper's published numbers (UNIQ_B, ... of edqd.analysis) against the paper's LaTeX source, where it is available.
 
 The source (edqd-gecco2018.tex) is not part of the repository: set EDQD_PAPER_TEX to its path to check every entry;
 without it the comparison is skipped and only the tables' shapes are checked.
@@ -11,8 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from edqd.analysis import TREATMENTS
-from edqd.analysis._paper import NUM_BEHAVIOURS, PAIRWISE_TABLES, PRECISION_LM, SWARM_P, UNIQ_B
+from edqd.analysis import NUM_BEHAVIOURS, PAIRWISE_TABLES, PRECISION_LM, SWARM_P, TREATMENTS, UNIQ_B
 
 TEX = Path(os.environ["EDQD_PAPER_TEX"]) if os.environ.get("EDQD_PAPER_TEX") else None
 needs_tex = pytest.mark.skipif(TEX is None, reason="EDQD_PAPER_TEX (the paper's LaTeX source) is not set")

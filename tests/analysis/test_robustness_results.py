@@ -1,4 +1,4 @@
-"""The robustness experiment's results (edqd.analysis._robustness_results): each metric on hand-made curves,
+"""The robustness experiment's results (edqd.analysis.robustness_results): each metric on hand-made curves,
 the verdict rule, the generated summary and the figures."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from edqd.analysis import _robustness_results as robustness_results
+from edqd.analysis import robustness_results
 
 
 # ------------------------------------------------------------------------------------------------- metrics

@@ -4,9 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from edqd.analysis._paper import NUM_BEHAVIOURS, UNIQ_B
-from edqd.analysis._tables import (
+from edqd.analysis import (
+    NUM_BEHAVIOURS,
     TABLES,
+    UNIQ_B,
     format_p,
     num_behaviours,
     pairwise_csv,

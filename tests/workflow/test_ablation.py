@@ -17,7 +17,7 @@ import pytest
 import yaml
 from test_workflow import ROOT, copy_workflow, job_counts, snakemake
 
-from edqd.analysis._ablation import COLUMNS, ablation_comparison, ablation_summary, write_comparison
+from edqd.analysis import ABLATION_COLUMNS, ablation_comparison, ablation_summary, write_comparison
 from edqd.cli import main
 from edqd.config import RunConfig, load_config
 
@@ -179,7 +179,7 @@ def hand_made():
 
 def test_comparison_verdicts(hand_made):
     table = ablation_comparison(*hand_made)
-    assert list(table.columns) == list(COLUMNS)
+    assert list(table.columns) == list(ABLATION_COLUMNS)
     pairs = table.loc[table["kind"] == "pair"].set_index(["table", "treatment_a", "treatment_b"])
     t2, t4, t5 = "Table 2 (tab:uniqB)", "Table 4 (tab:precisionLM)", "Table 5 (tab:swarmP)"
     assert list(pairs.index) == [(t2, "EDQD-R", "EDQD-M1"), (t2, "EDQD-R", "mEDEA-fps"),
@@ -239,7 +239,7 @@ def test_comparison_files_and_cli(hand_made, tmp_path, capsys):
     assert main(["ablation-compare", "--authors", *args["authors"], "--paper", *args["paper"], "--config-json",
                  settings, "--out", *map(str, out)]) == 0
     got = pd.read_csv(out[0])
-    assert list(got.columns) == list(COLUMNS)
+    assert list(got.columns) == list(ABLATION_COLUMNS)
     changes = [None if pd.isna(v) else str(v) for v in got["conclusion_changes"]]
     assert changes == ["True", "False", "False", None, "True", None, None, None]
     html = out[1].read_text()

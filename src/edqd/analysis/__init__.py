@@ -15,7 +15,31 @@ Statistics (paper §4; Tables 2, 4, 5):
     pairwise_table              every pair of treatments, with Holm-adjusted p-values and effect sizes
     TREATMENTS                  the treatment names in the paper's table order
     TEST_KRUSKAL, TEST_WELCH, TEST_ANOVA, TEST_NONE   values of ``PairResult.test``
+
+The names below are imported on first use (``__getattr__``), so ``import edqd.analysis`` loads neither
+matplotlib nor the other steps' modules, and each workflow step's code stays its own (``edqd.stages``; the
+package's code imports the private modules directly).
+
+The workflow's steps (``edqd metrics``, ``stats``, ``tables``, ``figures``, ``ablation-compare``):
+    run_metrics, metrics_tables, load_history, optimum_of_runs, swarm_map_of_run, drop_missing,
+    pairwise_columns, pairwise_stats, omnibus_stats, METRIC_COLUMNS, is_edqd
+                                runs -> the per-run metrics and their statistics (``_aggregate``)
+    TABLES, table_name, write_table, num_behaviours, pairwise_layout, pairwise_csv, pairwise_html,
+    pairwise_latex, paper_comparison, format_p
+                                the paper's tables and the comparison with the paper (``_tables``)
+    UNIQ_B, NUM_BEHAVIOURS, PRECISION_LM, SWARM_P, PAIRWISE_TABLES
+                                the paper's published numbers (``_paper``)
+    FIGURES, FigureData, write_figures, figure_name, TREATMENT_COLOURS, colour, bin_edges, fitness_scale
+                                the paper's figures (``_figures``)
+    ablation_comparison, ablation_summary, write_comparison, ABLATION_COLUMNS
+                                the fidelity ablation's comparison (``_ablation``; its ``COLUMNS``)
+
+The experiments beyond the paper, one namespace each (their names are parallel: collect, METRICS, ...):
+    robustness_results          the robustness experiment's metrics, tests, summary and figures
+    battery_results             the battery's metrics, tests, verdicts, summary and figures
 """
+
+import importlib
 
 from edqd.analysis._metrics import (
     expressed_map,
@@ -34,6 +58,25 @@ from edqd.analysis._stats import (
     pairwise_table,
 )
 from edqd.maps import EMPTY, N_BINS, coverage, n_occ, qd_score
+
+_HOME: dict[str, tuple[str, str | None]] = {
+    **{n: ("_aggregate", n) for n in (
+        "run_metrics", "metrics_tables", "load_history", "optimum_of_runs", "swarm_map_of_run", "drop_missing",
+        "pairwise_columns", "pairwise_stats", "omnibus_stats", "METRIC_COLUMNS")},
+    "is_edqd": ("_names", "is_edqd"),
+    **{n: ("_tables", n) for n in (
+        "TABLES", "table_name", "write_table", "num_behaviours", "pairwise_layout", "pairwise_csv", "pairwise_html",
+        "pairwise_latex", "paper_comparison", "format_p")},
+    **{n: ("_paper", n) for n in ("UNIQ_B", "NUM_BEHAVIOURS", "PRECISION_LM", "SWARM_P", "PAIRWISE_TABLES")},
+    **{n: ("_figures", n) for n in (
+        "FIGURES", "FigureData", "write_figures", "figure_name", "TREATMENT_COLOURS", "colour", "bin_edges",
+        "fitness_scale")},
+    **{n: ("_ablation", n) for n in ("ablation_comparison", "ablation_summary", "write_comparison")},
+    "ABLATION_COLUMNS": ("_ablation", "COLUMNS"),
+    "robustness_results": ("_robustness_results", None),
+    "battery_results": ("_battery", None),
+}
+"""Name imported on first use -> (its module, its name there; None: the module itself)."""
 
 __all__ = [
     # metrics
@@ -55,4 +98,57 @@ __all__ = [
     "PairResult",
     "compare_pair",
     "pairwise_table",
+    # the workflow's steps: per-run metrics and their statistics
+    "run_metrics",
+    "metrics_tables",
+    "load_history",
+    "optimum_of_runs",
+    "swarm_map_of_run",
+    "drop_missing",
+    "pairwise_columns",
+    "pairwise_stats",
+    "omnibus_stats",
+    "METRIC_COLUMNS",
+    "is_edqd",
+    # the paper's tables and its published numbers
+    "TABLES",
+    "table_name",
+    "write_table",
+    "num_behaviours",
+    "pairwise_layout",
+    "pairwise_csv",
+    "pairwise_html",
+    "pairwise_latex",
+    "paper_comparison",
+    "format_p",
+    "UNIQ_B",
+    "NUM_BEHAVIOURS",
+    "PRECISION_LM",
+    "SWARM_P",
+    "PAIRWISE_TABLES",
+    # the paper's figures
+    "FIGURES",
+    "FigureData",
+    "write_figures",
+    "figure_name",
+    "TREATMENT_COLOURS",
+    "colour",
+    "bin_edges",
+    "fitness_scale",
+    # the fidelity ablation
+    "ablation_comparison",
+    "ablation_summary",
+    "write_comparison",
+    "ABLATION_COLUMNS",
+    # the experiments beyond the paper
+    "robustness_results",
+    "battery_results",
 ]
+
+
+def __getattr__(name: str) -> object:
+    if name in _HOME:
+        module, attr = _HOME[name]
+        m = importlib.import_module(f"edqd.analysis.{module}")
+        return m if attr is None else getattr(m, attr)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
