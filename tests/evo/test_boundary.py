@@ -11,6 +11,9 @@ from edqd.evo import (
     BOUNDS_REFLECT,
     INIT_DISCRETE_800,
     INIT_UNIFORM,
+    MEM_NONE,
+    MEM_PAPER_M3,
+    MEM_PERSISTENT,
     TREATMENTS,
     EvoConfig,
     Evolution,
@@ -20,7 +23,6 @@ from edqd.evo import (
     select_filled_cell,
     treatment,
 )
-from edqd.evo._boundary import MEM_NONE, MEM_PAPER_M3, MEM_PERSISTENT
 from edqd.maps import EMPTY, TIE_BREAK_MODES, LocalMaps, insert_single
 
 G = 3
@@ -80,7 +82,7 @@ KERNEL_OF = {"EDQD-R": "select_random_map", "EDQD-M1": "select_merged_map", "EDQ
 
 @pytest.mark.parametrize("name", list(TREATMENTS))
 def test_each_treatment_runs_the_kernel_of_its_selection_method(monkeypatch, name):
-    import edqd.evo._boundary as boundary
+    import edqd.evo._boundary as boundary  # the module whose names Evolution.select calls: an internal spy
 
     called = []
     for kernel in set(KERNEL_OF.values()):

@@ -8,6 +8,8 @@ Treatments and the generation boundary (``_config``, ``_evolution``, ``_boundary
     EvoConfig, EvoConfigError           evolution parameters and quirk switches, validated
     Evolution, Behaviours               one run's maps and state; insert and select at a boundary
     EvoParams, evo_params               the selection kernels' switches, fixed once per run
+    MEM_NONE, MEM_PERSISTENT, MEM_PAPER_M3
+                                        values of ``EvoParams.memory``: what becomes of the merged map
     select_random_map, select_merged_map, select_fps
                                         one selection kernel per method (EDQD-R; EDQD-M1..M3; mEDEA-fps)
     contacts_from_pairs                 the contact lists selection reads, from (sender, receiver) pairs
@@ -20,6 +22,9 @@ Variation (``_variation``; authors-code §14, quirks Q24, Q33, Q34):
 """
 
 from edqd.evo._boundary import (
+    MEM_NONE,
+    MEM_PAPER_M3,
+    MEM_PERSISTENT,
     EvoParams,
     contacts_from_pairs,
     select_filled_cell,
@@ -66,6 +71,9 @@ __all__ = [
     "Behaviours",
     "EvoParams",
     "evo_params",
+    "MEM_NONE",
+    "MEM_PERSISTENT",
+    "MEM_PAPER_M3",
     "select_random_map",
     "select_merged_map",
     "select_fps",
