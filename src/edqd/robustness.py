@@ -30,7 +30,7 @@ import pandas as pd
 
 from edqd._io import atomic_write_bytes
 from edqd.config import RunConfig
-from edqd.maps import EMPTY
+from edqd.maps import EMPTY, flat_cells
 from edqd.record import RUN_FILE, RunRecord, read_run
 from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, Run, load_state
 from edqd.sim import Swarm
@@ -147,7 +147,7 @@ def library(record: RunRecord) -> tuple[np.ndarray, pd.DataFrame]:
 
     EDQD: every filled cell of the final swarm-map (its best genome per cell). mEDEA-fps, which keeps no
     map: every expressed genome, i.e. the genome of every robot active in the final lifetime. ``cell``
-    is the flat index of the 15 x 15 map (row-major); genomes are run.npz's float32 copies.
+    is the flat index of the run's map (``edqd.maps.flat_cells``); genomes are run.npz's float32 copies.
     """
     if record.treatment.startswith("EDQD"):
         fit = record.swarm_map_fitness.reshape(-1)
@@ -157,8 +157,7 @@ def library(record: RunRecord) -> tuple[np.ndarray, pd.DataFrame]:
     else:
         robots = np.flatnonzero(record.active)
         genomes = record.genome[robots]
-        ij = record.behaviour_cell[robots]
-        meta = pd.DataFrame({"source": "expressed", "cell": ij[:, 0] * record.n_bins + ij[:, 1],
+        meta = pd.DataFrame({"source": "expressed", "cell": flat_cells(record.behaviour_cell[robots], record.n_bins),
                              "fitness_before": record.behaviour_fitness[robots]})
     return np.asarray(genomes, np.float64), meta
 

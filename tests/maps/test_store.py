@@ -15,8 +15,28 @@ from edqd.maps import (
     TIE_CELL_CENTRE,
     EliteRule,
     LocalMaps,
+    cells_of_flat,
+    flat_cells,
     insert_single,
 )
+
+# --------------------------------------------------------------------------------------------------
+# flat cell indices
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("n_bins", [15, 7])
+def test_a_flat_cell_is_its_index_in_the_map_stored_row_major_and_back(n_bins):
+    i, j = np.meshgrid(np.arange(n_bins), np.arange(n_bins), indexing="ij")
+    cells = np.stack([i.reshape(-1), j.reshape(-1)], axis=1).astype(np.int16)
+    flat = flat_cells(cells, n_bins)
+    grid = np.arange(n_bins * n_bins).reshape(n_bins, n_bins)
+    np.testing.assert_array_equal(flat, grid[cells[:, 0], cells[:, 1]])
+    assert flat.dtype == np.int16  # the cells' own dtype, as the expression it replaces gave
+    ri, di = cells_of_flat(flat, n_bins)
+    np.testing.assert_array_equal(np.stack([ri, di], axis=1), cells)
+    assert cells_of_flat(2 * n_bins + 3, n_bins) == (2, 3)
+
 
 # --------------------------------------------------------------------------------------------------
 # LocalMaps

@@ -96,11 +96,6 @@ def curve_metrics(curve: np.ndarray, ref: float, recovery_fraction: float, windo
             "final_fraction": _ratio(float(np.nan_to_num(c[-w:], nan=0.0).mean()), ref)}
 
 
-def _cells(n_bins: int, cell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    cell = np.asarray(cell, np.int64)
-    return cell // n_bins, cell % n_bins
-
-
 def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction: float, reference_window: int,
             baseline_window: int, plot_before: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """(metrics per run and change, curves around each change, the reference per change) of every job.
@@ -111,6 +106,7 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
     """
     from edqd.analysis._aggregate import load_history
     from edqd.changes import change_named
+    from edqd.maps import cells_of_flat
     from edqd.record import RUN_FILE, read_run
 
     loaded = []
@@ -145,7 +141,7 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
         best = int(np.argmax(fit)) if fit.size else -1
         mask = change.expected_cells(n_bins)
         cell = int(lib["cell"].iloc[best]) if best >= 0 else -1
-        ri, di = _cells(n_bins, np.array([cell]))
+        ri, di = cells_of_flat(cell, n_bins)
         in_mask = None if mask is None or best < 0 else bool(mask.reshape(-1)[cell])
         inside = (mask.reshape(-1)[lib["cell"].to_numpy(np.int64)] if mask is not None and fit.size
                   else np.zeros(fit.size, bool))
@@ -162,8 +158,8 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
             "deployed_fraction_after_change": dep["fraction_after_change"],
             "deployed_recovery_generations": dep["recovery_generations"], "deployed_recovered": dep["recovered"],
             "deployed_auc": dep["auc"], "deploy_gain_auc": dep["auc"] - on["auc"],
-            "winner_cell": cell, "winner_ratio_bin": int(ri[0]) if best >= 0 else -1,
-            "winner_distance_bin": int(di[0]) if best >= 0 else -1,
+            "winner_cell": cell, "winner_ratio_bin": int(ri) if best >= 0 else -1,
+            "winner_distance_bin": int(di) if best >= 0 else -1,
             "winner_expected": in_mask, "library_expected_share": share, "library_best_expected": best_in,
             "library_best_other": best_out, "horizon": int(curves["online"].size)})
         before = hist.tail(plot_before)

@@ -8,6 +8,7 @@ Storage (``_store``):
     LocalMaps                  every robot's LocalMap as one structure of arrays (R, B, B, ...), with its rule;
                                ``compact``/``load_compact`` are its checkpoint form
     EMPTY, FIELDS              empty-cell fitness sentinel, field order of the kernels
+    flat_cells, cells_of_flat  a cell (i, j) as its flat index i * B + j in a map stored row-major, and back
 
 Behaviour descriptor and binning (``_descriptor``; authors-code §10, quirks Q19-Q21):
     token_ratio                feature 0, n0 / (n0 + n1); 0.5 for no token
@@ -74,13 +75,15 @@ from edqd.maps._scores import (
     n_occ,
     qd_score,
 )
-from edqd.maps._store import EMPTY, FIELDS, LocalMaps
+from edqd.maps._store import EMPTY, FIELDS, LocalMaps, cells_of_flat, flat_cells
 
 __all__ = [
     # storage
     "EMPTY",
     "FIELDS",
     "LocalMaps",
+    "flat_cells",
+    "cells_of_flat",
     # descriptor and binning
     "BIN_SCALE_AUTHORS",
     "N_BINS",

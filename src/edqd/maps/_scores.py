@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from edqd.maps._descriptor import N_BINS
-from edqd.maps._store import EMPTY
+from edqd.maps._store import EMPTY, flat_cells
 
 __all__ = [
     "check_cells",
@@ -165,7 +165,7 @@ def n_occ(cells: np.ndarray, active: np.ndarray, n_bins: int = N_BINS) -> int:
     n_bins = check_n_bins(n_bins)
     c, mask = check_cells(cells, active, n_bins)
     used = c[mask]
-    return int(np.unique(used[:, 0] * n_bins + used[:, 1]).size)
+    return int(np.unique(flat_cells(used, n_bins)).size)
 
 
 def map_metrics(map_fitness: np.ndarray) -> dict[str, float | int]:

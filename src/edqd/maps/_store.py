@@ -208,3 +208,19 @@ def check_row(r: int, n: int, name: str) -> None:
     """IndexError naming ``name`` unless ``0 <= r < n`` (a map row)."""
     if not 0 <= r < n:
         raise IndexError(f"{name} must be in [0, {n}), got {r}")
+
+
+def flat_cells(cells: np.ndarray, n_bins: int) -> np.ndarray:
+    """The flat index ``i * n_bins + j`` of cells given as (..., 2) rows (ratio bin i, distance bin j).
+
+    A (B, B) map is stored row-major, so this is the cell's index in ``map.reshape(-1)`` (run.npz's
+    swarm-map, the library's ``cell`` column). The dtype is the cells' own.
+    """
+    c = np.asarray(cells)
+    return c[..., 0] * n_bins + c[..., 1]
+
+
+def cells_of_flat(flat: np.ndarray, n_bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """(ratio bins, distance bins) of flat cell indices, the inverse of :func:`flat_cells`."""
+    f = np.asarray(flat)
+    return f // n_bins, f % n_bins
