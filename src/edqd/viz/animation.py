@@ -37,6 +37,7 @@ from PIL import Image
 from edqd._io import atomic_write_bytes
 from edqd.config import RunConfig
 from edqd.evo import Evolution
+from edqd.maps import N_BINS
 from edqd.run import Run, load_state
 from edqd.sim import SimConfig, Swarm
 from edqd.viz.arena import (
@@ -53,7 +54,6 @@ from edqd.viz.arena import (
     line_scale,
 )
 from edqd.viz.colours import (
-    N_BINS,
     RATIO_LIGHTNESS,
     cell_colours,
     colour_of_cells,

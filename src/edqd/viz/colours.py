@@ -12,7 +12,8 @@ import functools
 
 import numpy as np
 
-N_BINS = 15  # bins per behaviour feature (evo.n_bins of the paper)
+from edqd.maps import N_BINS  # the default size of the key; a run's own is its evo.n_bins
+
 # the colour key (HLS): hue of ratio 0 (only red tokens) and of ratio 1 (only green), going the long way
 # round through magenta, blue (ratio 0.5, and no token yet) and cyan, so mixed collectors differ from both
 _HUE_RED, _HUE_GREEN = 360.0, 120.0
@@ -77,4 +78,4 @@ def colour_of_ratio(tokens: np.ndarray, ratio_when_no_tokens: float = 0.5) -> np
     return hls_to_rgb(ratio_hue(ratio), RATIO_LIGHTNESS)
 
 
-__all__ = ["N_BINS", "RATIO_LIGHTNESS", "cell_colours", "colour_of_cells", "colour_of_ratio", "hls_to_rgb", "ratio_hue"]
+__all__ = ["RATIO_LIGHTNESS", "cell_colours", "colour_of_cells", "colour_of_ratio", "hls_to_rgb", "ratio_hue"]
