@@ -147,4 +147,4 @@ def map_geometry(records: list[RunRecord] | tuple[RunRecord, ...]) -> tuple[int,
     return geometry.pop()
 
 
-__all__ = ["RUN_FILE", "RUN_KEYS", "RunRecord", "map_geometry", "read_run"]
+__all__ = ["RUN_FILE", "RUN_KEYS", "RunFileError", "RunRecord", "map_geometry", "read_run"]

@@ -11,7 +11,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from edqd._io import RunFileError
 from edqd.analysis import (
     EMPTY,
     METRIC_COLUMNS,
@@ -27,6 +26,7 @@ from edqd.analysis import (
     run_metrics,
     swarm_map_of_run,
 )
+from edqd.record import RunFileError
 
 TREATMENTS3 = ["EDQD-R", "EDQD-M1", "mEDEA-fps"]
 

@@ -11,10 +11,10 @@ import pytest
 from PIL import Image
 
 from edqd import cli
-from edqd._io import RunFileError, save_pickle
+from edqd._io import save_pickle
 from edqd.config import RunConfig
 from edqd.evo import EvoConfig
-from edqd.run import Run
+from edqd.run import Run, RunFileError
 from edqd.sim import SimConfig, Swarm
 from edqd.viz import animation as anim
 from edqd.viz.animation import animate, animate_run, behaviour_cells, frame_count
