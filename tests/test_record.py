@@ -6,8 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from edqd._io import RunFileError, npz_bytes, save_npz
-from edqd.record import RUN_KEYS, RunRecord, map_geometry, read_run
+from edqd._io import npz_bytes, save_npz  # the writer under run.npz: its bytes, and hand-made damaged files
+from edqd.record import RUN_KEYS, RunFileError, RunRecord, map_geometry, read_run
 
 B, N, W = 4, 3, 5
 

@@ -7,7 +7,6 @@ import pandas as pd
 import pytest
 import yaml
 
-from edqd._io import load_npz
 from edqd.analysis import EMPTY, FIGURES, METRIC_COLUMNS
 from edqd.cli import main
 
@@ -33,7 +32,7 @@ def chain(experiment, tmp_path):
 
 def test_optimum_metrics_stats(chain):
     _, opt, m, s = chain
-    o = load_npz(opt)
+    o = np.load(opt)
     assert o["fitness"][0, 0] == 4.0
     assert o["fitness"][1, 1] == 2.0
     assert int((o["fitness"] != EMPTY).sum()) == 3
@@ -43,7 +42,7 @@ def test_optimum_metrics_stats(chain):
     assert len(metrics) == 6
     assert metrics.loc[0, "localmap_precision"] == pytest.approx(0.5)
     assert len(pd.read_csv(m["n_occ_history.csv"])) == 18
-    assert load_npz(m["maps.npz"])["expressed"].shape == (6, 15, 15)
+    assert np.load(m["maps.npz"])["expressed"].shape == (6, 15, 15)
     assert len(pd.read_csv(m["localmaps.csv"])) == 12
     n_occ = pd.read_csv(s[0])
     assert len(n_occ) == 3
