@@ -42,6 +42,7 @@ import logging
 import math
 import sys
 import traceback
+from collections.abc import Callable
 from pathlib import Path
 
 from edqd._io import RunFileError, check_out_dir, check_out_file
@@ -444,7 +445,8 @@ def cmd_robustness_analyse(args: argparse.Namespace) -> int:
     return 0
 
 
-def _experiment_figures(args: argparse.Namespace, settings: dict, tables: dict[str, str], write) -> int:
+def _experiment_figures(args: argparse.Namespace, settings: dict, tables: dict[str, str],
+                        write: Callable[..., None]) -> int:
     """``write`` on the tables ``tables`` names (flag -> what it is, in ``write``'s order), the figures' settings.
 
     The caller imports ``write``: each step then reaches only its own module (edqd.stages).
