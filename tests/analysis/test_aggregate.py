@@ -11,9 +11,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from edqd._io import RunFileError
-from edqd.analysis import EMPTY, pairwise_table
-from edqd.analysis._aggregate import (
+from edqd.analysis import (
+    EMPTY,
     METRIC_COLUMNS,
     drop_missing,
     is_edqd,
@@ -23,9 +22,11 @@ from edqd.analysis._aggregate import (
     optimum_of_runs,
     pairwise_columns,
     pairwise_stats,
+    pairwise_table,
     run_metrics,
     swarm_map_of_run,
 )
+from edqd.record import RunFileError
 
 TREATMENTS3 = ["EDQD-R", "EDQD-M1", "mEDEA-fps"]
 

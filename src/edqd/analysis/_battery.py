@@ -96,11 +96,6 @@ def curve_metrics(curve: np.ndarray, ref: float, recovery_fraction: float, windo
             "final_fraction": _ratio(float(np.nan_to_num(c[-w:], nan=0.0).mean()), ref)}
 
 
-def _cells(n_bins: int, cell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    cell = np.asarray(cell, np.int64)
-    return cell // n_bins, cell % n_bins
-
-
 def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction: float, reference_window: int,
             baseline_window: int, plot_before: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """(metrics per run and change, curves around each change, the reference per change) of every job.
@@ -111,6 +106,7 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
     """
     from edqd.analysis._aggregate import load_history
     from edqd.changes import change_named
+    from edqd.maps import cells_of_flat
     from edqd.record import RUN_FILE, read_run
 
     loaded = []
@@ -145,7 +141,7 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
         best = int(np.argmax(fit)) if fit.size else -1
         mask = change.expected_cells(n_bins)
         cell = int(lib["cell"].iloc[best]) if best >= 0 else -1
-        ri, di = _cells(n_bins, np.array([cell]))
+        ri, di = cells_of_flat(cell, n_bins)
         in_mask = None if mask is None or best < 0 else bool(mask.reshape(-1)[cell])
         inside = (mask.reshape(-1)[lib["cell"].to_numpy(np.int64)] if mask is not None and fit.size
                   else np.zeros(fit.size, bool))
@@ -162,8 +158,8 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
             "deployed_fraction_after_change": dep["fraction_after_change"],
             "deployed_recovery_generations": dep["recovery_generations"], "deployed_recovered": dep["recovered"],
             "deployed_auc": dep["auc"], "deploy_gain_auc": dep["auc"] - on["auc"],
-            "winner_cell": cell, "winner_ratio_bin": int(ri[0]) if best >= 0 else -1,
-            "winner_distance_bin": int(di[0]) if best >= 0 else -1,
+            "winner_cell": cell, "winner_ratio_bin": int(ri) if best >= 0 else -1,
+            "winner_distance_bin": int(di) if best >= 0 else -1,
             "winner_expected": in_mask, "library_expected_share": share, "library_best_expected": best_in,
             "library_best_other": best_out, "horizon": int(curves["online"].size)})
         before = hist.tail(plot_before)
@@ -398,57 +394,33 @@ def stats_html(stats: pd.DataFrame, alpha: float, changes: Sequence[str] | None 
 # ----------------------------------------------------------------------------------------------- figures
 def fig_change(curves: pd.DataFrame, references: pd.DataFrame, change: str, treatments: Sequence[str]):
     """One change: mean fitness around it (median and quartiles over runs), online and deployed, the reference."""
-    import matplotlib.pyplot as plt
-
-    from edqd.analysis._figures import colour
+    from edqd.analysis._figures import curves_around_change, legend_right, light_grid, panels
 
     sub = curves.loc[curves["change"] == change]
     arms = [a for a in ARMS if a in set(sub["arm"])] or ["online"]
     ref = references.loc[references["change"] == change, "reference"]
-    fig, axes = plt.subplots(1, len(arms), figsize=(3.6 * len(arms), 2.7), sharey=True, squeeze=False,
-                             layout="constrained")
-    for ax, arm in zip(axes[0], arms, strict=True):
-        for t in treatments:
-            one = sub.loc[(sub["treatment"] == t) & ((sub["arm"] == arm) | (sub["since_change"] < 0))]
-            if one.empty:
-                continue
-            wide = one.pivot_table(index="since_change", columns="seed", values="mean_fitness")
-            g = wide.index.to_numpy()
-            q1, med, q3 = (np.nanpercentile(wide.to_numpy(dtype=np.float64), q, axis=1) for q in (25, 50, 75))
-            ax.fill_between(g, q1, q3, color=colour(t), alpha=0.2, linewidth=0)
-            ax.plot(g, med, color=colour(t), label=t)
-        ax.axvline(-0.5, color="0.3", linewidth=0.8, linestyle="--")
+    fig, axes = panels(len(arms), 3.6, 2.7)
+    for ax, arm in zip(axes, arms, strict=True):
+        curves_around_change(ax, sub.loc[(sub["arm"] == arm) | (sub["since_change"] < 0)], treatments)
         if len(ref) and np.isfinite(ref.iloc[0]):
             ax.axhline(float(ref.iloc[0]), color="0.2", linewidth=0.8, linestyle=":")
         ax.set_title(f"{change}, {'library deployed' if arm == 'deployed' else 'online adaptation'}", loc="left")
         ax.set_xlabel("generations since the change (dashed)")
-        ax.grid(color="0.92", linewidth=0.5)
-        ax.set_axisbelow(True)
-    axes[0][0].set_ylabel("mean fitness (dotted: the reference)")  # not tokens: poison weighs them
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    if handles:
-        axes[0][-1].legend(handles, labels, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+        light_grid(ax)
+    axes[0].set_ylabel("mean fitness (dotted: the reference)")  # not tokens: poison weighs them
+    legend_right(axes)
     return fig
 
 
 def write_figures(curves: pd.DataFrame, references: pd.DataFrame, treatments: Sequence[str],
                   paths: Sequence[Path | str], dpi: int = 200) -> None:
     """One figure per change, named by the path's stem (the change), in the path's format, written atomically."""
-    import matplotlib.pyplot as plt
-
-    from edqd.analysis._figures import FORMATS, STYLE
-    from edqd.viz.figure import save_figure
+    from edqd.analysis._figures import STYLE, check_figure_paths
+    from edqd.viz.figure import save_figures
 
     known = set(curves["change"])
-    for p in map(Path, paths):
-        if p.stem not in known or p.suffix.lower() not in FORMATS:
-            raise ValueError(f"--out: {p.name}: allowed: a change of curves.csv ({sorted(known)}) as "
-                             f"{' or '.join(FORMATS)}")
-    for p in map(Path, paths):
-        with plt.rc_context(STYLE):
-            fig = fig_change(curves, references, p.stem, list(treatments))
-            save_figure(fig, p, dpi)
-            plt.close(fig)
+    check_figure_paths(paths, known, f"a change of curves.csv ({sorted(known)})")
+    save_figures(paths, lambda stem: fig_change(curves, references, stem, list(treatments)), dpi, STYLE)
 
 
 __all__ = ["METRICS", "RUN_COLUMNS", "CURVE_COLUMNS", "ARMS", "best_window_mean", "reference", "curve_metrics",
