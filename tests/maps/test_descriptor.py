@@ -3,9 +3,6 @@
 
 import numpy as np
 import pytest
-from _spec import (  # the factories and the plain-Python emulation of the authors' arithmetic
-    PROPERTY,
-)
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -14,6 +11,10 @@ from edqd.maps import (
     descriptor_position,
     descriptor_positions,
     token_ratio,
+)
+
+from ._spec import (  # the factories and the plain-Python emulation of the authors' arithmetic
+    PROPERTY,
 )
 
 # --------------------------------------------------------------------------------------------------

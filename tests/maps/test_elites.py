@@ -4,23 +4,6 @@ import math
 
 import numpy as np
 import pytest
-from _spec import (  # the factories and the plain-Python emulation of the authors' arithmetic
-    HALF_STEP,
-    PROPERTY,
-    G,
-    as_spec_map,
-    entry_at,
-    genome_of,
-    insert_via,
-    maps_with_one_elite,
-    ruled,
-    spec_c_round,
-    spec_cell,
-    spec_insert,
-    spec_position,
-    spec_swarm_map,
-    spec_tiebreak,
-)
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -47,6 +30,24 @@ from edqd.maps import (
     tiebreak,
 )
 from edqd.maps._elites import _c_round
+
+from ._spec import (  # the factories and the plain-Python emulation of the authors' arithmetic
+    HALF_STEP,
+    PROPERTY,
+    G,
+    as_spec_map,
+    entry_at,
+    genome_of,
+    insert_via,
+    maps_with_one_elite,
+    ruled,
+    spec_c_round,
+    spec_cell,
+    spec_insert,
+    spec_position,
+    spec_swarm_map,
+    spec_tiebreak,
+)
 
 # --------------------------------------------------------------------------------------------------
 # tie-break (authors-code §11, Q3)

@@ -3,11 +3,6 @@
 
 import numpy as np
 import pytest
-from _spec import (  # the factories and the plain-Python emulation of the authors' arithmetic
-    G,
-    genome_of,
-    maps_with_one_elite,
-)
 
 from edqd.maps import (
     EMPTY,
@@ -18,6 +13,12 @@ from edqd.maps import (
     cells_of_flat,
     flat_cells,
     insert_single,
+)
+
+from ._spec import (  # the factories and the plain-Python emulation of the authors' arithmetic
+    G,
+    genome_of,
+    maps_with_one_elite,
 )
 
 # --------------------------------------------------------------------------------------------------

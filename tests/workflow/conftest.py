@@ -26,7 +26,7 @@ def smoke(tmp_path_factory) -> Path:
     """
     import os
 
-    from test_workflow import copy_workflow, job_counts, jobs, snakemake
+    from .test_workflow import copy_workflow, job_counts, jobs, snakemake
 
     if os.environ.get("EDQD_SMOKE_DIR"):
         return Path(os.environ["EDQD_SMOKE_DIR"])

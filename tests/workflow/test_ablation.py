@@ -15,11 +15,12 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
-from test_workflow import ROOT, copy_workflow, job_counts, snakemake
 
 from edqd.analysis import ABLATION_COLUMNS, ablation_comparison, ablation_summary, write_comparison
 from edqd.cli import main
 from edqd.config import RunConfig, load_config
+
+from .test_workflow import ROOT, copy_workflow, job_counts, snakemake
 
 TREATMENTS = ["EDQD-R", "EDQD-M1", "EDQD-M2", "EDQD-M3", "mEDEA-fps"]
 ABLATION_JOBS = {"optimum": 2, "metrics": 2, "stats": 2, "ablation_compare": 1, "ablation": 1}

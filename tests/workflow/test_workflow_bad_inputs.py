@@ -13,7 +13,8 @@ import hashlib
 from pathlib import Path
 
 import pytest
-from test_workflow import copy_workflow, job_counts, snakemake
+
+from .test_workflow import copy_workflow, job_counts, snakemake
 
 pytestmark = pytest.mark.workflow
 
