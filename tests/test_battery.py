@@ -1,6 +1,6 @@
 """The battery of changed worlds (edqd.battery, edqd.changes): each change, the library deployed, the job.
 
-Its metrics, tests, verdicts and summary: tests/analysis/test_battery_results.py."""
+Its metrics, tests, verdicts and summary: tests/analysis/test_battery.py."""
 
 from __future__ import annotations
 
