@@ -6,6 +6,9 @@ EvoConfig and the run section, generated from the dataclasses); seeds and numeri
 an ``--out`` that cannot be written; unknown keys anywhere the workflow's schema would refuse them; a
 swarm that does not fit its arena; a directory holding another run's outputs; histories that are not
 their runs'; an empty metrics table. The workflow's side: tests/workflow/test_workflow_bad_inputs.py.
+
+The suite's user-facing, cross-module file: each case goes through the command as a user runs it; the checks of
+one module on its own are in its mirrored file (test_config.py, sim/test_config.py, test_validate.py, ...).
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ import yaml
 
 from edqd import cli
 from edqd import run as run_module
-from edqd.config import CONFIG_KEYS, PRESET_KEYS, RunConfig
+from edqd.config import CONFIG_KEYS, RunConfig
 from edqd.evo import EvoConfig
 from edqd.sim import SimConfig
 
@@ -249,15 +252,6 @@ def test_an_output_file_that_cannot_be_written_is_refused(tmp_path, refuses, mon
 # --------------------------------------------------------------------------------------------------
 # unknown keys, as strict as the workflow's schema
 # --------------------------------------------------------------------------------------------------
-
-
-def test_config_keys_are_the_schemas():
-    schema = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())["properties"]
-    assert set(CONFIG_KEYS) == set(schema)
-    for section, keys in CONFIG_KEYS.items():
-        if keys is not None:
-            assert set(keys) == set(schema[section]["properties"]), section
-    assert set(PRESET_KEYS) == set(schema["presets"]["additionalProperties"]["propertyNames"]["enum"])
 
 
 def _unknown_key_cases() -> list[tuple[str, dict]]:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from edqd.sim import ConfigError, SimConfig, Swarm
+from edqd.sim import SimConfig, Swarm
 
 C = 500.0
 R = 479.5
@@ -91,20 +91,3 @@ def test_scarcity_keeps_the_first_tokens_of_each_colour_for_good():
     assert len(np.flatnonzero(st.tvis | st.tpending)) == 40
     with pytest.raises(ValueError, match=r"keep: got \(1,\), allowed: two integers >= 0"):
         sw.retire_tokens((1,))
-
-
-@pytest.mark.parametrize(("field", "value", "message"), [
-    ("token_min_radius", 1.0, "sim.token_min_radius: got 1.0, allowed: a fraction in [0, 1)"),
-    ("token_min_radius", -0.1, "sim.token_min_radius: got -0.1, allowed: a fraction in [0, 1)"),
-    ("token_values", (1.0, float("inf")), "sim.token_values: got (1.0, inf), allowed: a list of 2"),
-    ("token_values", (1.0,), "sim.token_values: got (1.0,), allowed: a list of 2"),
-])
-def test_bad_rules_are_refused_naming_the_field(field, value, message):
-    with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")):
-        SimConfig(**{field: value})
-
-
-def test_the_rules_are_off_by_default():
-    c = SimConfig()
-    assert c.token_values == (1.0, 1.0)
-    assert c.token_min_radius == 0.0

@@ -1,11 +1,11 @@
-"""Invariants of long random runs, determinism, placement and config errors."""
+"""Invariants of long random runs, determinism and placement (SimConfig's own errors: test_config.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from edqd.sim import ConfigError, SimConfig, Swarm
+from edqd.sim import SimConfig, Swarm
 
 C = 500.0
 
@@ -71,26 +71,6 @@ def test_initial_placement_follows_the_authors_rules():
     assert (sw.state.speed == 0).all()
     assert (np.abs(sw.state.heading) <= 180).all()
     np.testing.assert_array_equal(sw.state.start, rp)
-
-
-@pytest.mark.parametrize(
-    ("field", "value", "match"),
-    [
-        ("n_robots", 0, r"sim\.n_robots: got 0, allowed: an integer >= 1"),
-        ("token_distribution", "poisson", r"sim\.token_distribution: got 'poisson'"),
-        ("radio_mode", "wifi", r"sim\.radio_mode: got 'wifi'"),
-        ("max_rotation", 200.0, r"sim\.max_rotation: got 200.0"),
-    ],
-)
-def test_bad_config_names_the_field(field, value, match):
-    with pytest.raises(ConfigError, match=match):
-        SimConfig(**{field: value})
-
-
-def test_unknown_config_key_is_an_error():
-    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['robots'\]"):
-        SimConfig.from_dict({"robots": 3})
-    assert SimConfig.from_dict({"token_counts": [10, 20]}).token_counts == (10, 20)
 
 
 def test_genomes_of_the_wrong_shape_are_refused():
