@@ -1,6 +1,7 @@
-"""The battery of changed worlds (edqd.battery, edqd.changes): each change, the library deployed, the job.
+"""The battery of changed worlds (edqd.battery): each change run, the library deployed, the job.
 
-Its metrics, tests, verdicts and summary: tests/analysis/test_battery.py."""
+The changes themselves (edqd.changes): tests/test_changes.py. Its metrics, tests, verdicts and summary:
+tests/analysis/test_battery.py."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import pandas as pd
 import pytest
 
 from edqd.battery import ADAPTATION_FILE, DEPLOYED_FILE, LIBRARY_FILE, adapt, battery_run, evaluate_library
-from edqd.changes import Change, battery_changes, change_named
+from edqd.changes import change_named
 from edqd.cli import main
 from edqd.config import RunConfig
 from edqd.evo import EvoConfig
@@ -47,49 +48,6 @@ def runs(tmp_path_factory):
 
 def _digest(d) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(d.iterdir())}
-
-
-# ------------------------------------------------------------------------------------------------- the changes
-def test_the_battery_names_each_change_in_both_colour_directions():
-    assert [c.name for c in battery_changes({})] == NAMES
-    two = battery_changes({"changes": ["poison", "relocate"], "colours": ["red"]})
-    assert [c.name for c in two] == ["poison-red", "relocate"]
-    assert change_named("poison-red", {"poison_value": -2}).poison_value == -2
-
-
-@pytest.mark.parametrize(("settings", "message"), [
-    ({"changes": ["poison", "flood"]}, "battery.changes: got 'flood', allowed: ['vanish', 'vanish_replace', "
-                                       "'poison', 'relocate', 'scarcity']"),
-    ({"colours": ["blue"]}, "battery.colours: got ['blue'], allowed: distinct names of ['green', 'red']"),
-    ({"poison_value": 0.5}, "battery.poison_value: got 0.5, allowed: a finite number < 0"),
-    ({"relocate_min_radius": 1.2}, "battery.relocate_min_radius: got 1.2, allowed: a fraction"),
-    ({"scarcity_counts": [3]}, "battery.scarcity_counts: got [3], allowed: two integers >= 0"),
-])
-def test_bad_settings_are_refused_naming_the_field(settings, message):
-    with pytest.raises(ValueError, match=re.escape(message)):
-        battery_changes(settings)
-
-
-def test_a_scarcity_beyond_the_world_and_a_bad_name_are_refused():
-    with pytest.raises(ValueError, match=r"battery.scarcity_counts: got \[30, 30\], allowed: at most "
-                                         r"sim.token_counts \(\[15, 15\]\)"):
-        Change("scarcity").check(SIM.token_counts)
-    with pytest.raises(ValueError, match=r"--change: got 'poison', allowed: \["):
-        change_named("poison", {})
-
-
-def test_expected_cells_lie_on_the_axis_each_change_moves():
-    n = 15
-    green_bad = Change("poison", 0).expected_cells(n)
-    assert green_bad[:7].all()
-    assert not green_bad[7:].any()
-    red_bad = Change("vanish", 1).expected_cells(n)
-    assert red_bad[8:].all()
-    assert not red_bad[:8].any()
-    far = Change("relocate").expected_cells(n)
-    assert far[:, 8:].all()
-    assert not far[:, :8].any()
-    assert Change("scarcity").expected_cells(n) is None
 
 
 # ------------------------------------------------------------------------------------------------- the job
