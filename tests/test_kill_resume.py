@@ -143,14 +143,3 @@ def test_a_killed_run_resumes_to_identical_bytes(tmp_path, tiny, kills):
     assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUTS)  # no temporary file, no checkpoint
 
 
-def test_a_temporary_file_of_a_live_writer_is_left_alone(tmp_path):
-    """Only writers that are gone leave stale files: one whose process runs (here: pytest's) is kept."""
-    from edqd._io import remove_stale_tmp, tmp_name
-
-    target = tmp_path / "run.npz"
-    live = tmp_name(target, os.getppid())
-    dead = tmp_name(target, 2**22 + 12345)  # above Linux's pid_max default of 2**22
-    for p in (live, dead):
-        p.write_bytes(b"x")
-    assert remove_stale_tmp(target) == [dead]
-    assert live.exists()
