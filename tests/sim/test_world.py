@@ -1,4 +1,5 @@
-"""Invariants of long random runs, determinism and placement (SimConfig's own errors: test_config.py)."""
+"""The Swarm as a whole (sim/_world.py): invariants of long random runs, determinism, placement and its inputs
+(SimConfig's own errors: test_config.py; each behaviour of the world: test_motion, test_sensors, ...)."""
 
 from __future__ import annotations
 
