@@ -1,4 +1,5 @@
-"""The five treatments at the generation boundary (authors-code §9, §13-§15; quirks Q1, Q9, Q11, Q12, Q14-Q16).
+"""The five treatments at the generation boundary (edqd.evo.Evolution, evo/_evolution.py; authors-code §9, §13-§15;
+quirks Q1, Q9, Q11, Q12, Q14-Q16).
 
 Most tests drive ``Evolution.select`` directly on hand-made contact matrices and maps. Every
 parent genome is a constant vector (all genes equal to a label value) and mutation is tiny
