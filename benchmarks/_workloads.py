@@ -219,11 +219,22 @@ def lifetime_without_evolution(sw: Any, lifetime: int) -> None:
     sw.step(lifetime - 1)
 
 
-def time_random(cfg: Any, seed: int, lifetime: int, generations: int) -> dict[str, Any]:
-    """``generations`` lifetimes without evolution from a fresh swarm (placement not timed)."""
+def random_swarm(cfg: Any, seed: int) -> Any:
+    """A swarm of random controllers that every version of edqd builds alike (A/B needs the same workload).
+
+    The genomes are drawn here as the simulator of older versions drew its default ones (which ``fa3d2b9``, the
+    base of issue 10's measurements, still does), and passed to ``Swarm``: every version takes them.
+    """
+    from edqd._rng import stream
     from edqd.sim import Swarm
 
-    sw = Swarm(cfg, seed)
+    genomes = stream(seed, "controller_init").integers(0, 800, size=(cfg.n_robots, cfg.n_weights)) / 400.0 - 1.0
+    return Swarm(cfg, seed, genomes)
+
+
+def time_random(cfg: Any, seed: int, lifetime: int, generations: int) -> dict[str, Any]:
+    """``generations`` lifetimes without evolution from a fresh swarm (placement not timed)."""
+    sw = random_swarm(cfg, seed)
     w0, c0 = _clocks()
     for _ in range(generations):
         lifetime_without_evolution(sw, lifetime)
@@ -276,9 +287,8 @@ def warm_up(kind: str, robots: int, lifetime: int, evo_generations: int, seed: i
     """Compile (or load) every kernel the workload calls, and make its evolved state; nothing here is timed."""
     from edqd.config import RunConfig
     from edqd.run import Run
-    from edqd.sim import Swarm
 
-    sw = Swarm(scaled_config(robots), seed)
+    sw = random_swarm(scaled_config(robots), seed)
     lifetime_without_evolution(sw, 2)
     lifetime_without_evolution(sw, 2)
     if kind == "random":

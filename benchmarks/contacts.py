@@ -39,9 +39,9 @@ from edqd.sim import _kernels as kernels
 def record_events(workload: str, lifetimes: int, lifetime: int) -> tuple[np.ndarray, np.ndarray, int, int]:
     """(events (E, 3) receiver, sender, step; fitness (E,) float32; robot-steps; n) of ``lifetimes`` lifetimes."""
     if workload == "random":
-        from edqd.sim import SimConfig, Swarm
+        from edqd.sim import SimConfig
 
-        sw = Swarm(SimConfig(), 0)
+        sw = workloads.random_swarm(SimConfig(), 0)
         advance = None
     else:
         from edqd.run import Run, load_state

@@ -179,7 +179,7 @@ def main() -> None:
     cfg = scaled_config(a.robots)
     if a.workload == "random":
         def swarm() -> Swarm:
-            return Swarm(cfg, a.seed)
+            return _workloads.random_swarm(cfg, a.seed)
     else:  # an evolved swarm moves, collides and collects otherwise than random controllers
         from edqd.run import Run, load_state
 

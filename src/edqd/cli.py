@@ -98,11 +98,13 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_snapshot(args: argparse.Namespace) -> int:
     """`edqd snapshot`: a PNG of the arena after some iterations with random controllers."""
     from edqd.config import RunConfig
+    from edqd.evo import random_genomes
     from edqd.sim import Swarm
     from edqd.viz.arena import snapshot
 
     cfg = RunConfig.from_dict(_read_config(args))
-    sw = Swarm(cfg.sim, args.seed)
+    genomes = random_genomes(cfg.sim.n_robots, cfg.sim.n_weights, args.seed, cfg.evo.init_weights)
+    sw = Swarm(cfg.sim, args.seed, genomes)  # the controllers a run of this seed starts with
     sw.step(args.iterations)
     zoom = tuple(args.zoom) if args.zoom else None
     path = snapshot(sw, args.out, rays=args.rays, zoom=zoom)

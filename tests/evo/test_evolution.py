@@ -599,3 +599,31 @@ def test_driver_normalises_the_distance_from_the_end_or_the_start_position(from_
     assert by_end != by_start
     assert b.cell[0, 1] == (by_end if from_end else by_start)
     assert r.evolution.maps.fitness[0, 7, b.cell[0, 1]] != EMPTY
+
+
+# --------------------------------------------------------------------------------------------------
+# the one initialiser of genomes (authors-code §14, Q33)
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("init", ["discrete_800", "uniform"])
+def test_random_genomes_are_the_genomes_a_run_of_that_seed_starts_with(init):
+    from edqd.evo import random_genomes
+
+    cfg = RunConfig.from_dict({"sim": {"n_robots": 12}, "evo": {"init_weights": init},
+                               "run": {"lifetime": 10, "generations": 2}})
+    r = Run(cfg, "EDQD-M3", 7)
+    g = random_genomes(12, cfg.sim.n_weights, 7, init)
+    np.testing.assert_array_equal(r.swarm.state.genome, g)
+    assert not np.array_equal(g, random_genomes(12, cfg.sim.n_weights, 8, init))  # another seed, other genomes
+    on_grid = np.all(np.isclose((g + 1.0) * 400.0, np.round((g + 1.0) * 400.0)))
+    assert on_grid == (init == "discrete_800")  # the authors' 800 values, or uniform in [-1, 1)
+    assert g.min() >= -1.0
+    assert g.max() < 1.0
+
+
+def test_random_genomes_refuse_an_unknown_initialiser():
+    from edqd.evo import random_genomes
+
+    with pytest.raises(ValueError, match=r"init_weights: got 'normal', allowed: \['discrete_800', 'uniform'\]"):
+        random_genomes(3, 126, 0, "normal")

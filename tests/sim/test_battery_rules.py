@@ -7,7 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from edqd.sim import SimConfig, Swarm
+from edqd.sim import SimConfig
+
+from .._swarms import random_swarm
 
 C = 500.0
 R = 479.5
@@ -38,7 +40,7 @@ def test_the_cost_is_exactly_the_value_times_the_tokens_above_the_floor(scene):
 
 
 def test_set_token_rules_poisons_a_running_arena():
-    sw = Swarm(SimConfig(n_robots=40), 3)
+    sw = random_swarm(SimConfig(n_robots=40), 3)
     sw.step(200)
     before = sw.state.fitness.copy()
     assert np.array_equal(before, sw.state.tokens.sum(axis=1))
@@ -61,7 +63,7 @@ def test_a_relocated_token_respawns_beyond_the_ring(scene):
 
 
 def test_respawn_tokens_moves_every_token_beyond_the_ring_at_once():
-    sw = Swarm(SimConfig(n_robots=40), 3)
+    sw = random_swarm(SimConfig(n_robots=40), 3)
     r0 = np.hypot(*(sw.token_pos - C).T)
     assert np.mean(r0 < 0.7 * R) > 0.5  # the authors' centre-heavy draw
     sw.set_token_rules(token_min_radius=0.7)
@@ -80,7 +82,7 @@ def test_respawn_tokens_moves_every_token_beyond_the_ring_at_once():
 
 
 def test_scarcity_keeps_the_first_tokens_of_each_colour_for_good():
-    sw = Swarm(SimConfig(n_robots=40), 3)
+    sw = random_swarm(SimConfig(n_robots=40), 3)
     assert sw.retire_tokens((30, 10)) == 120 + 140
     st = sw.state
     kept = np.r_[np.arange(30), 150 + np.arange(10)]

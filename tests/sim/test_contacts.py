@@ -10,6 +10,8 @@ from edqd.evo import contacts_from_pairs
 from edqd.sim import HIT_ROBOT, SimConfig, Swarm
 from edqd.sim import _kernels as kernels
 
+from .._swarms import random_swarm
+
 
 def _expected_step(sw: Swarm, expected: dict[tuple[int, int], np.float32]) -> None:
     """What the next ordinary iteration's controllers send: every active robot to the robots its rays hit
@@ -33,7 +35,7 @@ def _as_dict(contacts) -> dict[tuple[int, int], np.float32]:
 
 @pytest.mark.parametrize("capacity", [1, 2, None])  # None: as allocated; 1 and 2 force the table to grow
 def test_contacts_are_the_first_hit_robots_of_every_step_with_the_last_fitness(capacity):
-    sw = Swarm(SimConfig(), 3)  # the paper's swarm
+    sw = random_swarm(SimConfig(), 3)  # the paper's swarm
     st = sw.state
     st.active[::7] = False  # inactive robots send nothing
     st.tokens[:] = np.random.default_rng(0).integers(0, 9, st.tokens.shape)  # fitness differs between robots
@@ -79,11 +81,11 @@ def test_the_run_driver_clears_the_contacts_after_selection():
 
 @pytest.mark.parametrize("tiny", [False, True])  # True: the restoring swarm's table must grow to take them
 def test_contact_state_round_trips_into_a_fresh_swarm_and_continues_the_same(tiny):
-    a = Swarm(SimConfig(n_robots=60, token_counts=(40, 40)), 5)
+    a = random_swarm(SimConfig(n_robots=60, token_counts=(40, 40)), 5)
     a.step(150)
     saved = {k: v.copy() for k, v in a.contact_state().items()}
     assert len(saved["sender"]) > 20
-    b = Swarm(SimConfig(n_robots=60, token_counts=(40, 40)), 5)
+    b = random_swarm(SimConfig(n_robots=60, token_counts=(40, 40)), 5)
     if tiny:
         b.state.ckey, b.state.cfit = np.full(2, -1, np.int64), np.zeros(2, np.float32)
     for name in ("opos", "heading", "speed", "des_v", "des_rot", "tokens", "fitness", "sdist", "stype", "sid",
@@ -102,7 +104,7 @@ def test_contact_state_round_trips_into_a_fresh_swarm_and_continues_the_same(tin
 
 def test_disc_mode_reaches_every_robot_within_the_radius():
     cfg = SimConfig(radio_mode="disc")
-    sw = Swarm(cfg, 2)
+    sw = random_swarm(cfg, 2)
     st = sw.state
     st.tokens[:] = np.random.default_rng(1).integers(0, 9, st.tokens.shape)
     st.ckey, st.cfit = np.full(1, -1, np.int64), np.zeros(1, np.float32)

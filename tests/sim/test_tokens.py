@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._swarms import random_swarm
+
 C = 500.0
 R = 479.5
 
@@ -51,19 +53,19 @@ def test_two_robots_on_one_footprint_both_count_it(scene):
 
 
 def test_respawns_follow_the_configured_distribution(scene):
-    from edqd.sim import SimConfig, Swarm
+    from edqd.sim import SimConfig
 
     for dist, lo, hi in (("gaussian_polar", 150, 300), ("uniform_disc", 280, 400)):
-        sw = Swarm(SimConfig(n_robots=10, token_distribution=dist), 5)
+        sw = random_swarm(SimConfig(n_robots=10, token_distribution=dist), 5)
         r = np.hypot(*(sw.token_pos - C).T)
         # the authors' centre-heavy draw has a median radius near 222 px; uniform near R / sqrt(2)
         assert lo < np.median(r) < hi, dist
 
 
 def test_a_removed_colour_never_appears_again_and_the_other_keeps_its_count():
-    from edqd.sim import SimConfig, Swarm
+    from edqd.sim import SimConfig
 
-    sw = Swarm(SimConfig(n_robots=40), 3)
+    sw = random_swarm(SimConfig(n_robots=40), 3)
     assert sw.remove_token_group(1) == 150
     st = sw.state
     for _ in range(10):
@@ -76,9 +78,9 @@ def test_a_removed_colour_never_appears_again_and_the_other_keeps_its_count():
 
 
 def test_a_removed_colour_can_move_to_the_other():
-    from edqd.sim import HIT_TOKEN1, SimConfig, Swarm
+    from edqd.sim import HIT_TOKEN1, SimConfig
 
-    sw = Swarm(SimConfig(n_robots=40), 3)
+    sw = random_swarm(SimConfig(n_robots=40), 3)
     sw.remove_token_group(1, move_to_other=True)
     sw.step(1)
     st = sw.state

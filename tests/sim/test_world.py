@@ -8,6 +8,8 @@ import pytest
 
 from edqd.sim import SimConfig, Swarm
 
+from .._swarms import random_swarm
+
 C = 500.0
 
 
@@ -33,7 +35,7 @@ def _check(sw: Swarm) -> None:
 
 
 def test_long_random_run_keeps_every_invariant():
-    sw = Swarm(SimConfig(), 11)
+    sw = random_swarm(SimConfig(), 11)
     _check(sw)
     total = 0
     for _ in range(12):
@@ -45,7 +47,8 @@ def test_long_random_run_keeps_every_invariant():
 
 
 def test_same_seed_same_trajectories_different_seed_differs():
-    a, b, c = Swarm(SimConfig(n_robots=50), 4), Swarm(SimConfig(n_robots=50), 4), Swarm(SimConfig(n_robots=50), 5)
+    cfg = SimConfig(n_robots=50)
+    a, b, c = random_swarm(cfg, 4), random_swarm(cfg, 4), random_swarm(cfg, 5)
     for sw in (a, b, c):  # two lifetimes without evolution: the boundary iteration's halves with nothing between
         sw.step(200)
         sw.boundary_collect()
@@ -59,7 +62,7 @@ def test_same_seed_same_trajectories_different_seed_differs():
 
 
 def test_initial_placement_follows_the_authors_rules():
-    sw = Swarm(SimConfig(), 2)
+    sw = random_swarm(SimConfig(), 2)
     rp = sw.robot_pos
     np.testing.assert_array_equal(rp, np.trunc(rp))  # integer starts
     assert rp.min() >= 205

@@ -20,6 +20,8 @@ from edqd.viz import animation as anim
 from edqd.viz.animation import animate, animate_run, behaviour_cells, frame_count
 from edqd.viz.colours import cell_colours
 
+from .._swarms import random_swarm
+
 CONFIG_YAML = Path(__file__).resolve().parents[2] / "config.yaml"
 TINY = SimConfig(n_robots=10, arena_radius=110.0, robot_init_area=(420, 420, 160, 160), token_counts=(15, 15),
                  token_init_size=(220, 220))
@@ -60,7 +62,7 @@ def test_frame_count_is_the_first_state_then_one_per_every_iterations_and_the_la
 
 @pytest.mark.parametrize(("iterations", "every"), [(10, 4), (8, 4), (3, 1)])
 def test_gif_has_the_documented_frames_and_the_swarm_advanced_exactly(tmp_path, iterations, every):
-    sw, twin = Swarm(TINY, seed=0), Swarm(TINY, seed=0)
+    sw, twin = random_swarm(TINY, 0), random_swarm(TINY, 0)
     sw.step(5)
     twin.step(5)
     out = animate(sw, tmp_path / "sub" / "a.gif", iterations=iterations, every=every, dpi=40)
@@ -75,8 +77,8 @@ def test_gif_has_the_documented_frames_and_the_swarm_advanced_exactly(tmp_path, 
 
 
 def test_frames_show_the_motion_and_the_same_run_gives_the_same_bytes(tmp_path):
-    a = animate(Swarm(TINY, seed=1), tmp_path / "a.gif", iterations=8, every=4, dpi=40, title="seed 1")
-    b = animate(Swarm(TINY, seed=1), tmp_path / "b.gif", iterations=8, every=4, dpi=40, title="seed 1")
+    a = animate(random_swarm(TINY, 1), tmp_path / "a.gif", iterations=8, every=4, dpi=40, title="seed 1")
+    b = animate(random_swarm(TINY, 1), tmp_path / "b.gif", iterations=8, every=4, dpi=40, title="seed 1")
     assert a.read_bytes() == b.read_bytes()
     frames = _frames_rgb(a)
     assert frames[0].std() > 20  # not blank
@@ -84,7 +86,7 @@ def test_frames_show_the_motion_and_the_same_run_gives_the_same_bytes(tmp_path):
 
 
 def test_colouring_by_cell_with_inactive_robots_and_hidden_tokens(tmp_path):
-    sw = Swarm(TINY, seed=2)
+    sw = random_swarm(TINY, 2)
     ev = Run(TINY_RUN, "EDQD-M3", 2).evolution
     sw.state.active[::3] = False
     sw.state.tvis[::4] = False
@@ -130,7 +132,7 @@ def test_robots_in_the_picture_take_the_colour_of_their_cell(tmp_path):
 
 
 def test_bad_arguments_are_refused_before_stepping(tmp_path, monkeypatch):
-    sw = Swarm(TINY, seed=0)
+    sw = random_swarm(TINY, 0)
     with pytest.raises(ValueError, match="end in"):
         animate(sw, tmp_path / "a.png", iterations=2)
     for kw, match in (({"every": 0}, "every"), ({"iterations": -1}, "iterations"), ({"fps": 0}, "fps")):
@@ -146,7 +148,7 @@ def test_bad_arguments_are_refused_before_stepping(tmp_path, monkeypatch):
 
 @pytest.mark.skipif(not anim.animation.writers.is_available("ffmpeg"), reason="ffmpeg not installed")
 def test_mp4_with_ffmpeg(tmp_path):
-    out = animate(Swarm(TINY, seed=0), tmp_path / "a.mp4", iterations=4, every=2, dpi=40)
+    out = animate(random_swarm(TINY, 0), tmp_path / "a.mp4", iterations=4, every=2, dpi=40)
     assert out.stat().st_size > 0
 
 

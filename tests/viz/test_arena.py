@@ -9,12 +9,14 @@ import pytest
 from edqd.sim import SimConfig, Swarm
 from edqd.viz.arena import snapshot
 
+from .._swarms import random_swarm
+
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
 def swarm() -> Swarm:
-    sw = Swarm(SimConfig(n_robots=20), seed=0)
+    sw = random_swarm(SimConfig(n_robots=20), 0)
     sw.step(50)
     return sw
 

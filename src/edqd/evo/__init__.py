@@ -7,6 +7,7 @@ Treatments and the generation boundary (``_config``, ``_evolution``, ``_boundary
     TREATMENTS, Treatment, treatment    the five treatments' keys (EDQD-R/M1/M2/M3, mEDEA-fps)
     EvoConfig, EvoConfigError           evolution parameters and quirk switches, validated
     Evolution, Behaviours               one run's maps and state; insert and select at a boundary
+    random_genomes                      the genomes a run starts with: the one initialiser (a swarm's too)
     EvoParams, evo_params               the selection kernels' switches, fixed once per run
     MEM_NONE, MEM_PERSISTENT, MEM_PAPER_M3
                                         values of ``EvoParams.memory``: what becomes of the merged map
@@ -41,7 +42,7 @@ from edqd.evo._config import (
     Treatment,
     treatment,
 )
-from edqd.evo._evolution import Behaviours, Evolution, evo_params
+from edqd.evo._evolution import Behaviours, Evolution, evo_params, random_genomes
 from edqd.evo._variation import (
     BOUNDS_CLIP,
     BOUNDS_REFLECT,
@@ -68,6 +69,7 @@ __all__ = [
     "FPS_ALL_ZERO",
     "M3_MODES",
     "Evolution",
+    "random_genomes",
     "Behaviours",
     "EvoParams",
     "evo_params",

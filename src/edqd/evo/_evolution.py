@@ -38,6 +38,26 @@ def _init_all(rng, genome, mode):
         init_weights(rng, genome.shape[1], genome[i], mode)
 
 
+def random_genomes(n_robots: int, n_weights: int, seed: int, init_weights: str = "discrete_800") -> np.ndarray:
+    """The random genomes a run of ``seed`` starts with (authors-code §14, Q33): the one initialiser of genomes.
+
+    The same numbers as :meth:`Evolution.initial_genomes` of a run with that seed (both draw from the seed's
+    fresh ``controller_init`` stream), so a swarm of random controllers built from them is the swarm of
+    iteration 0 of that run. The simulator has no initialiser of its own; it takes genomes from here.
+
+    Args:
+        n_robots: rows.
+        n_weights: genome length (``SimConfig.n_weights``).
+        seed: the run's seed.
+        init_weights: ``EvoConfig.init_weights``: ``"discrete_800"`` (the authors') or ``"uniform"``.
+    """
+    if init_weights not in INIT_WEIGHTS_MODES:
+        raise ValueError(f"init_weights: got {init_weights!r}, allowed: {sorted(INIT_WEIGHTS_MODES)}")
+    g = np.zeros((n_robots, n_weights))
+    _init_all(stream(seed, "controller_init"), g, INIT_WEIGHTS_MODES[init_weights])
+    return g
+
+
 def evo_params(config: EvoConfig, treatment: Treatment) -> boundary.EvoParams:
     """The selection kernels' switches for ``treatment`` under ``config``, read once (authors-code §13-§15)."""
     c, rule = config, config.elite_rule

@@ -8,7 +8,8 @@ Public API:
     HIT_NONE, HIT_TOKEN0, HIT_TOKEN1, HIT_ROBOT, HIT_WALL    what a ray reports
 
 Pictures of the arena and animations are ``edqd.viz``'s: the simulator draws nothing and imports no
-plotting library.
+plotting library. Nor does it draw genomes: a ``Swarm`` takes its controllers' genomes from the caller, random
+ones from evolution's one initialiser (``edqd.evo.random_genomes``, the genomes a run of that seed starts with).
 """
 
 from edqd.sim._config import ConfigError, SimConfig

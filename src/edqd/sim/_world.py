@@ -64,8 +64,12 @@ class Swarm:
     then ``step(lifetime - 1)``. A lifetime without evolution is the same without the middle.
     """
 
-    def __init__(self, config: SimConfig, seed: int, genomes: np.ndarray | None = None,
-                 _place: bool = True) -> None:
+    def __init__(self, config: SimConfig, seed: int, genomes: np.ndarray, _place: bool = True) -> None:
+        """Place the robots and tokens of ``seed``'s arena; ``genomes`` (N, n_weights) are the controllers.
+
+        The simulator has no random initialiser of its own: random controllers come from evolution's one
+        (``edqd.evo.random_genomes``, as a run starts them), hand-made ones from the caller.
+        """
         self.config = config
         self.seed = seed
         self.rng_order = stream(seed, "order")
@@ -85,9 +89,6 @@ class Swarm:
         orad = np.empty(n + t)
         orad[:n] = config.robot_radius
         orad[n:] = config.token_body_radius
-        if genomes is None:
-            rng = stream(seed, "controller_init")
-            genomes = rng.integers(0, 800, size=(n, config.n_weights)) / 400.0 - 1.0  # authors-code §14
         genomes = np.ascontiguousarray(genomes, dtype=np.float64)
         if genomes.shape != (n, config.n_weights):
             raise ValueError(f"genomes must have shape (n_robots, n_weights) = ({n}, {config.n_weights}), "
