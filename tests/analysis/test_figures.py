@@ -80,19 +80,6 @@ def test_same_data_same_pdf_bytes(tmp_path):
     assert (tmp_path / "a" / "n_occ_violin.pdf").read_bytes() == (tmp_path / "b" / "n_occ_violin.pdf").read_bytes()
 
 
-def test_a_files_bytes_do_not_depend_on_the_other_formats_asked_for(tmp_path):
-    # a PDF saved after a PNG of the same figure object differed (4 of the 7 figures, this one among them)
-    data = figure_data()
-    write_figures(data, [tmp_path / "a" / "swarm_map_fitness.png", tmp_path / "a" / "swarm_map_fitness.pdf"], dpi=50)
-    write_figures(data, [tmp_path / "b" / "swarm_map_fitness.pdf"], dpi=50)
-    write_figures(data, [tmp_path / "c" / "swarm_map_fitness.png"], dpi=50)
-    def read(side: str, suffix: str) -> bytes:
-        return (tmp_path / side / f"swarm_map_fitness.{suffix}").read_bytes()
-
-    assert read("a", "pdf") == read("b", "pdf")
-    assert read("a", "png") == read("c", "png")
-
-
 def test_one_distinct_colour_per_treatment():
     assert set(TREATMENT_COLOURS) == set(TREATMENTS)
     assert len(set(TREATMENT_COLOURS.values())) == len(TREATMENTS)

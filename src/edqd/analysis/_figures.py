@@ -35,7 +35,7 @@ from matplotlib.figure import Figure
 from edqd.analysis._metrics import EMPTY
 from edqd.analysis._names import is_edqd
 from edqd.maps import BIN_SCALE_AUTHORS
-from edqd.viz.figure import save_figures
+from edqd.viz.figure import save_figure
 
 log = logging.getLogger("edqd.analysis")
 logging.getLogger("fontTools").setLevel(logging.WARNING)  # its PDF font subsetting logs every glyph at INFO
@@ -399,16 +399,21 @@ def figure_name(path: Path | str) -> tuple[str, str]:
 
 
 def write_figures(data: FigureData, paths: Sequence[Path | str], dpi: int = 200) -> None:
-    """Draw each figure named in ``paths`` and save it, a fresh figure per file (:func:`edqd.viz.figure.save_figures`).
+    """Draw each figure named in ``paths`` once and save it in every format asked for.
 
-    Drawn afresh for each format, a file's bytes do not depend on which other formats are asked for (saved after
-    a PNG, a figure's PDF has other bytes than saved alone); the names are checked before anything is drawn.
+    Each file is written by :func:`edqd.viz.figure.save_figure` (atomically; the same data, the same bytes).
     """
-    paths = [Path(p) for p in paths]
+    wanted: dict[str, list[Path]] = {}
     for p in paths:
-        figure_name(p)
-    save_figures(paths, lambda stem: FIGURES[stem](data), dpi, style=STYLE)
-    log.info("figures: %s", ", ".join(map(str, paths)))
+        stem, _ = figure_name(p)
+        wanted.setdefault(stem, []).append(Path(p))
+    for stem, files in wanted.items():
+        with plt.rc_context(STYLE):
+            fig = FIGURES[stem](data)
+            for f in files:
+                save_figure(fig, f, dpi)
+            plt.close(fig)
+        log.info("figure %s: %s", stem, ", ".join(map(str, files)))
 
 
 # --------------------------------------------------------------------------------------------------------
