@@ -38,6 +38,11 @@ def modules_loaded_by():
     return run
 
 
+def pytest_configure(config):
+    """Register xdist's group mark, so that a serial run (``-p no:xdist``) does not warn about it."""
+    config.addinivalue_line("markers", "xdist_group(name): tests a pytest-xdist worker runs together")
+
+
 def pytest_collection_modifyitems(config, items):
     """Under ``pytest -n N --dist loadgroup`` (scripts/test.sh) a worker takes whole groups: a test module with its
     module-scoped fixtures, and every test that reads the one smoke run (tests/workflow/conftest.py), which is then

@@ -402,6 +402,10 @@ def write_figures(data: FigureData, paths: Sequence[Path | str], dpi: int = 200)
     """Draw each figure named in ``paths`` once and save it in every format asked for.
 
     Each file is written by :func:`edqd.viz.figure.save_figure` (atomically; the same data, the same bytes).
+    A PDF saved after its PNG from the one figure has other bytes than saved alone (the PNG's save runs the
+    layout at its dpi); the workflow always asks for both, so its files do not change from run to run. Drawing
+    afresh per file (``viz.figure.save_figures``, as the experiments' figures do) would change the PDFs' bytes
+    of every existing results/ once, so it is left as is.
     """
     wanted: dict[str, list[Path]] = {}
     for p in paths:
