@@ -35,14 +35,8 @@ from edqd.config import CONFIG_KEYS, RunConfig
 from edqd.evo import EvoConfig
 from edqd.sim import SimConfig
 
-ROOT = Path(__file__).resolve().parents[1]
-CONFIG_YAML = ROOT / "config.yaml"
-TINY = {
-    "sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "robot_init_area": [460, 460, 80, 80],
-            "token_init_size": [120, 120]},
-    "evo": {"dist_norm_radius": 60.0},
-    "run": {"lifetime": 20, "generations": 2, "checkpoint_every": 1, "log_every": 1},
-}
+from ._configs import CONFIG_YAML, TINY, with_value
+
 RUN = ("--treatment", "EDQD-R", "--seed", "0")
 
 
@@ -81,12 +75,6 @@ def write_config(tmp_path: Path, cfg: dict, name: str = "bad.yaml") -> Path:
     p = tmp_path / name
     p.write_text(yaml.safe_dump(cfg))
     return p
-
-
-def with_value(section: str, key: str, value) -> dict:
-    cfg = copy.deepcopy(TINY)
-    cfg[section][key] = value
-    return cfg
 
 
 # --------------------------------------------------------------------------------------------------

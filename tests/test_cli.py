@@ -3,7 +3,6 @@ RunConfig.from_dict and load_config themselves: test_config.py."""
 
 from __future__ import annotations
 
-import copy
 import json
 import re
 from pathlib import Path
@@ -17,19 +16,7 @@ from edqd import cli
 from edqd import run as run_module
 from edqd.run import HISTORY_FILE, RUN_FILE, read_run
 
-CONFIG_YAML = Path(__file__).resolve().parents[1] / "config.yaml"
-TINY = {
-    "sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "robot_init_area": [460, 460, 80, 80],
-            "token_init_size": [120, 120]},
-    "evo": {"dist_norm_radius": 60.0},
-    "run": {"lifetime": 20, "generations": 2, "checkpoint_every": 1, "log_every": 1},
-}
-
-
-def with_value(section: str, key: str, value) -> dict:
-    cfg = copy.deepcopy(TINY)
-    cfg[section][key] = value
-    return cfg
+from ._configs import CONFIG_YAML, TINY, with_value
 
 
 def write_yaml(tmp_path: Path, cfg: dict, name: str = "config.yaml") -> Path:

@@ -3,29 +3,12 @@ preset, and the config's keys are the workflow schema's. Through the `edqd` comm
 
 from __future__ import annotations
 
-import copy
-from pathlib import Path
-
 import pytest
 import yaml
 
 from edqd.config import CONFIG_KEYS, PRESET_KEYS, ConfigFileError, RunConfig, load_config
 
-ROOT = Path(__file__).resolve().parents[1]
-CONFIG_YAML = ROOT / "config.yaml"
-TINY = {
-    "sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "robot_init_area": [460, 460, 80, 80],
-            "token_init_size": [120, 120]},
-    "evo": {"dist_norm_radius": 60.0},
-    "run": {"lifetime": 20, "generations": 2, "checkpoint_every": 1, "log_every": 1},
-}
-
-
-def with_value(section: str, key: str, value) -> dict:
-    cfg = copy.deepcopy(TINY)
-    cfg[section][key] = value
-    return cfg
-
+from ._configs import CONFIG_YAML, ROOT, TINY, with_value
 
 # --------------------------------------------------------------------------------------------------
 # RunConfig.from_dict: every error names the field and the value
