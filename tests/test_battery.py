@@ -126,6 +126,40 @@ def test_the_deployed_swarm_starts_from_the_librarys_best_genome(runs, monkeypat
     assert not (seen[2][1] == best).all()
 
 
+def test_deployment_is_a_genome_load_for_every_robot_inactive_ones_included(runs, monkeypatch):
+    """A robot inactive at deployment starts its lifetime where it stands, as a loaded one does (no stale start
+    position or maximum distance from its last active lifetime, Q9)."""
+    from edqd import run as run_module
+
+    seen = {}
+    orig = run_module.Run.select_and_vary
+
+    def spy(self, after_selection=None):
+        if after_selection is None:
+            return orig(self, None)
+
+        def wrapped(run):
+            st = run.swarm.state
+            st.active[:3] = False  # as selection leaves a robot that heard no one (_fresh_start)
+            st.max_dist[:3] = 40.0
+            st.start[:3] = run.swarm.robot_pos[:3] + 25.0
+            seen["before"] = st.active.copy()
+            after_selection(run)
+            seen["after"] = (st.start.copy(), run.swarm.robot_pos.copy(), st.max_dist.copy(),
+                             run.evolution.birth.copy(), run.swarm.iteration)
+
+        return orig(self, wrapped)
+
+    monkeypatch.setattr(run_module.Run, "select_and_vary", spy)
+    adapt(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], change_named("relocate", SETTINGS), K,
+          deploy=np.full(SIM.n_weights, 0.25))
+    assert not seen["before"][:3].any()
+    start, pos, max_dist, birth, it = seen["after"]
+    np.testing.assert_array_equal(start, pos)
+    assert (max_dist == 0.0).all()
+    assert (birth == it).all()
+
+
 def test_cli_runs_a_change_and_refuses_a_bad_one(tmp_path, runs, capsys):
     cfg = tmp_path / "run.json"
     cfg.write_text(json.dumps(tiny().to_dict()))

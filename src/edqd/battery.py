@@ -121,10 +121,16 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, cha
         return f"{change.apply(swarm)} and every robot runs the library's best genome (maps: {deploy_maps})"
 
     def hook(run: Run) -> None:
-        st = run.swarm.state
+        # The deployment is a genome load for every robot, as selection's (authors-code §14): its lifetime starts
+        # where it stands, with no distance yet, born now. A robot that selection just loaded has these values
+        # already; one that was inactive would otherwise keep the start and stale maximum distance of its last
+        # active lifetime (Q9), and its first deployed lifetime a wrong distance bin.
+        st, ev = run.swarm.state, run.evolution
         st.genome[:] = genome
         st.active[:] = True
-        ev = run.evolution
+        st.start[:] = run.swarm.robot_pos
+        st.max_dist[:] = 0.0
+        ev.birth[:] = run.swarm.iteration
         if deploy_maps != "keep":
             row = deployed_map if deploy_maps == "library" else LocalMaps.empty(
                 1, ev.maps.n_weights, ev.maps.n_bins, ev.maps.rule)
