@@ -1,8 +1,9 @@
 """The generated parts of docs/reproduction.md, from a finished workflow's results/ and benchmarks/.
 
 Prints Markdown: the paper's Table 3 beside ours, every pairwise conclusion of Tables 2, 4 and 5 beside ours,
-the robustness medians and verdict, and the job times from Snakemake's benchmark files. With --figures DIR
-it also writes small copies (half size) of the paper's figures and the robustness figures into DIR.
+the robustness medians and verdict, the battery's table and verdict per change (when it has run), and the job
+times from Snakemake's benchmark files. With --figures DIR it also writes small copies (half size) of the
+paper's figures, the robustness figures and the battery's figures into DIR.
 
     python scripts/reproduction_record.py [--root .] [--figures docs/figures] > /tmp/record.md
 """
@@ -10,6 +11,7 @@ it also writes small copies (half size) of the paper's figures and the robustnes
 from __future__ import annotations
 
 import argparse
+import html
 import re
 from pathlib import Path
 
@@ -18,6 +20,7 @@ import pandas as pd
 FIGURES = ["n_occ_violin", "n_occ_generations", "expressed_map_occupancy", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
 ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_survival", "library_best_violin"]
+BATTERY = "results/battery"
 
 
 def md_table(df: pd.DataFrame) -> str:
@@ -77,8 +80,55 @@ def robustness(root: Path) -> str:
     return md_table(out.rename(columns={"change": "vanished", **cols})) + "\n\n> " + text
 
 
+def battery(root: Path) -> str:
+    """The battery: medians per change and treatment with the verdicts, deployed vs online, the winning cells.
+
+    Then the result paragraph of its summary. The verdicts and the cell table come from
+    edqd.analysis.battery_results (the rule the report uses), not from here.
+    """
+    from edqd.analysis import battery_results as br
+
+    d = root / BATTERY
+    m = pd.read_csv(d / "metrics.csv")
+    stats = pd.read_csv(d / "stats.csv")
+    refs = pd.read_csv(d / "references.csv").set_index("change")["reference"]
+    order = list(dict.fromkeys(m["change"]))
+    v = br.verdicts(stats, order)
+    cols = {"relative_fitness_after_change": "after / before", "fraction_after_change": "after / reference",
+            "auc": "area (online)", "library_best_fraction": "library best / reference",
+            "deployed_auc": "area (deployed)", "deploy_gain_auc": "gain of deploying"}
+    g = m.groupby(["change", "treatment"], sort=False)
+    out = g[list(cols)].median().reset_index()
+    for c in cols:
+        out[c] = out[c].map(lambda x: f"{x:.2f}")
+    rec = g["recovered"].sum().to_numpy().astype(int)
+    out.insert(5, "runs recovered", [f"{r}/{n}" for r, n in zip(rec, g.size().to_numpy(), strict=True)])
+    out.insert(1, "verdict", out["change"].map(v))
+    out.insert(1, "reference", out["change"].map(lambda c: f"{refs.get(c, float('nan')):.2f}"))
+    parts = [md_table(out.rename(columns=cols))]
+    deploy = pd.read_csv(d / "deploy.csv")
+    for c in ("median_online_auc", "median_deployed_auc", "median_gain"):
+        deploy[c] = deploy[c].map(lambda x: f"{x:.3f}")
+    for c in ("p", "p_holm"):
+        deploy[c] = deploy[c].map(lambda x: f"{x:.3g}")
+    parts.append("The library deployed against online adaptation of the same runs (`deploy.csv`, Wilcoxon "
+                 "signed-rank of the paired areas, Holm over the table):\n\n" + md_table(deploy))
+    cells = br.cell_table(m, order)
+    if len(cells):
+        parts.append("Where the library's winning genome lies (`cells.csv`; EDQD variants):\n\n"
+                     + md_table(cells.round(3)))
+    summary = (d / "summary.html").read_text()
+    para = re.search(r"<h4>Result</h4><p>(.*?)</p>", summary, re.S)
+    if para:
+        parts.append("> " + html.unescape(para.group(1)))
+    return "\n\n".join(parts)
+
+
 def timings(root: Path) -> str:
-    """Job times and peak memory per rule from Snakemake's benchmark files (the ablation left out)."""
+    """Job times, CPU times and peak memory per rule from Snakemake's benchmark files (the ablation left out).
+
+    ``mean_load`` is CPU time over wall time per job (1.0: a whole core); jobs below it waited for a core.
+    """
     rows = []
     for f in sorted((root / "benchmarks").rglob("*.tsv")):
         rel = f.relative_to(root / "benchmarks").parts
@@ -86,13 +136,17 @@ def timings(root: Path) -> str:
         if rel[0] == "ablation":
             continue
         s = pd.read_csv(f, sep="\t")
-        rows.append({"rule": rule, "s": float(s["s"].iloc[0]), "max_rss_mb": float(s["max_rss"].iloc[0])})
+        rows.append({"rule": rule, "s": float(s["s"].iloc[0]), "cpu_s": float(s["cpu_time"].iloc[0]),
+                     "max_rss_mb": float(s["max_rss"].iloc[0])})
     df = pd.DataFrame(rows)
     agg = df.groupby("rule", sort=False).agg(jobs=("s", "size"), total_s=("s", "sum"), median_s=("s", "median"),
-                                             max_s=("s", "max"), max_rss_mb=("max_rss_mb", "max"))
+                                             max_s=("s", "max"), cpu_total_s=("cpu_s", "sum"),
+                                             median_cpu_s=("cpu_s", "median"), max_rss_mb=("max_rss_mb", "max"))
+    agg["mean_load"] = agg["cpu_total_s"] / agg["total_s"]
     agg = agg.sort_values("total_s", ascending=False).reset_index()
-    for c in ("total_s", "median_s", "max_s", "max_rss_mb"):
+    for c in ("total_s", "median_s", "max_s", "cpu_total_s", "median_cpu_s", "max_rss_mb"):
         agg[c] = agg[c].map(lambda x: f"{x:.1f}")
+    agg["mean_load"] = agg["mean_load"].map(lambda x: f"{x:.2f}")
     return md_table(agg)
 
 
@@ -102,8 +156,10 @@ def small_figures(root: Path, dest: Path) -> list[Path]:
 
     dest.mkdir(parents=True, exist_ok=True)
     written = []
+    battery_figures = sorted(p.stem for p in (root / BATTERY / "figures").glob("*.png"))
     for folder, names, prefix in (("results/figures", FIGURES, "full_"),
-                                  ("results/robustness", ROBUSTNESS_FIGURES, "full_robustness_")):
+                                  ("results/robustness", ROBUSTNESS_FIGURES, "full_robustness_"),
+                                  (f"{BATTERY}/figures", battery_figures, "full_battery_")):
         for name in names:
             src = root / folder / f"{name}.png"
             if not src.exists():
@@ -122,11 +178,15 @@ def main() -> None:
     ap.add_argument("--root", type=Path, default=Path("."))
     ap.add_argument("--figures", type=Path, default=None)
     args = ap.parse_args()
-    comp = pd.read_csv(args.root / "results/tables/paper_comparison.csv")
-    print("## Table 3 (numBehaviours): n_occ\n\n" + table3(comp) + "\n")
-    print("## The pairwise conclusions (Tables 2, 4, 5)\n\n" + pairs(comp) + "\n")
+    comparison = args.root / "results/tables/paper_comparison.csv"
+    if comparison.exists():  # each part from what has run (the battery is a target of its own)
+        comp = pd.read_csv(comparison)
+        print("## Table 3 (numBehaviours): n_occ\n\n" + table3(comp) + "\n")
+        print("## The pairwise conclusions (Tables 2, 4, 5)\n\n" + pairs(comp) + "\n")
     if (args.root / "results/robustness/metrics.csv").exists():
         print("## Robustness\n\n" + robustness(args.root) + "\n")
+    if (args.root / BATTERY / "metrics.csv").exists():
+        print("## The battery\n\n" + battery(args.root) + "\n")
     print("## Job times (benchmarks/)\n\n" + timings(args.root) + "\n")
     if args.figures:
         for p in small_figures(args.root, args.figures):

@@ -421,6 +421,7 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
                 == (smoke / "results/robustness/green/mEDEA-fps/0" / f).read_bytes()), f
     summary = (smoke / "results/battery/summary.html").read_text()
     assert "Verdict per change, fixed before" in summary
+    _check_record_script(smoke, summary)
     assert _dry(smoke) == {}  # the default target is untouched
     (tmp_path / "b.yaml").write_text("battery:\n  reference_window: 3\n")
     assert _dry(smoke, "--configfile", str(tmp_path / "b.yaml")) == {}
@@ -436,3 +437,31 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
     assert counts["battery.py"] == {"battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
     assert counts["robustness.py"] == counts["battery.py"]  # the battery imports the robustness experiment's code
     assert counts["_battery.py"] == {"battery_analyse": 1, "battery_figures": 1, "battery": 1}
+
+
+def _check_record_script(wd: Path, battery_summary: str) -> None:
+    """scripts/reproduction_record.py on a finished run with its battery: every part, the battery's verdicts as
+    its summary states them, and CPU beside wall time per rule (docs/reproduction.md is made from this)."""
+    r = subprocess.run([sys.executable, str(ROOT / "scripts/reproduction_record.py"), "--root", str(wd),
+                        "--figures", str(wd / "record-figures")], capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr[-3000:]
+    heads = re.findall(r"^## (.+)$", r.stdout, re.M)
+    assert heads == ["Table 3 (numBehaviours): n_occ", "The pairwise conclusions (Tables 2, 4, 5)", "Robustness",
+                     "The battery", "Job times (benchmarks/)"]
+    battery = r.stdout.split("## The battery")[1].split("## Job times")[0]
+    rows = [line.split(" | ") for line in battery.splitlines() if line.startswith("| ") and " | mEDEA-fps | " in line
+            and line.count("|") == 12]
+    verdict = {row[0].lstrip("| "): row[2] for row in rows}
+    assert sorted(verdict) == sorted(BATTERY_CHANGES)
+    text = re.sub(r"<[^>]+>", " ", battery_summary)
+    for change, v in verdict.items():  # the summary's paragraph ends each change with its verdict
+        stated = re.search(re.escape(change) + r" \(reference .*?after Holm: ([a-z ]+)\.", text)
+        assert stated, change
+        assert stated.group(1) == v, (change, v)
+    times = r.stdout.split("## Job times")[1]
+    assert "| rule | jobs | total_s | median_s | max_s | cpu_total_s | median_cpu_s | max_rss_mb | mean_load |" in times
+    for rule, n in (("simulate", 10), ("battery", 10), ("robustness", 20)):  # robustness: a job per colour
+        assert re.search(rf"^\| {rule} \| {n} \|", times, re.M), rule
+    names = {f.name for f in (wd / "record-figures").iterdir()}
+    assert {f"full_battery_{c}.png" for c in BATTERY_CHANGES} <= names
+    assert "full_n_occ_violin.png" in names
