@@ -127,7 +127,10 @@ def battery(root: Path) -> str:
 def timings(root: Path) -> str:
     """Job times, CPU times and peak memory per rule from Snakemake's benchmark files (the ablation left out).
 
-    ``mean_load`` is CPU time over wall time per job (1.0: a whole core); jobs below it waited for a core.
+    ``mean_load`` is CPU time over wall time (1.0: a whole core per job); jobs below it waited for a core.
+    A simulation stopped and started again resumes from its checkpoint (its log says "resumed"), so its
+    benchmark holds only the rest of the run: ``resumed`` counts those, and the medians and the maximum leave
+    them out (the totals keep them: that time was spent).
     """
     rows = []
     for f in sorted((root / "benchmarks").rglob("*.tsv")):
@@ -136,12 +139,17 @@ def timings(root: Path) -> str:
         if rel[0] == "ablation":
             continue
         s = pd.read_csv(f, sep="\t")
+        log = root / "logs" / Path(*rel).with_suffix(".log")
+        resumed = log.is_file() and " resumed " in log.read_text()
         rows.append({"rule": rule, "s": float(s["s"].iloc[0]), "cpu_s": float(s["cpu_time"].iloc[0]),
-                     "max_rss_mb": float(s["max_rss"].iloc[0])})
+                     "max_rss_mb": float(s["max_rss"].iloc[0]), "resumed": resumed})
     df = pd.DataFrame(rows)
-    agg = df.groupby("rule", sort=False).agg(jobs=("s", "size"), total_s=("s", "sum"), median_s=("s", "median"),
-                                             max_s=("s", "max"), cpu_total_s=("cpu_s", "sum"),
-                                             median_cpu_s=("cpu_s", "median"), max_rss_mb=("max_rss_mb", "max"))
+    whole = df.loc[~df["resumed"]].groupby("rule", sort=False).agg(
+        median_s=("s", "median"), max_s=("s", "max"), median_cpu_s=("cpu_s", "median"))
+    agg = df.groupby("rule", sort=False).agg(jobs=("s", "size"), resumed=("resumed", "sum"), total_s=("s", "sum"),
+                                             cpu_total_s=("cpu_s", "sum"), max_rss_mb=("max_rss_mb", "max"))
+    agg = agg.join(whole)[["jobs", "resumed", "total_s", "median_s", "max_s", "cpu_total_s", "median_cpu_s",
+                           "max_rss_mb"]]
     agg["mean_load"] = agg["cpu_total_s"] / agg["total_s"]
     agg = agg.sort_values("total_s", ascending=False).reset_index()
     for c in ("total_s", "median_s", "max_s", "cpu_total_s", "median_cpu_s", "max_rss_mb"):

@@ -459,9 +459,10 @@ def _check_record_script(wd: Path, battery_summary: str) -> None:
         assert stated, change
         assert stated.group(1) == v, (change, v)
     times = r.stdout.split("## Job times")[1]
-    assert "| rule | jobs | total_s | median_s | max_s | cpu_total_s | median_cpu_s | max_rss_mb | mean_load |" in times
+    assert ("| rule | jobs | resumed | total_s | median_s | max_s | cpu_total_s | median_cpu_s | max_rss_mb | "
+            "mean_load |") in times
     for rule, n in (("simulate", 10), ("battery", 10), ("robustness", 20)):  # robustness: a job per colour
-        assert re.search(rf"^\| {rule} \| {n} \|", times, re.M), rule
+        assert re.search(rf"^\| {rule} \| {n} \| 0 \|", times, re.M), rule  # nothing was stopped
     names = {f.name for f in (wd / "record-figures").iterdir()}
     assert {f"full_battery_{c}.png" for c in BATTERY_CHANGES} <= names
     assert "full_n_occ_violin.png" in names
