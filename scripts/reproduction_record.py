@@ -74,10 +74,14 @@ def robustness(root: Path) -> str:
         out[c] = out[c].map(lambda x: f"{x:.2f}")
     for c in ("recovery_generations", "library_best_fitness", "library_above_median"):
         out[c] = out[c].map(lambda x: f"{x:g}")
-    summary = (root / "results/robustness/summary.html").read_text()
-    para = re.search(r"<h4>Result</h4><p>(.*?)</p>", summary, re.S)
-    text = para.group(1).replace("&#x27;", "'") if para else ""
-    return md_table(out.rename(columns={"change": "vanished", **cols})) + "\n\n> " + text
+    return (md_table(out.rename(columns={"change": "vanished", **cols})) + "\n\n> "
+            + result_paragraph(root / "results/robustness/summary.html"))
+
+
+def result_paragraph(summary: Path) -> str:
+    """The "Result" paragraph of an experiment's summary page, as plain text ("" if it has none)."""
+    para = re.search(r"<h4>Result</h4><p>(.*?)</p>", summary.read_text(), re.S)
+    return html.unescape(para.group(1)) if para else ""
 
 
 def battery(root: Path) -> str:
@@ -117,10 +121,9 @@ def battery(root: Path) -> str:
     if len(cells):
         parts.append("Where the library's winning genome lies (`cells.csv`; EDQD variants):\n\n"
                      + md_table(cells.round(3)))
-    summary = (d / "summary.html").read_text()
-    para = re.search(r"<h4>Result</h4><p>(.*?)</p>", summary, re.S)
-    if para:
-        parts.append("> " + html.unescape(para.group(1)))
+    text = result_paragraph(d / "summary.html")
+    if text:
+        parts.append("> " + text)
     return "\n\n".join(parts)
 
 
