@@ -13,6 +13,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from edqd import workflow as wf
+from edqd._snakemake import one_reevaluation_timer
 from edqd.stages import stage_hash
 from edqd.workflow import (
     BATTERY_TABLES,
@@ -24,6 +25,10 @@ from edqd.workflow import (
     STATS,
     TABLES,
 )
+
+# Snakemake's scheduler otherwise wakes once a second per finished job, and soon takes most of a core
+# (edqd._snakemake says why; benchmarks/scheduler.py measures it).
+one_reevaluation_timer()
 
 SCHEMA = "../schemas/config.schema.yaml"
 ENV = "../envs/edqd.yaml"
