@@ -107,3 +107,43 @@ def test_inputs_are_63_in_the_authors_order(scene):
     assert sw.config.n_inputs == 63
     assert sw.config.n_weights == 126
     assert sw.inputs(0).shape == (63,)
+
+
+def test_perceptron_sums_are_bit_for_bit_the_full_63_input_dot_product(scene):
+    # The kernel adds only the flag that is set on a hit; adding the three (or four) zero flags too, as the
+    # authors' dot product does, must give the same bits. Random readings of every hit type, weights with
+    # signed zeros and partial sums that cancel to exactly 0 (where a -0 term would show).
+    from edqd.sim import _kernels as kernels
+
+    sw = scene([(C, C, 0.0)], [(C + 100, C, 0), (C + 150, C, 1)])
+    prm, tgroup = sw.prm, sw.tokens().tgroup
+    ns = sw.config.n_sensors
+    rng = np.random.default_rng(11)
+    n = 400
+    sdist = rng.integers(0, 17, (n, ns)).astype(np.int32)
+    stype = rng.integers(0, 5, (n, ns)).astype(np.int8)
+    stype[rng.random((n, ns)) < 0.5] = HIT_NONE
+    ground = rng.integers(-1, 2, n).astype(np.int32)
+    sensors = kernels.Sensors(sdist, stype, np.full((n, ns), -1, np.int32), ground)
+    genome = rng.choice([-1.0, -0.5, -0.25, -0.0, 0.0, 0.25, 0.5, 1.0], (n, sw.config.n_weights))
+    genome[::3] = rng.uniform(-1, 1, genome[::3].shape)
+    inv_range = 1.0 / prm.sensor_range
+    cancelled = 0
+    for i in range(n):
+        sums = []
+        for j in range(2):
+            s = 0.0
+            for k in range(ns):
+                flags = [1.0 if stype[i, k] == t else 0.0 for t in (HIT_TOKEN0, HIT_TOKEN1, HIT_ROBOT, HIT_WALL)]
+                for m, x in enumerate([sdist[i, k] * inv_range, *flags]):
+                    s += x * genome[i, 10 * k + 2 * m + j]
+                    cancelled += s == 0.0 and m > 0
+            g = ground[i]
+            cr, cg, cb = (1.0, 1.0, 1.0) if g < 0 else (0.0, 0.0, ((g + 1) & 255) / 255.0)
+            w = 10 * ns + j
+            s += cr * genome[i, w] + cg * genome[i, w + 2] + cb * genome[i, w + 4]
+            sums.append(s)
+        v, rot = kernels.perceptron(i, genome, sensors, tgroup, prm)
+        assert np.float64(v).tobytes() == np.float64(prm.vmax * kernels._tanh(sums[0])).tobytes()
+        assert np.float64(rot).tobytes() == np.float64(prm.rot_max * kernels._tanh(sums[1])).tobytes()
+    assert cancelled > 100  # the case that matters occurred

@@ -521,6 +521,11 @@ def perceptron(i, genome, sensors, tgroup, prm):
 
     Inputs per sensor: distance / range and four flags (token group 0, token group 1, robot, wall);
     then the three ground values. The weight from input ii to output j is genome[2 ii + j].
+
+    Speed: the sums are one chain of dependent additions, in the authors' input order, and its length sets
+    the cost. A flag that is 0 adds 0 * w = +-0, which leaves a sum that is not -0 unchanged (the sums start
+    at +0 and round to nearest, so they never become -0); a flag of 1 adds w itself. So only the one flag
+    that is set on a hit is added, and the sums are the same bits as adding all four (for finite weights).
     """
     sdist, stype, ground = sensors.sdist, sensors.stype, sensors.ground
     ns = sdist.shape[1]
@@ -533,9 +538,9 @@ def perceptron(i, genome, sensors, tgroup, prm):
         s0 += d * genome[i, w]
         s1 += d * genome[i, w + 1]
         ty = stype[i, k]
-        seen = 1.0 if ty != HIT_NONE else 0.0  # branch-free: the flag's weight counts only on a hit
-        s0 += seen * genome[i, w + 2 * ty]
-        s1 += seen * genome[i, w + 2 * ty + 1]
+        if ty != HIT_NONE:  # the flag that is set; the other flags add +-0 (see above)
+            s0 += genome[i, w + 2 * ty]
+            s1 += genome[i, w + 2 * ty + 1]
     g = ground[i]
     if g < 0:
         cr = 1.0
