@@ -3,7 +3,7 @@
 The layout mirrors src/edqd, one file per module: edqd/<pkg>/[_]<mod>.py is tested in tests/<pkg>/test_<mod>.py,
 through the public names (``from edqd.sim import Swarm``) unless a test is about a private kernel; a package's
 __init__ in test_<pkg>_package.py. The simulator's world is also tested by behaviour (sim/test_motion, test_sensors,
-test_tokens, test_contacts, test_battery_rules) beside sim/test_world.py and sim/test_kernels.py; files named after
+test_tokens, test_contacts, test_battery_rules) beside sim/test_world.py; files named after
 no module test across modules, as a user would: test_bad_inputs, test_kill_resume, test_pinned_runs,
 test_self_contained, test_benchmarks_workloads, test_reproduction_record (scripts/reproduction_record.py),
 tests/workflow/ (the Snakefile). Each folder is a package (__init__.py), so that the same basename may appear in

@@ -1,6 +1,6 @@
 """edqd._rng: a run's named random streams. Each purpose has its own stream, the same for the same seed and
 independent of the others, so that drawing more for one purpose never reshuffles another; and the one seed rule
-of the package (check_seed)."""
+of the package (check_seed); and draw_below, rng.integers inside the Numba kernels."""
 
 from __future__ import annotations
 
@@ -50,3 +50,27 @@ def test_the_largest_seed_and_numpy_integers_are_accepted_as_int():
     got = check_seed(np.int64(5))
     assert got == 5
     assert type(got) is int
+
+
+def test_draw_below_is_rng_integers_draw_for_draw():
+    """The kernels' stand-in for rng.integers(0, n) (which needs Numba's reference counting; the simulator's and
+    the boundary's kernels compile without it) gives the same numbers and leaves the stream where integers
+    leaves it, for bounds small and large, 1 included."""
+    from numba import njit
+
+    from edqd._rng import draw_below
+
+    @njit(_nrt=False)
+    def draws(rng, n, out):
+        for k in range(out.shape[0]):
+            out[k] = draw_below(rng, n)
+
+    for n in (1, 2, 3, 7, 1000, 65537, 2**31 + 11, 2**32 - 1):
+        a = np.random.Generator(np.random.PCG64(n))
+        b = np.random.Generator(np.random.PCG64(n))
+        got = np.empty(500, np.int64)
+        draws(a, n, got)
+        np.testing.assert_array_equal(got, b.integers(0, n, size=500))
+        assert a.random() == b.random()  # the same state after the draws
+        if n > 1:
+            assert len(np.unique(got)) > 1

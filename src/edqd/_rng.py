@@ -7,6 +7,8 @@ drawing more numbers for one purpose (say, token respawns) never reshuffles anot
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
+from numba.np.random.random_methods import buffered_bounded_lemire_uint32
 
 PURPOSES: dict[str, int] = {
     "placement": 0,  # initial robots and tokens
@@ -38,3 +40,17 @@ def stream(seed: int, purpose: str) -> np.random.Generator:
         raise ValueError(f"purpose: got {purpose!r}, allowed: {sorted(PURPOSES)}")
     ss = np.random.SeedSequence(check_seed(seed), spawn_key=(PURPOSES[purpose],))
     return np.random.Generator(np.random.PCG64(ss))
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def draw_below(rng, n):
+    """``rng.integers(0, n)`` for 1 <= n < 2**32 inside a Numba kernel: the same draw, without an allocation.
+
+    Numba's ``integers`` draws through a one-element array, which needs the reference counting that the
+    simulator's and the boundary's kernels compile without (and a kernel compiled within one without it
+    cannot call it). This calls the routine it fills that array with (NumPy's bounded Lemire rejection on
+    32-bit draws), so the stream and the numbers are the same (tests/test_rng.py).
+    """
+    if n == 1:
+        return np.int64(0)  # rng == 0: no draw, as integers
+    return np.int64(buffered_bounded_lemire_uint32(rng.bit_generator, n - 1))

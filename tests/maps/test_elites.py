@@ -639,3 +639,72 @@ def test_insert_and_swarm_map_match_the_spec_emulation(cands, eps):
     for r in range(3):
         assert as_spec_map(maps, r) == spec[r]
     assert as_spec_map(swarm_map(maps), 0) == spec_swarm_map(spec)
+
+
+def _maps_sharing_entries(rng: np.random.Generator, n_bins: int = 15) -> LocalMaps:
+    """Two rows as EDQD-M3's maps are: many cells hold the same entry on both sides, the rest empty on one
+    side, equal in fitness with another position (a tie), higher, lower, or -0.0 against +0.0."""
+    maps = LocalMaps.empty(2, G, n_bins)
+    shape = (n_bins, n_bins)
+    for r in range(2):
+        maps.fitness[r] = rng.integers(0, 4, shape)
+        maps.position[r] = rng.integers(0, 4, (*shape, 2)) / 4.0
+        maps.genome[r] = rng.standard_normal((*shape, G))
+        maps.sigma[r] = rng.random(shape)
+        maps.robot[r] = rng.integers(0, 200, shape)
+        maps.birth[r] = rng.integers(0, 1000, shape)
+    same = rng.random(shape) < 0.6
+    for name in FIELDS:
+        getattr(maps, name)[1][same] = getattr(maps, name)[0][same]
+    for r in range(2):
+        maps.fitness[r][rng.random(shape) < 0.15] = EMPTY
+    zero = rng.random(shape) < 0.05
+    maps.fitness[0][zero], maps.fitness[1][zero] = 0.0, -0.0
+    return maps
+
+
+def _merge_reference(maps: LocalMaps, d: int, s: int, eps: float, tie_break: bool, tie_mode: int) -> int:
+    """The merge rule of authors-code §12 cell by cell in plain Python (merge_row's docstring states it)."""
+    changed = 0
+    for i, j in np.ndindex(maps.fitness.shape[1:]):
+        sf, df = float(maps.fitness[s, i, j]), float(maps.fitness[d, i, j])
+        if sf == EMPTY:
+            continue
+        take = df == EMPTY or sf - df > eps or (tie_break and abs(sf - df) <= eps and tiebreak(
+            *maps.position[d, i, j], tie_mode) > tiebreak(*maps.position[s, i, j], tie_mode))
+        if take:
+            for name in FIELDS:
+                getattr(maps, name)[d, i, j] = getattr(maps, name)[s, i, j]
+            changed += 1
+    return changed
+
+
+@pytest.mark.parametrize("eps", [0.0, 1.0])
+@pytest.mark.parametrize("tie_break", [True, False])
+@pytest.mark.parametrize("tie_mode", [TIE_MISSCALED, TIE_CELL_CENTRE])
+def test_merge_row_first_pass_skips_only_cells_the_rule_would_keep(eps, tie_break, tie_mode):
+    """merge_row sends only the filled source cells whose entry differs from the target's through the rule; on
+    maps that share most entries (as EDQD-M3's do) it gives the maps and count of the rule applied to every
+    cell, also with a caller's work array: a cell skipped wrongly would show."""
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        maps = _maps_sharing_entries(rng)
+        ref = maps.copy()
+        work = np.empty(maps.n_bins**2, np.uint64)
+        got = [merge_row(*maps.arrays(), 1, *maps.arrays(), 0, eps, tie_break, tie_mode),
+               merge_row(*maps.arrays(), 0, *maps.arrays(), 1, eps, tie_break, tie_mode, None, 0, work)]
+        want = [_merge_reference(ref, 1, 0, eps, tie_break, tie_mode),
+                _merge_reference(ref, 0, 1, eps, tie_break, tie_mode)]
+        assert got == want
+        assert got[0] > 0  # the first pass had cells to pass on
+        for name in FIELDS:
+            np.testing.assert_array_equal(getattr(maps, name), getattr(ref, name), err_msg=name)
+
+
+def test_localmaps_refuse_arrays_that_are_not_c_contiguous():
+    """The merge kernel reads a row as one flat run of cells, so LocalMaps takes only C-contiguous arrays."""
+    maps = LocalMaps.empty(2, G)
+    arrays = list(maps.arrays())
+    arrays[1] = np.zeros((2, 15, 16, 2))[:, :, :15]  # position, a view with gaps
+    with pytest.raises(ValueError, match="position must be C-contiguous"):
+        LocalMaps(*arrays)

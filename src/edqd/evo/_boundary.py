@@ -9,6 +9,11 @@ one kernel per selection method (``select_random_map`` for EDQD-R, ``select_merg
 ``select_fps`` for mEDEA-fps), which ``Evolution`` chooses once from the treatment. They share the
 helpers that load a child (``_load_child``) or restart a robot that received nothing (``_fresh_start``),
 and read their switches from one ``EvoParams``.
+
+Speed: the kernels compile without Numba's reference counting (``_nrt=False``), as the simulator's do
+(``edqd.sim._kernels``): with it, each merge paid an atomic increment and decrement per array it was passed,
+about a third of a merge. So they allocate nothing (the caller passes the work arrays) and draw integers
+with ``edqd._rng.draw_below``, the same numbers as ``rng.integers``.
 """
 
 from __future__ import annotations
@@ -18,8 +23,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from edqd._rng import draw_below
 from edqd.evo._variation import init_weights, vary
-from edqd.maps import EMPTY, merge_row
+from edqd.maps import EMPTY
+from edqd.maps._elites import _merge_row
 
 # memory modes of the merged-map treatments (EvoParams.memory)
 MEM_NONE = 0  # R, M1: the merged map is re-created empty at every reservoir clear
@@ -68,14 +75,14 @@ class Robots(NamedTuple):
     position: np.ndarray  # (N, 2) current positions
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _clear_row(f, r):
     for i in range(f.shape[1]):
         for j in range(f.shape[2]):
             f[r, i, j] = EMPTY
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _has_entry(f, r):
     for i in range(f.shape[1]):
         for j in range(f.shape[2]):
@@ -84,7 +91,7 @@ def _has_entry(f, r):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def select_filled_cell(fitness_row: np.ndarray, rng: np.random.Generator) -> tuple[int, int]:
     """Numba kernel: a cell drawn uniformly among the filled cells of one (B, B) map (authors-code §13.2).
 
@@ -159,20 +166,23 @@ def _fresh_start(i, robots, rng_init, p):
 
 
 @njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
-def _merge(dst, d, src, s, p):
-    """Row ``s`` of the maps ``src`` (six arrays) into row ``d`` of ``dst``, by the run's merge rule (§12)."""
-    merge_row(dst[0], dst[1], dst[2], dst[3], dst[4], dst[5], d, src[0], src[1], src[2], src[3], src[4], src[5], s,
-              p.merge_eps, p.merge_tie_break, p.tie_mode)
+def _merge(dst, d, src, s, p, work):
+    """Row ``s`` of the maps ``src`` (six arrays) into row ``d`` of ``dst``, by the run's merge rule (§12).
+
+    ``merge_row``'s kernel, with the caller's ``work`` array (B * B uint64).
+    """
+    _merge_row(dst[0], dst[1], dst[2], dst[3], dst[4], dst[5], d, src[0], src[1], src[2], src[3], src[4], src[5], s,
+               p.merge_eps, p.merge_tie_break, p.tie_mode, None, 0, work)
 
 
 @njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
-def _merge_into_scratch(scratch, src, s, p, origin, tag):
+def _merge_into_scratch(scratch, src, s, p, origin, tag, work):
     """Row ``s`` of ``src`` into the one-row ``scratch`` by the run's merge rule, genomes by reference.
 
     Records ``tag`` in ``origin`` for each cell taken instead of copying its genome (``merge_row``'s ``origin``).
     """
-    merge_row(scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5], 0, src[0], src[1], src[2],
-              src[3], src[4], src[5], s, p.merge_eps, p.merge_tie_break, p.tie_mode, origin, tag)
+    _merge_row(scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5], 0, src[0], src[1], src[2],
+               src[3], src[4], src[5], s, p.merge_eps, p.merge_tie_break, p.tie_mode, origin, tag, work)
 
 
 # ---------------------------------------------------------------------- one kernel per selection method
@@ -180,7 +190,7 @@ def _merge_into_scratch(scratch, src, s, p, origin, tag):
 # Q16); ``it`` is the boundary iteration, the birth date of every genome loaded; ``contacts`` is the ended
 # generation's (ptr, sender, fitness); ``robots`` is written; rng_sel, rng_mut, rng_init are the
 # selection, mutation and controller-init streams.
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def select_random_map(order, it, contacts, received, robots, rng_sel, rng_mut, rng_init, p):
     """EDQD-R (authors-code §13.3): one received map drawn uniformly, then one of its filled cells.
 
@@ -194,7 +204,7 @@ def select_random_map(order, it, contacts, received, robots, rng_sel, rng_mut, r
         if ns == 0:
             _fresh_start(i, robots, rng_init, p)
             continue
-        src = sender[ptr[i] + rng_sel.integers(0, ns)]
+        src = sender[ptr[i] + draw_below(rng_sel, ns)]
         ci, cj = select_filled_cell(received[0][src], rng_sel)
         if ci < 0:
             _fresh_start(i, robots, rng_init, p)
@@ -202,8 +212,9 @@ def select_random_map(order, it, contacts, received, robots, rng_sel, rng_mut, r
         _load_child(i, received[2][src, ci, cj], received[3][src, ci, cj], it, robots, rng_mut, p)
 
 
-@njit(cache=True)
-def select_merged_map(order, it, contacts, local, received, memory, scratch, robots, rng_sel, rng_mut, rng_init, p):
+@njit(cache=True, _nrt=False)
+def select_merged_map(order, it, contacts, local, received, memory, scratch, robots, rng_sel, rng_mut, rng_init, p,
+                      origin, work):
     """EDQD-M1..M3 (authors-code §13.4-§13.6): one filled cell of the merge of every received map.
 
     The merge goes into the robot's MemoryMap where it persists (M2, M3: ``memory``); EDQD-M3's MemoryMap
@@ -211,11 +222,11 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
     LocalMap in and then lets the LocalMap absorb the received maps, Q15) it goes into the one-row
     ``scratch``, cleared first, without genomes: each cell records which map it came from, and the one
     selected cell's genome is read from there. ``local``, ``received``, ``memory``, ``scratch``: six arrays
-    each (``received`` as in ``select_random_map``); ``local`` and ``memory`` are written.
+    each (``received`` as in ``select_random_map``); ``local`` and ``memory`` are written. ``origin`` ((B, B)
+    int64) and ``work`` ((B * B,) uint64) are work arrays (this kernel allocates nothing: see module docstring).
     """
     ptr, sender, _ = contacts
-    n_bins = scratch[0].shape[1]
-    origin = np.zeros((n_bins, n_bins), np.int64)  # scratch cell -> the sender (0..ns-1) or the LocalMap (ns)
+    # origin: scratch cell -> the sender (0..ns-1) or the LocalMap (ns)
     for k in range(order.shape[0]):
         i = order[k]
         senders = sender[ptr[i]:ptr[i + 1]]  # ascending sender id, as the authors' lists are ordered
@@ -225,25 +236,25 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
                 _fresh_start(i, robots, rng_init, p)
                 continue
             for s in range(ns):
-                _merge(memory, i, received, senders[s], p)
+                _merge(memory, i, received, senders[s], p, work)
             if p.include_local:
-                _merge(memory, i, local, i, p)
+                _merge(memory, i, local, i, p, work)
             ci, cj = select_filled_cell(memory[0][i], rng_sel)
             if ci < 0:
                 _fresh_start(i, robots, rng_init, p)
                 continue
             _load_child(i, memory[2][i, ci, cj], memory[3][i, ci, cj], it, robots, rng_mut, p)
             if p.m3_into_local:
-                _merge(local, i, memory, i, p)
+                _merge(local, i, memory, i, p, work)
             continue
         if ns == 0:
             _fresh_start(i, robots, rng_init, p)
             continue
         _clear_row(scratch[0], 0)
         for s in range(ns):
-            _merge_into_scratch(scratch, received, senders[s], p, origin, s)
+            _merge_into_scratch(scratch, received, senders[s], p, origin, s, work)
         if p.include_local or p.memory == MEM_PAPER_M3:
-            _merge_into_scratch(scratch, local, i, p, origin, ns)
+            _merge_into_scratch(scratch, local, i, p, origin, ns, work)
         ci, cj = select_filled_cell(scratch[0][0], rng_sel)
         if ci >= 0:  # the parent is read before the LocalMap may change below
             tag = origin[ci, cj]
@@ -251,7 +262,7 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
             _load_child(i, parent, scratch[3][0, ci, cj], it, robots, rng_mut, p)
         if p.memory == MEM_PAPER_M3:  # the LocalMap absorbs the received maps
             for s in range(ns):
-                _merge(local, i, received, senders[s], p)
+                _merge(local, i, received, senders[s], p, work)
         if ci < 0:
             _fresh_start(i, robots, rng_init, p)
 
@@ -268,7 +279,7 @@ def _fps_pick(senders, fits, rng_sel, uniform):
     for s in range(ns):
         total += fits[s]
     if total == 0.0 and uniform:
-        return senders[rng_sel.integers(0, ns)]
+        return senders[draw_below(rng_sel, ns)]
     target = rng_sel.random() * total
     run = np.float32(0.0)
     for s in range(ns):
@@ -278,7 +289,7 @@ def _fps_pick(senders, fits, rng_sel, uniform):
     return senders[ns - 1]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def select_fps(order, it, contacts, genome_sent, sigma_sent, robots, rng_sel, rng_mut, rng_init, p):
     """mEDEA-fps (authors-code §13.7): a received genome chosen by the senders' fitness at the last contact.
 

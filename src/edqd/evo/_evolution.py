@@ -94,7 +94,8 @@ def _select_random_map(ev: Evolution, order: np.ndarray, it: int, contacts: tupl
 def _select_merged_map(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: boundary.Robots,
                        received: LocalMaps) -> None:
     boundary.select_merged_map(order, it, contacts, ev.maps.arrays(), received.arrays(), ev.memory.arrays(),
-                        ev.scratch.arrays(), robots, ev.rng_selection, ev.rng_mutation, ev.rng_init, ev.params)
+                        ev.scratch.arrays(), robots, ev.rng_selection, ev.rng_mutation, ev.rng_init, ev.params,
+                        ev.origin, ev.merge_work)
 
 
 def _select_fps(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: boundary.Robots,
@@ -129,6 +130,8 @@ class Evolution:
         persistent = self.params.memory == boundary.MEM_PERSISTENT
         self.memory = LocalMaps.empty(n_robots if persistent else 1, n_weights, nb, rule)
         self.scratch = LocalMaps.empty(1, n_weights, nb, rule)
+        self.origin = np.zeros((nb, nb), np.int64)  # the merged-map kernel's work arrays (it allocates nothing)
+        self.merge_work = np.zeros(nb * nb, np.uint64)
         self.sigma = np.full(n_robots, config.sigma_ref)
         self.birth = np.zeros(n_robots, np.int64)
 

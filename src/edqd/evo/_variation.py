@@ -13,6 +13,8 @@ import math
 import numpy as np
 from numba import njit
 
+from edqd._rng import draw_below
+
 __all__ = [
     "BOUNDS_CLIP",
     "BOUNDS_REFLECT",
@@ -68,7 +70,7 @@ def init_mode_code(name: str) -> int:
     return INIT_WEIGHTS_MODES[name]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # called by the boundary's kernels, which compile without it
 def update_sigma(
     sigma: float,
     rng: np.random.Generator,
@@ -91,15 +93,15 @@ def update_sigma(
     """
     s = np.float64(sigma)
     threshold = math.floor(prob * 100.0 + 0.5)
-    if rng.integers(0, 100) < threshold:
-        if rng.integers(0, 100) < 50:
+    if draw_below(rng, 100) < threshold:  # rng.integers(0, 100), without reference counting
+        if draw_below(rng, 100) < 50:
             s = min(s * (1.0 + step), sigma_max)
         else:
             s = max(s * (1.0 - step), sigma_min)
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # called by the boundary's kernels, which compile without it
 def reflect(v: float) -> float:
     """Reflect a value back into [-1, 1] at the walls +-1, modulo a period of 4 (authors-code §14, Q34).
 
@@ -118,7 +120,7 @@ def reflect(v: float) -> float:
     return v
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # called by the boundary's kernels, which compile without it
 def mutate(
     genome_in: np.ndarray, sigma: float, rng: np.random.Generator, out: np.ndarray, bounds_mode: int = 0
 ) -> None:
@@ -144,7 +146,7 @@ def mutate(
         out[k] = v
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # called by the boundary's kernels, which compile without it
 def vary(
     genome_in: np.ndarray,
     sigma: float,
@@ -168,7 +170,7 @@ def vary(
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # called by the boundary's kernels, which compile without it
 def init_weights(rng: np.random.Generator, n_weights: int, out: np.ndarray, mode: int = 0) -> None:
     """Random initial genome, also the fresh genome of a robot going inactive (authors-code §14, §15, Q33).
 
@@ -189,4 +191,4 @@ def init_weights(rng: np.random.Generator, n_weights: int, out: np.ndarray, mode
             if out[k] >= 1.0:
                 out[k] = _BELOW_ONE_F32
         else:
-            out[k] = rng.integers(0, 800) / 400.0 - 1.0
+            out[k] = draw_below(rng, 800) / 400.0 - 1.0  # rng.integers(0, 800)

@@ -263,6 +263,47 @@ def insert(
 # --------------------------------------------------------------------------------------------------
 
 
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
+def _merge_cell(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
+                src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, src_r, i, j,
+                fit_eps, tie_break, tie_mode, origin, tag):
+    """Cell (i, j) of ``merge_row``: 1 if the source entry replaced the target's, else 0."""
+    n_bins = dst_fitness.shape[1]
+    sf = src_fitness[src_r, i, j]
+    df = dst_fitness[dst_r, i, j]
+    if sf == EMPTY or (df != EMPTY and np.float64(sf) < np.float64(df) - fit_eps):
+        return 0  # cannot win; decided without the tie-break (most cells of converged maps)
+    take = df == EMPTY
+    if not take:
+        diff = np.float64(sf) - np.float64(df)
+        if diff > fit_eps:
+            take = True
+        elif tie_break and abs(diff) <= fit_eps and (
+                dst_position[dst_r, i, j, 0] != src_position[src_r, i, j, 0]
+                or dst_position[dst_r, i, j, 1] != src_position[src_r, i, j, 1]):
+            # equal positions have equal tie-break values, and a full tie keeps the target
+            take = tiebreak(dst_position[dst_r, i, j, 0], dst_position[dst_r, i, j, 1],
+                            tie_mode, n_bins) > tiebreak(
+                src_position[src_r, i, j, 0], src_position[src_r, i, j, 1], tie_mode, n_bins)
+    if not take:
+        return 0
+    dst_fitness[dst_r, i, j] = sf
+    dst_position[dst_r, i, j, 0] = src_position[src_r, i, j, 0]
+    dst_position[dst_r, i, j, 1] = src_position[src_r, i, j, 1]
+    if origin is None:
+        for g in range(dst_genome.shape[3]):  # a loop: a slice assignment needs reference counting
+            dst_genome[dst_r, i, j, g] = src_genome[src_r, i, j, g]
+    else:
+        origin[i, j] = tag
+    dst_sigma[dst_r, i, j] = src_sigma[src_r, i, j]
+    dst_robot[dst_r, i, j] = src_robot[src_r, i, j]
+    dst_birth[dst_r, i, j] = src_birth[src_r, i, j]
+    return 1
+
+
+_EMPTY_BITS = np.float32(EMPTY).view(np.uint32)  # the bit pattern of an empty cell's float32 fitness
+
+
 @njit(cache=True)
 def merge_row(
     dst_fitness: np.ndarray, dst_position: np.ndarray, dst_genome: np.ndarray, dst_sigma: np.ndarray,
@@ -270,7 +311,7 @@ def merge_row(
     src_fitness: np.ndarray, src_position: np.ndarray, src_genome: np.ndarray, src_sigma: np.ndarray,
     src_robot: np.ndarray, src_birth: np.ndarray, src_r: int,
     fit_eps: float = 0.0, tie_break: bool = True, tie_mode: int = TIE_MISSCALED,
-    origin: np.ndarray | None = None, tag: int = 0,
+    origin: np.ndarray | None = None, tag: int = 0, work: np.ndarray | None = None,
 ) -> int:
     """Numba kernel: merge source row ``src_r`` into target row ``dst_r``, cell by cell (authors-code §12).
 
@@ -293,42 +334,54 @@ def merge_row(
     that ``origin`` names, unchanged since. Without it (the default, pruned at compile time) the genome
     is copied.
 
+    Speed: EDQD-M3's maps share most entries, so most cells of a merge hold the same fitness and position
+    on both sides, which (for ``fit_eps`` >= 0) never replaces the target; nor does an empty source cell.
+    A first pass finds the other cells from the bits of the two rows, a branch-free loop that vectorises;
+    only those go through the rule. A cell's decision reads only that cell, so deciding them after the
+    pass is the same as deciding them in turn. A merge with ``origin`` (EDQD-M1's, into an emptied row from
+    maps that share few entries) takes every cell through the rule. The arrays must be C-contiguous, as
+    :class:`LocalMaps` makes them. ``work``, a (B * B,) uint64 array, holds the pass's result; without it one
+    is allocated (a kernel that merges often calls ``_merge_row`` with its own: from a kernel compiled with
+    reference counting, the allocation and the counting of the arrays passed cost half a merge).
+
     Returns:
         Number of target cells that changed.
     """
+    if work is None:
+        work = np.empty(dst_fitness.shape[1] * dst_fitness.shape[1], np.uint64)
+    return _merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
+                      src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, src_r,
+                      fit_eps, tie_break, tie_mode, origin, tag, work)
+
+
+@njit(cache=True, inline="always", _nrt=False)  # inlined: no call, no reference counting of its arrays
+def _merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
+               src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, src_r,
+               fit_eps, tie_break, tie_mode, origin, tag, differs):
+    """``merge_row`` with its work array ``differs``, for kernels compiled without reference counting."""
     n_bins = dst_fitness.shape[1]
     changed = 0
-    for i in range(n_bins):
-        for j in range(n_bins):
-            sf = src_fitness[src_r, i, j]
-            df = dst_fitness[dst_r, i, j]
-            if sf == EMPTY or (df != EMPTY and np.float64(sf) < np.float64(df) - fit_eps):
-                continue  # cannot win; decided without the tie-break (most cells of converged maps)
-            take = df == EMPTY
-            if not take:
-                diff = np.float64(sf) - np.float64(df)
-                if diff > fit_eps:
-                    take = True
-                elif tie_break and abs(diff) <= fit_eps and (
-                        dst_position[dst_r, i, j, 0] != src_position[src_r, i, j, 0]
-                        or dst_position[dst_r, i, j, 1] != src_position[src_r, i, j, 1]):
-                    # equal positions have equal tie-break values, and a full tie keeps the target: the
-                    # check only saves time where maps share entries (M2, M3 copies)
-                    take = tiebreak(dst_position[dst_r, i, j, 0], dst_position[dst_r, i, j, 1],
-                                    tie_mode, n_bins) > tiebreak(
-                        src_position[src_r, i, j, 0], src_position[src_r, i, j, 1], tie_mode, n_bins)
-            if take:
-                dst_fitness[dst_r, i, j] = sf
-                dst_position[dst_r, i, j, 0] = src_position[src_r, i, j, 0]
-                dst_position[dst_r, i, j, 1] = src_position[src_r, i, j, 1]
-                if origin is None:
-                    dst_genome[dst_r, i, j, :] = src_genome[src_r, i, j, :]
-                else:
-                    origin[i, j] = tag
-                dst_sigma[dst_r, i, j] = src_sigma[src_r, i, j]
-                dst_robot[dst_r, i, j] = src_robot[src_r, i, j]
-                dst_birth[dst_r, i, j] = src_birth[src_r, i, j]
-                changed += 1
+    if origin is not None or not fit_eps >= 0.0:
+        for i in range(n_bins):
+            for j in range(n_bins):
+                changed += _merge_cell(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
+                                       src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth,
+                                       src_r, i, j, fit_eps, tie_break, tie_mode, origin, tag)
+        return changed
+    n_cells = n_bins * n_bins
+    sf = src_fitness[src_r].reshape(n_cells).view(np.uint32)  # rows are C-contiguous (LocalMaps checks)
+    df = dst_fitness[dst_r].reshape(n_cells).view(np.uint32)
+    sp = src_position[src_r].reshape(2 * n_cells).view(np.uint64)
+    dp = dst_position[dst_r].reshape(2 * n_cells).view(np.uint64)
+    # differs[c] nonzero: a filled source cell whose entry is not the target's
+    for c in range(n_cells):
+        bits = np.uint64(sf[c] ^ df[c]) | (sp[2 * c] ^ dp[2 * c]) | (sp[2 * c + 1] ^ dp[2 * c + 1])
+        differs[c] = bits * np.uint64(sf[c] != _EMPTY_BITS)
+    for c in range(n_cells):
+        if differs[c] != 0:
+            changed += _merge_cell(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
+                                   src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, src_r,
+                                   c // n_bins, c % n_bins, fit_eps, tie_break, tie_mode, origin, tag)
     return changed
 
 

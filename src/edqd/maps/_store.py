@@ -56,7 +56,7 @@ class LocalMaps:
     rule: EliteRule = field(default=AUTHORS_RULE)
 
     def __post_init__(self) -> None:
-        """Check dtypes and that every field shares the leading (R, B, B) axes."""
+        """Check dtypes, C-contiguity and that every field shares the leading (R, B, B) axes."""
         expected = {"fitness": np.float32, "position": np.float64, "genome": np.float32,
                     "sigma": np.float32, "robot": np.int32, "birth": np.int32}
         for name, dtype in expected.items():
@@ -64,6 +64,9 @@ class LocalMaps:
             if not isinstance(arr, np.ndarray) or arr.dtype != dtype:
                 got = arr.dtype if isinstance(arr, np.ndarray) else type(arr).__name__
                 raise TypeError(f"LocalMaps.{name} must be a {np.dtype(dtype)} ndarray, got {got}")
+            if not arr.flags.c_contiguous:  # the merge kernel reads a row's cells as one flat run
+                raise ValueError(f"LocalMaps.{name} must be C-contiguous (np.ascontiguousarray), got strides "
+                                 f"{arr.strides}")
         if self.fitness.ndim != 3 or self.fitness.shape[1] != self.fitness.shape[2]:
             raise ValueError(f"LocalMaps.fitness must have shape (R, B, B), got {self.fitness.shape}")
         r, b, _ = self.fitness.shape

@@ -19,8 +19,8 @@ takes arrays and has a loop or branches inside costs an atomic increment and dec
 call, in the hot loop (LLVM's pruning of those pairs fails across a loop); that was a large share of a
 robot-step. These kernels only read and write arrays their caller owns and keeps alive, and allocate
 nothing; the two that allocate (the contact table's growth and its lists) keep it. Numba compiles a kernel
-that another calls first with the caller's settings, so no kernel below may need it: ``draw_below`` stands
-in for ``rng.integers``, which allocates inside Numba. ``run_iterations`` stops early when the contact table
+that another calls first with the caller's settings, so no kernel below may need it: ``draw_below`` (``edqd._rng``)
+stands in for ``rng.integers``, which allocates inside Numba. ``run_iterations`` stops early when the contact table
 must grow, so that the growth, which allocates, happens in Python between calls.
 """
 
@@ -31,7 +31,8 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-from numba.np.random.random_methods import buffered_bounded_lemire_uint32
+
+from edqd._rng import draw_below
 
 # --- what a ray hit (authors-code §4.2, §5.1); the code is also the position of the input flag --------
 HIT_NONE = 0
@@ -153,20 +154,6 @@ class Scratch(NamedTuple):
 TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
 
 DEG = math.pi / 180.0
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def draw_below(rng, n):
-    """``rng.integers(0, n)`` for 1 <= n < 2**32: the same draw, without an allocation.
-
-    Numba's ``integers`` draws through a one-element array, which needs the reference counting the
-    kernels compile without (and a kernel compiled within one without it cannot call it). This calls
-    the routine it fills that array with (NumPy's bounded Lemire rejection on 32-bit draws), so the
-    stream and the numbers are the same (tests/sim/test_kernels.py).
-    """
-    if n == 1:
-        return np.int64(0)  # rng == 0: no draw, as integers
-    return np.int64(buffered_bounded_lemire_uint32(rng.bit_generator, n - 1))
 
 
 # ============================================================================== the grid
