@@ -16,6 +16,7 @@ from wall time and from CPU time, and whether the two trees' final states are id
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import shutil
@@ -23,6 +24,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -37,13 +39,19 @@ def git(*args: str, cwd: Path = REPO) -> str:
     return subprocess.run(["git", *args], cwd=cwd, check=True, capture_output=True, text=True).stdout.strip()
 
 
-def child(tree: Path, cache: Path, workload: str, a: argparse.Namespace, generations: int | None = None,
-          reps: int = 1) -> dict[str, Any]:
-    """One measurement (or, with generations=0 and reps=0, only the warm-up) in a fresh process."""
+def child_env(tree: Path, cache: Path) -> dict[str, str]:
+    """The environment of a child process that imports edqd from ``tree`` with its own Numba cache ``cache``."""
     env = dict(os.environ)
     env.pop("NUMBA_CACHE_DIR", None)  # edqd sets it from EDQD_NUMBA_CACHE_DIR only if it is unset
     env["EDQD_NUMBA_CACHE_DIR"] = str(cache)
     env["PYTHONPATH"] = os.pathsep.join([str(tree / "src"), *filter(None, [os.environ.get("PYTHONPATH")])])
+    return env
+
+
+def child(tree: Path, cache: Path, workload: str, a: argparse.Namespace, generations: int | None = None,
+          reps: int = 1) -> dict[str, Any]:
+    """One measurement (or, with generations=0 and reps=0, only the warm-up) in a fresh process."""
+    env = child_env(tree, cache)
     cmd = [sys.executable, str(HERE / "_workloads.py"), workload, "--lifetime", str(a.lifetime),
            "--generations", str(a.generations if generations is None else generations), "--reps", str(reps),
            "--evo-generations", str(a.evo_generations), "--seed", str(a.seed), "--expect-src", str(tree / "src")]
@@ -54,6 +62,42 @@ def child(tree: Path, cache: Path, workload: str, a: argparse.Namespace, generat
     if (tree / "src").resolve() not in Path(rec["edqd_file"]).parents:  # the child checks it too
         raise SystemExit(f"ab: the child imported edqd from {rec['edqd_file']}, not from {tree / 'src'}")
     return rec
+
+
+@contextlib.contextmanager
+def base_checkout(ap: argparse.ArgumentParser, base: str, cache_dir: Path | None) -> Iterator[tuple[Path, Path, str]]:
+    """The commit ``base`` checked out in a git worktree: yields (its tree, a temporary directory, its sha).
+
+    Numba's cache entries record the source file's path and mtime: with ``cache_dir`` the base is checked out at a
+    fixed path with its files' mtimes set to the commit's time, so a later call finds its kernels compiled. The
+    worktree and the temporary directory are removed on exit.
+    """
+    try:
+        base_sha = git("rev-parse", "--verify", "--quiet", f"{base}^{{commit}}")
+    except subprocess.CalledProcessError:
+        ap.error(f"--base: {base!r} is not a commit of this repository")
+    tmp = Path(tempfile.mkdtemp(prefix="edqd-ab-"))
+    base_tree = cache_dir.resolve() / f"base-{base_sha[:12]}" if cache_dir else tmp / "base"
+    try:
+        if base_tree.exists():  # left by a killed call
+            subprocess.run(["git", "worktree", "remove", "--force", str(base_tree)], cwd=REPO, capture_output=True)
+            shutil.rmtree(base_tree, ignore_errors=True)
+        git("worktree", "add", "--detach", str(base_tree), base_sha)
+        stamp = int(git("show", "-s", "--format=%ct", base_sha))
+        for f in (base_tree / "src").rglob("*"):
+            os.utime(f, (stamp, stamp))
+        yield base_tree, tmp, base_sha
+    finally:
+        subprocess.run(["git", "worktree", "remove", "--force", str(base_tree)], cwd=REPO, capture_output=True)
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def describe_trees(base: str, base_sha: str, base_tree: Path) -> str:
+    """What A and B are, as the benchmarks print it first."""
+    head = git("rev-parse", "--short", "HEAD")
+    dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
+    return (f"A = {base} ({base_sha[:10]}) in {base_tree}\nB = this tree {REPO} (HEAD {head}"
+            f"{', with uncommitted changes' if dirty else ''})")
 
 
 def rates(rec: dict[str, Any]) -> tuple[float, float]:
@@ -91,28 +135,10 @@ def main() -> None:
             ap.error(str(e))
     if a.rounds < 1:
         ap.error("--rounds: must be >= 1")
-    try:
-        base_sha = git("rev-parse", "--verify", "--quiet", f"{a.base}^{{commit}}")
-    except subprocess.CalledProcessError:
-        ap.error(f"--base: {a.base!r} is not a commit of this repository")
-    head = git("rev-parse", "--short", "HEAD")
-    dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
-    tmp = Path(tempfile.mkdtemp(prefix="edqd-ab-"))
-    # Numba's cache entries record the source file's path and mtime: with --cache-dir the base is checked out at
-    # a fixed path with its files' mtimes set to the commit's time, so a later call finds its kernels compiled
-    base_tree = a.cache_dir.resolve() / f"base-{base_sha[:12]}" if a.cache_dir else tmp / "base"
-    try:
-        if base_tree.exists():  # left by a killed call
-            subprocess.run(["git", "worktree", "remove", "--force", str(base_tree)], cwd=REPO, capture_output=True)
-            shutil.rmtree(base_tree, ignore_errors=True)
-        git("worktree", "add", "--detach", str(base_tree), base_sha)
-        stamp = int(git("show", "-s", "--format=%ct", base_sha))
-        for f in (base_tree / "src").rglob("*"):
-            os.utime(f, (stamp, stamp))
+    with base_checkout(ap, a.base, a.cache_dir) as (base_tree, tmp, base_sha):
         caches = a.cache_dir or tmp
         trees = {"A": (base_tree, caches / "numba-A"), "B": (REPO, caches / "numba-B")}
-        print(f"A = {a.base} ({base_sha[:10]}) in {base_tree}\nB = this tree {REPO} (HEAD {head}"
-              f"{', with uncommitted changes' if dirty else ''})", flush=True)
+        print(describe_trees(a.base, base_sha, base_tree), flush=True)
         for side, (tree, cache) in trees.items():  # compile, make the evolved states: untimed
             for w in a.workload:
                 rec = child(tree, cache, w, a, generations=0, reps=0)
@@ -148,10 +174,9 @@ def main() -> None:
                          for s in "AB"}
                 print(f"{w}: evolution (boundaries) over simulator, CPU time: A {share['A']:.3f}, B {share['B']:.3f}")
         if a.json:
-            a.json.write_text(json.dumps({"base": base_sha, "head": head, "dirty": dirty, "records": recs}, indent=1))
-    finally:
-        subprocess.run(["git", "worktree", "remove", "--force", str(base_tree)], cwd=REPO, capture_output=True)
-        shutil.rmtree(tmp, ignore_errors=True)
+            a.json.write_text(json.dumps({"base": base_sha, "head": git("rev-parse", "--short", "HEAD"),
+                                          "dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
+                                          "records": recs}, indent=1))
 
 
 if __name__ == "__main__":
