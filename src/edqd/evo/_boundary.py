@@ -12,7 +12,7 @@ and read their switches from one ``EvoParams``.
 
 Speed: the kernels compile without Numba's reference counting (``_nrt=False``), as the simulator's do
 (``edqd.sim._kernels``): with it, each merge paid an atomic increment and decrement per array it was passed,
-about a third of a merge. So they allocate nothing (the caller passes the work arrays) and draw integers
+about half of a merge of identical rows. So they allocate nothing (the caller passes the work arrays) and draw integers
 with ``edqd._rng.draw_below``, the same numbers as ``rng.integers``.
 """
 

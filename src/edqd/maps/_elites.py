@@ -445,7 +445,8 @@ def _merge_every_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot
                      tie_mode):
     # every source row into row 0 of the target, in ascending row order: one call, not one per robot (the
     # history takes the swarm-map every generation)
+    work = np.empty(dst_fitness.shape[1] * dst_fitness.shape[1], np.uint64)  # one work array for every merge
     for r in range(src_fitness.shape[0]):
         merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, 0,
                   src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, r,
-                  fit_eps, tie_break, tie_mode)
+                  fit_eps, tie_break, tie_mode, None, 0, work)
