@@ -89,7 +89,7 @@ def _timed_iterations(n_iter, sample, acc, est, sensors2, scratch2, rng_order, r
                     sensors2.stype[i, k] = stype[i, k]
             t0 = _clock()
             for i in range(n):
-                K.gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, opos, grid, prm, scratch2.cand)
+                K.gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, grid, prm, scratch2.cand)
             t1 = _clock()
             for i in range(n):
                 K.refresh_sensors(i, obj, motion.heading, grid, sens, prm, sensors2, scratch2)

@@ -37,10 +37,11 @@ OUTPUTS = ("final_state.pkl", "history.csv", "run.npz")
 # md5 of the smoke run above, pinned: history.csv is that of commit d7f2ec1 (before issue 15); run.npz and
 # final_state.pkl (its memo-free pickle, issue 15) are those of the map positions in double (issue 15, item 5:
 # the same decisions, so the same history.csv; the positions take 8 bytes), final_state.pkl also with the radio
-# contacts as sorted lists instead of n x n matrices (issue 10; the same contacts). Only a deliberate change of
-# the results may change them; then update them here, and say so.
+# contacts as sorted lists instead of n x n matrices (issue 10; the same contacts), and with the neighbour grid as
+# slots sorted by cell instead of linked lists (issue 10; the same cells in the same order). Only a deliberate
+# change of the results may change them; then update them here, and say so.
 PINNED = {"run.npz": "82ad20257833ea795fc03790e5a15c7a", "history.csv": "68a54f1c922eb774d9b49459fd4e37c3",
-          "final_state.pkl": "9d8b47e079de6f501db128280dc0c4f1"}
+          "final_state.pkl": "b3d7e6d7700b0115d54e95ea44c657bd"}
 
 
 def edqd(out: Path, exit_at: str | None = None) -> tuple[int, str]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import pickle
@@ -163,6 +164,40 @@ def test_state_dict_round_trip_continues_identically(tmp_path, reference):
     saved = pickle.loads(pickle.dumps(a.state_dict()))
     b = Run(cfg, "EDQD-M2", 0)
     b.load_state_dict(saved)
+    while b.generation < GENS:
+        b.step_generation()
+    run_module.write_outputs(b, b.collect_and_insert(), tmp_path)
+    assert outputs(tmp_path) == reference["EDQD-M2"][1]
+
+
+def _as_lists(sim: dict) -> dict:
+    """A state's grid in the form run states had before the slots: a linked list per cell, in the slots' order."""
+    start, sobj, sx = sim["gstart"], sim["sobj"], sim["sx"]
+    n_cells, m = len(start) - 2, len(sobj)
+    head, nxt, ocell = np.full(n_cells, -1, np.int64), np.full(m, -1, np.int64), np.full(m, -1, np.int64)
+    for c in range(n_cells):
+        cell = slice(start[c], start[c + 1])
+        objs = [int(o) for o, x in zip(sobj[cell], sx[cell], strict=True) if x != np.inf]
+        for o, after in itertools.pairwise(objs):
+            nxt[o] = after
+        if objs:
+            head[c] = objs[0]
+        ocell[objs] = c
+    kept = {k: v for k, v in sim.items() if k not in ("gstart", "sobj", "sx", "sy", "oslot", "ocell")}
+    return {**kept, "head": head, "nxt": nxt, "ocell": ocell}
+
+
+def test_a_state_with_the_older_linked_list_grid_finishes_identically(tmp_path, reference):
+    """A run state whose grid is linked lists per cell (before the slots) is converted on loading, order kept."""
+    a = Run(tiny(), "EDQD-M2", 0)
+    for _ in range(2):
+        a.step_generation()
+    saved = pickle.loads(pickle.dumps(a.state_dict()))
+    old = {**saved, "sim": _as_lists(saved["sim"])}
+    assert "head" in old["sim"]
+    assert "sobj" not in old["sim"]
+    b = Run(tiny(), "EDQD-M2", 0)
+    b.load_state_dict(old)
     while b.generation < GENS:
         b.step_generation()
     run_module.write_outputs(b, b.collect_and_insert(), tmp_path)

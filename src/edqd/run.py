@@ -39,7 +39,7 @@ from edqd.config import RunConfig
 from edqd.evo import Behaviours, Evolution, treatment
 from edqd.maps import map_metrics, n_occ, swarm_map_fitness
 from edqd.record import RUN_FILE, RUN_KEYS, RunRecord, read_run
-from edqd.sim import CONTACT_FIELDS, SimState, Swarm
+from edqd.sim import CONTACT_FIELDS, SimState, Swarm, grid_from_lists
 
 log = logging.getLogger("edqd.run")
 
@@ -173,6 +173,7 @@ class Run:
         if "contacts" not in d:
             raise RunFileError("a run state of an older edqd (its radio contacts are n x n matrices): it cannot be "
                                "continued; remove it and run again")
+        upgrade_grid(d)
         for name, value in d["sim"].items():
             getattr(sw.state, name)[...] = value
         sw.load_contact_state(d["contacts"])
@@ -190,6 +191,16 @@ class Run:
         sw, ev = self.swarm, self.evolution
         return [("order", sw, "rng_order"), ("tokens", sw, "rng_tokens"), ("selection", ev, "rng_selection"),
                 ("mutation", ev, "rng_mutation"), ("controller_init", ev, "rng_init")]
+
+
+def upgrade_grid(d: dict[str, Any]) -> None:
+    """A run state whose grid is linked lists per cell (written before the grid held slots) in today's form, in place.
+
+    The conversion keeps the order of each cell's objects, so the run continues with the bytes it would have had.
+    """
+    sim = d.get("sim")
+    if isinstance(sim, dict) and "head" in sim:
+        sim.update(grid_from_lists(sim.pop("head"), sim.pop("nxt"), sim.pop("ocell"), sim["opos"]))
 
 
 def load_state(r: Run, state: Path | str) -> None:
@@ -215,6 +226,7 @@ def load_state(r: Run, state: Path | str) -> None:
         raise ValueError(f"--state: {state} is a checkpoint of treatment {d['treatment']} seed {d['seed']}, "
                          f"not of {r.treatment.name} seed {r.seed}")
     st = r.swarm.state
+    upgrade_grid(d)
     for name, value in d["sim"].items():
         want = getattr(st, name, None)
         if want is None or np.shape(value) != want.shape:

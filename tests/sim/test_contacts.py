@@ -89,7 +89,8 @@ def test_contact_state_round_trips_into_a_fresh_swarm_and_continues_the_same(tin
     if tiny:
         b.state.ckey, b.state.cfit = np.full(2, -1, np.int64), np.zeros(2, np.float32)
     for name in ("opos", "heading", "speed", "des_v", "des_rot", "tokens", "fitness", "sdist", "stype", "sid",
-                 "ground", "tvis", "tpending", "head", "nxt", "ocell", "order", "max_dist"):
+                 "ground", "tvis", "tpending", "gstart", "sobj", "sx", "sy", "oslot", "ocell", "order",
+                 "max_dist"):
         getattr(b.state, name)[...] = getattr(a.state, name)
     b.rng_order.bit_generator.state = a.rng_order.bit_generator.state
     b.rng_tokens.bit_generator.state = a.rng_tokens.bit_generator.state

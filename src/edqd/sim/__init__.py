@@ -4,6 +4,7 @@ Public API:
     SimConfig, ConfigError    the world's parameters (authors' values by default) and their errors
     Swarm, SimState           the arena's state and the stepping functions evolution drives
     CONTACT_FIELDS            the SimState fields of the radio-contact table (checkpoints save them apart)
+    grid_from_lists           the grid's SimState fields from an older run state's linked lists (same order)
     PlacementError            raised when robots or tokens find no free place
     HIT_NONE, HIT_TOKEN0, HIT_TOKEN1, HIT_ROBOT, HIT_WALL    what a ray reports
 
@@ -14,7 +15,7 @@ ones from evolution's one initialiser (``edqd.evo.random_genomes``, the genomes 
 
 from edqd.sim._config import ConfigError, SimConfig
 from edqd.sim._kernels import HIT_NONE, HIT_ROBOT, HIT_TOKEN0, HIT_TOKEN1, HIT_WALL
-from edqd.sim._world import CONTACT_FIELDS, PlacementError, SimState, Swarm
+from edqd.sim._world import CONTACT_FIELDS, PlacementError, SimState, Swarm, grid_from_lists
 
 __all__ = [
     # configuration
@@ -24,6 +25,7 @@ __all__ = [
     "Swarm",
     "SimState",
     "CONTACT_FIELDS",
+    "grid_from_lists",
     "PlacementError",
     # ray hit codes
     "HIT_NONE",

@@ -1,14 +1,14 @@
 """Numba kernels of the swarm simulator: one iteration of the authors' world loop over flat arrays.
 
 Objects share one index space: robots are 0..N-1 and token t is object N+t, so one position array
-``opos`` (N+T, 2), one radius array ``orad`` and one uniform grid (linked lists per cell) serve
+``opos`` (N+T, 2), one radius array ``orad`` and one uniform grid (slots sorted by cell) serve
 sensing, collisions and token placement alike. Kernels trust their inputs; ``_world.Swarm`` checks them.
 
 Interfaces: the kernels take the swarm's arrays in small named tuples, one per concept (:class:`Objects`,
 :class:`Grid`, :class:`Motion`, :class:`Controllers`, :class:`Sensors`, :class:`Tokens`, :class:`Contacts`,
 :class:`Scratch`), and the arena's constants as one :class:`Params` of named scalars, built from the
 config by ``_world.kernel_params``. Numba passes a named tuple as a struct of its fields, so reading
-``prm.sensor_range`` or ``grid.head`` costs what the flat arrays and the indexed parameter vectors did.
+``prm.sensor_range`` or ``grid.start`` costs what the flat arrays and the indexed parameter vectors did.
 
 The order of one iteration follows the authors' world loop (authors-code §2): token step, agent step
 (collection), controller step (broadcast, distance sample, network), moves (dynamics, collision,
@@ -91,11 +91,14 @@ class Objects(NamedTuple):
 
 
 class Grid(NamedTuple):
-    """The uniform grid: a linked list of objects per cell."""
+    """The uniform grid: every object has a slot, and the slots are sorted by cell (see "the grid" below)."""
 
-    head: np.ndarray  # (W*W,) int64 first object of each cell, -1
-    nxt: np.ndarray  # (N+T,) int64 next object in the same cell, -1
-    ocell: np.ndarray  # (N+T,) int64 cell of each object, -1 when not in the grid
+    start: np.ndarray  # (W*W+2,) int64: cell c holds slots start[c]:start[c+1]; cell W*W parks what was never placed
+    sobj: np.ndarray  # (N+T,) int64 object in each slot
+    sx: np.ndarray  # (N+T,) float64 position of the slot's object; +inf while it is not in the arena
+    sy: np.ndarray  # (N+T,) float64
+    oslot: np.ndarray  # (N+T,) int64 slot of each object
+    ocell: np.ndarray  # (N+T,) int64 cell whose slots hold each object
 
 
 class Motion(NamedTuple):
@@ -157,6 +160,15 @@ DEG = math.pi / 180.0
 
 
 # ============================================================================== the grid
+# The objects' slots are sorted by cell, row by row, so that the cells of one grid row that a query reads are one
+# run of slots: a 3 x 3 query reads three runs, as one loop, with the positions beside the slots and no branch per
+# object (a linked list per cell cost a dependent load and a mispredicted loop exit per cell: ``gather`` was 1.6x
+# dearer so). Within a cell the slots keep the order that a linked list with insertion at the head would have:
+# an object entering a cell goes to the front of its slots, and a move between cells shifts only the slots
+# between the two. That order is the order of ``gather``'s candidates, on which ties between equal ray hits
+# depend, so it is part of a run's result.
+# An object that leaves the arena (a collected token) keeps its slot, with its position +inf so that no query finds
+# it, until it is placed again; ``grid_compact`` moves such slots to the parking cell W*W at the end.
 @njit(cache=True, inline="always", _nrt=False)
 def _cell_of(x, y, inv_cs, gw):
     gx = int(x * inv_cs)
@@ -167,70 +179,146 @@ def _cell_of(x, y, inv_cs, gw):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
+def _to_front(o, b, x, y, grid):
+    """Move object ``o``'s slot to the front of cell ``b``'s slots, at (x, y); every other slot keeps its order."""
+    start, sobj, sx, sy, oslot, ocell = grid
+    p = oslot[o]
+    a = ocell[o]
+    if b > a:  # the slots after o's, up to cell b's first, move down by one; cells a+1..b start one earlier
+        q = start[b] - 1
+        for s in range(p, q):
+            m = sobj[s + 1]
+            sobj[s] = m
+            sx[s] = sx[s + 1]
+            sy[s] = sy[s + 1]
+            oslot[m] = s
+        for c in range(a + 1, b + 1):
+            start[c] -= 1
+    else:  # the slots from cell b's first up to o's move up by one; cells b+1..a start one later
+        q = start[b]
+        for s in range(p, q, -1):
+            m = sobj[s - 1]
+            sobj[s] = m
+            sx[s] = sx[s - 1]
+            sy[s] = sy[s - 1]
+            oslot[m] = s
+        for c in range(b + 1, a + 1):
+            start[c] += 1
+    sobj[q] = o
+    sx[q] = x
+    sy[q] = y
+    oslot[o] = q
+    ocell[o] = b
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
 def grid_insert(o, opos, grid, prm):
-    """Put object ``o`` into the cell of its current position."""
-    c = _cell_of(opos[o, 0], opos[o, 1], prm.inv_cell, prm.grid_w)
-    grid.nxt[o] = grid.head[c]
-    grid.head[c] = o
-    grid.ocell[o] = c
+    """Put object ``o`` into the cell of its current position, first in that cell's order."""
+    x = opos[o, 0]
+    y = opos[o, 1]
+    _to_front(o, _cell_of(x, y, prm.inv_cell, prm.grid_w), x, y, grid)
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def grid_remove(o, grid):
-    """Unlink object ``o`` from its cell (hidden tokens are not in the grid)."""
-    head, nxt, ocell = grid
-    c = ocell[o]
-    if c < 0:
-        return
-    prev = -1
-    cur = head[c]
-    while cur >= 0:
-        if cur == o:
-            if prev < 0:
-                head[c] = nxt[cur]
-            else:
-                nxt[prev] = nxt[cur]
-            break
-        prev = cur
-        cur = nxt[cur]
-    nxt[o] = -1
-    ocell[o] = -1
+    """Take object ``o`` out of every query (a collected token): its slot stays, its position becomes +inf."""
+    s = grid.oslot[o]
+    grid.sx[s] = math.inf
+    grid.sy[s] = math.inf
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def _grid_moved(o, opos, grid, prm):
-    c = _cell_of(opos[o, 0], opos[o, 1], prm.inv_cell, prm.grid_w)
+    x = opos[o, 0]
+    y = opos[o, 1]
+    c = _cell_of(x, y, prm.inv_cell, prm.grid_w)
     if c != grid.ocell[o]:
-        grid_remove(o, grid)
-        grid.nxt[o] = grid.head[c]
-        grid.head[c] = o
-        grid.ocell[o] = c
+        _to_front(o, c, x, y, grid)
+    else:
+        s = grid.oslot[o]
+        grid.sx[s] = x
+        grid.sy[s] = y
+
+
+@njit(cache=True)
+def grid_compact(grid):
+    """Move every slot whose object is out of the arena to the parking cell, the others' order kept.
+
+    For tokens that leave for good (the robustness experiment's and the battery's changes): left in their cells
+    they would cost every query that reads them. Allocates (called from Python, not from the loop).
+    """
+    start, sobj, sx, sy, oslot, ocell = grid
+    n_cells = start.shape[0] - 2
+    m = sobj.shape[0]
+    nobj = np.empty(m, np.int64)
+    nx = np.empty(m)
+    ny = np.empty(m)
+    ncell = np.empty(m, np.int64)
+    k = 0
+    for c in range(n_cells + 1):
+        for s in range(start[c], start[c + 1]):
+            if sx[s] != math.inf and c < n_cells:
+                nobj[k] = sobj[s]
+                nx[k] = sx[s]
+                ny[k] = sy[s]
+                ncell[k] = c
+                k += 1
+    for c in range(n_cells + 1):
+        for s in range(start[c], start[c + 1]):
+            if sx[s] == math.inf or c == n_cells:
+                nobj[k] = sobj[s]
+                nx[k] = math.inf
+                ny[k] = math.inf
+                ncell[k] = n_cells
+                k += 1
+    for c in range(n_cells + 2):
+        start[c] = 0
+    for s in range(m):
+        sobj[s] = nobj[s]
+        sx[s] = nx[s]
+        sy[s] = ny[s]
+        oslot[nobj[s]] = s
+        ocell[nobj[s]] = ncell[s]
+        start[ncell[s] + 1] += 1
+    for c in range(n_cells + 1):
+        start[c + 1] += start[c]
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def gather(x, y, r2, skip, opos, grid, prm, out):
+def gather(x, y, r2, skip, grid, prm, out):
     """Write into ``out`` the objects within sqrt(r2) of (x, y), except ``skip``; return their count.
 
-    The grid's cell is at least the largest interaction distance, so the 3 x 3 block around the
-    point's cell holds every candidate.
+    The grid's cell is at least the largest interaction distance, so the 3 x 3 block around the point's cell
+    holds every candidate. They come row by row, cell by cell, and in each cell's order (see "the grid").
+    Speed: one loop over the three rows' runs of slots, branch-free (a far object is written and not counted).
     """
-    head, nxt = grid.head, grid.nxt
+    start, sobj, sx, sy = grid.start, grid.sobj, grid.sx, grid.sy
     inv_cs = prm.inv_cell
     gw = prm.grid_w
     gx = min(max(int(x * inv_cs), 0), gw - 1)
     gy = min(max(int(y * inv_cs), 0), gw - 1)
+    c0 = max(gx - 1, 0)
+    c1 = min(gx + 2, gw)
+    mid = gy * gw
+    lo = mid - gw if gy > 0 else mid  # the rows above and below; at the border the middle row, made empty below
+    hi = mid + gw if gy < gw - 1 else mid
+    a0 = start[lo + c0]
+    b0 = start[lo + c1] if gy > 0 else a0
+    a1 = start[mid + c0]
+    b1 = start[mid + c1]
+    a2 = start[hi + c0]
+    b2 = start[hi + c1] if gy < gw - 1 else a2
+    l0 = b0 - a0
+    l1 = l0 + b1 - a1
+    l2 = l1 + b2 - a2
     n = 0
-    for cy in range(max(gy - 1, 0), min(gy + 2, gw)):
-        for cx in range(max(gx - 1, 0), min(gx + 2, gw)):
-            o = head[cy * gw + cx]
-            while o >= 0:
-                if o != skip:
-                    dx = opos[o, 0] - x
-                    dy = opos[o, 1] - y
-                    if dx * dx + dy * dy <= r2:
-                        out[n] = o
-                        n += 1
-                o = nxt[o]
+    for j in range(l2):
+        s = (a0 + j) if j < l0 else ((a1 - l0 + j) if j < l1 else (a2 - l1 + j))
+        o = sobj[s]
+        dx = sx[s] - x
+        dy = sy[s] - y
+        out[n] = o
+        n += (dx * dx + dy * dy <= r2) & (o != skip)
     return n
 
 
@@ -342,7 +430,7 @@ def _collides(i, x, y, cand, ncand, opos, orad, prm):
 def refresh_sensors(i, obj, heading, grid, sens, prm, sensors, scratch):
     """Cast robot ``i``'s rays and read its ground sensor where it stands now."""
     opos = obj.opos
-    n = gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, opos, grid, prm, scratch.cand)
+    n = gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, grid, prm, scratch.cand)
     h = heading[i] * DEG
     cast_rays(i, math.cos(h), math.sin(h), n, obj, sens, prm, sensors, scratch)
 
@@ -382,7 +470,7 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
         sh = math.sin(h)
         nx = x + v * ch
         ny = y + v * sh
-        n = gather(nx, ny, prm.gather_r2, i, opos, grid, prm, cand)
+        n = gather(nx, ny, prm.gather_r2, i, grid, prm, cand)
         if v == 0.0 or not _collides(i, nx, ny, cand, n, opos, orad, prm):
             opos[i, 0] = nx
             opos[i, 1] = ny
@@ -441,7 +529,7 @@ def place_token(t, rng, opos, tvis, grid, prm, cand):
         ay = y - cy
         if ax * ax + ay * ay > lim_w or ax * ax + ay * ay < prm.ring2:  # the ring: 0 (anywhere) by default
             continue
-        n = gather(x, y, lim_t, o, opos, grid, prm, cand)
+        n = gather(x, y, lim_t, o, grid, prm, cand)
         ok = True
         for c in range(n):
             q = cand[c]
@@ -672,7 +760,7 @@ def contact_need(opos, active, stype, ccount, grid, prm, cand):
     r2 = prm.radio_r * prm.radio_r
     for i in range(n_robots):
         if active[i]:
-            n = gather(opos[i, 0], opos[i, 1], r2, i, opos, grid, prm, cand)
+            n = gather(opos[i, 0], opos[i, 1], r2, i, grid, prm, cand)
             for c in range(n):
                 if cand[c] < n_robots:
                     need += 1
@@ -711,7 +799,7 @@ def controller_step(boundary, opos, ctl, motion, sensors, tgroup, contacts, grid
         if not boundary:
             f = np.float32(fitness[i])
             if disc:
-                n = gather(opos[i, 0], opos[i, 1], r2, i, opos, grid, prm, cand)
+                n = gather(opos[i, 0], opos[i, 1], r2, i, grid, prm, cand)
                 for c in range(n):
                     j = cand[c]
                     if j < n_robots:

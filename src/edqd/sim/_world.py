@@ -49,9 +49,13 @@ class SimState:
     ckey: np.ndarray  # (C,) int64 receiver * N + sender, -1 for an empty slot; C a power of two, grows when full
     cfit: np.ndarray  # (C,) float32 the sender's fitness at its last contact with this receiver
     ccount: np.ndarray  # (1,) int64 records in use
-    head: np.ndarray  # grid: first object of each cell
-    nxt: np.ndarray  # grid: next object in the same cell
-    ocell: np.ndarray  # grid: cell of each object, -1 when hidden
+    # the grid (kernels "the grid"): slots sorted by cell, in each cell the order of its objects
+    gstart: np.ndarray  # (W*W+2,) int64 first slot of each cell; cell W*W parks the objects never placed
+    sobj: np.ndarray  # (N+T,) int64 object in each slot
+    sx: np.ndarray  # (N+T,) float64 its position, +inf while it is not in the arena
+    sy: np.ndarray  # (N+T,) float64
+    oslot: np.ndarray  # (N+T,) int64 slot of each object
+    ocell: np.ndarray  # (N+T,) int64 cell whose slots hold each object
     order: np.ndarray  # (N,) int64 the current update order
 
 
@@ -103,8 +107,7 @@ class Swarm:
             tgroup=np.repeat(np.arange(2), config.token_counts).astype(np.int64),
             tvis=np.zeros(t, bool), tpending=np.zeros(t, bool),
             ckey=np.full(cap, -1, np.int64), cfit=np.zeros(cap, np.float32), ccount=np.zeros(1, np.int64),
-            head=np.full(gw * gw, -1, np.int64), nxt=np.full(n + t, -1, np.int64),
-            ocell=np.full(n + t, -1, np.int64), order=np.arange(n, dtype=np.int64),
+            **empty_grid(gw * gw, n + t), order=np.arange(n, dtype=np.int64),
         )
         if _place:
             self._place(stream(seed, "placement"))
@@ -192,7 +195,7 @@ class Swarm:
     def grid(self) -> K.Grid:
         """The uniform grid of objects."""
         st = self.state
-        return K.Grid(st.head, st.nxt, st.ocell)
+        return K.Grid(st.gstart, st.sobj, st.sx, st.sy, st.oslot, st.ocell)
 
     def motion(self) -> K.Motion:
         """The robots' headings, speeds and desired moves."""
@@ -301,6 +304,7 @@ class Swarm:
             if move_to_other:
                 st.tgroup[t] = 1 - group
                 self.otype[n + t] = K.HIT_TOKEN0 + (1 - group)
+        K.grid_compact(grid)  # the vanished tokens' slots leave the cells (queries would read them)
         # a ground reading of a vanished token must not count it later
         st.ground[np.isin(st.ground, ids)] = -1
         return len(ids)
@@ -320,6 +324,7 @@ class Swarm:
                 K.grid_remove(n + t, grid)
             st.tvis[t] = False
             st.tpending[t] = False  # neither visible nor pending: never placed again
+        K.grid_compact(grid)
         st.ground[np.isin(st.ground, gone)] = -1
         return len(gone)
 
@@ -458,3 +463,42 @@ def kernel_params(c: SimConfig) -> K.Params:
         token_uniform=c.token_distribution == "uniform_disc", grid_w=math.ceil(c.world_size / c.grid_cell),
         n_robots=int(c.n_robots),
     )
+
+
+def empty_grid(n_cells: int, n_objects: int) -> dict[str, np.ndarray]:
+    """The grid's arrays (``SimState`` fields) with every object parked: out of the arena, in no cell yet."""
+    start = np.zeros(n_cells + 2, np.int64)
+    start[-1] = n_objects
+    return {"gstart": start, "sobj": np.arange(n_objects, dtype=np.int64), "sx": np.full(n_objects, math.inf),
+            "sy": np.full(n_objects, math.inf), "oslot": np.arange(n_objects, dtype=np.int64),
+            "ocell": np.full(n_objects, n_cells, np.int64)}
+
+
+def grid_from_lists(head: np.ndarray, nxt: np.ndarray, ocell: np.ndarray, opos: np.ndarray) -> dict[str, np.ndarray]:
+    """The grid's arrays from the linked lists per cell (``head``, ``nxt``, ``ocell``) of older run states.
+
+    In the lists' order, so that such a state continues with the same bytes as it would have before.
+    """
+    n_cells, m = len(head), len(nxt)
+    slots: list[int] = []
+    cells = np.full(m, n_cells, np.int64)
+    start = np.zeros(n_cells + 2, np.int64)
+    for c in range(n_cells):
+        start[c] = len(slots)
+        o = int(head[c])
+        while o >= 0:
+            slots.append(o)
+            cells[o] = c
+            o = int(nxt[o])
+    start[n_cells] = len(slots)
+    slots += [o for o in range(m) if ocell[o] < 0]
+    start[n_cells + 1] = m
+    if len(slots) != m or len(set(slots)) != m:
+        raise ValueError("a grid of linked lists that does not hold every object once")
+    sobj = np.array(slots, np.int64)
+    listed = cells[sobj] < n_cells
+    sx = np.where(listed, opos[sobj, 0], math.inf)
+    sy = np.where(listed, opos[sobj, 1], math.inf)
+    oslot = np.empty(m, np.int64)
+    oslot[sobj] = np.arange(m)
+    return {"gstart": start, "sobj": sobj, "sx": sx, "sy": sy, "oslot": oslot, "ocell": cells}
