@@ -313,11 +313,11 @@ def gather(x, y, r2, skip, grid, prm, out):
     l2 = l1 + b2 - a2
     n = 0
     for j in range(l2):
-        s = (a0 + j) if j < l0 else ((a1 - l0 + j) if j < l1 else (a2 - l1 + j))
-        o = sobj[s]
+        s = np.uint64((a0 + j) if j < l0 else ((a1 - l0 + j) if j < l1 else (a2 - l1 + j)))  # unsigned: no
+        o = sobj[s]  # test for a negative index per access
         dx = sx[s] - x
         dy = sy[s] - y
-        out[n] = o
+        out[np.uint64(n)] = o
         n += (dx * dx + dy * dy <= r2) & (o != skip)
     return n
 
