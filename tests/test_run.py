@@ -465,6 +465,24 @@ def test_compact_maps_round_trip_exactly_and_store_shared_entries_once(name):
             LocalMaps.empty(r.evolution.maps.n_robots, r.evolution.maps.n_weights).load_compact(old)
 
 
+def test_compact_maps_are_exact_when_the_hash_collides(monkeypatch):
+    """Every entry hashed alike: the exact check finds the collision and the rows are sorted instead."""
+    from edqd.maps import LocalMaps, _store
+
+    r = Run(tiny(), "EDQD-M3", 1)
+    for _ in range(4):
+        r.step_generation()
+    maps = r.evolution.maps
+    honest = maps.compact()
+    monkeypatch.setattr(_store, "_add_word_hash", lambda h, cells, words, mult: None)  # h stays 0: one group
+    c = maps.compact()
+    assert len(c["entries"]) == len(honest["entries"]) > 1
+    back = LocalMaps.empty(maps.n_robots, maps.n_weights, maps.n_bins)
+    back.load_compact(c)
+    for k, v in maps.as_dict().items():
+        np.testing.assert_array_equal(back.as_dict()[k], v, err_msg=k)
+
+
 def test_history_csv_writes_the_bytes_pandas_wrote():
     """history.csv no longer goes through pandas (kept out of the run jobs): the same text, edge cases too."""
     import pandas as pd

@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from edqd.maps._descriptor import N_BINS
 from edqd.maps._rule import AUTHORS_RULE, EliteRule
@@ -178,21 +179,21 @@ class LocalMaps:
             return rows
 
         # Distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows.
-        # The hash is a sum mod 2^64 over the columns. Rows are made a chunk at a time, for the hash and then
-        # for the check: the peak memory of a checkpoint of EDQD-M3's dense maps was the (n, width) rows and
-        # the genome's (n, G) gather beside them, about 45 MB at the paper's size.
+        # The hash is a sum mod 2^64 over the columns. Both passes read the fields' words in place (Numba, one
+        # field at a time), without the (n, width) rows: at the paper's size those were 45 MB per map set, and
+        # making them twice cost about 85 ms a checkpoint's map set, 9 % of a run of EDQD-M3 at 21 checkpoints.
         mult = (np.arange(1, width + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
-        chunk = 1 << 13
+        words = [arr.reshape(arr.shape[0], -1).view(np.uint32) for arr in fields]  # (cells, words) per field
         h = np.zeros(n, np.uint64)
-        for s in range(0, n, chunk):
-            rows = rows_of(flat[s:s + chunk])
-            hs = h[s:s + chunk]
-            for c in range(width):
-                hs += rows[:, c].astype(np.uint64) * mult[c]
+        k = 0
+        for wv, w in zip(words, widths, strict=True):
+            _add_word_hash(h, flat, wv, mult[k:k + w])
+            k += w
         _, first, index = np.unique(h, return_index=True, return_inverse=True)
-        entries = rows_of(flat[first])
         index = index.reshape(-1)
-        if not all(np.array_equal(entries[index[s:s + chunk]], rows_of(flat[s:s + chunk])) for s in range(0, n, chunk)):
+        entries = rows_of(flat[first])
+        rep = flat[first][index]  # each filled cell's representative
+        if not all(_same_words(flat, rep, wv) for wv in words):
             entries, index = np.unique(rows_of(flat), axis=0, return_inverse=True)
         return {"fitness": self.fitness.copy(), "entries": entries, "index": index.reshape(-1).astype(np.int32)}
 
@@ -215,6 +216,31 @@ class LocalMaps:
         for (_, arr), width in zip(fields, words, strict=True):
             arr[filled] = np.ascontiguousarray(rows[:, k:k + width]).view(arr.dtype).reshape((-1, *arr.shape[3:]))
             k += width
+
+
+@njit(cache=True)
+def _add_word_hash(h, cells, words, mult):
+    """h[k] += sum over w of words[cells[k], w] * mult[w], mod 2^64 (``LocalMaps.compact``'s hash, one field)."""
+    for k in range(cells.shape[0]):
+        c = cells[k]
+        acc = np.uint64(0)
+        for w in range(words.shape[1]):
+            acc += np.uint64(words[c, w]) * mult[w]
+        h[k] += acc
+
+
+@njit(cache=True)
+def _same_words(cells, rep, words):
+    """Whether every cell's words equal those of its representative cell (``compact``'s exact check)."""
+    for k in range(cells.shape[0]):
+        a = cells[k]
+        b = rep[k]
+        diff = np.uint32(0)
+        for w in range(words.shape[1]):  # no exit inside: the loop vectorises
+            diff |= words[a, w] ^ words[b, w]
+        if diff != 0:
+            return False
+    return True
 
 
 def check_row(r: int, n: int, name: str) -> None:
