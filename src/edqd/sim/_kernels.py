@@ -752,10 +752,10 @@ def contact_need(opos, active, stype, ccount, grid, prm, cand):
     need = ccount[0]
     if not prm.radio_disc:
         for i in range(n_robots):
-            if active[i]:
-                for k in range(stype.shape[1]):
-                    if stype[i, k] == HIT_ROBOT:
-                        need += 1
+            hits = 0
+            for k in range(stype.shape[1]):  # branch-free: it vectorises
+                hits += stype[i, k] == HIT_ROBOT
+            need += hits if active[i] else 0
         return need
     r2 = prm.radio_r * prm.radio_r
     for i in range(n_robots):
