@@ -20,9 +20,9 @@ iteration, on copies of the state (nothing the run reads is changed), the loop a
     ~rays            ``refresh_sensors`` of every robot (its grid query, then its 12 rays and ground sensor)
     ~network         ``perceptron`` of every robot (controller_step less this: radio and distance)
 
-For a finer split inside the fused kernels use a sampling profiler on the native code, e.g.
-``perf record -g python benchmarks/sim_throughput.py --reps 1`` and ``perf report`` (Numba's symbols carry
-the kernel names), or ``py-spy record --native``. The world is ``_workloads.scaled_config(--robots)``.
+For a finer split inside the fused kernels use ``python benchmarks/perf_kernels.py``: Linux perf's samples
+attributed to Numba's compiled functions (``perf report`` alone sees only anonymous JIT addresses). The world is
+``_workloads.scaled_config(--robots)``.
 Run: ``python benchmarks/phases.py [--workload random|evolved-m3|evolved-medea] [--robots 200] [--lifetime 800]
 [--generations 2]``; an evolved workload continues the swarm of a short run's final state with its genomes fixed
 (``_workloads.evolved_state``, made once and cached).
