@@ -169,6 +169,8 @@ DEG = math.pi / 180.0
 # depend, so it is part of a run's result.
 # An object that leaves the arena (a collected token) keeps its slot, with its position +inf so that no query finds
 # it, until it is placed again; ``grid_compact`` moves such slots to the parking cell W*W at the end.
+# The slots' positions are copies of ``opos``: an object in the arena moves only through the kernels here
+# (``grid_insert``, ``_grid_moved``), which update its slot too; writing ``opos`` alone would leave queries stale.
 @njit(cache=True, inline="always", _nrt=False)
 def _cell_of(x, y, inv_cs, gw):
     gx = int(x * inv_cs)
