@@ -152,6 +152,7 @@ class Scratch(NamedTuple):
     cand: np.ndarray  # (N+T,) int64 objects near a point (``gather``)
     rbest: np.ndarray  # (S,) nearest hit per ray
     rhit: np.ndarray  # (S,) int64 object hit per ray
+    first: np.ndarray  # (N, 4) each robot's first move attempt: speed, heading, its cos and sin (``moves``)
 
 
 TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
@@ -342,7 +343,7 @@ def cast_rays(i, ch, sh, ncand, obj, sens, prm, sensors, scratch):
     """
     opos, orad, otype, oid = obj
     sdist, stype, sid, ground = sensors
-    cand, rbest, rhit = scratch
+    cand, rbest, rhit = scratch.cand, scratch.rbest, scratch.rhit
     n_robots = prm.n_robots
     n_obj = opos.shape[0]
     ns = sens.shape[1]
@@ -439,6 +440,21 @@ def refresh_sensors(i, obj, heading, grid, sens, prm, sensors, scratch):
 
 # ============================================================================== motion
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
+def _dynamics(speed, des_v, heading, des_rot, dvmax, vmax, rmax):
+    """One move attempt's speed and heading (authors-code §6): the speed change and the rotation clamped."""
+    dv = des_v - speed
+    dv = min(max(dv, -dvmax), dvmax)
+    v = min(max(speed + dv, -vmax), vmax)
+    rot = min(max(des_rot, -rmax), rmax)
+    hd = heading + rot
+    if hd > 180.0:
+        hd -= 360.0
+    elif hd <= -180.0:
+        hd += 360.0
+    return v, hd
+
+
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
     """One move of robot ``i`` (authors-code §6): dynamics, collision, then ray casts and the ground read.
 
@@ -446,6 +462,9 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
     applied at once and the displacement uses the new heading. On a collision the robot stays where it
     was, the speed drops to 0 and the rotation is kept; the authors' code then re-runs the move at full
     speed, rotating twice (Q17), and skips the sensor refresh below full speed (Q18).
+
+    The first attempt's speed, heading and their cos and sin come from ``scratch.first[i]`` (``moves``
+    fills it); a re-run after a collision computes its own.
     """
     opos, orad = obj.opos, obj.orad
     heading, speed, des_v, des_rot = motion
@@ -455,21 +474,20 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
     rmax = prm.rot_max
     x = opos[i, 0]
     y = opos[i, 1]
+    first = scratch.first
     for _pass in range(3):
-        dv = des_v[i] - speed[i]
-        dv = min(max(dv, -dvmax), dvmax)
-        v = min(max(speed[i] + dv, -vmax), vmax)
-        rot = min(max(des_rot[i], -rmax), rmax)
-        hd = heading[i] + rot
-        if hd > 180.0:
-            hd -= 360.0
-        elif hd <= -180.0:
-            hd += 360.0
+        if _pass == 0:  # computed beforehand (``moves``)
+            v = first[i, 0]
+            hd = first[i, 1]
+            ch = first[i, 2]
+            sh = first[i, 3]
+        else:
+            v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], dvmax, vmax, rmax)
+            h = hd * DEG
+            ch = math.cos(h)
+            sh = math.sin(h)
         heading[i] = hd
         speed[i] = v
-        h = hd * DEG
-        ch = math.cos(h)
-        sh = math.sin(h)
         nx = x + v * ch
         ny = y + v * sh
         n = gather(nx, ny, prm.gather_r2, i, grid, prm, cand)
@@ -836,7 +854,21 @@ def shuffle_order(rng, order):
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
-    """All robots move one after the other; each sees the earlier ones at their new places (authors-code §2)."""
+    """All robots move one after the other; each sees the earlier ones at their new places (authors-code §2).
+
+    Speed: a robot's first move attempt (speed, heading, its cos and sin) does not depend on the others'
+    moves, so all of them are computed first, in one loop of independent iterations. In the loop of moves,
+    which is one chain of dependent steps, libm's sin and cos then no longer stand at the start of each.
+    """
+    heading, speed, des_v, des_rot = motion
+    first = scratch.first
+    for i in range(first.shape[0]):
+        v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], prm.dv_max, prm.vmax, prm.rot_max)
+        h = hd * DEG
+        first[i, 0] = v
+        first[i, 1] = hd
+        first[i, 2] = math.cos(h)
+        first[i, 3] = math.sin(h)
     for k in range(order.shape[0]):
         move_robot(order[k], obj, motion, grid, sens, prm, sensors, scratch)
 
