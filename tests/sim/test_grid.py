@@ -103,13 +103,13 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
         opos[o] = xy
         if listed[o]:  # a move
             kernels._grid_moved(o, opos, grid, prm)
-            c = kernels._cell_of(opos[o, 0], opos[o, 1], prm.inv_cell, prm.grid_w)
+            c = kernels._cell_of(opos[o, 0], opos[o, 1], prm)
             if c != ref.ocell[o]:
                 ref.remove(o)
                 ref.insert(o, c)
         else:
             kernels.grid_insert(o, opos, grid, prm)
-            ref.insert(o, kernels._cell_of(opos[o, 0], opos[o, 1], prm.inv_cell, prm.grid_w))
+            ref.insert(o, kernels._cell_of(opos[o, 0], opos[o, 1], prm))
             listed[o] = True
 
     kinds = {"insert": 0, "small move": 0, "jump": 0, "remove": 0, "compact": 0, "same cell again": 0}

@@ -152,7 +152,8 @@ class Scratch(NamedTuple):
     cand: np.ndarray  # (N+T,) int64 objects near a point (``gather``)
     rbest: np.ndarray  # (S,) nearest hit per ray
     rhit: np.ndarray  # (S,) int64 object hit per ray
-    first: np.ndarray  # (N, 4) each robot's first move attempt: speed, heading, its cos and sin (``moves``)
+    first: np.ndarray  # (N, 6) each robot's first move attempt: speed, heading, its cos and sin, target x, y
+    first_cell: np.ndarray  # (N, 2) int64 the target's grid column and row (``moves``)
 
 
 TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
@@ -173,12 +174,17 @@ DEG = math.pi / 180.0
 # The slots' positions are copies of ``opos``: an object in the arena moves only through the kernels here
 # (``grid_insert``, ``_grid_moved``), which update its slot too; writing ``opos`` alone would leave queries stale.
 @njit(cache=True, inline="always", _nrt=False)
-def _cell_of(x, y, inv_cs, gw):
-    gx = int(x * inv_cs)
-    gy = int(y * inv_cs)
-    gx = min(max(gx, 0), gw - 1)
-    gy = min(max(gy, 0), gw - 1)
-    return gy * gw + gx
+def _cell_xy(x, y, prm):
+    """The grid column and row of (x, y), clamped to the grid."""
+    gw = prm.grid_w
+    return min(max(int(x * prm.inv_cell), 0), gw - 1), min(max(int(y * prm.inv_cell), 0), gw - 1)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _cell_of(x, y, prm):
+    """The grid cell of (x, y), row-major."""
+    gx, gy = _cell_xy(x, y, prm)
+    return gy * prm.grid_w + gx
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -219,7 +225,7 @@ def grid_insert(o, opos, grid, prm):
     """Put object ``o`` into the cell of its current position, first in that cell's order."""
     x = opos[o, 0]
     y = opos[o, 1]
-    _to_front(o, _cell_of(x, y, prm.inv_cell, prm.grid_w), x, y, grid)
+    _to_front(o, _cell_of(x, y, prm), x, y, grid)
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -234,7 +240,7 @@ def grid_remove(o, grid):
 def _grid_moved(o, opos, grid, prm):
     x = opos[o, 0]
     y = opos[o, 1]
-    c = _cell_of(x, y, prm.inv_cell, prm.grid_w)
+    c = _cell_of(x, y, prm)
     if c != grid.ocell[o]:
         _to_front(o, c, x, y, grid)
     else:
@@ -298,11 +304,15 @@ def gather(x, y, r2, skip, grid, prm, out):
     predicted where one of 0 to 10 slots was not; 1.03x in-process paired). A round's slots past the last
     are read (the index clamped to the array) and not counted.
     """
+    gx, gy = _cell_xy(x, y, prm)
+    return gather_at(x, y, gx, gy, r2, skip, grid, prm, out)
+
+
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
+def gather_at(x, y, gx, gy, r2, skip, grid, prm, out):
+    """``gather`` with the point's cell given (``_cell_xy``), for a caller that has it already."""
     start, sobj, sx, sy = grid.start, grid.sobj, grid.sx, grid.sy
-    inv_cs = prm.inv_cell
     gw = prm.grid_w
-    gx = min(max(int(x * inv_cs), 0), gw - 1)
-    gy = min(max(int(y * inv_cs), 0), gw - 1)
     c0 = max(gx - 1, 0)
     c1 = min(gx + 2, gw)
     mid = gy * gw
@@ -487,16 +497,21 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             hd = first[i, 1]
             ch = first[i, 2]
             sh = first[i, 3]
+            nx = first[i, 4]
+            ny = first[i, 5]
+            gx = scratch.first_cell[i, 0]
+            gy = scratch.first_cell[i, 1]
         else:
             v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], dvmax, vmax, rmax)
             h = hd * DEG
             ch = math.cos(h)
             sh = math.sin(h)
+            nx = x + v * ch
+            ny = y + v * sh
+            gx, gy = _cell_xy(nx, ny, prm)
         heading[i] = hd
         speed[i] = v
-        nx = x + v * ch
-        ny = y + v * sh
-        n = gather(nx, ny, prm.gather_r2, i, grid, prm, cand)
+        n = gather_at(nx, ny, gx, gy, prm.gather_r2, i, grid, prm, cand)
         if v == 0.0 or not _collides(i, nx, ny, cand, n, opos, orad, prm):
             opos[i, 0] = nx
             opos[i, 1] = ny
@@ -862,19 +877,29 @@ def shuffle_order(rng, order):
 def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
     """All robots move one after the other; each sees the earlier ones at their new places (authors-code §2).
 
-    Speed: a robot's first move attempt (speed, heading, its cos and sin) does not depend on the others'
-    moves, so all of them are computed first, in one loop of independent iterations. In the loop of moves,
-    which is one chain of dependent steps, libm's sin and cos then no longer stand at the start of each.
+    Speed: a robot's first move attempt (speed, heading, their cos and sin, the target and its grid cell)
+    does not depend on the others' moves, so all of them are computed first, in one loop of independent
+    iterations. The loop of moves is one chain of dependent steps (each move reads the grid the last one
+    wrote); libm's sin and cos and the target's arithmetic no longer stand at the start of each link
+    (in-process paired, against the moves computing it all: 1.09x, then 1.05-1.08x for the target and cell).
     """
     heading, speed, des_v, des_rot = motion
-    first = scratch.first
+    opos = obj.opos
+    first, first_cell = scratch.first, scratch.first_cell
     for i in range(first.shape[0]):
         v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], prm.dv_max, prm.vmax, prm.rot_max)
         h = hd * DEG
+        ch = math.cos(h)
+        sh = math.sin(h)
+        nx = opos[i, 0] + v * ch
+        ny = opos[i, 1] + v * sh
         first[i, 0] = v
         first[i, 1] = hd
-        first[i, 2] = math.cos(h)
-        first[i, 3] = math.sin(h)
+        first[i, 2] = ch
+        first[i, 3] = sh
+        first[i, 4] = nx
+        first[i, 5] = ny
+        first_cell[i, 0], first_cell[i, 1] = _cell_xy(nx, ny, prm)
     for k in range(order.shape[0]):
         move_robot(order[k], obj, motion, grid, sens, prm, sensors, scratch)
 
