@@ -137,7 +137,7 @@ class Timer:
     def __call__(self, sw: Swarm, n_iter: int) -> None:
         """Run ``n_iter`` iterations of ``sw`` through the timed loop (growing the contact table as Swarm.step)."""
         st = sw.state
-        scratch2 = K.Scratch(sw.cand.copy(), sw.rbest.copy(), sw.rhit.copy(), sw.first.copy(), sw.first_cell.copy())
+        scratch2 = K.Scratch(*(a.copy() for a in sw.scratch()))
         done = 0
         while done < n_iter:
             k, need = _timed_iterations(

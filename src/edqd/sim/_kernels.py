@@ -154,6 +154,7 @@ class Scratch(NamedTuple):
     rhit: np.ndarray  # (S,) int64 object hit per ray
     first: np.ndarray  # (N, 6) each robot's first move attempt: speed, heading, its cos and sin, target x, y
     first_cell: np.ndarray  # (N, 2) int64 the target's grid column and row (``moves``)
+    first_wall: np.ndarray  # (N, 2) bool the target is beyond the wall; a ray from there may reach it
 
 
 TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
@@ -343,14 +344,14 @@ def gather_at(x, y, gx, gy, r2, skip, grid, prm, out):
 
 # ============================================================================== sensing
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def cast_rays(i, ch, sh, ncand, obj, sens, prm, sensors, scratch):
+def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     """Refresh robot ``i``'s proximity sensors and its ground sensor (authors-code §4).
 
     Each ray starts at its sensor origin on the body (heading cos/sin ``ch``, ``sh``), runs
     ``sensor_range`` px, and reports only its first hit: the integer part of the distance, and what
     was hit (nothing, wall, token of a group, robot with its id). The ground sensor gives the token
     whose footprint holds the robot centre. ``scratch.cand[:ncand]`` holds every object near robot ``i``
-    (``gather``).
+    (``gather``); ``near_wall`` says whether a ray may reach the wall (``_near_wall`` of the robot's place).
 
     Speed: the candidates are turned once into the robot's frame (forward, right), where every ray's
     origin and direction are constants (``sens`` rows: forward, right, cos, sin of the angle); the
@@ -367,7 +368,6 @@ def cast_rays(i, ch, sh, ncand, obj, sens, prm, sensors, scratch):
     y = opos[i, 1]
     ax = prm.cx - x
     ay = prm.cy - y
-    near_wall = math.sqrt(ax * ax + ay * ay) + prm.reach >= prm.arena_r
     if ncand == 0 and not near_wall:  # the common case of an empty neighbourhood: every ray sees nothing
         free = int(prm.sensor_range)
         for k in range(ns):
@@ -425,14 +425,26 @@ def cast_rays(i, ch, sh, ncand, obj, sens, prm, sensors, scratch):
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def _collides(i, x, y, cand, ncand, opos, orad, prm):
-    """Would robot ``i``'s body at (x, y) overlap the wall, a robot or a token body (authors-code §6.2)?"""
-    rr = prm.robot_r
+def _near_wall(x, y, prm):
+    """May a ray of a robot at (x, y) reach the wall?"""
+    ax = prm.cx - x
+    ay = prm.cy - y
+    return math.sqrt(ax * ax + ay * ay) + prm.reach >= prm.arena_r
+
+
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
+def _outside(x, y, prm):
+    """Would a robot's body at (x, y) cross the arena's wall (authors-code §6.2)?"""
     ax = x - prm.cx
     ay = y - prm.cy
-    lim = prm.arena_r - rr
-    if ax * ax + ay * ay > lim * lim:
-        return True
+    lim = prm.arena_r - prm.robot_r
+    return ax * ax + ay * ay > lim * lim
+
+
+@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
+def _collides(i, x, y, cand, ncand, opos, orad, prm):
+    """Would robot ``i``'s body at (x, y) overlap a robot or a token body (authors-code §6.2; wall: ``_outside``)?"""
+    rr = prm.robot_r
     for c in range(ncand):
         o = cand[c]
         if o == i:
@@ -449,9 +461,11 @@ def _collides(i, x, y, cand, ncand, opos, orad, prm):
 def refresh_sensors(i, obj, heading, grid, sens, prm, sensors, scratch):
     """Cast robot ``i``'s rays and read its ground sensor where it stands now."""
     opos = obj.opos
-    n = gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, grid, prm, scratch.cand)
+    x = opos[i, 0]
+    y = opos[i, 1]
+    n = gather(x, y, prm.gather_r2, i, grid, prm, scratch.cand)
     h = heading[i] * DEG
-    cast_rays(i, math.cos(h), math.sin(h), n, obj, sens, prm, sensors, scratch)
+    cast_rays(i, math.cos(h), math.sin(h), n, _near_wall(x, y, prm), obj, sens, prm, sensors, scratch)
 
 
 # ============================================================================== motion
@@ -501,6 +515,8 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             ny = first[i, 5]
             gx = scratch.first_cell[i, 0]
             gy = scratch.first_cell[i, 1]
+            outside = scratch.first_wall[i, 0]
+            near_wall = scratch.first_wall[i, 1]
         else:
             v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], dvmax, vmax, rmax)
             h = hd * DEG
@@ -509,15 +525,17 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             nx = x + v * ch
             ny = y + v * sh
             gx, gy = _cell_xy(nx, ny, prm)
+            outside = _outside(nx, ny, prm)
+            near_wall = _near_wall(nx, ny, prm)
         heading[i] = hd
         speed[i] = v
         n = gather_at(nx, ny, gx, gy, prm.gather_r2, i, grid, prm, cand)
-        if v == 0.0 or not _collides(i, nx, ny, cand, n, opos, orad, prm):
+        if v == 0.0 or not (outside or _collides(i, nx, ny, cand, n, opos, orad, prm)):
             opos[i, 0] = nx
             opos[i, 1] = ny
             if v != 0.0:
                 _grid_moved(i, opos, grid, prm)
-            cast_rays(i, ch, sh, n, obj, sens, prm, sensors, scratch)
+            cast_rays(i, ch, sh, n, near_wall, obj, sens, prm, sensors, scratch)
             return
         # collision: stay, desired speed 0, speed one step towards 0 (authors-code §6.2)
         des_v[i] = 0.0
@@ -885,7 +903,7 @@ def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
     """
     heading, speed, des_v, des_rot = motion
     opos = obj.opos
-    first, first_cell = scratch.first, scratch.first_cell
+    first, first_cell, first_wall = scratch.first, scratch.first_cell, scratch.first_wall
     for i in range(first.shape[0]):
         v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], prm.dv_max, prm.vmax, prm.rot_max)
         h = hd * DEG
@@ -900,6 +918,8 @@ def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
         first[i, 4] = nx
         first[i, 5] = ny
         first_cell[i, 0], first_cell[i, 1] = _cell_xy(nx, ny, prm)
+        first_wall[i, 0] = _outside(nx, ny, prm)
+        first_wall[i, 1] = _near_wall(nx, ny, prm)
     for k in range(order.shape[0]):
         move_robot(order[k], obj, motion, grid, sens, prm, sensors, scratch)
 
