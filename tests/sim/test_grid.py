@@ -102,8 +102,8 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
     def place(o: int, xy) -> None:
         opos[o] = xy
         if listed[o]:  # a move
-            kernels._grid_moved(o, opos, grid, prm)
             c = kernels._cell_of(opos[o, 0], opos[o, 1], prm)
+            kernels._grid_moved(o, opos[o, 0], opos[o, 1], c, grid)
             if c != ref.ocell[o]:
                 ref.remove(o)
                 ref.insert(o, c)

@@ -238,10 +238,8 @@ def grid_remove(o, grid):
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def _grid_moved(o, opos, grid, prm):
-    x = opos[o, 0]
-    y = opos[o, 1]
-    c = _cell_of(x, y, prm)
+def _grid_moved(o, x, y, c, grid):
+    """Object ``o`` now at (x, y), in cell ``c`` (``_cell_of``): its slot follows."""
     if c != grid.ocell[o]:
         _to_front(o, c, x, y, grid)
     else:
@@ -534,7 +532,7 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             opos[i, 0] = nx
             opos[i, 1] = ny
             if v != 0.0:
-                _grid_moved(i, opos, grid, prm)
+                _grid_moved(i, nx, ny, gy * prm.grid_w + gx, grid)
             cast_rays(i, ch, sh, n, near_wall, obj, sens, prm, sensors, scratch)
             return
         # collision: stay, desired speed 0, speed one step towards 0 (authors-code §6.2)
