@@ -1,5 +1,7 @@
 """The neighbour grid: slots sorted by cell give the candidates of a linked list per cell, in the same order.
 
+``gather_at``'s body test (the moves' collision test) is checked against every object in the arena.
+
 The order of ``gather``'s candidates decides ties between equal ray hits, so it is part of a run's bytes. The
 reference below is the grid the simulator had before (a linked list per cell, insertion at the head, unlinking
 in place), in plain Python; random inserts, moves, removals and compactions must leave both giving the same
@@ -112,7 +114,9 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
             ref.insert(o, kernels._cell_of(opos[o, 0], opos[o, 1], prm))
             listed[o] = True
 
-    kinds = {"insert": 0, "small move": 0, "jump": 0, "remove": 0, "compact": 0, "same cell again": 0}
+    kinds = {"insert": 0, "small move": 0, "jump": 0, "remove": 0, "compact": 0, "same cell again": 0, "touch": 0}
+    rng_body = np.random.default_rng(seed + 100)  # its own stream: the changes above stay those of the main one
+    orad = rng_body.uniform(1.0, 4.0, m)  # bodies (the grid's cell is wider than any two of them and a robot)
     for o in range(m):  # clustered, so that cells hold several objects
         place(o, rng.normal(150, 40, 2).clip(0, 299.9))
     for _ in range(1500):
@@ -143,6 +147,19 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
             skip = int(rng.integers(-1, m))
             n = kernels.gather(x, y, r2, skip, grid, prm, out)
             assert list(out[:n]) == ref.gather(x, y, r2, skip, opos, prm)
+            # the move's query: the same candidates, and whether a body there touches any object in the arena
+            # (often from an object's own place, skipping it, as a robot's move does)
+            on = int(rng_body.integers(m))
+            if rng_body.random() < 0.5 and listed[on]:
+                x, y, skip = opos[on, 0], opos[on, 1], on
+            rr = float(rng_body.choice([2.5, 6.0]))
+            gx, gy = kernels._cell_xy(x, y, prm)
+            n2, touch = kernels.gather_at(x, y, gx, gy, prm.gather_r2, skip, grid, prm, out, orad, rr)
+            assert list(out[:n2]) == ref.gather(x, y, prm.gather_r2, skip, opos, prm)
+            near = [o for o in range(m) if listed[o] and o != skip
+                    and (x - opos[o, 0]) ** 2 + (y - opos[o, 1]) ** 2 < (rr + orad[o]) ** 2]
+            assert touch == bool(near)
+            kinds["touch"] += bool(near)
     _check_invariants(grid, opos, listed)
     assert min(kinds.values()) > 0, kinds
     # the lists' order is the slots' order: converting the lists gives the same cells

@@ -304,12 +304,19 @@ def gather(x, y, r2, skip, grid, prm, out):
     are read (the index clamped to the array) and not counted.
     """
     gx, gy = _cell_xy(x, y, prm)
-    return gather_at(x, y, gx, gy, r2, skip, grid, prm, out)
+    n, _ = gather_at(x, y, gx, gy, r2, skip, grid, prm, out, grid.sx, 0.0)  # no body test: compiled away
+    return n
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def gather_at(x, y, gx, gy, r2, skip, grid, prm, out):
-    """``gather`` with the point's cell given (``_cell_xy``), for a caller that has it already."""
+def gather_at(x, y, gx, gy, r2, skip, grid, prm, out, orad, rr):
+    """``gather`` with the point's cell given (``_cell_xy``); also whether a body there touches one of them.
+
+    Returns (count, touch): ``touch`` says whether a body of radius ``rr`` at (x, y) overlaps an object it read
+    (radii ``orad``), ``skip`` left out: the authors' collision test with robots and token bodies (authors-code
+    §6.2; the wall apart). It needs ``r2`` at least the largest squared sum of radii (``prm.gather_r2`` is),
+    and adds no branch. A caller that does not use it passes any array of N+T numbers as ``orad``.
+    """
     start, sobj, sx, sy = grid.start, grid.sobj, grid.sx, grid.sy
     gw = prm.grid_w
     c0 = max(gx - 1, 0)
@@ -327,6 +334,7 @@ def gather_at(x, y, gx, gy, r2, skip, grid, prm, out):
     l1 = l0 + b1 - a1
     l2 = l1 + b2 - a2
     n = 0
+    touch = False
     last = sobj.shape[0] - 1
     for j0 in range(0, l2, 4):  # in fours: the loop's exit is then taken after one round in most queries
         for u in range(4):
@@ -335,9 +343,13 @@ def gather_at(x, y, gx, gy, r2, skip, grid, prm, out):
             o = sobj[s]  # no test for a negative index per access
             dx = sx[s] - x
             dy = sy[s] - y
+            d2 = dx * dx + dy * dy
+            counts = (o != skip) & (j < l2)
             out[np.uint64(n)] = o
-            n += (dx * dx + dy * dy <= r2) & (o != skip) & (j < l2)
-    return n
+            n += (d2 <= r2) & counts
+            d = rr + orad[o]
+            touch |= (d2 < d * d) & counts
+    return n, touch
 
 
 # ============================================================================== sensing
@@ -439,22 +451,6 @@ def _outside(x, y, prm):
     return ax * ax + ay * ay > lim * lim
 
 
-@njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def _collides(i, x, y, cand, ncand, opos, orad, prm):
-    """Would robot ``i``'s body at (x, y) overlap a robot or a token body (authors-code §6.2; wall: ``_outside``)?"""
-    rr = prm.robot_r
-    for c in range(ncand):
-        o = cand[c]
-        if o == i:
-            continue
-        dx = x - opos[o, 0]
-        dy = y - opos[o, 1]
-        d = rr + orad[o]
-        if dx * dx + dy * dy < d * d:
-            return True
-    return False
-
-
 @njit(cache=True, error_model="numpy", _nrt=False)
 def refresh_sensors(i, obj, heading, grid, sens, prm, sensors, scratch):
     """Cast robot ``i``'s rays and read its ground sensor where it stands now."""
@@ -527,8 +523,8 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             near_wall = _near_wall(nx, ny, prm)
         heading[i] = hd
         speed[i] = v
-        n = gather_at(nx, ny, gx, gy, prm.gather_r2, i, grid, prm, cand)
-        if v == 0.0 or not (outside or _collides(i, nx, ny, cand, n, opos, orad, prm)):
+        n, touch = gather_at(nx, ny, gx, gy, prm.gather_r2, i, grid, prm, cand, orad, prm.robot_r)
+        if v == 0.0 or not (outside or touch):  # the wall, a robot or a token body (authors-code §6.2)
             opos[i, 0] = nx
             opos[i, 1] = ny
             if v != 0.0:
