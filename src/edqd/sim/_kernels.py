@@ -154,7 +154,6 @@ class Scratch(NamedTuple):
     rhit: np.ndarray  # (S,) int64 object hit per ray
     first: np.ndarray  # (N, 6) each robot's first move attempt: speed, heading, its cos and sin, target x, y
     first_cell: np.ndarray  # (N, 2) int64 the target's grid column and row (``moves``)
-    first_wall: np.ndarray  # (N, 2) bool the target is beyond the wall; a ray from there may reach it
 
 
 TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
@@ -509,8 +508,6 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             ny = first[i, 5]
             gx = scratch.first_cell[i, 0]
             gy = scratch.first_cell[i, 1]
-            outside = scratch.first_wall[i, 0]
-            near_wall = scratch.first_wall[i, 1]
         else:
             v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], dvmax, vmax, rmax)
             h = hd * DEG
@@ -519,17 +516,15 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             nx = x + v * ch
             ny = y + v * sh
             gx, gy = _cell_xy(nx, ny, prm)
-            outside = _outside(nx, ny, prm)
-            near_wall = _near_wall(nx, ny, prm)
         heading[i] = hd
         speed[i] = v
         n, touch = gather_at(nx, ny, gx, gy, prm.gather_r2, i, grid, prm, cand, orad, prm.robot_r)
-        if v == 0.0 or not (outside or touch):  # the wall, a robot or a token body (authors-code §6.2)
+        if v == 0.0 or not (_outside(nx, ny, prm) or touch):  # the wall, a robot or a token body (authors-code §6.2)
             opos[i, 0] = nx
             opos[i, 1] = ny
             if v != 0.0:
                 _grid_moved(i, nx, ny, gy * prm.grid_w + gx, grid)
-            cast_rays(i, ch, sh, n, near_wall, obj, sens, prm, sensors, scratch)
+            cast_rays(i, ch, sh, n, _near_wall(nx, ny, prm), obj, sens, prm, sensors, scratch)
             return
         # collision: stay, desired speed 0, speed one step towards 0 (authors-code §6.2)
         des_v[i] = 0.0
@@ -897,7 +892,7 @@ def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
     """
     heading, speed, des_v, des_rot = motion
     opos = obj.opos
-    first, first_cell, first_wall = scratch.first, scratch.first_cell, scratch.first_wall
+    first, first_cell = scratch.first, scratch.first_cell
     for i in range(first.shape[0]):
         v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], prm.dv_max, prm.vmax, prm.rot_max)
         h = hd * DEG
@@ -912,8 +907,6 @@ def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
         first[i, 4] = nx
         first[i, 5] = ny
         first_cell[i, 0], first_cell[i, 1] = _cell_xy(nx, ny, prm)
-        first_wall[i, 0] = _outside(nx, ny, prm)
-        first_wall[i, 1] = _near_wall(nx, ny, prm)
     for k in range(order.shape[0]):
         move_robot(order[k], obj, motion, grid, sens, prm, sensors, scratch)
 

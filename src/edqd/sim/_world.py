@@ -87,7 +87,6 @@ class Swarm:
         self.rhit = np.zeros(s, np.int64)  # scratch: object hit per ray
         self.first = np.zeros((n, 6))  # scratch: each robot's first move attempt
         self.first_cell = np.zeros((n, 2), np.int64)
-        self.first_wall = np.zeros((n, 2), np.bool_)
         # what a ray reports for each object, then for "nothing" (index n + t) and "wall" (n + t + 1)
         token_types = K.HIT_TOKEN0 + np.repeat(np.arange(2), config.token_counts)
         self.otype = np.concatenate([np.full(n, K.HIT_ROBOT), token_types, [K.HIT_NONE, K.HIT_WALL]]).astype(np.int8)
@@ -227,7 +226,7 @@ class Swarm:
 
     def scratch(self) -> K.Scratch:
         """The sensing work arrays."""
-        return K.Scratch(self.cand, self.rbest, self.rhit, self.first, self.first_cell, self.first_wall)
+        return K.Scratch(self.cand, self.rbest, self.rhit, self.first, self.first_cell)
 
     # ------------------------------------------------------------------ stepping
     def refresh_sensors(self, i: int) -> None:
