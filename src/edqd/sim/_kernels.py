@@ -297,10 +297,7 @@ def gather(x, y, r2, skip, grid, prm, out):
 
     The grid's cell is at least the largest interaction distance, so the 3 x 3 block around the point's cell
     holds every candidate. They come row by row, cell by cell, and in each cell's order (see "the grid").
-    Speed: one loop over the three rows' runs of slots, branch-free (a far object is written and not counted),
-    in rounds of four slots (a query reads about 3.4 slots at the paper's density: a loop of one round is
-    predicted where one of 0 to 10 slots was not; 1.03x in-process paired). A round's slots past the last
-    are read (the index clamped to the array) and not counted.
+    Speed: one loop over the three rows' runs of slots, branch-free (a far object is written and not counted).
     """
     gx, gy = _cell_xy(x, y, prm)
     n, _ = gather_at(x, y, gx, gy, r2, skip, grid, prm, out, grid.sx, 0.0)  # no body test: compiled away
@@ -334,20 +331,17 @@ def gather_at(x, y, gx, gy, r2, skip, grid, prm, out, orad, rr):
     l2 = l1 + b2 - a2
     n = 0
     touch = False
-    last = sobj.shape[0] - 1
-    for j0 in range(0, l2, 4):  # in fours: the loop's exit is then taken after one round in most queries
-        for u in range(4):
-            j = j0 + u
-            s = np.uint64(min((a0 + j) if j < l0 else ((a1 - l0 + j) if j < l1 else (a2 - l1 + j)), last))  # unsigned:
-            o = sobj[s]  # no test for a negative index per access
-            dx = sx[s] - x
-            dy = sy[s] - y
-            d2 = dx * dx + dy * dy
-            counts = (o != skip) & (j < l2)
-            out[np.uint64(n)] = o
-            n += (d2 <= r2) & counts
-            d = rr + orad[o]
-            touch |= (d2 < d * d) & counts
+    for j in range(l2):
+        s = np.uint64((a0 + j) if j < l0 else ((a1 - l0 + j) if j < l1 else (a2 - l1 + j)))  # unsigned: no
+        o = sobj[s]  # test for a negative index per access
+        dx = sx[s] - x
+        dy = sy[s] - y
+        d2 = dx * dx + dy * dy
+        counts = o != skip
+        out[np.uint64(n)] = o
+        n += (d2 <= r2) & counts
+        d = rr + orad[o]
+        touch |= (d2 < d * d) & counts
     return n, touch
 
 
