@@ -882,7 +882,8 @@ def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
     does not depend on the others' moves, so all of them are computed first, in one loop of independent
     iterations. The loop of moves is one chain of dependent steps (each move reads the grid the last one
     wrote); libm's sin and cos and the target's arithmetic no longer stand at the start of each link
-    (in-process paired, against the moves computing it all: 1.09x, then 1.05-1.08x for the target and cell).
+    (``benchmarks/ab_kernels.py``: 1.05x for the speed, heading, cos and sin, 1.01-1.02x more for the target
+    and cell; precomputing the target's wall tests too was 1.5-2 % slower).
     """
     heading, speed, des_v, des_rot = motion
     opos = obj.opos
