@@ -480,8 +480,9 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
     was, the speed drops to 0 and the rotation is kept; the authors' code then re-runs the move at full
     speed, rotating twice (Q17), and skips the sensor refresh below full speed (Q18).
 
-    The first attempt's speed, heading and their cos and sin come from ``scratch.first[i]`` (``moves``
-    fills it); a re-run after a collision computes its own.
+    The first attempt's speed, heading, their cos and sin, its target and the target's grid cell come from
+    ``scratch.first[i]`` and ``scratch.first_cell[i]`` (``moves`` fills them); a re-run after a collision
+    computes its own.
     """
     opos, orad = obj.opos, obj.orad
     heading, speed, des_v, des_rot = motion
