@@ -182,6 +182,15 @@ def evolved_state(treatment: str, generations: int = 100, lifetime: int = 800, r
     return out / FINAL_STATE_FILE
 
 
+def evolved_run(treatment: str, robots: int = PAPER_ROBOTS, generations: int = 100, lifetime: int = 800) -> Any:
+    """A ``Run`` continued from ``evolved_state`` (seed 0): the swarm of an evolved workload, ready to step."""
+    from edqd.run import Run, load_state
+
+    r = Run(scaled_run_config(robots, lifetime, generations), treatment, 0)
+    load_state(r, evolved_state(treatment, generations, lifetime, robots))
+    return r
+
+
 # ---------------------------------------------------------------------- timed workloads
 def _clocks() -> tuple[float, float]:
     return time.perf_counter(), time.process_time()

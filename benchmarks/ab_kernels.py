@@ -97,13 +97,7 @@ def make_swarm(workload: str) -> Any:
     if kind == "random":
         sw = _workloads.random_swarm(_workloads.scaled_config(robots), 1)
     else:
-        from edqd.run import Run, load_state
-
-        treatment = _workloads.TREATMENTS[kind]
-        state = _workloads.evolved_state(treatment, 100, 800, robots)
-        r = Run(_workloads.scaled_run_config(robots, 800, 100), treatment, 0)
-        load_state(r, state)
-        sw = r.swarm
+        sw = _workloads.evolved_run(_workloads.TREATMENTS[kind], robots).swarm
     sw.step(3)
     st = sw.state
     st.ckey, st.cfit = _kernels.grow_contacts(st.ckey, st.cfit, 100 * robots)  # room: no early stop

@@ -35,13 +35,11 @@ MERGING = ("EDQD-M1", "EDQD-M2", "EDQD-M3")
 def measure(treatment: str, reps: int, evo_generations: int) -> dict[str, Any]:
     """In the child: the selection of ``treatment``'s next boundary, ``reps`` times on copies; times and md5."""
     import numpy as np
-    from _workloads import evolved_state, scaled_run_config
+    from _workloads import evolved_run
 
     import edqd
-    from edqd.run import Run, load_state
 
-    r = Run(scaled_run_config(200, 800, evo_generations), treatment, 0)
-    load_state(r, evolved_state(treatment, evo_generations))
+    r = evolved_run(treatment, generations=evo_generations)
     r.swarm.step(r.boundary())
     r.collect_and_insert()
     sw, st = r.swarm, r.swarm.state

@@ -85,12 +85,7 @@ def child(a: argparse.Namespace) -> None:
     if a.workload == "random":
         sw = _workloads.random_swarm(_workloads.scaled_config(a.robots), 1)
     else:
-        from edqd.run import Run, load_state
-
-        state = _workloads.evolved_state(_workloads.TREATMENTS[a.workload], 100, 800, a.robots)
-        r = Run(_workloads.scaled_run_config(a.robots, 800, 100), _workloads.TREATMENTS[a.workload], 0)
-        load_state(r, state)
-        sw = r.swarm
+        sw = _workloads.evolved_run(_workloads.TREATMENTS[a.workload], a.robots).swarm
     _workloads.lifetime_without_evolution(sw, 800)  # compiles
     symbols = []
     for cres in kernels.run_iterations.overloads.values():
