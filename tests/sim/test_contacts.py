@@ -129,3 +129,28 @@ def test_contacts_from_pairs_has_the_swarms_layout():
     np.testing.assert_array_equal(ptr, [0, 2, 2, 3, 3])
     np.testing.assert_array_equal(sender, [1, 2, 3])
     np.testing.assert_array_equal(fit, np.array([0.0, 5.0, 0.0], np.float32))
+
+
+@pytest.mark.parametrize("n_records", [0, 1, 40, 600])
+def test_contact_lists_are_the_table_sorted_by_receiver_then_sender(n_records):
+    """Every record once, receivers' lists in ascending sender id with the record's fitness, whatever the slots'
+    order (a few receivers hear many senders here, so that the lists are built with long insertions)."""
+    rng = np.random.default_rng(n_records)
+    n = 50
+    receiver = np.concatenate([rng.integers(0, 3, n_records // 2), rng.integers(0, n, n_records - n_records // 2)])
+    keys = np.unique(receiver * n + rng.integers(0, n, n_records))
+    ckey = np.full(4 * 1024, -1, np.int64)
+    cfit = np.zeros(ckey.shape[0], np.float32)
+    slots = rng.choice(ckey.shape[0], keys.shape[0], replace=False)
+    ckey[slots] = rng.permutation(keys)
+    cfit[slots] = rng.random(keys.shape[0]).astype(np.float32)
+    ptr, sender, fit = kernels.contact_lists(ckey, cfit, n)
+    order = np.argsort(ckey[slots])
+    want_keys = ckey[slots][order]
+    assert ptr.shape == (n + 1,)
+    assert ptr[0] == 0
+    assert np.all(np.diff(ptr) >= 0)
+    np.testing.assert_array_equal(np.repeat(np.arange(n), np.diff(ptr)) * n + sender, want_keys)
+    np.testing.assert_array_equal(fit, cfit[slots][order])
+    assert sender.dtype == np.int64
+    assert fit.dtype == np.float32

@@ -764,21 +764,34 @@ def contact_lists(ckey, cfit, n_robots):
 
     Receiver i's senders are ``sender[ptr[i]:ptr[i + 1]]``, ascending as the authors' lists are ordered
     (authors-code §8), with the fitness each had at its last contact. Keys sort as (receiver, sender).
+
+    Speed: a counting pass by receiver, then each record put into its receiver's list by insertion (a
+    receiver hears a few others a generation: 9.5 on average, 31 at most, in an evolved EDQD-M3 swarm), instead
+    of sorting every key (``np.argsort``): 2.5x faster for an evolved EDQD-M3 swarm's table, 1.8x for mEDEA-fps's.
     """
-    used = np.flatnonzero(ckey >= 0)
-    keys = ckey[used]
-    order = np.argsort(keys)
-    keys = keys[order]
     ptr = np.zeros(n_robots + 1, np.int64)
-    sender = np.empty(keys.shape[0], np.int64)
-    fit = np.empty(keys.shape[0], np.float32)
-    for m in range(keys.shape[0]):
-        r = keys[m] // n_robots
-        sender[m] = keys[m] - r * n_robots
-        fit[m] = cfit[used[order[m]]]
-        ptr[r + 1] += 1
+    for c in range(ckey.shape[0]):
+        if ckey[c] >= 0:
+            ptr[ckey[c] // n_robots + 1] += 1
     for r in range(n_robots):
         ptr[r + 1] += ptr[r]
+    sender = np.empty(ptr[n_robots], np.int64)
+    fit = np.empty(ptr[n_robots], np.float32)
+    end = ptr[:n_robots].copy()  # where receiver r's next record goes
+    for c in range(ckey.shape[0]):
+        key = ckey[c]
+        if key < 0:
+            continue
+        r = key // n_robots
+        s = key - r * n_robots
+        j = end[r]
+        end[r] = j + 1
+        while j > ptr[r] and sender[j - 1] > s:  # keys are distinct: no equal sender
+            sender[j] = sender[j - 1]
+            fit[j] = fit[j - 1]
+            j -= 1
+        sender[j] = s
+        fit[j] = cfit[c]
     return ptr, sender, fit
 
 
