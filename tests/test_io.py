@@ -77,6 +77,20 @@ def test_pickle_bytes_do_not_depend_on_what_the_object_shares(tmp_path):
     assert load_pickle(tmp_path / "s.pkl") == shared
 
 
+def test_save_pickle_writes_the_bytes_of_pickle_bytes(tmp_path):
+    """Pickled straight into the file (no copy in memory), a checkpoint is the same bytes as pickled in memory:
+    large arrays (several pickle frames), strings shared or not, nested dicts."""
+    rng = np.random.default_rng(0)
+    key = "".join(["gen", "ome"])
+    state = {"maps": {"entries": rng.integers(0, 2**32, (3000, 130), dtype=np.uint32), "index": np.arange(40_000)},
+             "history": [{"genome": 1.5}, {key: 2.5}], "sim": {"opos": rng.random((500, 2))}, "seed": 3}
+    save_pickle(tmp_path / "c.pkl", state)
+    assert (tmp_path / "c.pkl").read_bytes() == pickle_bytes(state)
+    back = load_pickle(tmp_path / "c.pkl")
+    np.testing.assert_array_equal(back["maps"]["entries"], state["maps"]["entries"])
+    assert back["history"] == state["history"]
+
+
 def test_an_output_that_cannot_be_written_is_refused_naming_the_flag(tmp_path):
     (tmp_path / "file").write_text("mine")
     assert check_out_dir(tmp_path / "new" / "run") == tmp_path / "new" / "run"

@@ -6,8 +6,9 @@ import io
 import os
 import pickle
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 
@@ -83,12 +84,20 @@ def _alive(pid: int) -> bool:
 
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
     """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``."""
+    atomic_write_with(path, lambda fh: fh.write(data))
+
+
+def atomic_write_with(path: Path | str, write: Callable[[BinaryIO], object]) -> None:
+    """``write(fh)`` into a temporary file beside ``path``, then rename it over ``path``.
+
+    For large outputs written as they are made (a checkpoint's pickle), so that they need no copy in memory.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = tmp_name(path)
     test_exit = _test_exit_point(path)
     with open(tmp, "wb") as fh:
-        fh.write(data)
+        write(fh)
         fh.flush()
         os.fsync(fh.fileno())
     if test_exit == "tmp":
@@ -159,14 +168,23 @@ def pickle_bytes(obj: Any) -> bytes:
     (about 2 % larger; the state holds no reference cycles, which fast mode cannot write).
     """
     buf = io.BytesIO()
-    p = pickle.Pickler(buf, protocol=pickle.HIGHEST_PROTOCOL)
-    p.fast = True
-    p.dump(obj)
+    _dump_pickle(buf, obj)
     return buf.getvalue()
 
 
+def _dump_pickle(fh: BinaryIO, obj: Any) -> None:
+    p = pickle.Pickler(fh, protocol=pickle.HIGHEST_PROTOCOL)
+    p.fast = True
+    p.dump(obj)
+
+
 def save_pickle(path: Path | str, obj: Any) -> None:
-    atomic_write_bytes(path, pickle_bytes(obj))
+    """``obj`` as ``pickle_bytes`` writes it, into ``path`` atomically, pickled straight into the file.
+
+    Not via the bytes in memory: an EDQD-M2 checkpoint is about 18 MB, and its bytes and their copy out of the
+    buffer raised a run's peak RSS by about 35 MB.
+    """
+    atomic_write_with(path, lambda fh: _dump_pickle(fh, obj))
 
 
 def load_pickle(path: Path | str) -> Any:
