@@ -127,6 +127,7 @@ class Run:
         sw.clear_contacts()
         if after_selection is not None:
             after_selection(self)
+            ev.maps_written()  # it may have written the maps (the battery's deployment does)
         self.seconds_evolution += time.perf_counter() - t0
         sw.boundary_move()
         return lifetime - 1
@@ -181,6 +182,7 @@ class Run:
             getattr(obj, attr).bit_generator.state = d["rng"][name]
         ev.maps.load_compact(d["maps"])
         ev.memory.load_compact(d["memory"])
+        ev.maps_written()
         ev.sigma[:] = d["sigma"]
         ev.birth[:] = d["birth"]
         self.generation = d["generation"]

@@ -23,10 +23,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from edqd._hash import slot, table_shift
 from edqd._rng import draw_below
 from edqd.evo._variation import init_weights, vary
 from edqd.maps import EMPTY
-from edqd.maps._elites import _merge_row
+from edqd.maps._elites import _merge_cell, _merge_row
 
 # memory modes of the merged-map treatments (EvoParams.memory)
 MEM_NONE = 0  # R, M1: the merged map is re-created empty at every reservoir clear
@@ -73,6 +74,75 @@ class Robots(NamedTuple):
     max_dist: np.ndarray  # (N,)
     birth: np.ndarray  # (N,) int64: the boundary iteration a genome was loaded at
     position: np.ndarray  # (N, 2) current positions
+
+
+class Absorbed(NamedTuple):
+    """What lets EDQD-M2's MemoryMap merges read only the cells they have not absorbed yet (``Evolution``).
+
+    Under a merge rule that orders entries (``merge_eps`` = 0: fitness, then the tie-break), a merge leaves the
+    target at least as good as the source in every cell, and a MemoryMap changes only by merges, so it only gets
+    better. So once MemoryMap i has merged sender s's LocalMap at some selection, a cell of s not written since
+    that selection began cannot win again: only the cells written since need the rule. In EDQD-M2 a LocalMap is
+    written only by its robot's insert, one cell a generation at most, while its MemoryMap holds many entries the
+    LocalMap lacks, so a whole-row merge walks many cells through the rule for nothing.
+
+    ``epoch`` numbers the selections (this one's); ``log`` holds each LocalMap row's last L inserts with the epoch
+    of each (an insert after selection e is logged at e); the table ``key`` (receiver * N + sender, -1 for a free
+    slot) / ``last`` holds the epoch of each pair's last merge, ``count`` its records. A merge reads the sender's
+    logged cells back to that epoch, or every cell if the log does not reach so far, or if the pair never merged.
+    The result is the same bytes as merging every cell; ``use`` False merges every cell.
+
+    Not for EDQD-M3: its MemoryMap joins the LocalMap at every selection, so the rows a pair merges share nearly
+    every entry, and the whole-row merge's streaming pass (most cells decided from their bits) cost less than
+    reading the cells written since, scattered (1000-generation runs: 2.4-2.5 s of evolution against 1.9-2.3 s).
+    """
+
+    use: bool
+    epoch: int
+    log: tuple  # (when (R, L) int64, cell (R, L) int64, inserts (R,) int64): ``Evolution.log``
+    key: np.ndarray  # (P,) int64, P a power of two
+    last: np.ndarray  # (P,) int64
+    count: np.ndarray  # (1,) int64
+
+
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
+def _pair_slot(key, table):
+    """The slot of ``key`` in the pair table, or the free slot where it goes (linear probing)."""
+    mask = table.shape[0] - 1
+    h = slot(key, table_shift(table.shape[0]))
+    while table[h] >= 0 and table[h] != key:
+        h = (h + 1) & mask
+    return h
+
+
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
+def _merge_unabsorbed(dst, d, src, s, p, work, a, n_robots):
+    """Row ``s`` of ``src`` into row ``d`` of ``dst`` (the MemoryMap), only the cells written since their last merge.
+
+    See ``Absorbed``; records this merge in the pair table.
+    """
+    h = _pair_slot(d * n_robots + s, a.key)
+    if a.key[h] < 0:  # never merged (since the table was last cleared): every cell
+        _merge(dst, d, src, s, p, work)
+        a.key[h] = d * n_robots + s
+        a.count[0] += 1
+    else:
+        e0 = a.last[h]
+        when, cell, writes = a.log
+        n_log = when.shape[1]
+        w = writes[s]
+        k = w - 1
+        while k >= 0 and k >= w - n_log and when[s, k % n_log] >= e0:
+            k -= 1
+        if k >= 0 and k < w - n_log:  # the log does not reach back to the last merge: every cell
+            _merge(dst, d, src, s, p, work)
+        else:
+            nb = dst[0].shape[1]
+            for q in range(k + 1, w):  # the cells written since, oldest first (a cell may come twice)
+                c = cell[s, q % n_log]
+                _merge_cell(dst[0], dst[1], dst[2], dst[3], dst[4], dst[5], d, src[0], src[1], src[2], src[3],
+                            src[4], src[5], s, c // nb, c % nb, p.merge_eps, p.merge_tie_break, p.tie_mode, None, 0)
+    a.last[h] = a.epoch
 
 
 @njit(cache=True, _nrt=False)
@@ -214,7 +284,7 @@ def select_random_map(order, it, contacts, received, robots, rng_sel, rng_mut, r
 
 @njit(cache=True, _nrt=False)
 def select_merged_map(order, it, contacts, local, received, memory, scratch, robots, rng_sel, rng_mut, rng_init, p,
-                      origin, work):
+                      origin, work, absorbed):
     """EDQD-M1..M3 (authors-code §13.4-§13.6): one filled cell of the merge of every received map.
 
     The merge goes into the robot's MemoryMap where it persists (M2, M3: ``memory``); EDQD-M3's MemoryMap
@@ -224,7 +294,11 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
     selected cell's genome is read from there. ``local``, ``received``, ``memory``, ``scratch``: six arrays
     each (``received`` as in ``select_random_map``); ``local`` and ``memory`` are written. ``origin`` ((B, B)
     int64) and ``work`` ((B * B,) uint64) are work arrays (this kernel allocates nothing: see module docstring).
+    ``absorbed`` (``Absorbed``): a MemoryMap's merges read only the sender cells written since that pair's last
+    merge; the pair table must have room for this selection's pairs.
     """
+    a = absorbed
+    n_robots = robots.genome.shape[0]
     ptr, sender, _ = contacts
     # origin: scratch cell -> the sender (0..ns-1) or the LocalMap (ns)
     for k in range(order.shape[0]):
@@ -236,7 +310,10 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
                 _fresh_start(i, robots, rng_init, p)
                 continue
             for s in range(ns):
-                _merge(memory, i, received, senders[s], p, work)
+                if a.use:
+                    _merge_unabsorbed(memory, i, received, senders[s], p, work, a, n_robots)
+                else:
+                    _merge(memory, i, received, senders[s], p, work)
             if p.include_local:
                 _merge(memory, i, local, i, p, work)
             ci, cj = select_filled_cell(memory[0][i], rng_sel)

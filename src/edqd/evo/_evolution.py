@@ -32,6 +32,42 @@ class Behaviours:
     tokens: np.ndarray  # (N, 2) tokens collected per group in that lifetime
 
 
+SKIP_ABSORBED = True
+"""Whether EDQD-M2's MemoryMaps skip the cells they have absorbed (``boundary.Absorbed``); the same results
+either way (tests compare both)."""
+
+
+ABSORB_LOG = 64
+"""LocalMap inserts per row that ``Evolution`` logs (``boundary.Absorbed``): one a generation at most, so a pair that
+last merged up to 64 generations ago reads only the cells written since."""
+
+
+@njit(cache=True)
+def _log_rows(log, rows, flat_cell, now):
+    # the insert's stored cells, logged as written at ``now`` in each row's ring of its last L (boundary.Absorbed)
+    when, cell, writes = log
+    for r in rows:
+        k = writes[r] % when.shape[1]
+        when[r, k] = now
+        cell[r, k] = flat_cell[r]
+        writes[r] += 1
+
+
+def _empty_pairs(cap: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """An empty pair table of ``cap`` slots (a power of two): keys -1, last merges, the record count."""
+    return np.full(cap, -1, np.int64), np.zeros(cap, np.int64), np.zeros(1, np.int64)
+
+
+@njit(cache=True)
+def _copy_pairs(key, last, new_key, new_last):
+    # the records of a full table into a larger empty one
+    for h in range(key.shape[0]):
+        if key[h] >= 0:
+            g = boundary._pair_slot(key[h], new_key)
+            new_key[g] = key[h]
+            new_last[g] = last[h]
+
+
 @njit(cache=True)
 def _init_all(rng, genome, mode):
     for i in range(genome.shape[0]):
@@ -95,7 +131,7 @@ def _select_merged_map(ev: Evolution, order: np.ndarray, it: int, contacts: tupl
                        received: LocalMaps) -> None:
     boundary.select_merged_map(order, it, contacts, ev.maps.arrays(), received.arrays(), ev.memory.arrays(),
                         ev.scratch.arrays(), robots, ev.rng_selection, ev.rng_mutation, ev.rng_init, ev.params,
-                        ev.origin, ev.merge_work)
+                        ev.origin, ev.merge_work, ev._absorbed(len(contacts[1])))
 
 
 def _select_fps(ev: Evolution, order: np.ndarray, it: int, contacts: tuple, robots: boundary.Robots,
@@ -132,6 +168,15 @@ class Evolution:
         self.scratch = LocalMaps.empty(1, n_weights, nb, rule)
         self.origin = np.zeros((nb, nb), np.int64)  # the merged-map kernel's work arrays (it allocates nothing)
         self.merge_work = np.zeros(nb * nb, np.uint64)
+        # EDQD-M2 under a merge rule that orders entries: the MemoryMaps' merges skip what they absorbed
+        # (boundary.Absorbed): each LocalMap's last inserts (``log``) and each pair's last merge
+        self.skip_absorbed = (persistent and not self.params.m3_into_local and rule.merge_eps == 0
+                              and SKIP_ABSORBED)
+        self.epoch = 0
+        n_log = ABSORB_LOG if self.skip_absorbed else 1
+        self.log = (np.zeros((n_robots, n_log), np.int64), np.zeros((n_robots, n_log), np.int64),
+                    np.zeros(n_robots, np.int64))
+        self._pairs = _empty_pairs(64)
         self.sigma = np.full(n_robots, config.sigma_ref)
         self.birth = np.zeros(n_robots, np.int64)
 
@@ -168,7 +213,32 @@ class Evolution:
     def insert(self, b: Behaviours, genome: np.ndarray) -> np.ndarray:
         """Every robot inserts its genome into its own LocalMap (authors-code §9 step 3, §11; Q4, Q9)."""
         mask = None if self.config.inactive_insert_into_localmap else b.active
-        return insert(self.maps, b.fitness, b.position, genome, self.sigma, np.arange(len(genome)), self.birth, mask)
+        stored = insert(self.maps, b.fitness, b.position, genome, self.sigma, np.arange(len(genome)), self.birth, mask)
+        if self.skip_absorbed:
+            _log_rows(self.log, np.flatnonzero(stored), b.cell[:, 0] * self.maps.n_bins + b.cell[:, 1], self.epoch)
+        return stored
+
+    def maps_written(self) -> None:
+        """Say that LocalMaps or MemoryMaps were written outside ``insert`` and ``select``.
+
+        A checkpoint's load, the battery's deployment: the MemoryMaps' next merges read every cell
+        (``boundary.Absorbed``).
+        """
+        self._pairs = _empty_pairs(self._pairs[0].shape[0])
+
+    def _absorbed(self, n_pairs: int) -> boundary.Absorbed:
+        """This selection's ``boundary.Absorbed``, with room in the pair table for ``n_pairs`` more pairs."""
+        self.epoch += 1
+        key, last, count = self._pairs
+        if self.skip_absorbed and 2 * (count[0] + n_pairs) > key.shape[0]:  # load <= 1/2
+            cap = key.shape[0]
+            while 2 * (count[0] + n_pairs) > cap:
+                cap *= 2
+            grown = _empty_pairs(cap)
+            _copy_pairs(key, last, grown[0], grown[1])
+            grown[2][0] = count[0]
+            self._pairs = grown
+        return boundary.Absorbed(self.skip_absorbed, self.epoch, self.log, *self._pairs)
 
     def select(self, order: np.ndarray, it: int, contacts: tuple[np.ndarray, np.ndarray, np.ndarray],
                genome: np.ndarray, active: np.ndarray, start: np.ndarray, position: np.ndarray, max_dist: np.ndarray,

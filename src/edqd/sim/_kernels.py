@@ -32,6 +32,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from edqd._hash import slot as _slot
+from edqd._hash import table_shift as _table_shift
 from edqd._rng import draw_below
 
 # --- what a ray hit (authors-code §4.2, §5.1); the code is also the position of the input flag --------
@@ -684,24 +686,8 @@ def perceptron(i, genome, sensors, tgroup, prm):
 # holding the sender's fitness at the last contact. A robot hears few others per lifetime, so the table grows
 # with the contacts, not with n^2 (an n x n matrix was 125 MB at 5000 robots, and its writes scattered), and
 # a contact costs one or two probes of a small table, not a walk along the receiver's list.
-_HASH_MUL = np.uint64(0x9E3779B97F4A7C15)  # Fibonacci hashing: the top bits of key * 2^64 / phi
 CONTACT_ROOM = 4  # slots per record the table keeps at least (load <= 1/4: short probe runs; measured
                   # with benchmarks/contacts.py, load 1/2 made a contact about 1.5x as costly)
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _slot(key, shift):
-    """The home slot of ``key`` in a table of 2^(64 - shift) slots."""
-    return np.int64((np.uint64(key) * _HASH_MUL) >> np.uint64(shift))
-
-
-@njit(cache=True, _nrt=False)
-def _table_shift(cap):
-    """64 - log2(cap) for a power-of-two capacity."""
-    b = 0
-    while (1 << b) < cap:
-        b += 1
-    return 64 - b
 
 
 @njit(cache=True)
