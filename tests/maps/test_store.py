@@ -122,3 +122,39 @@ def test_compact_round_trips_exactly_and_stores_shared_entries_once():
         np.testing.assert_array_equal(getattr(back, name), getattr(maps, name), err_msg=name)
     with pytest.raises(ValueError, match="stored positions in float32"):
         LocalMaps.empty(3, G).load_compact({**c, "entries": np.delete(c["entries"], [1, 3], axis=1)})
+
+
+def test_compact_and_load_compact_need_no_copy_of_the_genomes_beside_their_output():
+    """A checkpoint of EDQD-M2's LocalMaps, whose entries are all distinct, set a run's peak RSS (255 MiB).
+
+    Its rows were gathered through a temporary as large as the genome block, and loaded back through one as
+    large as every filled cell's row; both are now written in place. tracemalloc sees NumPy's allocations.
+    """
+    import tracemalloc
+
+    rng = np.random.default_rng(5)
+    n_robots, n_weights = 40, 126
+    maps = LocalMaps.empty(n_robots, n_weights)
+    maps.fitness[...] = rng.integers(0, 50, maps.fitness.shape)
+    maps.position[...] = rng.uniform(0, 15, maps.position.shape)
+    maps.genome[...] = rng.normal(size=maps.genome.shape)
+    maps.sigma[...], maps.robot[...], maps.birth[...] = 0.5, 3, 800
+    maps.compact()  # compile the kernels outside the traced part
+    tracemalloc.start()
+    try:
+        c = maps.compact()
+        _, peak = tracemalloc.get_traced_memory()
+        out = sum(a.nbytes for a in c.values())
+        n_cells = maps.fitness.size
+        assert len(c["entries"]) == n_cells  # all distinct: the output is as large as the maps' filled part
+        assert peak <= out + 96 * n_cells, (peak, out)  # the output and index arrays (a genome is 504 bytes)
+        back = LocalMaps.empty(n_robots, n_weights)
+        tracemalloc.reset_peak()
+        base, _ = tracemalloc.get_traced_memory()
+        back.load_compact(c)
+        _, peak = tracemalloc.get_traced_memory()
+        assert peak - base <= 32 * n_cells, (peak - base, c["entries"].nbytes)  # index arrays only
+    finally:
+        tracemalloc.stop()
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(back, name), getattr(maps, name), err_msg=name)

@@ -168,13 +168,18 @@ class LocalMaps:
         fields = [arr.reshape(-1, *arr.shape[3:]) for name, arr in self.as_dict().items() if name != "fitness"]
         widths = [int(np.prod(arr.shape[1:], dtype=np.int64)) * arr.itemsize // 4 for arr in fields]
         width = sum(widths)
+        words = [arr.reshape(arr.shape[0], -1).view(np.uint32) for arr in fields]  # (cells, words) per field
 
         def rows_of(cells: np.ndarray) -> np.ndarray:
-            """The rows of these filled cells, filled column block by block."""
+            """The rows of these filled cells, written column block by block straight from the fields.
+
+            Not ``rows[:, k:k + w] = arr[cells]``: that gather is a temporary as large as the genome block
+            (14.7 MB for EDQD-M2's 30,000 distinct LocalMap entries), on top of the rows themselves.
+            """
             rows = np.empty((cells.shape[0], width), np.uint32)
             k = 0
-            for arr, w in zip(fields, widths, strict=True):
-                rows[:, k:k + w] = arr[cells].reshape(cells.shape[0], w * 4 // arr.itemsize).view(np.uint32)
+            for wv, w in zip(words, widths, strict=True):
+                _gather_words(rows, k, cells, wv)
                 k += w
             return rows
 
@@ -183,7 +188,6 @@ class LocalMaps:
         # field at a time), without the (n, width) rows: at the paper's size those were 45 MB per map set, and
         # making them twice cost about 85 ms a checkpoint's map set, 9 % of a run of EDQD-M3 at 21 checkpoints.
         mult = (np.arange(1, width + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
-        words = [arr.reshape(arr.shape[0], -1).view(np.uint32) for arr in fields]  # (cells, words) per field
         h = np.zeros(n, np.uint64)
         k = 0
         for wv, w in zip(words, widths, strict=True):
@@ -211,10 +215,13 @@ class LocalMaps:
                              f"run again from generation 0")
         filled = d["fitness"] != EMPTY
         self.fitness[...] = d["fitness"]
-        rows = d["entries"][d["index"]]
+        cells = np.flatnonzero(filled)  # C order, as the boolean mask of compact picked them
+        index = np.ascontiguousarray(d["index"], dtype=np.int64)
+        entries = np.ascontiguousarray(d["entries"])
         k = 0
-        for (_, arr), width in zip(fields, words, strict=True):
-            arr[filled] = np.ascontiguousarray(rows[:, k:k + width]).view(arr.dtype).reshape((-1, *arr.shape[3:]))
+        for (_, arr), width in zip(fields, words, strict=True):  # each field's words, written in place
+            _scatter_words(arr.reshape(arr.shape[0] * arr.shape[1] * arr.shape[2], -1).view(np.uint32), cells,
+                           entries, index, k)
             k += width
 
 
@@ -227,6 +234,25 @@ def _add_word_hash(h, cells, words, mult):
         for w in range(words.shape[1]):
             acc += np.uint64(words[c, w]) * mult[w]
         h[k] += acc
+
+
+@njit(cache=True)
+def _gather_words(rows, k, cells, words):
+    """rows[i, k + w] = words[cells[i], w]: one field's words of these cells into their column block."""
+    for i in range(cells.shape[0]):
+        c = cells[i]
+        for w in range(words.shape[1]):
+            rows[i, k + w] = words[c, w]
+
+
+@njit(cache=True)
+def _scatter_words(words, cells, entries, index, k):
+    """words[cells[i], w] = entries[index[i], k + w]: ``load_compact``'s inverse of :func:`_gather_words`."""
+    for i in range(cells.shape[0]):
+        c = cells[i]
+        e = index[i]
+        for w in range(words.shape[1]):
+            words[c, w] = entries[e, k + w]
 
 
 @njit(cache=True)
