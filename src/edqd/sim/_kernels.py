@@ -195,24 +195,37 @@ def _to_front(o, b, x, y, grid):
     start, sobj, sx, sy, oslot, ocell = grid
     p = oslot[o]
     a = ocell[o]
+    # Unsigned indices (no test for a negative index): the three shifts become vector copies and only the
+    # back-pointers ``oslot`` are written one by one.
     if b > a:  # the slots after o's, up to cell b's first, move down by one; cells a+1..b start one earlier
         q = start[b] - 1
-        for s in range(p, q):
-            m = sobj[s + 1]
-            sobj[s] = m
-            sx[s] = sx[s + 1]
-            sy[s] = sy[s + 1]
-            oslot[m] = s
+        lo = np.uint64(p)
+        hi = np.uint64(q)
+        for s in range(lo, hi):
+            sobj[s] = sobj[s + np.uint64(1)]
+        for s in range(lo, hi):
+            sx[s] = sx[s + np.uint64(1)]
+        for s in range(lo, hi):
+            sy[s] = sy[s + np.uint64(1)]
+        for s in range(lo, hi):
+            oslot[sobj[s]] = s
         for c in range(a + 1, b + 1):
             start[c] -= 1
     else:  # the slots from cell b's first up to o's move up by one; cells b+1..a start one later
         q = start[b]
-        for s in range(p, q, -1):
-            m = sobj[s - 1]
-            sobj[s] = m
-            sx[s] = sx[s - 1]
-            sy[s] = sy[s - 1]
-            oslot[m] = s
+        lo = np.uint64(q)
+        hi = np.uint64(p)
+        for k in range(hi - lo):
+            s = hi - np.uint64(k)
+            sobj[s] = sobj[s - np.uint64(1)]
+        for k in range(hi - lo):
+            s = hi - np.uint64(k)
+            sx[s] = sx[s - np.uint64(1)]
+        for k in range(hi - lo):
+            s = hi - np.uint64(k)
+            sy[s] = sy[s - np.uint64(1)]
+        for s in range(lo + np.uint64(1), hi + np.uint64(1)):
+            oslot[sobj[s]] = s
         for c in range(b + 1, a + 1):
             start[c] += 1
     sobj[q] = o
