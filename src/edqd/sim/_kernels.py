@@ -195,8 +195,8 @@ def _to_front(o, b, x, y, grid):
     start, sobj, sx, sy, oslot, ocell = grid
     p = oslot[o]
     a = ocell[o]
-    # Unsigned indices (no test for a negative index): the three shifts become vector copies and only the
-    # back-pointers ``oslot`` are written one by one.
+    # Unsigned indices (no test for a negative index): the three shifts and the cells' starts become vector
+    # loops and only the back-pointers ``oslot`` are written one by one.
     if b > a:  # the slots after o's, up to cell b's first, move down by one; cells a+1..b start one earlier
         q = start[b] - 1
         lo = np.uint64(p)
@@ -209,7 +209,7 @@ def _to_front(o, b, x, y, grid):
             sy[s] = sy[s + np.uint64(1)]
         for s in range(lo, hi):
             oslot[sobj[s]] = s
-        for c in range(a + 1, b + 1):
+        for c in range(np.uint64(a + 1), np.uint64(b + 1)):
             start[c] -= 1
     else:  # the slots from cell b's first up to o's move up by one; cells b+1..a start one later
         q = start[b]
@@ -226,7 +226,7 @@ def _to_front(o, b, x, y, grid):
             sy[s] = sy[s - np.uint64(1)]
         for s in range(lo + np.uint64(1), hi + np.uint64(1)):
             oslot[sobj[s]] = s
-        for c in range(b + 1, a + 1):
+        for c in range(np.uint64(b + 1), np.uint64(a + 1)):
             start[c] += 1
     sobj[q] = o
     sx[q] = x
