@@ -36,6 +36,8 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+import numpy as np
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 KERNELS = "src/edqd/sim/_kernels.py"
@@ -71,8 +73,19 @@ def call_args(kernels: ModuleType, sw: Any) -> tuple:
     return (st.order, convert(sw.objects(), own["Objects"]), convert(sw.motion(), own["Motion"]),
             convert(sw.controllers(), own["Controllers"]), convert(sw.sensors(), own["Sensors"]),
             convert(sw.tokens(), own["Tokens"]), convert(sw.contact_table(), own["Contacts"]),
-            convert(sw.grid(), own["Grid"]), sw.sens, convert(sw.prm, own["Params"]),
+            convert(sw.grid(), own["Grid"]), ray_table(kernels, sw), convert(sw.prm, own["Params"]),
             convert(sw.scratch(), own["Scratch"], sw))
+
+
+def ray_table(kernels: ModuleType, sw: Any) -> Any:
+    """The swarm's rays' table as ``kernels`` read it.
+
+    Padded (``RAY_PAD``), or one column per ray for a base from before the padding, whose kernels take the
+    table's width for the rays' count.
+    """
+    if hasattr(kernels, "RAY_PAD"):
+        return sw.sens
+    return np.ascontiguousarray(sw.sens[:, :sw.config.n_sensors])
 
 
 def timed_lifetime(kernels: ModuleType, sw: Any, n: int) -> float:

@@ -147,3 +147,27 @@ def test_perceptron_sums_are_bit_for_bit_the_full_63_input_dot_product(scene):
         assert np.float64(v).tobytes() == np.float64(prm.vmax * kernels._tanh(sums[0])).tobytes()
         assert np.float64(rot).tobytes() == np.float64(prm.rot_max * kernels._tanh(sums[1])).tobytes()
     assert cancelled > 100  # the case that matters occurred
+
+
+def test_every_ray_of_a_swarm_with_fewer_rays_reads_as_the_same_ray_among_twelve(scene):
+    # ``cast_rays`` loops over a rays' table padded to a multiple of RAY_PAD (``ray_table``); only the real
+    # rays may be reported, each as it reads with the other rays present. 5 and 9 rays leave 3 and 7 padded
+    # columns; the scene puts a token, a robot and the wall in reach of different rays.
+    from edqd.sim import SimConfig
+    from edqd.sim._kernels import RAY_PAD
+    from edqd.sim._world import ray_table
+
+    robots = [(C + R - 12.0, C, 30.0), (C + R - 24.0, C + 9.0, 0.0)]
+    tokens = [(C + R - 16.0, C - 8.0, 1)]
+    full = scene(robots, tokens)
+    base = SimConfig()
+    for keep in ([0, 3, 4, 7, 11], [1, 2, 3, 4, 5, 6, 8, 9, 10]):
+        sub = {"sensor_angles": tuple(base.sensor_angles[k] for k in keep),
+               "sensor_origins": tuple(base.sensor_origins[k] for k in keep)}
+        sw = scene(robots, tokens, **sub)
+        table = ray_table(sw.config)
+        assert table.shape == (4, -(-len(keep) // RAY_PAD) * RAY_PAD)
+        np.testing.assert_array_equal(table[:, :len(keep)], sw.config.sensor_table().T)
+        for name in ("sdist", "stype", "sid"):
+            np.testing.assert_array_equal(getattr(sw.state, name), getattr(full.state, name)[:, keep], err_msg=name)
+    assert {HIT_TOKEN1, HIT_ROBOT, HIT_WALL} <= set(full.state.stype.ravel())

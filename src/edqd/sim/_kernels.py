@@ -158,6 +158,8 @@ class Scratch(NamedTuple):
     first_cell: np.ndarray  # (N, 2) int64 the target's grid column and row (``moves``)
 
 
+RAY_PAD = 8  # the rays' table ``sens`` has a multiple of this many columns (``_world.ray_table``)
+
 TOKEN_MAX_TRIALS = 100_000  # the authors retry until success (authors-code §3.5); we stop and retry next step
 
 DEG = math.pi / 180.0
@@ -373,7 +375,9 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
 
     Speed: the candidates are turned once into the robot's frame (forward, right), where every ray's
     origin and direction are constants (``sens`` rows: forward, right, cos, sin of the angle); the
-    inner loop over the rays is branch-free so that it vectorises. ``obj.otype``/``obj.oid`` map an object
+    inner loop over the rays is branch-free so that it vectorises, and runs over the padded table's columns, a
+    multiple of ``RAY_PAD`` the compiler can see, so that it has no scalar remainder (whose branch per ray
+    mispredicted; 1.035-1.085x over 12 columns, ``benchmarks/ab_kernels.py``). ``obj.otype``/``obj.oid`` map an object
     index (plus "nothing" and "wall" at the end) to what a ray reports.
     """
     opos, orad, otype, oid = obj
@@ -381,14 +385,15 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     cand, rbest, rhit = scratch.cand, scratch.rbest, scratch.rhit
     n_robots = prm.n_robots
     n_obj = opos.shape[0]
-    ns = sens.shape[1]
+    ns = sens.shape[1] // RAY_PAD * RAY_PAD  # the rays' table, padded (``RAY_PAD``): the compiler sees a multiple
+    nr = sdist.shape[1]  # the rays
     x = opos[i, 0]
     y = opos[i, 1]
     ax = prm.cx - x
     ay = prm.cy - y
     if ncand == 0 and not near_wall:  # the common case of an empty neighbourhood: every ray sees nothing
         free = int(prm.sensor_range)
-        for k in range(ns):
+        for k in range(nr):
             sdist[i, k] = free
             stype[i, k] = HIT_NONE
             sid[i, k] = -1
@@ -436,7 +441,7 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
             rbest[k] = t if better else rbest[k]
             rhit[k] = n_obj + 1 if better else rhit[k]
     rng_ = prm.sensor_range
-    for k in range(ns):
+    for k in range(nr):
         sdist[i, k] = int(min(rbest[k], rng_))
         stype[i, k] = otype[rhit[k]]
         sid[i, k] = oid[rhit[k]]

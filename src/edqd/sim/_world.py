@@ -81,10 +81,10 @@ class Swarm:
         self.iteration = 0
         n, t, s = config.n_robots, config.n_tokens, config.n_sensors
         self.prm = kernel_params(config)
-        self.sens = np.ascontiguousarray(config.sensor_table().T)  # (4, S): forward, right, cos, sin
+        self.sens = ray_table(config)
         self.cand = np.zeros(n + t, np.int64)  # scratch: objects near a robot
-        self.rbest = np.zeros(s)  # scratch: nearest hit per ray
-        self.rhit = np.zeros(s, np.int64)  # scratch: object hit per ray
+        self.rbest = np.zeros(self.sens.shape[1])  # scratch: nearest hit per ray (padded, as ``sens``)
+        self.rhit = np.zeros(self.sens.shape[1], np.int64)  # scratch: object hit per ray
         self.first = np.zeros((n, 6))  # scratch: each robot's first move attempt
         self.first_cell = np.zeros((n, 2), np.int64)
         # what a ray reports for each object, then for "nothing" (index n + t) and "wall" (n + t + 1)
@@ -438,6 +438,19 @@ class Swarm:
             code = g + 1
             x[-3:] = ((code >> 16) & 255) / 255, ((code >> 8) & 255) / 255, (code & 255) / 255
         return x
+
+
+def ray_table(c: SimConfig) -> np.ndarray:
+    """The rays' constants as ``cast_rays`` reads them: (4, S') forward, right, cos, sin, one column per ray.
+
+    S' is the rays' count rounded up to a multiple of ``K.RAY_PAD``; the columns past the last ray repeat
+    the first, and their hits are never reported. Why: the loops over the rays then vectorise with no
+    scalar remainder (12 rays in 8 lanes left 4 rays to a scalar loop with a branch per ray).
+    """
+    table = c.sensor_table().T
+    width = -(-table.shape[1] // K.RAY_PAD) * K.RAY_PAD
+    pad = np.repeat(table[:, :1], width - table.shape[1], axis=1)
+    return np.ascontiguousarray(np.concatenate([table, pad], axis=1))
 
 
 def kernel_params(c: SimConfig) -> K.Params:
