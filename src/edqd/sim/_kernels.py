@@ -357,7 +357,7 @@ def gather_at(x, y, gx, gy, r2, skip, grid, prm, out, orad, rr):
         counts = o != skip
         out[np.uint64(n)] = o
         n += (d2 <= r2) & counts
-        d = rr + orad[o]
+        d = rr + orad[np.uint64(o)]
         touch |= (d2 < d * d) & counts
     return n, touch
 
@@ -387,17 +387,18 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     n_obj = opos.shape[0]
     ns = sens.shape[1] // RAY_PAD * RAY_PAD  # the rays' table, padded (``RAY_PAD``): the compiler sees a multiple
     nr = sdist.shape[1]  # the rays
-    x = opos[i, 0]
-    y = opos[i, 1]
+    iu = np.uint64(i)  # unsigned: no test for a negative index per access
+    x = opos[iu, 0]
+    y = opos[iu, 1]
     ax = prm.cx - x
     ay = prm.cy - y
     if ncand == 0 and not near_wall:  # the common case of an empty neighbourhood: every ray sees nothing
         free = int(prm.sensor_range)
         for k in range(nr):
-            sdist[i, k] = free
-            stype[i, k] = HIT_NONE
-            sid[i, k] = -1
-        ground[i] = -1
+            sdist[iu, k] = free
+            stype[iu, k] = HIT_NONE
+            sid[iu, k] = -1
+        ground[iu] = -1
         return
     limit = prm.sensor_range * (1.0 + 1e-12)  # a hit exactly at the ray end still counts
     for k in range(ns):
@@ -407,11 +408,12 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     tf2 = prm.footprint_r * prm.footprint_r
     for c in range(ncand):
         o = cand[c]
-        dx = opos[o, 0] - x
-        dy = opos[o, 1] - y
+        ou = np.uint64(o)  # unsigned: no test for a negative index per access
+        dx = opos[ou, 0] - x
+        dy = opos[ou, 1] - y
         u = dx * ch + dy * sh
         w = dy * ch - dx * sh
-        rad2 = orad[o] * orad[o]
+        rad2 = orad[ou] * orad[ou]
         if o >= n_robots and dx * dx + dy * dy < tf2:
             g = o - n_robots  # footprints never overlap: at most one holds the centre
         for k in range(ns):
@@ -426,7 +428,7 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
             better = t < rbest[k]  # strict: of two equal hits the first candidate stays
             rbest[k] = t if better else rbest[k]
             rhit[k] = o if better else rhit[k]
-    ground[i] = g
+    ground[iu] = g
     if near_wall:
         wu = ax * ch + ay * sh
         ww = ay * ch - ax * sh
@@ -442,9 +444,9 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
             rhit[k] = n_obj + 1 if better else rhit[k]
     rng_ = prm.sensor_range
     for k in range(nr):
-        sdist[i, k] = int(min(rbest[k], rng_))
-        stype[i, k] = otype[rhit[k]]
-        sid[i, k] = oid[rhit[k]]
+        sdist[iu, k] = int(min(rbest[k], rng_))
+        stype[iu, k] = otype[np.uint64(rhit[k])]
+        sid[iu, k] = oid[np.uint64(rhit[k])]
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
@@ -510,49 +512,50 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
     vmax = prm.vmax
     dvmax = prm.dv_max
     rmax = prm.rot_max
-    x = opos[i, 0]
-    y = opos[i, 1]
+    iu = np.uint64(i)  # unsigned: no test for a negative index per access
+    x = opos[iu, 0]
+    y = opos[iu, 1]
     first = scratch.first
     for _pass in range(3):
         if _pass == 0:  # computed beforehand (``moves``)
-            v = first[i, 0]
-            hd = first[i, 1]
-            ch = first[i, 2]
-            sh = first[i, 3]
-            nx = first[i, 4]
-            ny = first[i, 5]
-            gx = scratch.first_cell[i, 0]
-            gy = scratch.first_cell[i, 1]
+            v = first[iu, 0]
+            hd = first[iu, 1]
+            ch = first[iu, 2]
+            sh = first[iu, 3]
+            nx = first[iu, 4]
+            ny = first[iu, 5]
+            gx = scratch.first_cell[iu, 0]
+            gy = scratch.first_cell[iu, 1]
         else:
-            v, hd = _dynamics(speed[i], des_v[i], heading[i], des_rot[i], dvmax, vmax, rmax)
+            v, hd = _dynamics(speed[iu], des_v[iu], heading[iu], des_rot[iu], dvmax, vmax, rmax)
             h = hd * DEG
             ch = math.cos(h)
             sh = math.sin(h)
             nx = x + v * ch
             ny = y + v * sh
             gx, gy = _cell_xy(nx, ny, prm)
-        heading[i] = hd
-        speed[i] = v
+        heading[iu] = hd
+        speed[iu] = v
         n, touch = gather_at(nx, ny, gx, gy, prm.gather_r2, i, grid, prm, cand, orad, prm.robot_r)
         if v == 0.0 or not (_outside(nx, ny, prm) or touch):  # the wall, a robot or a token body (authors-code §6.2)
-            opos[i, 0] = nx
-            opos[i, 1] = ny
+            opos[iu, 0] = nx
+            opos[iu, 1] = ny
             if v != 0.0:
                 _grid_moved(i, nx, ny, gy * prm.grid_w + gx, grid)
             cast_rays(i, ch, sh, n, _near_wall(nx, ny, prm), obj, sens, prm, sensors, scratch)
             return
         # collision: stay, desired speed 0, speed one step towards 0 (authors-code §6.2)
-        des_v[i] = 0.0
+        des_v[iu] = 0.0
         if v > 0.0:
             v = max(v - 1.0, 0.0)
         else:
             v = min(v + 1.0, 0.0)
         if abs(v) < 1.0:
             v = 0.0
-        speed[i] = v
+        speed[iu] = v
         if v != 0.0 and prm.double_rot:
             continue  # the authors' recursive second pass: speed -> 0, rotation again, rays cast
-        speed[i] = 0.0
+        speed[iu] = 0.0
         if v != 0.0 or not prm.skip_refresh:
             refresh_sensors(i, obj, heading, grid, sens, prm, sensors, scratch)
         return
