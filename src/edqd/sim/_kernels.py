@@ -153,7 +153,7 @@ class Scratch(NamedTuple):
 
     cand: np.ndarray  # (N+T,) int64 objects near a point (``gather``)
     rbest: np.ndarray  # (S,) nearest hit per ray
-    rhit: np.ndarray  # (S,) int64 object hit per ray
+    rhit: np.ndarray  # (S,) int64 what each ray hit, as ``_hit_code``
     first: np.ndarray  # (N, 6) each robot's first move attempt: speed, heading, its cos and sin, target x, y
     first_cell: np.ndarray  # (N, 2) int64 the target's grid column and row (``moves``)
 
@@ -363,6 +363,16 @@ def gather_at(x, y, gx, gy, r2, skip, grid, prm, out, orad, rr):
 
 
 # ============================================================================== sensing
+@njit(cache=True, inline="always", _nrt=False)
+def _hit_code(o, otype, oid):
+    """What a ray that hits object ``o`` reports, in one number: ``oid[o] * 8 + otype[o]``.
+
+    ``code & 7`` is the HIT_* type and ``code >> 3`` the id (-1 included: the shift is arithmetic). Why: the rays
+    keep the code of their nearest hit, so that their readings come out without a table lookup per ray.
+    """
+    return np.int64(oid[o]) * 8 + np.int64(otype[o])
+
+
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     """Refresh robot ``i``'s proximity sensors and its ground sensor (authors-code §4).
@@ -378,13 +388,14 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     inner loop over the rays is branch-free so that it vectorises, and runs over the padded table's columns, a
     multiple of ``RAY_PAD`` the compiler can see, so that it has no scalar remainder (whose branch per ray
     mispredicted; 1.035-1.085x over 12 columns, ``benchmarks/ab_kernels.py``). ``obj.otype``/``obj.oid`` map an object
-    index (plus "nothing" and "wall" at the end) to what a ray reports.
+    index (plus "nothing" and "wall" at the end) to what a ray reports (``_hit_code``).
     """
     opos, orad, otype, oid = obj
     sdist, stype, sid, ground = sensors
     cand, rbest, rhit = scratch.cand, scratch.rbest, scratch.rhit
     n_robots = prm.n_robots
     n_obj = opos.shape[0]
+    none_code = _hit_code(n_obj, otype, oid)
     ns = sens.shape[1] // RAY_PAD * RAY_PAD  # the rays' table, padded (``RAY_PAD``): the compiler sees a multiple
     nr = sdist.shape[1]  # the rays
     iu = np.uint64(i)  # unsigned: no test for a negative index per access
@@ -403,7 +414,7 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     limit = prm.sensor_range * (1.0 + 1e-12)  # a hit exactly at the ray end still counts
     for k in range(ns):
         rbest[k] = limit
-        rhit[k] = n_obj  # "nothing"
+        rhit[k] = none_code
     g = -1
     tf2 = prm.footprint_r * prm.footprint_r
     for c in range(ncand):
@@ -414,6 +425,7 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
         u = dx * ch + dy * sh
         w = dy * ch - dx * sh
         rad2 = orad[ou] * orad[ou]
+        code = _hit_code(ou, otype, oid)
         if o >= n_robots and dx * dx + dy * dy < tf2:
             g = o - n_robots  # footprints never overlap: at most one holds the centre
         for k in range(ns):
@@ -427,9 +439,10 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
             t = t if ok else math.inf
             better = t < rbest[k]  # strict: of two equal hits the first candidate stays
             rbest[k] = t if better else rbest[k]
-            rhit[k] = o if better else rhit[k]
+            rhit[k] = code if better else rhit[k]
     ground[iu] = g
     if near_wall:
+        wall_code = _hit_code(n_obj + 1, otype, oid)
         wu = ax * ch + ay * sh
         ww = ay * ch - ax * sh
         r2w = prm.arena_r * prm.arena_r
@@ -441,12 +454,12 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
             t = max(-b + math.sqrt(max(b * b - cc, 0.0)), 0.0)
             better = t < rbest[k]
             rbest[k] = t if better else rbest[k]
-            rhit[k] = n_obj + 1 if better else rhit[k]
+            rhit[k] = wall_code if better else rhit[k]
     rng_ = prm.sensor_range
     for k in range(nr):
         sdist[iu, k] = int(min(rbest[k], rng_))
-        stype[iu, k] = otype[np.uint64(rhit[k])]
-        sid[iu, k] = oid[np.uint64(rhit[k])]
+        stype[iu, k] = rhit[k] & 7
+        sid[iu, k] = rhit[k] >> 3
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
