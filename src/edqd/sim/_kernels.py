@@ -152,8 +152,8 @@ class Scratch(NamedTuple):
     """Work arrays of one robot's sensing; their contents mean nothing between calls."""
 
     cand: np.ndarray  # (N+T,) int64 objects near a point (``gather``)
-    rbest: np.ndarray  # (S,) nearest hit per ray
-    rhit: np.ndarray  # (S,) int64 what each ray hit, as ``_hit_code``
+    rbest: np.ndarray  # (S',) nearest hit per ray, as wide as the padded rays' table ``sens``
+    rhit: np.ndarray  # (S',) int64 what each ray hit, as ``_hit_code``
     first: np.ndarray  # (N, 6) each robot's first move attempt: speed, heading, its cos and sin, target x, y
     first_cell: np.ndarray  # (N, 2) int64 the target's grid column and row (``moves``)
 
