@@ -13,7 +13,12 @@ processor was, not what removing that code would save: work that overlaps other 
 (replacing libm's ``sincos`` with an inline polynomial, 10 % of the samples, saved nothing measurable).
 
 Run: ``python benchmarks/perf_kernels.py [--workload evolved-m3|evolved-medea|random] [--generations 60]
-[--freq 2000]``; needs ``perf`` (Debian's ``linux-perf``) and permission to sample this process.
+[--freq 2000] [--annotate moves]``; needs ``perf`` (Debian's ``linux-perf``) and permission to sample this process.
+
+``--annotate NAME`` also prints where inside the compiled function ``NAME`` (``moves``, ``controller_step``, ...)
+the samples fell: its hottest 128-byte blocks of code and instructions, disassembled by ``objdump`` from the
+process's memory. A software clock's sample names the instruction that was to retire next, so a long-latency
+instruction (a load, a square root) puts its samples on the one after it.
 """
 
 from __future__ import annotations
@@ -75,6 +80,45 @@ def attribute(samples: list[tuple[int, str]], symbols: list[tuple[int, str]]) ->
     return counts
 
 
+def hot_spots(samples: list[tuple[int, str]], base: int, size: int, block: int = 128
+              ) -> tuple[collections.Counter[int], collections.Counter[int]]:
+    """JIT samples inside [base, base + size): counted per address, and per ``block``-byte block (its offset)."""
+    at = collections.Counter(ip for ip, dso in samples
+                             if ("perf-" in dso or "[JIT]" in dso) and base <= ip < base + size)
+    blocks: collections.Counter[int] = collections.Counter()
+    for ip, n in at.items():
+        blocks[(ip - base) // block * block] += n
+    return at, blocks
+
+
+def print_annotation(name: str, code: bytes, base: int, samples: list[tuple[int, str]], top: int = 12) -> None:
+    """The hottest blocks and instructions of function ``name`` (its machine code ``code``, loaded at ``base``)."""
+    at, blocks = hot_spots(samples, base, len(code))
+    total = sum(at.values())
+    print(f"\n{name}: {total} samples; hottest 128-byte blocks (offset from the function's start)")
+    for off, n in blocks.most_common(top):
+        print(f"  +{off:#07x}  {n:>7} {100 * n / max(total, 1):>6.1f}%")
+    objdump = shutil.which("objdump")
+    if objdump is None:
+        print("  (no objdump: Debian's binutils disassembles the instructions)")
+        return
+    with tempfile.NamedTemporaryFile(suffix=".bin") as f:
+        f.write(code)
+        f.flush()
+        dis = subprocess.run([objdump, "-D", "-b", "binary", "-mi386:x86-64", f"--adjust-vma={base}", f.name],
+                             capture_output=True, text=True, check=True).stdout
+    text = {}
+    for line in dis.splitlines():
+        addr, _, rest = line.strip().partition(":")
+        try:
+            text[int(addr, 16)] = rest.split("\t")[-1].strip()
+        except ValueError:
+            continue
+    print("  hottest instructions (the sample falls on the instruction after a slow one)")
+    for ip, n in at.most_common(top):
+        print(f"  +{ip - base:#07x}  {n:>7} {100 * n / max(total, 1):>6.1f}%  {text.get(ip, '?')}")
+
+
 def child(a: argparse.Namespace) -> None:
     """The measured process: warm up (compile), list the compiled functions, run the workload."""
     sys.path.insert(0, str(HERE))
@@ -96,6 +140,16 @@ def child(a: argparse.Namespace) -> None:
                 if addr:
                     symbols.append((addr, f.name))
     Path(a.symbols).write_text(json.dumps(symbols))
+    if a.annotate:  # the function's code, from its start to the next function's (at most 1 MiB)
+        import ctypes
+
+        ss = sorted(symbols)
+        for k, (addr, name) in enumerate(ss):
+            if short_name(name).split(".")[-1] == a.annotate:
+                end = ss[k + 1][0] if k + 1 < len(ss) else addr + (1 << 16)
+                Path(a.symbols + ".code").write_bytes(ctypes.string_at(addr, min(end - addr, 1 << 20)))
+                Path(a.symbols + ".base").write_text(str(addr))
+                break
     for _ in range(a.generations):
         _workloads.lifetime_without_evolution(sw, 800)
 
@@ -107,6 +161,7 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=200)
     ap.add_argument("--generations", type=int, default=60, help="lifetimes of 800 iterations sampled")
     ap.add_argument("--freq", type=int, default=2000, help="samples per second")
+    ap.add_argument("--annotate", metavar="NAME", help="also the hot spots inside this compiled function (moves, ...)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--symbols", help=argparse.SUPPRESS)
     a = ap.parse_args()
@@ -124,6 +179,7 @@ def main() -> None:
         cmd = [perf, "record", "-q", "-e", "cpu-clock", "-F", str(a.freq), "-o", str(data), sys.executable,
                str(Path(__file__).resolve()), "--child", "--symbols", str(syms), "--workload", a.workload,
                "--robots", str(a.robots), "--generations", str(a.generations)]
+        cmd += ["--annotate", a.annotate] if a.annotate else []
         p = subprocess.run(cmd, env=env, capture_output=True, text=True)
         if p.returncode != 0 or not syms.exists():
             sys.exit(f"perf_kernels: the recording failed ({p.returncode}; is sampling allowed? see "
@@ -136,6 +192,8 @@ def main() -> None:
             if len(parts) == 2:
                 samples.append((int(parts[0], 16), parts[1]))
         counts = attribute(samples, [tuple(s) for s in json.loads(syms.read_text())])
+        code = Path(str(syms) + ".code")
+        annotation = (code.read_bytes(), int(Path(str(syms) + ".base").read_text())) if code.exists() else None
     sim = {k: v for k, v in counts.items() if k.startswith(("edqd.", "cfunc.", "[JIT")) or k.startswith(SIM_DSOS)}
     total = sum(sim.values())
     print(f"{a.workload}, {a.robots} robots, {a.generations} lifetimes: {total} samples of the simulator "
@@ -143,6 +201,10 @@ def main() -> None:
     print(f"{'function or library':<48} {'samples':>8} {'share':>7}")
     for k, v in sorted(sim.items(), key=lambda kv: -kv[1]):
         print(f"{k:<48} {v:>8} {100 * v / max(total, 1):>6.1f}%")
+    if a.annotate:
+        if annotation is None:
+            sys.exit(f"perf_kernels: no compiled function named {a.annotate!r} in the simulator")
+        print_annotation(a.annotate, *annotation, samples)
 
 
 if __name__ == "__main__":

@@ -30,3 +30,12 @@ def test_samples_go_to_the_function_that_holds_them_or_to_their_library():
     counts = P.attribute(samples, symbols)
     assert counts == {"edqd.sim._kernels.moves": 2, "edqd.sim._kernels.controller_step": 2, "[JIT, unlisted]": 1,
                       "libm.so.6": 1}
+
+
+def test_hot_spots_count_a_functions_samples_per_address_and_per_block():
+    jit = "(/tmp/perf-123.map)"
+    samples = [(0x1000, jit), (0x1000, jit), (0x107F, jit), (0x1080, jit), (0x1100, jit), (0x0FFF, jit),
+               (0x1005, "(/usr/lib/x86_64-linux-gnu/libm.so.6)")]
+    at, blocks = P.hot_spots(samples, base=0x1000, size=0x100)
+    assert at == {0x1000: 2, 0x107F: 1, 0x1080: 1}  # 0x1100 is past the end, 0x0FFF before, libm not JIT code
+    assert blocks == {0: 3, 0x80: 1}
