@@ -84,7 +84,7 @@ class Swarm:
         self.sens = ray_table(config)
         self.cand = np.zeros(n + t, np.int64)  # scratch: objects near a robot
         self.rbest = np.zeros(self.sens.shape[1])  # scratch: nearest hit per ray (padded, as ``sens``)
-        self.rhit = np.zeros(self.sens.shape[1], np.int64)  # scratch: object hit per ray
+        self.rhit = np.zeros(self.sens.shape[1], np.int64)  # scratch: what each ray hit (``K._hit_code``)
         self.first = np.zeros((n, 6))  # scratch: each robot's first move attempt
         self.first_cell = np.zeros((n, 2), np.int64)
         # what a ray reports for each object, then for "nothing" (index n + t) and "wall" (n + t + 1)
