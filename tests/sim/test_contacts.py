@@ -64,6 +64,21 @@ def test_contacts_are_the_first_hit_robots_of_every_step_with_the_last_fitness(c
     assert np.count_nonzero(st.ckey >= 0) == len(expected)
 
 
+def test_contact_need_is_the_records_plus_every_active_robots_robot_hits():
+    """The bound the kernels grow the table by: today's records plus one per ray of an active robot that hit a robot
+    (inactive robots send nothing, so their rays must not count)."""
+    sw = random_swarm(SimConfig(), 4)
+    st = sw.state
+    sw.step(30)
+    st.active[::3] = False
+    hits = st.stype == HIT_ROBOT
+    assert hits[st.active].sum() > 20  # both kinds of robot see robots
+    assert hits[~st.active].sum() > 5
+    st.ccount[0] = 17
+    need = kernels.contact_need(st.opos, st.active, st.stype, st.ccount, sw.grid(), sw.prm, sw.cand)
+    assert need == 17 + int(hits[st.active].sum())
+
+
 def test_the_run_driver_clears_the_contacts_after_selection():
     from edqd.config import RunConfig
     from edqd.evo import EvoConfig

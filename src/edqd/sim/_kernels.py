@@ -827,12 +827,17 @@ def contact_need(opos, active, stype, ccount, grid, prm, cand):
     n_robots = prm.n_robots
     need = ccount[0]
     if not prm.radio_disc:
+        # Every robot's rays in one flat pass, then the inactive robots' taken back: a row of 12 rays is too short
+        # for a vector loop, so a pass per robot ran scalar (2-3 % of a robot-step); the flat one vectorises.
+        flat = stype.reshape(stype.size)  # a view: the sensor arrays are C-contiguous
+        hits = 0
+        for q in range(flat.shape[0]):
+            hits += flat[q] == HIT_ROBOT
         for i in range(n_robots):
-            hits = 0
-            for k in range(stype.shape[1]):  # branch-free: it vectorises
-                hits += stype[i, k] == HIT_ROBOT
-            need += hits if active[i] else 0
-        return need
+            if not active[i]:
+                for k in range(stype.shape[1]):
+                    hits -= stype[i, k] == HIT_ROBOT
+        return need + hits
     r2 = prm.radio_r * prm.radio_r
     for i in range(n_robots):
         if active[i]:
