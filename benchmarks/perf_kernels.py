@@ -61,6 +61,11 @@ def short_name(symbol: str) -> str:
     return prefix + ".".join(parts) if parts else prefix + symbol
 
 
+def is_jit(dso: str) -> bool:
+    """Whether perf's shared-object field names code compiled in memory (Numba's), not a library's."""
+    return "perf-" in dso or "[JIT]" in dso
+
+
 def attribute(samples: list[tuple[int, str]], symbols: list[tuple[int, str]]) -> collections.Counter[str]:
     """Samples (address, shared object) counted per compiled function, or per shared library.
 
@@ -71,7 +76,7 @@ def attribute(samples: list[tuple[int, str]], symbols: list[tuple[int, str]]) ->
     starts = [a for a, _ in symbols]
     counts: collections.Counter[str] = collections.Counter()
     for ip, dso in samples:
-        if "perf-" in dso or "[JIT]" in dso:
+        if is_jit(dso):
             k = bisect.bisect_right(starts, ip) - 1
             ok = k >= 0 and (k + 1 == len(starts) or ip < starts[k + 1]) and ip - starts[k] < 1 << 20
             counts[short_name(symbols[k][1]) if ok else "[JIT, unlisted]"] += 1
@@ -83,8 +88,7 @@ def attribute(samples: list[tuple[int, str]], symbols: list[tuple[int, str]]) ->
 def hot_spots(samples: list[tuple[int, str]], base: int, size: int, block: int = 128
               ) -> tuple[collections.Counter[int], collections.Counter[int]]:
     """JIT samples inside [base, base + size): counted per address, and per ``block``-byte block (its offset)."""
-    at = collections.Counter(ip for ip, dso in samples
-                             if ("perf-" in dso or "[JIT]" in dso) and base <= ip < base + size)
+    at = collections.Counter(ip for ip, dso in samples if is_jit(dso) and base <= ip < base + size)
     blocks: collections.Counter[int] = collections.Counter()
     for ip, n in at.items():
         blocks[(ip - base) // block * block] += n
