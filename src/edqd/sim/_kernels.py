@@ -35,6 +35,7 @@ from numba import njit
 from edqd._hash import slot as _slot
 from edqd._hash import table_shift as _table_shift
 from edqd._rng import draw_below
+from edqd.sim._exp import CLAMP, exp_clamped
 
 # --- what a ray hit (authors-code §4.2, §5.1); the code is also the position of the input flag --------
 HIT_NONE = 0
@@ -665,8 +666,15 @@ def agent_step(order, ground, tokens, tk, grid, prm):
 # ============================================================================== the network
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def _tanh(x):
-    """Tanh from one exp: about twice as fast as libm's here, within 1e-16 of it in absolute terms."""
-    return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
+    """Tanh from one exp: about twice as fast as libm's tanh here, within 1e-16 of it in absolute terms.
+
+    The exp is ``_exp.exp_clamped``, libm's own bits compiled inline. It clamps its argument to [-40, 40]; beyond,
+    ``1 - 2 / (exp(y) + 1)`` rounds to exactly +-1 for any exp of ``y`` (``exp(40) > 2^57``), and is set so.
+    """
+    y = 2.0 * x
+    t = 1.0 - 2.0 / (exp_clamped(y) + 1.0)
+    t = 1.0 if y >= CLAMP else t
+    return -1.0 if y <= -CLAMP else t
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
