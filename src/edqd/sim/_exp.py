@@ -36,7 +36,8 @@ C2 = float.fromhex("0x1.ffffffffffdbdp-2")  # exp(r) - 1 ~ r + C2 r^2 + ... + C5
 C3 = float.fromhex("0x1.555555555543cp-3")
 C4 = float.fromhex("0x1.55555cf172b91p-5")
 C5 = float.fromhex("0x1.1111167a4d017p-7")
-N_TABLE = 128
+TABLE_BITS = 7
+N_TABLE = 1 << TABLE_BITS  # 128
 POW2_BIAS = 64  # POW2[q + POW2_BIAS] = 2^q for |q| <= 64; |y| <= 40 needs |q| <= 58
 
 
@@ -78,7 +79,7 @@ def exp_clamped(y):
     r = fma(kd, NEG_LN2_LO_N, r)  # y - k ln 2 / 128, |r| <= ln 2 / 256
     k = np.int64(kd)
     j = k & (N_TABLE - 1)
-    q = min(max((k >> 7) + POW2_BIAS, 0), 2 * POW2_BIAS)  # 2^(k // 128); the bounds only guard a NaN
+    q = min(max((k >> TABLE_BITS) + POW2_BIAS, 0), 2 * POW2_BIAS)  # 2^(k // 128); the bounds only guard a NaN
     scale = EXP_HEAD[j] * POW2[q]  # exact: a power of two
     # tmp = tail + r + r^2 (C2 + r C3) + r^4 (C4 + r C5), in glibc's order of operations
     p23 = fma(r, C3, C2)
