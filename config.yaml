@@ -4,7 +4,10 @@
 #   snakemake --workflow-profile workflow/profiles/default --config preset=smoke   (tiny, CI)
 #   snakemake --workflow-profile workflow/profiles/default --config preset=quick   (full swarm, fewer generations)
 
-# Which preset of `presets` below to apply; "paper" applies none. Set it on the command line.
+# Which preset of `presets` below to apply; "paper" applies none. Set it on the command line. The order: this file,
+# then the preset, then each --configfile, then --config (the last wins). A --configfile that overrides some of the
+# preset's values is announced; one that sets all of them back to this file's values (a copy of it) is refused.
+# Config files are read strictly: no YAML anchors or aliases, no key given twice, at most 1 MiB.
 preset: paper
 
 # The world (edqd.sim.SimConfig); every key and its default is listed in docs/fidelity.md.

@@ -16,7 +16,7 @@ from ._configs import CONFIG_YAML, ROOT, TINY, with_value
 
 
 BAD_VALUES = [
-    (with_value("sim", "n_robots", 0), r"sim\.n_robots: got 0, allowed: an integer >= 1"),
+    (with_value("sim", "n_robots", 0), r"sim\.n_robots: got 0, allowed: an integer in \[1, 100000\]"),
     (with_value("sim", "n_robots", 2.5), r"sim\.n_robots: got 2\.5"),
     (with_value("sim", "token_counts", [1, 2, 3]), r"sim\.token_counts: got \(1, 2, 3\)"),
     (with_value("sim", "token_counts", [-1, 2]), r"sim\.token_counts: got \(-1, 2\)"),
@@ -33,7 +33,7 @@ BAD_VALUES = [
     (with_value("evo", "sigma_ref", 0.9), r"evo\.sigma_ref: got 0\.9"),
     (with_value("evo", "sigma_update_prob", 1.5), r"evo\.sigma_update_prob: got 1\.5"),
     (with_value("evo", "n_bins", 1), r"evo\.n_bins: got 1"),
-    (with_value("run", "lifetime", 1), r"run\.lifetime: got 1, allowed: an integer >= 2"),
+    (with_value("run", "lifetime", 1), r"run\.lifetime: got 1, allowed: an integer in \[2, 1000000\]"),
     (with_value("run", "lifetime", 800.0), r"run\.lifetime: got 800\.0"),
     (with_value("run", "generations", 0), r"run\.generations: got 0"),
     (with_value("run", "generations", True), r"run\.generations: got True"),
@@ -82,7 +82,7 @@ def test_load_config_errors_name_the_file_or_the_preset(tmp_path):
         load_config(tmp_path / "nowhere.yaml")
     bad = tmp_path / "bad.yaml"
     bad.write_text("sim: [unclosed\n")
-    with pytest.raises(ConfigFileError, match=r"bad\.yaml is not valid YAML"):
+    with pytest.raises(ConfigFileError, match=r"bad\.yaml line 2, column 1: not valid YAML"):
         load_config(bad)
     listy = tmp_path / "list.yaml"
     listy.write_text("- 1\n- 2\n")

@@ -17,6 +17,16 @@ from dataclasses import fields
 from typing import Any
 
 _NUMBER = (int, float)
+SHORT = 60
+"""The most characters of a value an error message quotes (a value may be a list of a million numbers)."""
+
+
+def short(v: Any, limit: int = SHORT) -> str:
+    """``repr(v)``, cut to ``limit`` characters with a note of the full length, for error messages."""
+    if isinstance(v, list | tuple | dict | set) and len(v) > limit:  # no repr of a huge container at all
+        return f"<{type(v).__name__} of {len(v)} items>"
+    r = repr(v)
+    return r if len(r) <= limit else f"{r[:limit]}... ({len(r)} characters)"
 
 
 class ConfigFileError(ValueError):
@@ -117,5 +127,5 @@ def check_types(obj: Any, section: str, error: type[Exception], skip: tuple[str,
         v = getattr(obj, f.name)
         ok, conv = _convert(str(f.type), v)
         if not ok:
-            raise error(f"{section}.{f.name}: got {v!r}, allowed: {describe(str(f.type))}")
+            raise error(f"{section}.{f.name}: got {short(v)}, allowed: {describe(str(f.type))}")
         object.__setattr__(obj, f.name, conv)

@@ -10,13 +10,14 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
+import math
+import os
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from edqd._validate import ConfigFileError, check_types
+from edqd._validate import ConfigFileError, check_types, short
+from edqd._yaml import read_config_file
 from edqd.evo import EvoConfig
 from edqd.sim import SimConfig
 
@@ -93,20 +94,29 @@ def apply_preset(cfg: dict[str, Any], preset: str | None) -> dict[str, Any]:
 
 
 def load_config(path: Path | str, preset: str | None = None) -> dict[str, Any]:
-    """Read a YAML config and apply a preset."""
+    """Read a YAML config strictly (edqd._yaml) and apply a preset."""
     path = Path(path)
-    try:
-        cfg = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigFileError(f"config: file {path} not found") from None
-    except yaml.YAMLError as e:
-        raise ConfigFileError(f"config: {path} is not valid YAML: {e}") from e
+    cfg = read_config_file(path)  # bounded, UTF-8, no aliases, no duplicate keys (edqd._yaml)
     if not isinstance(cfg, dict):
         raise ConfigFileError(f"config: {path} must hold a mapping, got {type(cfg).__name__}")
     check_keys(cfg)
     cfg = apply_preset(cfg, preset)
     check_keys(cfg)
     return cfg
+
+
+MAX_LIFETIME = 1_000_000
+"""Iterations per generation (the paper: 800)."""
+MAX_GENERATIONS = 1_000_000
+"""Generations of one run (the paper: 1000; a million full-size generations take years on one core)."""
+
+
+def physical_memory() -> int:
+    """This machine's memory in bytes (0 where the system does not say)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,11 +136,34 @@ class RunConfig:
 
         def need(ok: bool, name: str, allowed: str) -> None:
             if not ok:
-                raise ConfigFileError(f"run.{name}: got {getattr(self, name)!r}, allowed: {allowed}")
+                raise ConfigFileError(f"run.{name}: got {short(getattr(self, name))}, allowed: {allowed}")
 
-        for name, lo in (("lifetime", 2), ("generations", 1), ("checkpoint_every", 1), ("log_every", 1)):
+        for name, lo, hi in (("lifetime", 2, MAX_LIFETIME), ("generations", 1, MAX_GENERATIONS),
+                             ("checkpoint_every", 1, MAX_GENERATIONS), ("log_every", 1, MAX_GENERATIONS)):
             v = getattr(self, name)
-            need(isinstance(v, int) and not isinstance(v, bool) and v >= lo, name, f"an integer >= {lo}")
+            need(isinstance(v, int) and not isinstance(v, bool) and lo <= v <= hi, name, f"an integer in [{lo}, {hi}]")
+        self._check_memory()
+
+    def memory_estimate(self) -> dict[str, int]:
+        """Bytes of a run's largest arrays, by what they hold (an upper estimate: every treatment's maps).
+
+        The LocalMaps and MemoryMaps (per robot and cell: fitness, position, genome, sigma, robot, birth, as
+        edqd.maps allocates them) and the neighbour grid's cell starts (edqd.sim).
+        """
+        sim, evo = self.sim, self.evo
+        cell_bytes = 4 + 16 + 4 * sim.n_weights + 4 + 4 + 4
+        grid_w = math.ceil(sim.world_size / sim.grid_cell)
+        return {"maps (sim.n_robots x evo.n_bins^2, LocalMap and MemoryMap)": 2 * sim.n_robots * evo.n_bins ** 2
+                * cell_bytes, "neighbour grid (sim.world_size)": 8 * (grid_w * grid_w + 2)}
+
+    def _check_memory(self) -> None:
+        """Refuse, before anything is allocated, a run that cannot fit this machine's memory."""
+        need = self.memory_estimate()
+        total, have = sum(need.values()), physical_memory()
+        if have and total > have:
+            parts = ", ".join(f"{what} {b / 2**30:.1f} GiB" for what, b in need.items())
+            raise ConfigFileError(f"config: a run of this config needs at least {total / 2**30:.1f} GiB ({parts}), "
+                                  f"more than this machine's {have / 2**30:.1f} GiB: lower those fields")
 
     @classmethod
     def from_dict(cls, cfg: dict[str, Any]) -> RunConfig:

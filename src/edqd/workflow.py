@@ -61,7 +61,7 @@ Validate = Callable[[dict[str, Any], str], dict[str, Any]]
 
 
 # ---------------------------------------------------------------------------------------------------------------
-# resolving: config.yaml + --config, then the preset, then --config again, every check once
+# resolving: config.yaml, the preset, then --configfile and --config (they win), every check once
 # ---------------------------------------------------------------------------------------------------------------
 def _numbers(value: Any, field: str = "") -> Iterator[tuple[str, float]]:
     """(dotted field, value) of every float in a config, nested in mappings and lists."""
@@ -107,6 +107,8 @@ class Resolved:
     battery: dict[str, Any]
     """The battery's section, with the preset (target `battery`; kept out of ``config``, so that the default
     target's config record is as before)."""
+    notes: tuple[str, ...] = ()
+    """What the workflow announces before it plans: the preset's values that a ``--configfile`` overrides."""
 
     @property
     def ablation(self) -> dict[str, Any]:
@@ -119,12 +121,69 @@ class Resolved:
         return list(self.config["treatments"])
 
 
-def resolve(config: dict[str, Any], overrides: Mapping[str, Any], validate: Validate) -> Resolved:
+def _leaves(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """The values of a nested mapping by dotted key (a list is one value)."""
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            out.update(_leaves(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def preset_overrides(config: Mapping[str, Any], configfiles: Mapping[str, Mapping[str, Any]],
+                     base: Mapping[str, Any] | None = None) -> list[str]:
+    """What the ``--configfile`` files change of the preset's values, one line per file (empty: nothing).
+
+    The order (README, "The workflow"): config.yaml, then the preset, then each ``--configfile``, then
+    ``--config``; a config file's key wins over the preset. A key of the preset that a file sets to another value
+    is announced. A file that sets every value the preset changes of ``base`` (the workflow's config.yaml) back
+    to base's value, undoing the preset (e.g. a copy of config.yaml, which would silently swap the smoke preset
+    for the full paper), is refused (WorkflowConfigError).
+    """
+    preset = config.get("preset")
+    presets = config.get("presets") or {}
+    if preset in (None, "", "paper") or not isinstance(presets.get(preset), Mapping):
+        return []
+    ours = _leaves(presets[preset])
+    base_leaves = _leaves({k: v for k, v in (base or {}).items() if k not in ("preset", "presets")})
+    effect = {k for k, v in ours.items() if k in base_leaves and base_leaves[k] != v}  # what it changes of base
+    notes = []
+    for path, content in configfiles.items():
+        theirs = _leaves({k: v for k, v in content.items() if k not in ("preset", "presets")})
+        changed = {k: (ours[k], theirs[k]) for k in ours if k in theirs and theirs[k] != ours[k]}
+        if not changed:
+            continue
+        listed = ", ".join(f"{k} {_short(a)} -> {_short(b)}" for k, (a, b) in list(changed.items())[:6])
+        more = f" and {len(changed) - 6} more" if len(changed) > 6 else ""
+        if effect and all(k in theirs and theirs[k] == base_leaves[k] for k in effect):
+            raise WorkflowConfigError(
+                f"invalid config: --configfile {path} sets every value that preset {preset!r} changes back to "
+                f"config.yaml's ({listed}{more}), undoing the preset: drop those keys from the file, or leave "
+                f"out preset={preset}")
+        notes.append(f"--configfile {path} overrides {len(changed)} of preset {preset!r}'s {len(ours)} values "
+                     f"({listed}{more}): a config file's keys win over the preset")
+    return notes
+
+
+def _short(v: Any) -> str:
+    r = json.dumps(v) if isinstance(v, list | str | int | float | bool) or v is None else repr(v)
+    return r if len(r) <= 30 else r[:27] + "..."
+
+
+def resolve(config: dict[str, Any], overrides: Mapping[str, Any], validate: Validate,
+            configfiles: Mapping[str, Mapping[str, Any]] | None = None,
+            base: Mapping[str, Any] | None = None) -> Resolved:
     """The workflow's config from Snakemake's (config.yaml with --config) and the --config values alone.
 
     ``config`` is checked and completed in place (the schema's defaults), as Snakemake's validate does.
+    ``configfiles``: the content of each ``--configfile`` by its path, to announce (``Resolved.notes``) or refuse
+    what they change of the preset (``preset_overrides``, against ``base``, the workflow's own config.yaml).
     """
     checked(config, "config.yaml and --config", validate, run_config=False)
+    notes = tuple(preset_overrides(config, configfiles or {}, base))
     given = copy.deepcopy(config)
     overrides = dict(overrides or {})
     resolved = deep_merge(apply_preset(config, config["preset"]), overrides)
@@ -137,7 +196,7 @@ def resolve(config: dict[str, Any], overrides: Mapping[str, Any], validate: Vali
         raise WorkflowConfigError(f"invalid config: analysis.drawn_seed: got {resolved['analysis']['drawn_seed']}, "
                                   f"allowed: an integer below seeds ({resolved['seeds']})")
     arms = {"": resolved, **{f"ablation/{r}/": _reading(given, overrides, r, validate) for r in READINGS}}
-    return Resolved(config=resolved, given=given, arms=arms, battery=battery)
+    return Resolved(config=resolved, given=given, arms=arms, battery=battery, notes=notes)
 
 
 def _reading(given: dict[str, Any], overrides: Mapping[str, Any], reading: str, validate: Validate) -> dict[str, Any]:

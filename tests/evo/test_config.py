@@ -37,7 +37,7 @@ def test_the_defaults_are_the_authors_and_round_trip_through_a_dict():
 
 
 @pytest.mark.parametrize(("fields", "match"), [
-    ({"n_bins": 1}, r"evo\.n_bins: got 1, allowed: an integer >= 2"),
+    ({"n_bins": 1}, r"evo\.n_bins: got 1, allowed: an integer in \[2, 1000\]"),
     ({"bin_scale": 13.0}, r"evo\.bin_scale: got 13\.0, allowed: n_bins - 0\.5 = 14\.5 \(authors\) or n_bins = 15"),
     ({"sigma_ref": 0.9}, r"evo\.sigma_ref: got 0\.9, allowed: sigma_min \(0\.001\) <= sigma_ref <= sigma_max"),
     ({"m3_mode": "global"}, r"evo\.m3_mode: got 'global', allowed: \('memory_into_local', 'paper'\)"),

@@ -11,7 +11,7 @@ from edqd.sim import ConfigError, SimConfig
 @pytest.mark.parametrize(
     ("field", "value", "match"),
     [
-        ("n_robots", 0, r"sim\.n_robots: got 0, allowed: an integer >= 1"),
+        ("n_robots", 0, r"sim\.n_robots: got 0, allowed: an integer in \[1, 100000\]"),
         ("token_distribution", "poisson", r"sim\.token_distribution: got 'poisson'"),
         ("radio_mode", "wifi", r"sim\.radio_mode: got 'wifi'"),
         ("max_rotation", 200.0, r"sim\.max_rotation: got 200.0"),

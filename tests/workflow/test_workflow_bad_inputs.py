@@ -40,7 +40,22 @@ CASES = {
     "range-across-fields": ("evo:\n  sigma_ref: 0.9\n", "evo.sigma_ref: got 0.9, allowed: sigma_min"),
     "unknown-top-level-key": ("sims:\n  n_robots: 5\n", "'sims' was unexpected"),
     "too-many-seeds": ("seeds: 100000\n", "seeds: 100000 is greater than the maximum of 10000"),
+    "a-key-twice": ("run:\n  generations: 8\n  generations: 3\n",
+                    "line 3, column 3: key 'generations' given twice in one mapping (first on line 2)"),
+    "an-alias-bomb": ("a: &a [1, 1, 1, 1, 1, 1, 1, 1]\nb: [*a, *a, *a, *a, *a, *a, *a, *a]\n",
+                      "line 1, column 4: a YAML anchor (&a) is not allowed in a config"),
+    "a-huge-world": ("sim:\n  world_size: 1.0e+9\n", "sim.world_size: got 1000000000.0, allowed: in (0, 100000] px"),
 }
+
+
+def test_a_copy_of_config_yaml_cannot_swap_the_preset_named_on_the_command_line(workflow_copy):
+    """`--configfile config.yaml --config preset=smoke` planned the full paper: the file's keys undid the preset."""
+    before = tree(workflow_copy)
+    r = snakemake(workflow_copy, "-n", "--configfile", str(workflow_copy / "config.yaml"), "--config", "preset=smoke")
+    assert r.returncode != 0
+    assert "sets every value that preset 'smoke' changes back to config.yaml's" in r.stdout, r.stdout[-2000:]
+    assert job_counts(r.stdout) == {}
+    assert tree(workflow_copy) == before
 
 
 @pytest.mark.parametrize("case", list(CASES))

@@ -10,9 +10,12 @@ from pathlib import Path
 
 import jsonschema
 from snakemake.exceptions import WorkflowError
+from snakemake.logging import logger
 from snakemake.utils import validate
 
 from edqd import workflow as wf
+from edqd._validate import ConfigFileError
+from edqd._yaml import read_config_file
 from edqd._snakemake import benchmark_interval, one_reevaluation_timer
 from edqd.stages import stage_hash
 from edqd.workflow import (
@@ -52,15 +55,26 @@ def schema_validated(cfg, what):
     return cfg
 
 
-# config.yaml + --config, then the preset, then --config again (it wins), every check; ARMS: the config of each
+# config.yaml, then the preset, then --configfile and --config (they win; a file that overrides every value of the
+# preset is refused, one that overrides some is announced), every check; ARMS: the config of each
 # arm, the wildcard `arm` of every results path of simulate -> optimum -> metrics -> stats: "" for the main
 # workflow (results/runs/...), ablation/{reading}/ for a reading of the fidelity ablation (docs/fidelity.md §3).
+# Snakemake has read the config files with a plain YAML loader; read them again strictly (edqd._yaml: bounded
+# size, no aliases, no key given twice) before anything walks their values.
 try:
+    CLI_FILES = {str(f) for f in workflow.config_settings.configfiles}
+    FILES = {str(f): read_config_file(f) for f in workflow.configfiles}
     RESOLVED = wf.resolve(
-        config, workflow.config_settings.overwrite_config or {}, schema_validated
+        config,
+        workflow.config_settings.overwrite_config or {},
+        schema_validated,
+        {f: c for f, c in FILES.items() if f in CLI_FILES and isinstance(c, dict)},
+        next((c for f, c in FILES.items() if f not in CLI_FILES), None),
     )
-except wf.WorkflowConfigError as e:
+except (wf.WorkflowConfigError, ConfigFileError) as e:
     raise WorkflowError(str(e)) from None
+for note in RESOLVED.notes:
+    logger.warning(f"edqd: {note}")
 config.clear()
 config.update(RESOLVED.config)
 ARMS = RESOLVED.arms

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-from edqd._validate import check_types
+from edqd._validate import check_types, short
 from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES
 from edqd.maps import BIN_SCALE_AUTHORS, TIE_BREAK_MODES, EliteRule
 
@@ -46,6 +46,12 @@ def treatment(name: str) -> Treatment:
     if name not in TREATMENTS:
         raise ValueError(f"treatment: got {name!r}, allowed: {list(TREATMENTS)}")
     return TREATMENTS[name]
+
+
+MAX_BINS = 1000
+"""Bins per feature: 1000 x 1000 cells per LocalMap (the paper: 15 x 15); edqd.config checks the memory too."""
+MAX_DIST_NORM_RADIUS = 1e6
+MAX_SIGMA = 10.0
 
 
 class EvoConfigError(ValueError):
@@ -87,13 +93,14 @@ class EvoConfig:
 
         def need(ok: bool, name: str, allowed: str) -> None:
             if not ok:
-                raise EvoConfigError(f"evo.{name}: got {getattr(self, name)!r}, allowed: {allowed}")
+                raise EvoConfigError(f"evo.{name}: got {short(getattr(self, name))}, allowed: {allowed}")
 
-        need(isinstance(self.n_bins, int) and self.n_bins >= 2, "n_bins", "an integer >= 2")
+        need(isinstance(self.n_bins, int) and 2 <= self.n_bins <= MAX_BINS, "n_bins", f"an integer in [2, {MAX_BINS}]")
         need(self.insert_fit_epsilon >= 0, "insert_fit_epsilon", ">= 0")
         need(self.merge_fit_epsilon >= 0, "merge_fit_epsilon", ">= 0")
         need(self.tie_break in TIE_BREAK_MODES, "tie_break", str(tuple(TIE_BREAK_MODES)))
-        need(self.dist_norm_radius > 0, "dist_norm_radius", "> 0")
+        need(0 < self.dist_norm_radius <= MAX_DIST_NORM_RADIUS, "dist_norm_radius",
+             f"in (0, {MAX_DIST_NORM_RADIUS:g}]")
         need(self.bin_scale in (self.n_bins - 0.5, float(self.n_bins)), "bin_scale",
              f"n_bins - 0.5 = {self.n_bins - 0.5} (authors) or n_bins = {self.n_bins} (paper)")
         need(0 <= self.ratio_when_no_tokens <= 1, "ratio_when_no_tokens", "in [0, 1]")
@@ -101,6 +108,8 @@ class EvoConfig:
         need(self.m3_mode in M3_MODES, "m3_mode", str(M3_MODES))
         need(0 < self.sigma_min <= self.sigma_ref <= self.sigma_max, "sigma_ref",
              f"sigma_min ({self.sigma_min}) <= sigma_ref <= sigma_max ({self.sigma_max}), sigma_min > 0")
+        # the weights lie in [-1, 1], reflected with a period of 4 (Q34): a far larger step is a uniform draw
+        need(self.sigma_max <= MAX_SIGMA, "sigma_max", f"<= {MAX_SIGMA:g}")
         need(0 < self.sigma_update_step < 1, "sigma_update_step", "in (0, 1)")
         need(0 <= self.sigma_update_prob <= 1, "sigma_update_prob", "in [0, 1]")
         need(self.init_weights in INIT_WEIGHTS_MODES, "init_weights", str(tuple(INIT_WEIGHTS_MODES)))

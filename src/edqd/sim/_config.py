@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from edqd._validate import check_types
+from edqd._validate import check_types, short
 
 # Sensor layout of the authors' 12-sensor robot image (authors-code §4.1): origin as (forward, right) offsets
 # from the body centre in px, and the ray angle relative to the heading in degrees (positive = right,
@@ -25,6 +25,16 @@ SENSOR_ANGLES: tuple[float, ...] = (-90, -45, -30, -15, 0, 15, 30, 45, 90, 135, 
 TOKEN_DISTRIBUTIONS = ("gaussian_polar", "uniform_disc")
 RADIO_MODES = ("sensor_rays", "disc")
 FLOOR_INPUTS = ("token_id_colour", "display_colour")
+
+
+MAX_ROBOTS = 100_000
+MAX_WORLD = 100_000.0
+"""px: 100 times the authors' world; the neighbour grid of a larger one alone would not fit in memory."""
+MAX_TOKENS = 1_000_000
+MAX_SENSORS = 64
+MAX_PLACEMENT_TRIALS = 10_000_000
+MAX_TOKEN_VALUE = 1e6
+"""Fitness per token: the maps keep fitness in float32, exact for integers up to 2**24."""
 
 
 class ConfigError(ValueError):
@@ -120,10 +130,14 @@ class SimConfig:
 
         def need(ok: bool, name: str, allowed: str) -> None:
             if not ok:
-                raise ConfigError(f"sim.{name}: got {getattr(self, name)!r}, allowed: {allowed}")
+                raise ConfigError(f"sim.{name}: got {short(getattr(self, name))}, allowed: {allowed}")
 
-        need(isinstance(self.n_robots, int) and self.n_robots >= 1, "n_robots", "an integer >= 1")
-        need(self.world_size > 0, "world_size", "> 0")
+        # Upper bounds: what a run of this simulator can mean (MAX_* below), so that a typo such as 1e9 is refused
+        # here rather than as a MemoryError, a run that never ends or a degenerate one (edqd.config checks the
+        # memory a run needs).
+        need(isinstance(self.n_robots, int) and 1 <= self.n_robots <= MAX_ROBOTS, "n_robots",
+             f"an integer in [1, {MAX_ROBOTS}]")
+        need(0 < self.world_size <= MAX_WORLD, "world_size", f"in (0, {MAX_WORLD:g}] px")
         need(self.arena_radius > 0, "arena_radius", "> 0")
         cx, cy = self.arena_centre
         need(
@@ -132,30 +146,46 @@ class SimConfig:
             "arena_radius", "an arena disc inside the world square",
         )
         need(self.robot_radius > 0, "robot_radius", "> 0")
-        need(len(self.token_counts) == 2 and all(isinstance(c, int) and c >= 0 for c in self.token_counts),
-             "token_counts", "two integers >= 0")
+        need(len(self.token_counts) == 2 and all(isinstance(c, int) and 0 <= c <= MAX_TOKENS
+                                                 for c in self.token_counts),
+             "token_counts", f"two integers in [0, {MAX_TOKENS}]")
+        need(self.robot_radius <= self.arena_radius, "robot_radius", f"<= arena_radius ({self.arena_radius})")
         need(self.token_body_radius > 0, "token_body_radius", "> 0")
+        need(self.token_footprint_radius <= self.arena_radius, "token_footprint_radius",
+             f"<= arena_radius ({self.arena_radius})")
         need(self.token_footprint_radius >= self.token_body_radius, "token_footprint_radius",
              f">= token_body_radius ({self.token_body_radius})")
         need(self.token_distribution in TOKEN_DISTRIBUTIONS, "token_distribution", str(TOKEN_DISTRIBUTIONS))
         need(self.radio_mode in RADIO_MODES, "radio_mode", str(RADIO_MODES))
         need(self.floor_input in FLOOR_INPUTS, "floor_input", str(FLOOR_INPUTS))
-        need(self.sensor_range > 0, "sensor_range", "> 0")
-        need(self.max_speed > 0, "max_speed", "> 0")
-        need(self.max_speed_delta > 0, "max_speed_delta", "> 0")
+        need(0 < self.sensor_range <= self.world_size, "sensor_range", f"in (0, world_size = {self.world_size:g}]")
+        # a robot that moves farther in one iteration than its rays reach jumps past what it senses
+        need(0 < self.max_speed <= self.sensor_range, "max_speed",
+             f"in (0, sensor_range = {self.sensor_range:g}] px per iteration")
+        # a change larger than from full reverse to full forward limits nothing
+        need(0 < self.max_speed_delta <= 2 * self.max_speed, "max_speed_delta",
+             f"in (0, 2 x max_speed = {2 * self.max_speed:g}]")
         need(0 < self.max_rotation <= 180, "max_rotation", "in (0, 180]")
-        need(len(self.sensor_origins) == len(self.sensor_angles) >= 1, "sensor_origins",
-             "one (forward, right) origin per sensor angle")
-        need(self.placement_max_trials >= 1, "placement_max_trials", ">= 1")
-        need(self.robot_init_min_gap >= 0, "robot_init_min_gap", ">= 0")
-        need(all(v >= 0 for v in self.token_init_size), "token_init_size", "two numbers >= 0")
-        need(len(self.token_values) == 2, "token_values", "two finite numbers (fitness per token of each group)")
+        need(MAX_SENSORS >= len(self.sensor_origins) == len(self.sensor_angles) >= 1, "sensor_origins",
+             f"one (forward, right) origin per sensor angle, at most {MAX_SENSORS}")
+        need(all(abs(v) <= self.world_size for o in self.sensor_origins for v in o), "sensor_origins",
+             f"offsets within world_size ({self.world_size:g}) of the body centre")
+        need(1 <= self.placement_max_trials <= MAX_PLACEMENT_TRIALS, "placement_max_trials",
+             f"in [1, {MAX_PLACEMENT_TRIALS}]")
+        need(0 <= self.robot_init_min_gap <= self.world_size, "robot_init_min_gap",
+             f"in [0, world_size = {self.world_size:g}]")
+        need(all(0 <= v <= 2 * self.world_size for v in self.token_init_size), "token_init_size",
+             f"two numbers in [0, 2 x world_size = {2 * self.world_size:g}]")
+        need(len(self.token_values) == 2 and all(abs(v) <= MAX_TOKEN_VALUE for v in self.token_values),
+             "token_values", f"two numbers in [-{MAX_TOKEN_VALUE:g}, {MAX_TOKEN_VALUE:g}] (fitness per token of "
+             "each group)")
         ring = self.token_min_radius * self.arena_radius
         need(0 <= self.token_min_radius < 1 and ring < self.arena_radius - self.token_footprint_radius,
              "token_min_radius", f"a fraction in [0, 1) whose ring leaves room for a footprint (radius "
              f"{self.token_footprint_radius}) inside the arena (radius {self.arena_radius})")
         self._check_robots_fit(need)
-        need(self.radio_disc_radius is None or self.radio_disc_radius > 0, "radio_disc_radius", "None or > 0")
+        need(self.radio_disc_radius is None or 0 < self.radio_disc_radius <= self.world_size, "radio_disc_radius",
+             f"None or in (0, world_size = {self.world_size:g}]")
 
     def _check_robots_fit(self, need) -> None:
         """The swarm must fit its start box (authors-code §3.4), else placement would fail only once a run starts.
