@@ -91,6 +91,21 @@ def test_snakemakes_scheduler_has_the_method_it_patches() -> None:
     assert getattr(cls._schedule_reevalutation, "_edqd_one_reevaluation_timer", False)
 
 
+def test_the_workaround_is_applied_only_to_the_snakemake_it_was_written_for() -> None:
+    """Another Snakemake's scheduler may differ in ways the method's name does not show: leave it alone."""
+    import snakemake
+
+    from edqd._snakemake import WRITTEN_FOR
+
+    assert snakemake.__version__ == WRITTEN_FOR  # environment.lock's: update both, after reviewing the workaround
+    cls = type("Scheduler", (_Scheduler,), {})
+    method = cls._schedule_reevalutation
+    with pytest.warns(UserWarning, match=r"Snakemake 9\.99\.0 is not 9\.27\.1.*not applied"):
+        assert one_reevaluation_timer(cls, version="9.99.0") is False
+    assert cls._schedule_reevalutation is method
+    assert one_reevaluation_timer(cls, version=WRITTEN_FOR) is True
+
+
 # ------------------------------------------------------------------ benchmark_interval
 def _benchmarked_copy():
     """A copy of Snakemake's real ``benchmarked`` (the tests must not change the one Snakemake uses)."""

@@ -23,19 +23,31 @@ import threading
 from typing import Any
 
 _MARK = "_edqd_one_reevaluation_timer"
+WRITTEN_FOR = "9.27.1"
+"""The Snakemake (environment.lock's) whose scheduler ``one_reevaluation_timer`` was written for and tested on."""
 
 
-def one_reevaluation_timer(scheduler_cls: type | None = None) -> bool:
+def one_reevaluation_timer(scheduler_cls: type | None = None, version: str | None = None) -> bool:
     """Make ``scheduler_cls`` (Snakemake's JobScheduler) keep at most one pending re-evaluation timer.
 
-    Returns True when it patched the class now, False when it was patched already. Raises RuntimeError when the
-    class has no ``_schedule_reevalutation`` (a Snakemake whose scheduler changed: the workaround must be
-    reviewed, not silently skipped).
+    Returns True when it patched the class now, False when it was patched already or when the Snakemake running
+    is not the one the workaround was written for (``version``, default ``snakemake.__version__``, is not
+    WRITTEN_FOR: Snakemake's own scheduler then runs, with a warning). Raises RuntimeError when the class has no
+    ``_schedule_reevalutation`` (the workaround must be reviewed, not silently skipped).
     """
     if scheduler_cls is None:
+        import snakemake
         from snakemake.scheduling.job_scheduler import JobScheduler
 
         scheduler_cls = JobScheduler
+        version = snakemake.__version__ if version is None else version
+    if version is not None and version != WRITTEN_FOR:
+        import warnings
+
+        warnings.warn(f"edqd: Snakemake {version} is not {WRITTEN_FOR}, for which edqd._snakemake's scheduler "
+                      "workaround was written: not applied (the workflow runs the same; Snakemake itself may use "
+                      "more CPU)", stacklevel=2)
+        return False
     original = getattr(scheduler_cls, "_schedule_reevalutation", None)
     if original is None:
         raise RuntimeError(f"{scheduler_cls.__module__}.{scheduler_cls.__name__} has no _schedule_reevalutation: "
