@@ -35,6 +35,7 @@ from edqd._io import (
     save_pickle,
 )
 from edqd._rng import check_seed
+from edqd.authors_record import AUTHORS_FILE, AUTHORS_HISTORY_FILE, AuthorsLog, authors_record, eog_cells
 from edqd.config import RunConfig
 from edqd.evo import Behaviours, Evolution, treatment
 from edqd.maps import map_metrics, n_occ, swarm_map_fitness
@@ -64,6 +65,9 @@ class Run:
         self.generation = 0  # generations completed
         self.history: list[dict[str, float]] = []
         self.seconds_evolution = 0.0  # time in the boundaries but their controllers and moves (benchmarks)
+        # the authors' measurements (edqd.authors_record): the run-global elite map and the eog cells
+        self.authors = AuthorsLog(sc.n_robots, sc.n_weights, config.evo.n_bins, self.evolution.maps.rule,
+                                  config.lifetime)
 
     # ------------------------------------------------------------------ the generation loop
     # A generation is its boundary (none before generation 0), then its lifetime. The boundary has two
@@ -71,8 +75,22 @@ class Run:
     # (selection and variation robot by robot, then the boundary iteration's controllers and moves). Between
     # them the world may be changed (the robustness experiment, the battery).
     def step_generation(self) -> None:
-        """Run one more generation: for g >= 1 its boundary first (authors-code §9), then the lifetime."""
-        self.swarm.step(self.boundary())
+        """Run one more generation: for g >= 1 its boundary first (authors-code §9), then the lifetime.
+
+        The lifetime runs in two calls, the last iteration apart (the same bytes as one call: the kernel keeps
+        no state between iterations but the swarm's arrays, tested): the authors' eog log reads the counters
+        in the pre-step of the lifetime's last iteration, L g + L - 1, before its agents and controllers act.
+        """
+        left = self.boundary()
+        self.swarm.step(left - 1)
+        self._read_eog()
+        self.swarm.step(1)
+
+    def _read_eog(self) -> None:
+        """The eog cells of the generation now running, as the authors' log reads them (edqd.authors_record)."""
+        st = self.swarm.state
+        cells = eog_cells(st.tokens, st.max_dist, st.start, self.evolution.descriptor)
+        self.authors.eog(self.generation - 1, cells, st.active)
 
     def boundary(self) -> int:
         """The next generation's boundary, both halves; return how many ordinary iterations its lifetime has left.
@@ -130,6 +148,11 @@ class Run:
             ev.maps_written()  # it may have written the maps (the battery's deployment does)
         self.seconds_evolution += time.perf_counter() - t0
         sw.boundary_move()
+        # the authors' elite-map update of this generation, if one falls in it: every later point of the
+        # generation sees these LocalMaps (nothing in a lifetime writes them; edqd.authors_record)
+        t0 = time.perf_counter()
+        self.authors.after_boundary(self.generation - 1, ev.maps)
+        self.seconds_evolution += time.perf_counter() - t0
         return lifetime - 1
 
     def _history_row(self, b: Behaviours) -> dict[str, float]:
@@ -166,6 +189,7 @@ class Run:
             "sigma": ev.sigma,
             "birth": ev.birth,
             "history": self.history,
+            "authors": self.authors.state_dict(),
         }
 
     def load_state_dict(self, d: dict[str, Any]) -> None:
@@ -188,6 +212,12 @@ class Run:
         self.generation = d["generation"]
         sw.iteration = d["iteration"]
         self.history = list(d["history"])
+        if "authors" in d:
+            self.authors.load_state_dict(d["authors"])
+        else:  # a state of an edqd before the authors' measurements: they start here
+            log.warning("a run state without the authors' measurements (an older edqd): authors.npz and %s "
+                        "record generations %d on only", AUTHORS_HISTORY_FILE, self.generation)
+            self.authors.start_at(self.generation)
 
     def _streams(self) -> list[tuple[str, Any, str]]:
         sw, ev = self.swarm, self.evolution
@@ -241,7 +271,7 @@ def load_state(r: Run, state: Path | str) -> None:
 
 
 # ---------------------------------------------------------------------- whose outputs a directory holds
-OUTPUT_FILES = (RUN_FILE, HISTORY_FILE, FINAL_STATE_FILE, CHECKPOINT_FILE)
+OUTPUT_FILES = (RUN_FILE, HISTORY_FILE, AUTHORS_FILE, AUTHORS_HISTORY_FILE, FINAL_STATE_FILE, CHECKPOINT_FILE)
 """Every file ``run`` writes into its directory (and, while writing, a temporary file beside each)."""
 
 
@@ -307,7 +337,8 @@ def check_out(out: Path, this: tuple[str, int, str]) -> tuple[bool, bool]:
     if (out / HISTORY_FILE).exists() and not owners:
         raise OutputDirError(f"--out {out}: holds a {HISTORY_FILE} that no {RUN_FILE}, {FINAL_STATE_FILE} or "
                              f"{CHECKPOINT_FILE} says is of {_describe(this)}: choose another --out, or remove it")
-    complete = {RUN_FILE, FINAL_STATE_FILE} <= set(owners) and (out / HISTORY_FILE).exists()
+    complete = ({RUN_FILE, FINAL_STATE_FILE} <= set(owners)
+                and all((out / name).exists() for name in (HISTORY_FILE, AUTHORS_FILE, AUTHORS_HISTORY_FILE)))
     return complete, CHECKPOINT_FILE in owners
 
 
@@ -387,8 +418,9 @@ def history_csv(rows: list[dict[str, float]]) -> str:
 
 
 def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
-    """history.csv and run.npz, the two output files of a run (README, "One run")."""
+    """history.csv, authors_history.csv and authors.npz, then run.npz (README, "One run"; last: it marks the end)."""
     atomic_write_bytes(out / HISTORY_FILE, history_csv(r.history).encode())
+    authors_record(r.authors, r.evolution.maps, r.treatment.name, r.seed, r.generation).write(out)
     ev, st = r.evolution, r.swarm.state
     sm = ev.swarm_map()
     RunRecord(

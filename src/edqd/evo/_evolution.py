@@ -197,11 +197,7 @@ class Evolution:
         simulator does: floored at 0.
         """
         c = self.config
-        p = position if c.dist_norm_from_end_position else lifetime_start
-        norm = np.hypot(p[:, 0] - self.arena_centre[0], p[:, 1] - self.arena_centre[1]) + c.dist_norm_radius
-        pos = descriptor_positions(tokens[:, 0], tokens[:, 1], max_dist, norm, c.bin_scale, c.n_bins,
-                                   c.ratio_when_no_tokens)
-        cells = cells_of(pos, c.n_bins)
+        pos, cells = self.descriptor(tokens, max_dist, position if c.dist_norm_from_end_position else lifetime_start)
         if c.insert_fitness_lag:
             fit = fitness
         elif tuple(token_values) == (1.0, 1.0):
@@ -209,6 +205,20 @@ class Evolution:
         else:
             fit = np.maximum(tokens[:, 0] * token_values[0] + tokens[:, 1] * token_values[1], 0.0)
         return Behaviours(pos, cells, np.asarray(fit, float).copy(), active.copy(), tokens.copy())
+
+    def descriptor(self, tokens: np.ndarray, max_dist: np.ndarray,
+                   normaliser_position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Scaled features (N, 2) and cells (N, 2) of these counters, D from ``normaliser_position`` (§10).
+
+        D = |P - c| + ``dist_norm_radius``: P is the end position for the insert by default (Q1), the start
+        position for the authors' eog log (``edqd.authors_record``); one formula for both.
+        """
+        c = self.config
+        p = normaliser_position
+        norm = np.hypot(p[:, 0] - self.arena_centre[0], p[:, 1] - self.arena_centre[1]) + c.dist_norm_radius
+        pos = descriptor_positions(tokens[:, 0], tokens[:, 1], max_dist, norm, c.bin_scale, c.n_bins,
+                                   c.ratio_when_no_tokens)
+        return pos, cells_of(pos, c.n_bins)
 
     def insert(self, b: Behaviours, genome: np.ndarray) -> np.ndarray:
         """Every robot inserts its genome into its own LocalMap (authors-code §9 step 3, §11; Q4, Q9)."""

@@ -24,6 +24,7 @@ Insert and merge under the rule (``_elites``; authors-code §11-12):
     insert                     every robot's boundary insert into its own map, as a batch (Numba)
     insert_single              the readable twin: one candidate into one map (plain Python)
     merge                      one map row into another
+    merge_all                  every row of some maps into one map, in row order (a running best)
     swarm_map                  the merge of all LocalMaps, in robot order: the one swarm-map
     swarm_map_fitness          its fitness alone (the history's, every generation)
     tiebreak, insert_entry, merge_row   the Numba kernels, for evolution's selection kernels
@@ -51,6 +52,7 @@ from edqd.maps._elites import (
     insert_entry,
     insert_single,
     merge,
+    merge_all,
     merge_row,
     swarm_map,
     swarm_map_fitness,
@@ -103,6 +105,7 @@ __all__ = [
     "insert",
     "insert_single",
     "merge",
+    "merge_all",
     "swarm_map",
     "swarm_map_fitness",
     "tiebreak",

@@ -23,6 +23,7 @@ __all__ = [
     "insert_entry",
     "insert_single",
     "merge",
+    "merge_all",
     "merge_row",
     "swarm_map",
     "tiebreak",
@@ -420,10 +421,31 @@ def swarm_map(maps: LocalMaps) -> LocalMaps:
         A new one-row :class:`LocalMaps` with the same rule.
     """
     out = LocalMaps.empty(1, maps.n_weights, maps.n_bins, maps.rule)
-    rule = maps.rule
-    _merge_every_row(*out.arrays(), *maps.arrays(), float(rule.merge_eps), bool(rule.merge_tie_break),
-                     int(rule.tie_mode))
+    merge_all(out, maps)
     return out
+
+
+def merge_all(dst: LocalMaps, maps: LocalMaps) -> int:
+    """Merge every row of ``maps`` into the one row of ``dst``, in ascending row order, under ``dst.rule``.
+
+    :func:`swarm_map` is this into an empty map; into a map that already holds entries it keeps a running
+    best (the run-global elite map of the authors' logs, authors-code §16.1): by the merge rule (§12) an
+    entry is replaced only by one that ranks above it, so a later, worse LocalMap never lowers a cell.
+
+    Returns:
+        Number of merges that changed a cell of ``dst`` (a cell taken twice counts twice).
+
+    Raises:
+        ValueError: ``dst`` is not one row, or the maps differ in bins or genome length.
+    """
+    if dst.n_robots != 1:
+        raise ValueError(f"dst must be one map (one row), got {dst.n_robots} rows")
+    if (dst.n_bins, dst.n_weights) != (maps.n_bins, maps.n_weights):
+        raise ValueError(f"maps must have {dst.n_bins} bins and genomes of {dst.n_weights}, got "
+                         f"{maps.n_bins} and {maps.n_weights}")
+    rule = dst.rule
+    return int(_merge_every_row(*dst.arrays(), *maps.arrays(), float(rule.merge_eps), bool(rule.merge_tie_break),
+                                int(rule.tie_mode)))
 
 
 def swarm_map_fitness(maps: LocalMaps) -> np.ndarray:
@@ -446,7 +468,9 @@ def _merge_every_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot
     # every source row into row 0 of the target, in ascending row order: one call, not one per robot (the
     # history takes the swarm-map every generation)
     work = np.empty(dst_fitness.shape[1] * dst_fitness.shape[1], np.uint64)  # one work array for every merge
+    changed = 0
     for r in range(src_fitness.shape[0]):
-        merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, 0,
-                  src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, r,
-                  fit_eps, tie_break, tie_mode, None, 0, work)
+        changed += merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, 0,
+                             src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, r,
+                             fit_eps, tie_break, tie_mode, None, 0, work)
+    return changed
