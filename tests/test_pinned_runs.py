@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from edqd.authors_record import AUTHORS_FILE, AUTHORS_HISTORY_FILE
 from edqd.config import RunConfig, deep_merge, load_config
 from edqd.run import HISTORY_FILE, RUN_FILE, run
 
@@ -32,6 +33,19 @@ PINNED = {
     ("EDQD-M3", "paper-swarm"): ("57203ca2865a9e4256f3d5e5872bec90", "d30c8b7da15a64f5e34290a902fde62d"),
     ("mEDEA-fps", "paper-swarm"): ("5d094d9bcfdd9fb91d4f1a759fc98d8e", "db5a30d66d64eff976f386f08b25eb0b"),
 }
+# (treatment, extra config) -> md5 of (authors.npz, authors_history.csv), the authors' measurements (issue 33
+# item 1, edqd.authors_record): new files beside the two above, which they leave unchanged
+PINNED_AUTHORS = {
+    ("EDQD-R", ""): ("c28d96ccae8ad221e69857b630059fd3", "a23512a3b653cfa8770967044c2b52f9"),
+    ("EDQD-M1", ""): ("7c545dce417bb11c84fbd07f5db34c0f", "315c5b846e6193352e74015541f6571c"),
+    ("EDQD-M2", ""): ("b6a18b6f19a60ea57f82ea6e68668646", "f99c46a764aba2fec398f0ff9c173d2f"),
+    ("EDQD-M3", ""): ("a53ac803d559136ed551cbfb931b92d4", "a45cec8f3f01399c4e4b86367b3d4afb"),
+    ("mEDEA-fps", ""): ("73c72a2ee493a9d8b8fca80cf15f5c9d", "8c39ed5253b1d0fe2d4aba1ec94b2237"),
+    ("EDQD-M3", "disc"): ("e339249383108a23f62752ba7888b71c", "33e0c21089806bfaafdbb4e31ffec8f9"),
+    ("mEDEA-fps", "disc"): ("a0bf6d4529dec9956f602e685cfef53f", "f9352aa657a19ce2f7ceab4e1f3fcd57"),
+    ("EDQD-M3", "paper-swarm"): ("6b3cff6d5fd0526aad65f8296bae6165", "9bf5834d9572d6e53b182605c0c84ba6"),
+    ("mEDEA-fps", "paper-swarm"): ("7165b006289477d91f6b17785ba44582", "4dd845f29321fa8ffd257b4ebf96a99e"),
+}
 # extra: (preset, overrides); "paper-swarm" is the paper's arena and 200 robots for 4 short generations
 EXTRA = {"": ("smoke", {}), "disc": ("smoke", {"sim": {"radio_mode": "disc"}}),
          "paper-swarm": (None, {"run": {"lifetime": 200, "generations": 4}})}
@@ -47,3 +61,4 @@ def test_short_run_bytes_are_pinned(tmp_path, name, extra):
     cfg = RunConfig.from_dict(deep_merge(load_config(CONFIG_YAML, preset), overrides))
     run(cfg, name, 1, tmp_path)
     assert (md5(tmp_path / RUN_FILE), md5(tmp_path / HISTORY_FILE)) == PINNED[name, extra]
+    assert (md5(tmp_path / AUTHORS_FILE), md5(tmp_path / AUTHORS_HISTORY_FILE)) == PINNED_AUTHORS[name, extra]

@@ -1,4 +1,5 @@
-# One run of one treatment and seed (edqd run): run.npz and history.csv (README, "One run"), and
+# One run of one treatment and seed (edqd run): run.npz and history.csv (README, "One run"), the authors'
+# measurements authors.npz and authors_history.csv (edqd.authors_record, docs/metrics.md), and
 # final_state.pkl, the state before the final generation, from which the robustness experiment and the
 # report's animations replay the final lifetime exactly.
 # {arm} is empty for the main workflow and ablation/{reading}/ for the fidelity ablation (common.smk).
@@ -6,6 +7,8 @@ rule simulate:
     output:
         run="results/{arm}runs/{treatment}/{seed}/run.npz",
         history="results/{arm}runs/{treatment}/{seed}/history.csv",
+        authors="results/{arm}runs/{treatment}/{seed}/authors.npz",
+        authors_history="results/{arm}runs/{treatment}/{seed}/authors_history.csv",
         final_state="results/{arm}runs/{treatment}/{seed}/final_state.pkl",
     log:
         "logs/{arm}simulate/{treatment}/{seed}.log",

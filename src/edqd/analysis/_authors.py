@@ -1,0 +1,66 @@
+"""The paper's measurements as the authors' code makes them, beside today's (issue 33 item 1; docs/metrics.md).
+
+Pure functions of what a run records in authors.npz and authors_history.csv (``edqd.authors_record``):
+
+- **swarm-map (elite)**: the run-global elite map at the run's end (the authors' ``bestmap_*``, authors-code
+  §16.1), beside today's swarm-map of the final LocalMaps (``edqd.maps.swarm_map``, run.npz);
+- **optimum (elite)**: the best-in-any-run optimum built from the elite maps (and mEDEA-fps' expressed maps),
+  beside today's from the final LocalMaps;
+- **n_occ (eog)**: distinct start-normalised eog cells of the active robots (the authors' ``cell_id``, Q1),
+  beside today's n_occ of the boundary insert's cells.
+
+Today's definitions stay the defaults of every table; these are named alternatives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from edqd.analysis._metrics import optimum, precision
+from edqd.maps import N_BINS, check_maps, coverage, n_occ, qd_score
+
+__all__ = ["elite_optimum", "elite_swarm_map", "eog_n_occ", "authors_metrics"]
+
+
+def elite_swarm_map(elite_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
+    """The swarm-map as the authors' logs keep it: the run-global elite map's fitness (B, B), checked.
+
+    The elite map is a running best over the run (its updates: ``edqd.authors_record``), so a cell is never
+    lower than in any LocalMap at an update; today's swarm-map is one snapshot, the final LocalMaps merged.
+
+    Raises:
+        ValueError: not one (n_bins, n_bins) map of EMPTY or fitness >= 0.
+    """
+    return check_maps("elite_fitness", elite_fitness, n_bins, single=True).astype(np.float32)
+
+
+def elite_optimum(elite_maps: Iterable[np.ndarray], expressed_maps: Iterable[np.ndarray] = (),
+                  n_bins: int = N_BINS) -> np.ndarray:
+    """The best-in-any-run optimum (paper §5.2) built from every EDQD run's elite map (and mEDEA-fps' expressed maps).
+
+    The authors' measurement of the swarm-map's precision divides by the best any run's elite map found; pass
+    the elite map of every EDQD run of every treatment, and the expressed maps whose precision is reported
+    beside them (mEDEA-fps'). A cell-wise maximum, ``optimum``'s own.
+    """
+    return optimum([*elite_maps, *expressed_maps], n_bins)
+
+
+def eog_n_occ(eog_cell: np.ndarray, active: np.ndarray, n_bins: int = N_BINS) -> int:
+    """n_occ as the authors' eog log gives it: distinct start-normalised cells of the active robots (Q1)."""
+    return n_occ(eog_cell, active, n_bins)
+
+
+def authors_metrics(elite_fitness: np.ndarray, eog_cell: np.ndarray, eog_active: np.ndarray,
+                    elite_optimum_map: np.ndarray | None = None, n_bins: int = N_BINS) -> dict[str, float]:
+    """One run's values under the authors' definitions, named apart from today's columns of runs.csv.
+
+    ``swarm_map_precision_elite`` needs ``elite_optimum_map`` (from :func:`elite_optimum`); without it, NaN.
+    """
+    elite = elite_swarm_map(elite_fitness, n_bins)
+    prec = float("nan") if elite_optimum_map is None else float(precision(elite, elite_optimum_map, n_bins))
+    return {"n_occ_eog": eog_n_occ(eog_cell, eog_active, n_bins),
+            "swarm_map_coverage_elite": float(coverage(elite)),
+            "swarm_map_qd_score_elite": float(qd_score(elite)),
+            "swarm_map_precision_elite": prec}
