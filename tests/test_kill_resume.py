@@ -32,16 +32,19 @@ TINY = {"sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "ro
                 "token_init_size": [120, 120]},
         "evo": {"dist_norm_radius": 60.0},
         "run": {"lifetime": 30, "generations": 7, "checkpoint_every": 2, "log_every": 1}}
-OUTPUTS = ("final_state.pkl", "history.csv", "run.npz")
+OUTPUTS = ("final_state.pkl", "history.csv", "run.npz", "authors.npz", "authors_history.csv")
 
 # md5 of the smoke run above, pinned: history.csv is that of commit d7f2ec1 (before issue 15); run.npz and
 # final_state.pkl (its memo-free pickle, issue 15) are those of the map positions in double (issue 15, item 5:
 # the same decisions, so the same history.csv; the positions take 8 bytes), final_state.pkl also with the radio
 # contacts as sorted lists instead of n x n matrices (issue 10; the same contacts), and with the neighbour grid as
 # slots sorted by cell instead of linked lists (issue 10; the same cells in the same order). Only a deliberate
-# change of the results may change them; then update them here, and say so.
+# change of the results may change them; then update them here, and say so. final_state.pkl changed once more,
+# and authors.npz and authors_history.csv are new, with the authors' measurements (issue 33 item 1): the state
+# holds the run-global elite map and the eog record; run.npz and history.csv are unchanged.
 PINNED = {"run.npz": "82ad20257833ea795fc03790e5a15c7a", "history.csv": "68a54f1c922eb774d9b49459fd4e37c3",
-          "final_state.pkl": "b3d7e6d7700b0115d54e95ea44c657bd"}
+          "final_state.pkl": "ad7bc7b000cc6c72d10feca932df2d7c", "authors.npz": "a53ac803d559136ed551cbfb931b92d4",
+          "authors_history.csv": "a45cec8f3f01399c4e4b86367b3d4afb"}
 
 
 def edqd(out: Path, exit_at: str | None = None) -> tuple[int, str]:

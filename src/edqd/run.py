@@ -1,5 +1,7 @@
 """One run: (config, treatment, seed) -> run.npz + history.csv, resumable, identical bytes every time.
 
+Beside them the authors' measurements (``edqd.authors_record``): authors.npz and authors_history.csv.
+
 The generation loop follows authors-code §9. Generation 0 is iterations 0..lifetime-1. Every later
 generation starts with a boundary iteration (``Run.boundary``), split in the middle:
 ``Run.collect_and_insert`` (the simulator's token step, update order and token collection,
@@ -305,9 +307,10 @@ def check_out(out: Path, this: tuple[str, int, str]) -> tuple[bool, bool]:
 
     The files record whose they are: run.npz its treatment, seed and config (the config digest is the hash
     of its ``config_json``), checkpoint.pkl and final_state.pkl the same in their state; history.csv is
-    vouched for by the others. Returns ``(complete, resumable)``: this run's run.npz, history.csv and
-    final_state.pkl are all there; a checkpoint of this run is there. An unreadable checkpoint is only lost
-    time (one warning, it is replaced); an unreadable run.npz or final_state.pkl might be anyone's (refused).
+    vouched for by the others (and authors.npz, authors_history.csv). Returns ``(complete, resumable)``: this
+    run's run.npz, history.csv, final_state.pkl and the authors' files are all there; a checkpoint of this run
+    is there. An unreadable checkpoint is only lost time (one warning, it is replaced); an unreadable run.npz
+    or final_state.pkl might be anyone's (refused).
 
     Raises:
         OutputDirError: a file of another run, an unreadable run.npz or final_state.pkl, or a history.csv
@@ -347,10 +350,10 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
     """Perform one whole run into directory ``out`` and return the path of its run.npz.
 
     Resumes from ``out/checkpoint.pkl`` if one of the same run exists; does nothing if the run is
-    complete there. Writes history.csv, then run.npz (both atomically; run.npz last, so it marks a
-    finished run) and removes the checkpoint. Keeps ``out/final_state.pkl``, the state before the final
-    generation: with ``load_state`` and ``step_generation`` it replays that lifetime exactly (animations,
-    the robustness experiment). Before any simulation: ValueError for a bad treatment or seed or an
+    complete there. Writes history.csv, authors_history.csv and authors.npz, then run.npz (all atomically;
+    run.npz last, so it marks a finished run) and removes the checkpoint. Keeps ``out/final_state.pkl``, the
+    state before the final generation: with ``load_state`` and ``step_generation`` it replays that lifetime
+    exactly (animations, the robustness experiment). Before any simulation: ValueError for a bad treatment or seed or an
     unusable ``out``, OutputDirError if ``out`` holds another run's outputs (see ``check_out``); temporary
     files that killed writes of this run left behind are removed.
     """

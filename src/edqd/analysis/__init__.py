@@ -35,7 +35,7 @@ The workflow's steps (``edqd metrics``, ``stats``, ``tables``, ``figures``, ``ab
                                 the fidelity ablation's comparison (``_ablation``; its ``COLUMNS``)
 
 The paper's measurements as the authors' code makes them (``_authors``; docs/metrics.md), beside today's:
-    elite_swarm_map, elite_optimum, eog_n_occ, authors_metrics
+    elite_swarm_map, elite_optimum, eog_n_occ, authors_metrics, authors_run_metrics, AUTHORS_METRIC_COLUMNS
 
 The experiments beyond the paper, one namespace each (their names are parallel: collect, METRICS, ...):
     robustness_results          the robustness experiment's metrics, tests, summary and figures
@@ -67,7 +67,8 @@ _HOME: dict[str, tuple[str, str | None]] = {
         "run_metrics", "metrics_tables", "load_history", "optimum_of_runs", "swarm_map_of_run", "drop_missing",
         "pairwise_columns", "pairwise_stats", "omnibus_stats", "METRIC_COLUMNS")},
     "is_edqd": ("_names", "is_edqd"),
-    **{n: ("_authors", n) for n in ("elite_swarm_map", "elite_optimum", "eog_n_occ", "authors_metrics")},
+    **{n: ("_authors", n) for n in ("elite_swarm_map", "elite_optimum", "eog_n_occ", "authors_metrics",
+                                    "authors_run_metrics", "AUTHORS_METRIC_COLUMNS")},
     **{n: ("_tables", n) for n in (
         "TABLES", "table_name", "write_table", "num_behaviours", "pairwise_layout", "pairwise_csv", "pairwise_html",
         "pairwise_latex", "paper_comparison", "format_p")},
@@ -98,6 +99,8 @@ __all__ = [
     "elite_optimum",
     "eog_n_occ",
     "authors_metrics",
+    "authors_run_metrics",
+    "AUTHORS_METRIC_COLUMNS",
     # statistics
     "TREATMENTS",
     "TEST_KRUSKAL",

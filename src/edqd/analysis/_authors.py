@@ -15,13 +15,16 @@ Today's definitions stay the defaults of every table; these are named alternativ
 from __future__ import annotations
 
 from collections.abc import Iterable
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from edqd.analysis._metrics import optimum, precision
 from edqd.maps import N_BINS, check_maps, coverage, n_occ, qd_score
 
-__all__ = ["elite_optimum", "elite_swarm_map", "eog_n_occ", "authors_metrics"]
+__all__ = ["AUTHORS_METRIC_COLUMNS", "authors_metrics", "authors_run_metrics", "elite_optimum", "elite_swarm_map",
+           "eog_n_occ"]
 
 
 def elite_swarm_map(elite_fitness: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
@@ -64,3 +67,40 @@ def authors_metrics(elite_fitness: np.ndarray, eog_cell: np.ndarray, eog_active:
             "swarm_map_coverage_elite": float(coverage(elite)),
             "swarm_map_qd_score_elite": float(qd_score(elite)),
             "swarm_map_precision_elite": prec}
+
+
+AUTHORS_METRIC_COLUMNS = ("treatment", "seed", "n_occ_eog", "swarm_map_coverage_elite", "swarm_map_qd_score_elite",
+                          "swarm_map_precision_elite", "expressed_precision_elite")
+"""Columns of :func:`authors_run_metrics`: a new table beside runs.csv, never in it."""
+
+
+def authors_run_metrics(run_dirs: Iterable[Path | str]) -> pd.DataFrame:
+    """One row per run of the authors' definitions, the optimum (elite) taken over exactly these runs.
+
+    EDQD runs contribute their elite map, mEDEA-fps runs their expressed map (run.npz), as today's optimum
+    takes the final LocalMaps and the expressed maps; ``swarm_map_*_elite`` are EDQD-only and
+    ``expressed_precision_elite`` mEDEA-fps-only (NaN otherwise). ``n_occ_eog`` is the final generation's.
+    """
+    from edqd.analysis._metrics import expressed_map
+    from edqd.analysis._names import is_edqd
+    from edqd.authors_record import read_authors
+    from edqd.record import RUN_FILE, read_run
+
+    runs = [(read_run(Path(d) / RUN_FILE), read_authors(d)) for d in run_dirs]
+    if not runs:
+        raise ValueError("run_dirs: no runs given")
+    n_bins = runs[0][0].n_bins
+    elite = [a.elite_fitness for r, a in runs if is_edqd(r.treatment)]
+    expressed = {i: expressed_map(r.behaviour_cell, r.behaviour_fitness, r.active, n_bins)
+                 for i, (r, _) in enumerate(runs) if not is_edqd(r.treatment)}
+    opt = elite_optimum(elite, list(expressed.values()), n_bins)
+    rows = []
+    for i, (r, a) in enumerate(runs):
+        edqd = i not in expressed  # mEDEA-fps' elite map (of the LocalMaps the simulator keeps) is not reported
+        m = authors_metrics(a.elite_fitness, a.eog_cell, a.eog_active, opt if edqd else None, n_bins)
+        row = {"treatment": r.treatment, "seed": r.seed, "n_occ_eog": m["n_occ_eog"]}
+        for k in ("swarm_map_coverage_elite", "swarm_map_qd_score_elite", "swarm_map_precision_elite"):
+            row[k] = m[k] if edqd else float("nan")
+        row["expressed_precision_elite"] = float("nan") if edqd else float(precision(expressed[i], opt, n_bins))
+        rows.append(row)
+    return pd.DataFrame(rows, columns=list(AUTHORS_METRIC_COLUMNS))
