@@ -168,7 +168,13 @@ def test_a_boundary_then_the_rest_equals_step_generation():
     assert left == TINY_RUN.lifetime - 1
     b.swarm.step(left)
     assert (a.generation, a.swarm.iteration, a.history) == (b.generation, b.swarm.iteration, b.history)
-    np.testing.assert_equal(a.state_dict(), b.state_dict())
+    sa, sb = a.state_dict(), b.state_dict()
+    # only step_generation reads the authors' eog cells (before the lifetime's last iteration); an animation
+    # writes no run outputs. The elite map is updated by the boundary, on both paths.
+    ea, eb = sa.pop("authors"), sb.pop("authors")
+    np.testing.assert_equal(sa, sb)
+    np.testing.assert_equal(ea["elite"], eb["elite"])
+    np.testing.assert_equal(ea["elite_update_iteration"], eb["elite_update_iteration"])
 
 
 def test_the_boundary_of_generation_0_is_none():
