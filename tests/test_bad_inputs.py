@@ -362,6 +362,8 @@ def test_a_directory_of_another_run_is_refused_and_left_alone(tmp_path, refuses,
     ("run.npz", r"run\.npz: unreadable or truncated .*; it may be another run's, so it is left alone"),
     ("final_state.pkl", r"final_state\.pkl: unreadable .*; it may be another run's"),
     ("history.csv", r"holds a history\.csv that no run\.npz, final_state\.pkl or checkpoint\.pkl says is of"),
+    ("authors.npz", r"holds a authors\.npz that no run\.npz, final_state\.pkl or checkpoint\.pkl says is of"),
+    ("authors_history.csv", r"holds a authors_history\.csv that no run\.npz"),
 ])
 def test_a_file_that_does_not_say_whose_it_is_is_refused(tmp_path, refuses, name, pattern):
     out = tmp_path / "out"
@@ -371,7 +373,8 @@ def test_a_file_that_does_not_say_whose_it_is_is_refused(tmp_path, refuses, name
 
 
 def test_the_same_run_again_has_nothing_to_do_and_changes_nothing(tmp_path, caplog, finished):
-    out = _other(tmp_path, finished, ("run.npz", "history.csv", "final_state.pkl"))
+    out = _other(tmp_path, finished, ("run.npz", "history.csv", "authors.npz", "authors_history.csv",
+                                      "final_state.pkl"))
     before = tree(out)
     with caplog.at_level(logging.INFO, logger="edqd.run"):
         assert cli.main(["run", "--config", str(write_config(tmp_path, TINY)), *RUN, "--out", str(out)]) == 0

@@ -330,18 +330,18 @@ def check_out(out: Path, this: tuple[str, int, str]) -> tuple[bool, bool]:
             raise OutputDirError(f"--out {out}: {e}; it may be another run's, so it is left alone: remove it to "
                                  f"run {_describe(this)} there, or choose another --out") from None
     others = {name: o for name, o in owners.items() if o != this}
+    vouched = [name for name in (HISTORY_FILE, AUTHORS_FILE, AUTHORS_HISTORY_FILE) if (out / name).exists()]
     if others:
         held = "; ".join(f"{name} of {_describe(o)}" for name, o in others.items())
         hint = ("rerun with that config to resume or keep it" if {o[:2] for o in others.values()} == {this[:2]}
                 else "choose another --out")
-        remove = [*others, *([HISTORY_FILE] if (out / HISTORY_FILE).exists() else [])]
+        remove = [*others, *vouched]
         raise OutputDirError(f"--out {out}: holds {held}, not of {_describe(this)}: {hint}, or remove "
                              f"{', '.join(remove)} to replace it")
-    if (out / HISTORY_FILE).exists() and not owners:
-        raise OutputDirError(f"--out {out}: holds a {HISTORY_FILE} that no {RUN_FILE}, {FINAL_STATE_FILE} or "
+    if vouched and not owners:
+        raise OutputDirError(f"--out {out}: holds a {vouched[0]} that no {RUN_FILE}, {FINAL_STATE_FILE} or "
                              f"{CHECKPOINT_FILE} says is of {_describe(this)}: choose another --out, or remove it")
-    complete = ({RUN_FILE, FINAL_STATE_FILE} <= set(owners)
-                and all((out / name).exists() for name in (HISTORY_FILE, AUTHORS_FILE, AUTHORS_HISTORY_FILE)))
+    complete = {RUN_FILE, FINAL_STATE_FILE} <= set(owners) and len(vouched) == 3
     return complete, CHECKPOINT_FILE in owners
 
 
