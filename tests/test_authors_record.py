@@ -267,3 +267,22 @@ def test_read_authors_names_a_missing_or_damaged_file(uninterrupted, tmp_path):
         assert md5(tmp_path / name) == md5(out / name)
     assert (out / ar.AUTHORS_HISTORY_FILE).read_text().splitlines()[0] == ",".join(ar.AUTHORS_HISTORY_COLUMNS)
     assert lines[1] == f"0,{rec.n_occ_eog[0]},,,"  # no update in generation 0: empty fields
+
+
+def test_the_update_sees_the_maps_after_the_boundarys_selection_and_moves(monkeypatch):
+    """The authors' post-step update: after generation g's inserts, selection and moves, at iteration L g + 1."""
+    seen = []
+    real = ar.AuthorsLog.after_boundary
+
+    def spy(self, g, maps):
+        seen.append((g, r.swarm.iteration, r.generation))
+        real(self, g, maps)
+
+    monkeypatch.setattr(ar.AuthorsLog, "after_boundary", spy)
+    r = Run(tiny(), "EDQD-M3", 1)
+    for _ in range(4):
+        r.step_generation()
+    assert seen == [(g, L * g + 1, g + 1) for g in (1, 2, 3)]
+    filled = r.authors.history_rows(4)["elite_filled_cells"]
+    assert filled.tolist()[:2] == [-1, -1]
+    assert filled[3] >= filled[2] >= 1  # a running best never loses a cell
