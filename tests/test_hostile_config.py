@@ -106,6 +106,8 @@ def test_the_memory_estimate_grows_with_the_maps_and_the_world():
     bins = RunConfig.from_dict(deep_merge(TINY, {"evo": {"n_bins": 30, "bin_scale": 29.5}})).memory_estimate()
     maps = next(k for k in base if k.startswith("maps"))
     assert bins[maps] == 4 * base[maps]
+    n = RunConfig.from_dict(TINY).sim.n_robots
+    assert base[maps] == (2 * n + 3) * 15 * 15 * (32 + 4 * RunConfig.from_dict(TINY).sim.n_weights)
 
 
 def test_an_error_quotes_a_short_prefix_of_a_huge_value():

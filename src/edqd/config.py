@@ -148,13 +148,14 @@ class RunConfig:
         """Bytes of a run's largest arrays, by what they hold (an upper estimate: every treatment's maps).
 
         The LocalMaps and MemoryMaps (per robot and cell: fitness, position, genome, sigma, robot, birth, as
-        edqd.maps allocates them) and the neighbour grid's cell starts (edqd.sim).
+        edqd.maps allocates them; with the run-global elite map's three one-row maps, edqd.authors_record) and the
+        neighbour grid's cell starts (edqd.sim).
         """
         sim, evo = self.sim, self.evo
         cell_bytes = 4 + 16 + 4 * sim.n_weights + 4 + 4 + 4
         grid_w = math.ceil(sim.world_size / sim.grid_cell)
-        return {"maps (sim.n_robots x evo.n_bins^2, LocalMap and MemoryMap)": 2 * sim.n_robots * evo.n_bins ** 2
-                * cell_bytes, "neighbour grid (sim.world_size)": 8 * (grid_w * grid_w + 2)}
+        return {"maps (sim.n_robots x evo.n_bins^2, LocalMap and MemoryMap)": (2 * sim.n_robots + 3)
+                * evo.n_bins ** 2 * cell_bytes, "neighbour grid (sim.world_size)": 8 * (grid_w * grid_w + 2)}
 
     def _check_memory(self) -> None:
         """Refuse, before anything is allocated, a run that cannot fit this machine's memory."""
