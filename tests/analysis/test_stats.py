@@ -169,6 +169,30 @@ def test_direction_of_kruskal_wallis_with_equal_medians_follows_mean_ranks():
     assert r.direction == ">"
 
 
+def test_direction_of_kruskal_wallis_follows_a12_where_the_medians_disagree():
+    # issue 33: medians 5 > 4, yet a lies above b in only 16 x 16 of the 30 x 30 pairs: A12 = 256/900
+    a = np.array([0.0] * 14 + [5.0] * 16)
+    b = np.array([4.0] * 16 + [100.0] * 14)
+    r = compare_pair(a, b)
+    assert (r.median_a, r.median_b) == (5.0, 4.0)
+    assert r.test == TEST_KRUSKAL
+    assert r.p == pytest.approx(stats.kruskal(a, b).pvalue)
+    assert r.p < 0.01
+    assert r.a12 == pytest.approx(256 / 900)
+    assert r.direction == "<"
+    assert compare_pair(b, a).direction == ">"
+
+
+def test_direction_of_kruskal_wallis_where_medians_and_a12_agree():
+    a = np.array([0.0] * 20 + [1.0, 2.0, 3.0] * 3 + [4.5])  # median 0
+    b = np.array([5.0] * 20 + [6.0, 7.0, 8.0] * 3 + [60.0])  # median 5, every b above every a
+    r = compare_pair(a, b)
+    assert r.test == TEST_KRUSKAL
+    assert r.median_a < r.median_b
+    assert r.a12 == 0.0
+    assert r.direction == "<"
+
+
 def test_parametric_direction_compares_means(normal_equal_var):
     a, b = normal_equal_var
     r = compare_pair(b, a)

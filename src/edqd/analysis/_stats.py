@@ -43,8 +43,8 @@ class PairResult:
         test: the test that gave ``p``: ``"kruskal"``, ``"welch"``, ``"anova"`` or ``"none"``.
         statistic: that test's statistic (H, t or F); NaN for ``"none"``.
         p: that test's p-value (1.0 for ``"none"``).
-        direction: ``"="`` if not significant, else ``"<"`` or ``">"`` (medians for Kruskal-Wallis, means
-            for Welch and ANOVA).
+        direction: ``"="`` if not significant, else ``"<"`` or ``">"`` (A12, i.e. the mean ranks, for
+            Kruskal-Wallis; means for Welch and ANOVA).
         significant: ``p < alpha``.
         p_kruskal: the Kruskal-Wallis p-value whatever the chain chose (1.0 when all values are equal).
         a12: Vargha-Delaney A = P(a > b) + P(a = b) / 2, from the Mann-Whitney U of ``a``.
@@ -148,15 +148,17 @@ def _hedges_g(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def _direction(significant: bool, test: str, x: np.ndarray, y: np.ndarray, a12: float) -> str:
+    """"=" if not significant; else the side the test itself compares.
+
+    Kruskal-Wallis compares mean ranks, whose difference is (n_a + n_b)(A12 - 1/2), so after it the direction
+    is A12's: the medians can point the other way (docs/metrics.md). Welch and ANOVA compare means. A significant
+    test never has A12 = 1/2 (then H = 0) or equal means (then t = F = 0).
+    """
     if not significant:
         return "="
     if test == TEST_KRUSKAL:
-        lo, hi = float(np.median(x)), float(np.median(y))
-        if lo == hi:  # equal medians, yet the ranks differ: use the mean ranks (A12) that KW tests
-            return ">" if a12 > 0.5 else "<"
-    else:
-        lo, hi = float(np.mean(x)), float(np.mean(y))
-    return ">" if lo > hi else "<"
+        return ">" if a12 > 0.5 else "<"
+    return ">" if float(np.mean(x)) > float(np.mean(y)) else "<"
 
 
 # --------------------------------------------------------------------------------------------------------
