@@ -107,6 +107,7 @@ def test_the_output_names_are_those_of_the_modules_that_write_them():
     assert wf.FIGURES == ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
                           "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
     assert wf.TABLES == ["uniqB", "numBehaviours", "precisionLM", "swarmP"]
+    assert wf.COMPARISON_TABLES == ["paper_comparison", "paper_z"]
     assert wf.STATS == ["n_occ", "localmap_precision", "swarm_map_precision", "omnibus"]
     assert wf.ROBUSTNESS_METRICS == ["fitness_after_change", "recovery_generations", "fitness_auc",
                                      "library_best_fitness"]

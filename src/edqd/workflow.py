@@ -34,7 +34,9 @@ from edqd.config import ConfigFileError, RunConfig, apply_preset, deep_merge
 # ---------------------------------------------------------------------------------------------------------------
 FIGURES: list[str] = list(_FIGURES)
 """The paper's figures (edqd.analysis._figures), each as .png and .pdf."""
-TABLES: list[str] = [t for t in _TABLES if t not in ("paper_comparison", "pairwise_tests")]
+COMPARISON_TABLES: list[str] = [t for t in _TABLES if t.startswith("paper_")]
+"""The comparisons with the paper's numbers (edqd.analysis._tables; the rule paper_comparison), .csv, .tex, .html."""
+TABLES: list[str] = [t for t in _TABLES if t not in (*COMPARISON_TABLES, "pairwise_tests")]
 """The paper's Tables 2-5 (edqd.analysis._tables), each as .csv, .tex and .html."""
 PAIRWISE_STATS: list[str] = list(PAIRWISE)
 """The metrics with a pairwise test chain (edqd.analysis._aggregate), one CSV of `edqd stats` each."""

@@ -55,7 +55,7 @@ def test_tables_and_figures(chain, experiment):
     out, _, m, s = chain
     _, runs, _ = experiment
     tables = [out / "tables" / f"{t}.{x}" for t in ("uniqB", "numBehaviours", "precisionLM", "swarmP",
-                                                    "paper_comparison") for x in ("csv", "tex", "html")]
+                                                    "paper_comparison", "paper_z") for x in ("csv", "tex", "html")]
     tables.append(out / "tables" / "pairwise_tests.html")
     assert main(["tables", "--metrics", str(m["runs.csv"]), "--stats", *map(str, s), "--config-json", SETTINGS,
                  "--out", *map(str, tables)]) == 0

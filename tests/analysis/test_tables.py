@@ -8,13 +8,16 @@ from edqd.analysis import (
     NUM_BEHAVIOURS,
     TABLES,
     UNIQ_B,
+    Z_COLUMNS,
     format_p,
     num_behaviours,
     pairwise_csv,
     pairwise_html,
     pairwise_latex,
     pairwise_layout,
+    pairwise_stats,
     paper_comparison,
+    paper_z_summary,
     table_name,
     write_table,
 )
@@ -27,7 +30,7 @@ def stats_rows(rows):
     return pd.DataFrame([
         {"metric": "n_occ", "treatment_a": a, "treatment_b": b, "direction": d, "p": p, "significant": s,
          "test": t, "p_holm": min(1.0, 3 * p), "a12": 0.9 if d == ">" else 0.2 if d == "<" else 0.5,
-         "n_a": 30, "n_b": 30}
+         "n_a": 30, "n_b": 30, "mean_a": 1.0 if d == ">" else 0.0, "mean_b": 1.0 if d == "<" else 0.0}
         for a, b, d, p, s, t in rows])
 
 
@@ -136,10 +139,11 @@ def test_write_table_writes_every_table_in_every_format(tmp_path, metrics3, stat
     stats = {"n_occ": stats3, "localmap_precision": stats3.iloc[:1], "swarm_map_precision": stats3.iloc[:0]}
     omnibus = pd.DataFrame([{"metric": "n_occ", "treatments": ", ".join(T3), "n": 9, "statistic": 7.2,
                              "p": 0.027, "significant": True}])
+    metrics = metrics3.assign(localmap_precision=np.linspace(0.2, 0.4, 9), swarm_map_precision=0.5)
     for stem in TABLES:
         for suffix in ((".html",) if stem == "pairwise_tests" else (".csv", ".tex", ".html")):
             path = tmp_path / f"{stem}{suffix}"
-            write_table(path, metrics3, stats, omnibus, T3, 0, 0.05)
+            write_table(path, metrics, stats, omnibus, T3, 0, 0.05)
             text = path.read_text()
             assert text.strip(), path.name
             if suffix == ".html":
@@ -149,3 +153,37 @@ def test_write_table_writes_every_table_in_every_format(tmp_path, metrics3, stat
     nb = pd.read_csv(tmp_path / "numBehaviours.csv")
     assert list(nb.columns) == ["Exp. name", "Count", "Median Count (over 3 runs)"]
     assert np.array_equal(nb["Count"], [86, 94, 71])
+
+
+def test_paper_z_in_three_formats(tmp_path):
+    rng = np.random.default_rng(0)
+    means = {"EDQD-R": 86, "EDQD-M1": 92, "mEDEA-fps": 40}  # mEDEA-fps below every EDQD run
+    metrics = pd.DataFrame([{"treatment": t, "seed": s, "n_occ": float(round(rng.normal(m, 3))),
+                             "localmap_precision": rng.normal(m / 400, 0.01)}
+                            for t, m in means.items() for s in range(30)])
+    stats = {name: pairwise_stats(metrics, name, T3, 0.05) for name in ("n_occ", "localmap_precision")}
+    for suffix in (".csv", ".tex", ".html"):
+        write_table(tmp_path / f"paper_z{suffix}", metrics, stats, pd.DataFrame(), T3, 0, 0.05)
+    zt = pd.read_csv(tmp_path / "paper_z.csv")
+    assert list(zt.columns) == list(Z_COLUMNS)
+    assert list(zt["table"]) == ["Table 2 (tab:uniqB)"] * 3 + ["Table 4 (tab:precisionLM)"]
+    assert list(zt["treatment_b"]) == ["EDQD-M1", "mEDEA-fps", "mEDEA-fps", "EDQD-M1"]
+    assert list(zt["paper_at_floor"]) == [False, True, True, False]  # the paper's 1.28e-11 twice
+    assert zt["dz_sqrt2"].notna().tolist() == [True, False, False, True]
+    tex = (tmp_path / "paper_z.tex").read_text()
+    assert tex.count("\\begin{tabular}") == 1
+    assert tex.count("\\multicolumn{9}") == 2
+    assert "Hart, Steyven \\& Paechter" in tex
+    assert tex.count(" & floor & ") == 2
+    page = (tmp_path / "paper_z.html").read_text()
+    assert page.count("<h4>") == 2
+    assert "1.34e-11" in page
+    assert "Table 2 (tab:uniqB): |dz/sqrt2|" in page
+    assert "on the 1 pairs not at a floor, 2 at a floor" in page
+
+
+def test_paper_z_summary_reads_the_differences():
+    zt = pd.DataFrame({"table": ["T2", "T2", "T2", "T5"], "dz_sqrt2": [0.3, -0.6, np.nan, 4.8]})
+    assert paper_z_summary(zt) == ("T2: |dz/sqrt2| 0.3 to 0.6 on the 2 pairs not at a floor, 1 at a floor; "
+                                   "T5: |dz/sqrt2| 4.8 to 4.8 on the 1 pairs not at a floor.")
+    assert paper_z_summary(zt.assign(dz_sqrt2=np.nan)) == "T2: all 3 pairs at a floor; T5: all 1 pairs at a floor."

@@ -66,7 +66,7 @@ def jobs(n_sim: int) -> dict[str, int]:
 
 FIGURES = ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
-TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP", "paper_comparison"]
+TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP", "paper_comparison", "paper_z"]
 OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
            + [f"results/tables/{t}.{x}" for t in TABLES for x in ("csv", "tex", "html")]
            + ["results/tables/pairwise_tests.html", "results/config.yaml", "results/config.html",

@@ -17,6 +17,7 @@ from edqd._snakemake import benchmark_interval, one_reevaluation_timer
 from edqd.stages import stage_hash
 from edqd.workflow import (
     BATTERY_TABLES,
+    COMPARISON_TABLES,
     FIGURES,
     PAIRWISE_STATS,
     READINGS,
@@ -227,7 +228,7 @@ def get_paper_output():
         *expand("results/figures/{figure}.{ext}", figure=FIGURES, ext=["png", "pdf"]),
         *expand(
             "results/tables/{table}.{ext}",
-            table=[*TABLES, "paper_comparison"],
+            table=[*TABLES, *COMPARISON_TABLES],
             ext=["csv", "tex", "html"],
         ),
         "results/tables/pairwise_tests.html",

@@ -10,7 +10,13 @@ rule paper_comparison:
             category="Paper comparison",
             labels={"table": "Tables 2-5: paper vs ours"},
         ),
-        other=expand("results/tables/paper_comparison.{ext}", ext=["csv", "tex"]),
+        z=report(
+            "results/tables/paper_z.html",
+            caption="../report/paper_z.rst",
+            category="Paper comparison",
+            labels={"table": "Tables 2, 4, 5: p on one z scale"},
+        ),
+        other=expand("results/tables/{table}.{ext}", table=COMPARISON_TABLES, ext=["csv", "tex"]),
     log:
         "logs/paper_comparison.log",
     benchmark:
@@ -23,7 +29,7 @@ rule paper_comparison:
         config=tables_settings,
         code=source_hash("tables"),
     message:
-        "paper_comparison: the paper's tables beside ours -> results/tables/paper_comparison.html"
+        "paper_comparison: the paper's tables beside ours -> results/tables/paper_comparison.html, paper_z.html"
     shell:
         "edqd tables --metrics {input.metrics} --stats {input.stats}"
         " --config-json @{params.config:q} --out {output} > {log} 2>&1"

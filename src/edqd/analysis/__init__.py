@@ -29,6 +29,9 @@ The workflow's steps (``edqd metrics``, ``stats``, ``tables``, ``figures``, ``ab
                                 the paper's tables and the comparison with the paper (``_tables``)
     UNIQ_B, NUM_BEHAVIOURS, PRECISION_LM, SWARM_P, PAIRWISE_TABLES
                                 the paper's published numbers (``_paper``)
+    z_comparison, Z_COLUMNS, kw_floor, kw_floor_of, z_of_p, a12_interval, bootstrap_stream, PAPER_RUNS,
+    paper_z_summary             the paper's p and ours on one z scale, the test floors, A12 with its interval
+                                (``_compare``; the table ``paper_z``)
     FIGURES, FigureData, write_figures, figure_name, TREATMENT_COLOURS, colour, bin_edges, fitness_scale
                                 the paper's figures (``_figures``)
     ablation_comparison, ablation_summary, write_comparison, ABLATION_COLUMNS
@@ -68,6 +71,10 @@ _HOME: dict[str, tuple[str, str | None]] = {
         "TABLES", "table_name", "write_table", "num_behaviours", "pairwise_layout", "pairwise_csv", "pairwise_html",
         "pairwise_latex", "paper_comparison", "format_p")},
     **{n: ("_paper", n) for n in ("UNIQ_B", "NUM_BEHAVIOURS", "PRECISION_LM", "SWARM_P", "PAIRWISE_TABLES")},
+    **{n: ("_compare", n) for n in (
+        "z_comparison", "Z_COLUMNS", "kw_floor", "kw_floor_of", "z_of_p", "a12_interval", "bootstrap_stream",
+        "PAPER_RUNS")},
+    "paper_z_summary": ("_tables", "paper_z_summary"),
     **{n: ("_figures", n) for n in (
         "FIGURES", "FigureData", "write_figures", "figure_name", "TREATMENT_COLOURS", "colour", "bin_edges",
         "fitness_scale")},
@@ -126,6 +133,16 @@ __all__ = [
     "PRECISION_LM",
     "SWARM_P",
     "PAIRWISE_TABLES",
+    # the paper on one z scale
+    "z_comparison",
+    "Z_COLUMNS",
+    "kw_floor",
+    "kw_floor_of",
+    "z_of_p",
+    "a12_interval",
+    "bootstrap_stream",
+    "PAPER_RUNS",
+    "paper_z_summary",
     # the paper's figures
     "FIGURES",
     "FigureData",

@@ -11,6 +11,7 @@ the single drawn run and the median over all runs. The workflow's ``tables`` rul
     pairwise_layout        the upper-triangle layout of one pairwise table
     num_behaviours         Table 3 from the per-run metrics
     paper_comparison       the paper's published numbers beside ours
+    paper_z                the paper's p-values and ours on one z scale, the floors, A12 with its interval
     write_table            one file of one table, by its name
 """
 
@@ -25,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from edqd._io import atomic_write_bytes
+from edqd.analysis._compare import PAPER_RUNS, z_comparison
 from edqd.analysis._paper import NUM_BEHAVIOURS, PAIRWISE_TABLES, PAPER
 from edqd.viz.pages import page
 
@@ -34,6 +36,8 @@ TABLES: dict[str, str] = {
     "precisionLM": "median LocalMap precision, pairwise (paper Table 4, tab:precisionLM)",
     "swarmP": "swarm-map precision, pairwise (paper Table 5, tab:swarmP)",
     "paper_comparison": "the paper's published numbers beside ours",
+    "paper_z": "the paper's p-values and ours on one z scale: their difference, the test floors, A12 with its "
+    "95% interval",
     "pairwise_tests": "every pairwise test in full: tests, Holm, effect sizes, omnibus Kruskal-Wallis (HTML only)",
 }
 """Table file stems (each written as .csv, .tex and .html, except pairwise_tests: .html)."""
@@ -319,6 +323,110 @@ def paper_comparison_html(table: pd.DataFrame, context: str = "") -> str:
                      f"<table><caption>{caption}</caption><thead>{head}</thead><tbody>{''.join(body)}</tbody></table>")
 
 
+def _z(x: float) -> str:
+    return "NA" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:+.2f}"
+
+
+def _a12_ci(r: dict) -> str:
+    if math.isnan(float(r["a12_low"])):
+        return f"{r['a12']:.2f}"
+    return f"{r['a12']:.2f} [{r['a12_low']:.2f}, {r['a12_high']:.2f}]"
+
+
+def _floor_mark(r: dict) -> str:
+    """Which p sits at its test's floor: "paper", "ours", "both" or ""."""
+    return {(True, True): "both", (True, False): "paper", (False, True): "ours"}.get(
+        (bool(r["paper_at_floor"]), bool(r["our_at_floor"])), "")
+
+
+def paper_z_summary(table: pd.DataFrame, dz: str = "|dz/sqrt2|") -> str:
+    """Per paper table: the range of |dz/sqrt2| over the pairs not at a floor, and how many are at one."""
+    if table.empty:
+        return "No pairwise comparison of the paper is in this configuration."
+    parts = []
+    for label, g in table.groupby("table", sort=False):
+        free = g["dz_sqrt2"].dropna().abs()
+        at = len(g) - len(free)
+        if len(free):
+            part = f"{label}: {dz} {free.min():.1f} to {free.max():.1f} on the {len(free)} pairs not at a floor"
+            parts.append(part + (f", {at} at a floor" if at else ""))
+        else:
+            parts.append(f"{label}: all {at} pairs at a floor")
+    return "; ".join(parts) + "."
+
+
+_DZ_TEX = "$|\\Delta z/\\sqrt{2}|$"
+_AMP_TEX = "\\&"
+
+
+def paper_z_latex(table: pd.DataFrame) -> str:
+    r"""The z comparison in a ``table`` float: one block of rows per paper table, ``$\Delta z/\sqrt{2}$``."""
+    lines = ["\\begin{table}[ht]", "\\centering", "\\begin{tabular}{llllrrrrl}", "  \\hline",
+             " Pair & Paper & Ours & Test & $z_{paper}$ & $z_{ours}$ & $\\Delta z/\\sqrt{2}$ & $p$ & A12 [95\\% CI] "
+             "\\\\ ", "  \\hline"]
+    for label, g in table.groupby("table", sort=False):
+        lines.append(f"  \\multicolumn{{9}}{{l}}{{{label}}} \\\\ ")
+        for r in g.to_dict("records"):
+            fl = _floor_mark(r)
+            paper = f"${r['paper_direction']}$ {format_p(r['paper_p'])}" + ("$^f$" if r["paper_at_floor"] else "")
+            ours = f"${r['our_direction']}$ {format_p(r['our_p'])}" + ("$^f$" if r["our_at_floor"] else "")
+            dz = "floor" if fl else _z(r["dz_sqrt2"])
+            lines.append(f"  {r['treatment_a']} vs {r['treatment_b']} & {paper} & {ours} & "
+                         f"{_TEST_NAMES.get(r['our_test'], r['our_test'])} & {_z(r['paper_z'])} & {_z(r['our_z'])} & "
+                         f"{dz} & {format_p(r['p_dz'])} & {_a12_ci(r)} \\\\ ")
+    lines += ["   \\hline", "\\end{tabular}",
+              f"\\caption{{\\label{{tab:paperZ}} {PAPER.replace('&', _AMP_TEX)} beside this reproduction on one "
+              "scale: $z = "
+              "\\Phi^{-1}(1 - p/2)$, signed by the direction; $\\Delta z/\\sqrt{2} = (z_{ours} - z_{paper})/\\sqrt{2}$ "
+              "is roughly standard normal if both measure the same effect. $^f$: at the Kruskal-Wallis floor "
+              f"(the paper: {PAPER_RUNS} vs {PAPER_RUNS} untied; ours: our samples' ties), where $z$ is a lower "
+              "bound and no difference is given. A12: Vargha-Delaney, BCa bootstrap 95\\% interval. "
+              f"{paper_z_summary(table, _DZ_TEX)}}}",
+              "\\end{table}", ""]
+    return "\n".join(lines)
+
+
+def paper_z_html(table: pd.DataFrame) -> str:
+    """The z comparison in HTML: one table per paper table, the floors and the A12 interval explained."""
+    if table.empty:
+        return page(TABLES["paper_z"], f"<p>{html.escape(paper_z_summary(table))}</p>")
+    floor = format_p(float(table["paper_floor"].iloc[0]))
+    head = ("<tr><th>Pair</th><th>Paper</th><th>Ours</th><th>Our test</th><th>z paper</th><th>z ours</th>"
+            "<th>&Delta;z/&radic;2</th><th>p (&Delta;z)</th><th>at floor</th><th>A12 [95% CI]</th><th>n</th></tr>")
+    parts = [
+        f"<p>{html.escape(paper_z_summary(table))}</p>",
+        "<p>Each two-sided p becomes z = &Phi;<sup>-1</sup>(1 - p/2), signed by the direction (&lt; negative). "
+        "The paper gives no side for a pair it finds not significant (=): such a pair (*) takes ours, which makes "
+        "the difference the smallest it can be. If both studies measure the same effect with the same number "
+        "of runs, &Delta;z/&radic;2 = (z ours - z paper)/&radic;2 is roughly standard normal, and its two-sided "
+        "p says whether they differ by more than chance. A p at its test's floor (the smallest Kruskal-Wallis p "
+        "of n vs n: every value of one sample below every value of the other) gives only a lower bound on z, "
+        f"so no difference is given. The paper's floor: {PAPER_RUNS} vs {PAPER_RUNS} untied, {floor} (ties only "
+        "lower it); ours: the floor given our samples' own ties, after Kruskal-Wallis only (Welch and ANOVA "
+        "have no floor). A12: Vargha-Delaney P(row &gt; column) + P(equal)/2 of our runs, with a BCa bootstrap "
+        "95% interval (each treatment's runs resampled on their own, 9999 resamples, a seeded stream per "
+        "pair); where the runs are completely separated every resample gives the same A12, and the interval "
+        "is that point. Ours: the workflow's definitions of n_occ, LocalMap and swarm-map precision "
+        "(docs/metrics.md).</p>",
+    ]
+    for label, g in table.groupby("table", sort=False):
+        body = []
+        for r in g.to_dict("records"):
+            star = "" if r["paper_sign"] == "given" else "*"
+            body.append(
+                f"<tr><td>{html.escape(r['treatment_a'])} vs {html.escape(r['treatment_b'])}</td>"
+                f"<td>{html.escape(r['paper_direction'])} {format_p(r['paper_p'])}</td>"
+                f"<td>{html.escape(r['our_direction'])} {format_p(r['our_p'])}</td>"
+                f"<td>{_TEST_NAMES.get(r['our_test'], r['our_test'])}</td>"
+                f"<td class=\"num\">{_z(r['paper_z'])}{star}</td><td class=\"num\">{_z(r['our_z'])}</td>"
+                f"<td class=\"num\">{_z(r['dz_sqrt2'])}</td><td class=\"num\">{format_p(r['p_dz'])}</td>"
+                f"<td>{_floor_mark(r)}</td><td class=\"num\">{_a12_ci(r)}</td>"
+                f"<td class=\"num\">{r['n_a']}/{r['n_b']}</td></tr>")
+        parts.append(f"<h4>{html.escape(label)}</h4>"
+                     f"<table><thead>{head}</thead><tbody>{''.join(body)}</tbody></table>")
+    return page(TABLES["paper_z"], "\n".join(parts))
+
+
 def pairwise_tests_html(stats: dict[str, pd.DataFrame], omnibus: pd.DataFrame, alpha: float) -> str:
     """Every pairwise test in full, one section per comparison, then the omnibus Kruskal-Wallis."""
     cols = [("treatment_a", "a"), ("treatment_b", "b"), ("n_a", "n a"), ("n_b", "n b"), ("median_a", "median a"),
@@ -414,6 +522,14 @@ def write_table(
             text = num_behaviours_latex(nb, drawn_seed)
         else:
             text = num_behaviours_html(nb, drawn_seed)
+    elif stem == "paper_z":
+        zt = z_comparison(metrics, stats, treatments)
+        if suffix == ".csv":
+            text = zt.to_csv(index=False, float_format="%.6g")
+        elif suffix == ".tex":
+            text = paper_z_latex(zt)
+        else:
+            text = paper_z_html(zt)
     elif stem == "paper_comparison":
         pc = paper_comparison(metrics, stats, treatments, drawn_seed)
         if suffix == ".csv":
