@@ -61,6 +61,9 @@ def test_ties_lower_the_floor_and_their_order_does_not_matter():
     assert kw_floor(31, 31, [1] + [2] * 15, [1] + [3] * 10) == tied
     # [1, 1, 1] vs [2, 2, 2]: the docs' example of two constant samples, p = 0.0253
     assert kw_floor(3, 3, [3], [3]) == pytest.approx(0.0253, abs=5e-5)
+    # two constant samples are the lowest of all: H = N - 1 (for 30 vs 30, 59: p = 1.58e-14)
+    assert kw_floor(30, 30, [30], [30]) == pytest.approx(stats.chi2.sf(59, 1), rel=1e-9)
+    assert kw_floor(30, 30, [30], [30]) < kw_floor(30, 30, [15, 15], [10] * 3) < kw_floor(30, 30)
 
 
 def test_floor_of_observed_samples_counts_their_ties():
