@@ -92,6 +92,7 @@ def test_z_of_p():
     assert z_of_p(0.05, -3.0) == pytest.approx(-1.959964, abs=1e-6)
     assert z_of_p(1.0) == 0.0
     assert z_of_p(0.3, 0.0) == 0.0
+    assert math.copysign(1.0, z_of_p(1.0, -1.0)) == 1.0  # no -0
     assert z_of_p(5.62e-63) == pytest.approx(16.75, abs=0.01)  # finite where 1 - p/2 rounds to 1
     for p in (0.2, 1e-5, 1e-40):
         assert 2 * stats.norm.sf(z_of_p(p)) == pytest.approx(p, rel=1e-9)
@@ -228,3 +229,14 @@ def test_z_comparison_floor_only_after_kruskal_wallis():
     assert not parametric["our_at_floor"].any()
     # the paper's repeated 1.34e-11 is at its floor, 2.48e-10 and 1.35e-09 are not
     assert list(zt["paper_at_floor"]) == [False, True, True, False, True, True]
+
+
+def test_a_pair_with_no_side_in_either_study_keeps_the_papers_size():
+    t4 = ["EDQD-R", "EDQD-M1", "EDQD-M2", "EDQD-M3"]
+    same = np.array([0.5, 0.6, 0.7, 0.8])
+    metrics = _metrics({t: same for t in t4}, "swarm_map_precision")  # every pair: A12 = 1/2, p = 1
+    st = pairwise_table(metrics.rename(columns={"swarm_map_precision": "value"})[["treatment", "value"]], order=t4)
+    r = z_comparison(metrics, {"swarm_map_precision": st}, t4).iloc[0]  # the paper: EDQD-R = EDQD-M1, p = 0.263
+    assert (r["paper_direction"], r["our_z"], r["a12"]) == ("=", 0.0, 0.5)
+    assert r["paper_z"] == pytest.approx(z_of_p(0.263))
+    assert r["dz_sqrt2"] == pytest.approx(-z_of_p(0.263) / math.sqrt(2))

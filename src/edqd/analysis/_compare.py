@@ -111,7 +111,8 @@ def z_of_p(p: float, sign: float = 1.0) -> float:
     """
     if not 0 < p <= 1:
         raise ValueError(f"p must be in (0, 1], got {p!r}")
-    return float(np.sign(sign)) * float(stats.norm.isf(p / 2))
+    z = float(np.sign(sign)) * float(stats.norm.isf(p / 2))
+    return z if z != 0 else 0.0  # no "-0" in a table
 
 
 def _direction_sign(direction: str) -> float:
@@ -209,7 +210,8 @@ def z_comparison(metrics: pd.DataFrame, stats_by_name: dict[str, pd.DataFrame],
     """Every pair of the paper's Tables 2, 4 and 5 on the z scale, ours beside the paper's, in the paper's order.
 
     Per pair: the paper's direction, p, signed z (a "=" pair has no published side: it takes ours,
-    ``paper_sign = "ours"``, which makes the difference the smallest it can be), the Kruskal-Wallis floor of
+    ``paper_sign = "ours"``, which makes the difference the smallest it can be; positive where ours has none
+    either, A12 = 1/2 or equal means, where either side gives the same difference), the Kruskal-Wallis floor of
     :data:`PAPER_RUNS` vs :data:`PAPER_RUNS` untied (ties only lower it; the paper's ties are unknown) and
     whether its p is at or below it; ours likewise (our floor from our samples' own ties, after Kruskal-Wallis
     only: Welch and ANOVA have no floor); (z_ours - z_paper)/sqrt(2), NaN where either p is at its floor (a
@@ -239,7 +241,7 @@ def z_comparison(metrics: pd.DataFrame, stats_by_name: dict[str, pd.DataFrame],
                 continue
             x, y = groups[a], groups[b]
             sign = _our_sign(c)
-            paper_sign = _direction_sign(pp.direction) or sign
+            paper_sign = _direction_sign(pp.direction) or sign or 1.0  # "=" and no effect of ours: |z|
             z_paper = z_of_p(pp.p, paper_sign)
             p_ours = float(c["p"])
             z_ours = z_of_p(p_ours, sign)
