@@ -177,7 +177,7 @@ def test_paper_z_in_three_formats(tmp_path):
     assert tex.count(" & floor & ") == 2
     page = (tmp_path / "paper_z.html").read_text()
     assert page.count("<h4>") == 2
-    assert "1.34e-11" in page
+    assert "31 vs 31 untied, 1.335e-11" in page  # the paper's floor
     assert "Table 2 (tab:uniqB): |dz/sqrt2|" in page
     assert "on the 1 pairs not at a floor, 2 at a floor" in page
 

@@ -390,7 +390,7 @@ def paper_z_html(table: pd.DataFrame) -> str:
     """The z comparison in HTML: one table per paper table, the floors and the A12 interval explained."""
     if table.empty:
         return page(TABLES["paper_z"], f"<p>{html.escape(paper_z_summary(table))}</p>")
-    floor = format_p(float(table["paper_floor"].iloc[0]))
+    floor = f"{float(table['paper_floor'].iloc[0]):.4g}"
     head = ("<tr><th>Pair</th><th>Paper</th><th>Ours</th><th>Our test</th><th>z paper</th><th>z ours</th>"
             "<th>&Delta;z/&radic;2</th><th>p (&Delta;z)</th><th>at floor</th><th>A12 [95% CI]</th><th>n</th></tr>")
     parts = [
@@ -399,7 +399,8 @@ def paper_z_html(table: pd.DataFrame) -> str:
         "The paper gives no side for a pair it finds not significant (=): such a pair (*) takes ours, which makes "
         "the difference the smallest it can be. If both studies measure the same effect with the same number "
         "of runs, &Delta;z/&radic;2 = (z ours - z paper)/&radic;2 is roughly standard normal, and its two-sided "
-        "p says whether they differ by more than chance. A p at its test's floor (the smallest Kruskal-Wallis p "
+        "p says whether they differ by more than chance (a negative value on a &lt; pair: ours is the more "
+        "significant). A p at its test's floor (the smallest Kruskal-Wallis p "
         "of n vs n: every value of one sample below every value of the other) gives only a lower bound on z, "
         f"so no difference is given. The paper's floor: {PAPER_RUNS} vs {PAPER_RUNS} untied, {floor} (ties only "
         "lower it); ours: the floor given our samples' own ties, after Kruskal-Wallis only (Welch and ANOVA "
