@@ -114,8 +114,8 @@ def test_the_output_names_are_those_of_the_modules_that_write_them():
 
 
 def test_the_command_and_the_schema_agree_on_the_figures_resolution_and_the_bins_scale():
-    from edqd.cli import DPI
     from edqd.evo import EvoConfig
+    from edqd.steps._analysis import DPI
 
     dpi = SCHEMA["properties"]["analysis"]["properties"]["dpi"]
     assert (dpi["minimum"], dpi["maximum"]) == DPI

@@ -1,33 +1,42 @@
-"""What each workflow step runs: the edqd source files in its import closure, and a hash of them.
+"""What each workflow step runs: the edqd source files in its import closure, and a hash of their code.
 
 Snakemake reruns a job when its ``params`` change, not when the package its command imports changes, so each
-rule carries ``stage_hash(subcommand)``: an edit of a file that the step's command can import reruns the step
-(and what follows), an edit of any other file reruns nothing. The set is computed from the sources, so it cannot
-drift from them as a hand-kept list did.
+rule carries ``stage_hash(subcommand)``: an edit of the code of a file that the step's command can import reruns
+the step (and what follows), an edit of any other file, or of a comment or docstring, reruns nothing. The set is
+computed from the sources, so it cannot drift from them as a hand-kept list did.
 
-The entry point of a step is its subcommand's function in ``edqd/cli.py``, ``cmd_<subcommand>`` (``-`` as
-``_``). Its closure starts from what every subcommand runs (cli.py's module-level code, ``main``,
-``build_parser`` and the helpers they reach, but no other ``cmd_`` function) and what ``cmd_<subcommand>``
-reaches (its own imports and those of the cli.py helpers it names); from there every ``edqd`` module that any
-reached module imports, at its top or inside a function (a lazy import counts: the step may run it), and the
-``__init__.py`` of every package on the way (Python runs them first). ``edqd/cli.py`` itself is part of every
-step: it holds the step's code. Only ``edqd.*`` is followed; the third-party packages are pinned by
+The entry point of a step is its step module, ``edqd/steps/<subcommand>.py`` (``-`` as ``_``): its ``Settings``
+and ``main``. Its closure is every ``edqd`` module that the step module imports, and that any reached module
+imports, at its top or inside a function (a lazy import counts: the step may run it), and the ``__init__.py`` of
+every package on the way (Python runs them first). ``edqd/cli.py`` is in no step: it is the parser and a dispatch
+table that imports the step modules by name, so its help texts and flags rerun nothing (its flags' defaults and
+ranges are the step modules'). Only ``edqd.*`` is followed; the third-party packages are pinned by
 environment.lock instead. Imports by a computed name (``importlib.import_module(name)``) are not seen; the
-package has them only in the ``__getattr__`` of ``edqd.viz`` and ``edqd.analysis`` (their public names, imported
-on first use), through which the package's own code imports nothing.
+package has them only in cli.py's dispatch and in the ``__getattr__`` of ``edqd.viz`` and ``edqd.analysis`` (their
+public names, imported on first use), through which the package's own code imports nothing.
+
+The hash is over each file's path and its meaning, not its bytes: the syntax tree (``ast.dump`` without line
+numbers, so comments, blank lines and formatting are not in it) with every statement that is a string alone
+(docstrings, attribute docstrings) removed. A docstring is part of a program's output only through ``__doc__``
+(or ``inspect.getdoc``): if any file of a step names either, every file of that step keeps its docstrings in the
+hash (no step does now: cli.py, whose description is its ``__doc__``, is in no step). The tree's form is Python's
+own, so another Python version (environment.lock pins it) may hash every step anew; so did the change from bytes
+to code (every stage's hash changed once then).
 """
 
 from __future__ import annotations
 
 import ast
+import copy
 import functools
 import hashlib
 from collections.abc import Iterable
 from pathlib import Path
 
 PACKAGE = "edqd"
-CLI = "edqd.cli"
-ENTRY_PREFIX = "cmd_"
+STEPS = "edqd.steps"
+KEEP_DOCSTRINGS = (b"__doc__", b"getdoc")
+"""A step with a file that names one of these may read a docstring at run time: its docstrings stay in its hash."""
 
 
 def _module_file(src: Path, name: str) -> Path | None:
@@ -83,14 +92,12 @@ def _with_packages(name: str, src: Path) -> set[str]:
     return {p for p in prefixes if _module_file(src, p) is not None}
 
 
-def module_closure(roots: Iterable[str], src: Path, opaque: Iterable[str] = ()) -> set[str]:
+def module_closure(roots: Iterable[str], src: Path) -> set[str]:
     """Every ``edqd`` module that importing ``roots`` can import, lazily or not, the roots included.
 
     ``src`` is the package's directory (``.../src/edqd``); a root or import that names no file there is left
-    out (e.g. a name imported from a module rather than a submodule). The imports of an ``opaque`` module are
-    not followed (cli.py: what a step reaches of it is found function by function).
+    out (e.g. a name imported from a module rather than a submodule).
     """
-    opaque = set(opaque)
     todo = [r for r in roots if _module_file(src, r) is not None]
     seen: set[str] = set()
     while todo:
@@ -101,48 +108,22 @@ def module_closure(roots: Iterable[str], src: Path, opaque: Iterable[str] = ()) 
         path = _module_file(src, name)
         assert path is not None
         todo.extend(_with_packages(name, src) - seen)
-        if name in opaque:
-            continue
         st = path.stat()
         todo.extend(_file_imports(path, st.st_mtime_ns, st.st_size, name, src) - seen)
     return seen
 
 
-def _entry_roots(subcommand: str, src: Path) -> set[str]:
-    """The ``edqd`` modules that cli.py imports on the way to ``cmd_<subcommand>``, and cli.py itself."""
-    cli_file = _module_file(src, CLI)
-    if cli_file is None:
-        raise FileNotFoundError(f"{src}: no cli.py")
-    tree = _tree(cli_file)
-    defs: dict[str, ast.AST] = {
-        n.name: n for n in tree.body if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef)
-    }
-    entry = ENTRY_PREFIX + subcommand.replace("-", "_")
-    if entry not in defs:
-        raise KeyError(f"edqd {subcommand}: cli.py has no function {entry}")
-    # what every subcommand runs: module-level code, main and build_parser; then what the entry point names
-    reached: list[ast.AST] = [n for n in tree.body if not isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef
-                                                                         | ast.ClassDef)]
-    reached += [defs[n] for n in ("main", "build_parser") if n in defs]
-    reached.append(defs[entry])
-    done: set[int] = set()
-    roots = {CLI}
-    while reached:
-        node = reached.pop()
-        if id(node) in done:
-            continue
-        done.add(id(node))
-        roots |= _imported(node, CLI, False, src)
-        for n in ast.walk(node):
-            name = n.id if isinstance(n, ast.Name) else None
-            if name in defs and (not name.startswith(ENTRY_PREFIX) or name == entry):
-                reached.append(defs[name])
-    return roots
+def step_module(subcommand: str) -> str:
+    """The module of ``edqd <subcommand>``'s code: ``edqd.steps.<subcommand>`` (``-`` as ``_``)."""
+    return f"{STEPS}.{subcommand.replace('-', '_')}"
 
 
 def stage_modules(subcommand: str, src: Path) -> set[str]:
     """The ``edqd`` modules that ``edqd <subcommand>`` can import (dotted names)."""
-    return module_closure(_entry_roots(subcommand, src), src, opaque={CLI})
+    root = step_module(subcommand)
+    if _module_file(src, root) is None:
+        raise KeyError(f"edqd {subcommand}: no step module {root} under {src}")
+    return module_closure([root], src)
 
 
 def stage_files(subcommand: str, src: Path) -> list[Path]:
@@ -151,14 +132,43 @@ def stage_files(subcommand: str, src: Path) -> list[Path]:
     return sorted((f for f in files if f is not None), key=lambda f: f.relative_to(src).as_posix())
 
 
-def stage_hash(subcommand: str, src: Path) -> str:
-    """SHA-256 (16 hex digits) of the files of ``edqd <subcommand>``, by path and content.
+def _is_docstring(node: ast.stmt) -> bool:
+    return isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant) and isinstance(node.value.value, str)
 
-    A touch or a checkout changes nothing; an edit of one of these files changes the hash.
+
+def reads_docstrings(path: Path) -> bool:
+    """Whether the file names ``__doc__`` or ``getdoc``: its step's docstrings may be part of an output."""
+    text = path.read_bytes()
+    return any(k in text for k in KEEP_DOCSTRINGS)
+
+
+def code_digest(path: Path, keep_docstrings: bool = False) -> bytes:
+    """What a file's code means: its syntax tree without positions or comments, and without docstrings (SHA-256).
+
+    Every statement that is a string alone (a module's, class's or function's docstring, or an attribute's) is
+    left out unless ``keep_docstrings``: it does nothing but, first in its body, set ``__doc__``.
+    """
+    tree = _tree(path)
+    if not keep_docstrings:
+        tree = copy.deepcopy(tree)  # the parsed tree is cached: strip a copy
+        for node in ast.walk(tree):
+            body = getattr(node, "body", None)
+            if isinstance(body, list) and body and isinstance(body[0], ast.stmt):
+                node.body = [s for s in body if not _is_docstring(s)] or [ast.Pass()]  # type: ignore[attr-defined]
+    return hashlib.sha256(ast.dump(tree, include_attributes=False).encode()).digest()
+
+
+def stage_hash(subcommand: str, src: Path) -> str:
+    """SHA-256 (16 hex digits) of the files of ``edqd <subcommand>``, by path and code (``code_digest``).
+
+    A touch, a checkout, a comment, a docstring or a reformatting changes nothing; an edit of the code of one of
+    these files changes the hash.
     """
     src = Path(src)
+    files = stage_files(subcommand, src)
+    keep = any(reads_docstrings(f) for f in files)
     h = hashlib.sha256()
-    for f in stage_files(subcommand, src):
+    for f in files:
         h.update(f.relative_to(src).as_posix().encode() + b"\0")
-        h.update(f.read_bytes() + b"\0")
+        h.update(code_digest(f, keep))
     return h.hexdigest()[:16]

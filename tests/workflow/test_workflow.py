@@ -8,6 +8,7 @@ sources to see what reruns. The jobs themselves run the installed `edqd` package
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import re
 import shutil
@@ -272,13 +273,17 @@ def _dry(wd: Path, *extra: str) -> dict[str, int]:
     return job_counts(r.stdout)
 
 
+# An edit of a file's code (a comment or a docstring is no edit of it: edqd.stages hashes the code's meaning).
+AN_EDIT = "\n_AN_EDIT = 1\n"
+
+
 def _edited(wd: Path, rel: str):
-    """Context: append a comment to the copy's src/edqd/REL, restore it on exit."""
+    """Context: append a line of code to the copy's src/edqd/REL, restore it on exit."""
     @contextlib.contextmanager
     def cm():
         path = wd / "src" / "edqd" / rel
         text = path.read_text()
-        path.write_text(text + "\n# an edit\n")
+        path.write_text(text + AN_EDIT)
         try:
             yield
         finally:
@@ -288,11 +293,26 @@ def _edited(wd: Path, rel: str):
 
 
 @pytest.mark.workflow
-def test_nothing_reruns_after_a_touch(smoke):
+def test_nothing_reruns_after_a_touch_a_docstring_a_comment_or_a_help_text(smoke):
+    """Issue 36: the stages' hashes are of the code's meaning, and cli.py (the parser, its help) is no step's."""
     assert _dry(smoke) == {}
-    for f in (smoke / "src/edqd").rglob("*.py"):
+    src = smoke / "src/edqd"
+    for f in src.rglob("*.py"):
         f.touch()
-    assert _dry(smoke) == {}
+    kernels, cli = src / "sim/_kernels.py", src / "cli.py"
+    texts = {f: f.read_text() for f in (kernels, cli)}
+    doc = ast.get_docstring(ast.parse(texts[kernels]), clean=False)
+    help_text = "one run of one treatment and seed: run.npz and history.csv"
+    edited = texts[kernels].replace(doc, doc + " Said otherwise.", 1) + "\n# a comment\n"
+    assert ast.get_docstring(ast.parse(edited), clean=False) == doc + " Said otherwise."
+    assert help_text in texts[cli]
+    try:
+        kernels.write_text(edited)
+        cli.write_text(texts[cli].replace(help_text, "one run, said otherwise"))
+        assert _dry(smoke) == {}
+    finally:
+        for f, text in texts.items():
+            f.write_text(text)
 
 
 # Many dry runs in one process (Snakemake's own command-line entry, called in a loop): each costs a DAG, not an
@@ -308,7 +328,7 @@ for label, rel, extra in json.loads(sys.argv[1]):
     buf = io.StringIO()
     try:
         if path:
-            path.write_text(text + "\\n# an edit\\n")
+            path.write_text(text + sys.argv[2])
         with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
             parser, args = parse_args(["-n", *extra, "--config", "preset=smoke"])
             ok = args_to_api(args, parser)
@@ -327,8 +347,8 @@ def dry_runs(wd: Path, runs: dict[str, tuple[str | None, list[str]]]) -> dict[st
     """Job counts of the dry runs ``{label: (file of src/edqd to edit for it or None, extra arguments)}``."""
     import json
 
-    r = subprocess.run([sys.executable, "-c", _DRY_RUNS, json.dumps([[k, *v] for k, v in runs.items()])], cwd=wd,
-                       capture_output=True, text=True, timeout=1800, check=False)
+    r = subprocess.run([sys.executable, "-c", _DRY_RUNS, json.dumps([[k, *v] for k, v in runs.items()]), AN_EDIT],
+                       cwd=wd, capture_output=True, text=True, timeout=1800, check=False)
     assert r.returncode == 0, r.stderr[-3000:]
     out = json.loads(r.stdout.strip().splitlines()[-1])
     for label, (ok, text) in out.items():
@@ -376,9 +396,11 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
         assert counts[f"edit {rel}"] == expected, rel
     # what the review found (the hand-kept lists had these wrong), said here without edqd.stages
     assert counts["edit viz/animation.py"] == {"animate": 2, "all": 1}
-    for rel in ("_validate.py", "__init__.py", "cli.py"):
+    for rel in ("_validate.py", "__init__.py", "steps/_common.py"):
         assert counts[f"edit {rel}"] == jobs(10), rel
-    assert counts["edit progress.py"] == {}
+    assert counts["edit steps/run.py"] == jobs(10)
+    for rel in ("cli.py", "progress.py", "steps/progress.py", "stages.py"):  # the parser is no step's (issue 36)
+        assert counts[f"edit {rel}"] == {}, rel
     assert counts["edit robustness.py"] == {"robustness": 20, **ROBUSTNESS_ANALYSIS}
     assert counts["edit analysis/_ablation.py"] == {}  # the ablation's comparison is not part of the default target
     for rel in ("battery.py", "changes.py", "analysis/_battery.py"):  # nor the battery

@@ -1,0 +1,40 @@
+"""`edqd animate`: a GIF (or MP4) of one lifetime of a run, robots coloured by behaviour cell."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+
+from edqd._validate import ConfigFileError
+from edqd.steps._common import setting
+from edqd.steps._config import ConfigSource, run_config
+
+
+@dataclass(frozen=True)
+class Settings(ConfigSource):
+    """The run config is the settings file; the flags pick the run, the lifetime and the frames."""
+
+    seed: int = 0
+    out: str = "anim.gif"
+    generations: int | None = setting(None, kind=int, lo=0)  # None: run.generations, or the checkpoint's
+    every: int = setting(4, kind=int, lo=1)
+    fps: float = setting(20.0, kind=float, lo=0)
+    dpi: int = setting(100, kind=int, lo=10)
+
+
+def main(args: argparse.Namespace) -> int:
+    """Animate one lifetime of run (``--treatment``, ``--seed``); print the file's path."""
+    from edqd.viz.animation import animate_run
+
+    if args.svg is not None and args.out.suffix.lower() != ".gif":
+        raise ConfigFileError(f"--svg: needs --out to be a .gif, got {args.out.name}")
+    cfg = run_config(args)
+    path = animate_run(cfg, args.treatment, args.seed, args.out, generations=args.generations, state=args.state,
+                       every=args.every, fps=args.fps, dpi=args.dpi)
+    if args.svg is not None:
+        from edqd._io import atomic_write_bytes
+        from edqd.viz.pages import gif_svg
+
+        atomic_write_bytes(args.svg, gif_svg(path).encode())
+    print(path)
+    return 0
