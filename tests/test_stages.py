@@ -188,6 +188,7 @@ def test_what_the_review_found_each_file_belongs_to_exactly_its_steps():
         assert steps_of(rel) == set(STEPS) - {"optimum"}, rel
     assert steps_of("steps/_config.py") == {"run", "animate", "config-report", "robustness", "battery"}
     assert steps_of("cli.py") == set()
+    assert steps_of("_args.py") == set()  # the parser's argument types
     assert steps_of("progress.py") == set()
     assert steps_of("steps/progress.py") == set()  # `edqd progress` is no rule's
     assert steps_of("steps/_analysis.py") == {"stats", "tables", "figures", "robustness-analyse", "robustness-figures",

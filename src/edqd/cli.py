@@ -37,25 +37,23 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import logging
-import math
 import sys
 import traceback
-from dataclasses import MISSING, fields
+from dataclasses import fields
 from pathlib import Path
 from types import ModuleType
 
-from edqd._io import RunFileError, check_out_dir, check_out_file
-from edqd._rng import check_seed
+from edqd._args import OUT_DIR, OUT_FILE, SEED, Parser, finite, flag, settings_help
+from edqd._io import RunFileError
 
-# The parser and the dispatch only: each subcommand's code, defaults and ranges are its step module's
-# (edqd.steps.<name>: Settings and main), imported by name, so that this file belongs to no workflow step
-# (edqd.stages) and a step imports only what it needs.
+# The parser and the dispatch only: each subcommand's code, defaults and ranges are its step module's (Settings,
+# main), imported by name: this file is in no workflow step (edqd.stages), a step imports only what it needs.
 STEPS: dict[str, str] = {name: "edqd.steps." + name.replace("-", "_") for name in (
     "run", "snapshot", "animate", "optimum", "metrics", "stats", "tables", "figures", "config-report",
     "ablation-compare", "progress", "robustness", "robustness-analyse", "robustness-figures", "battery",
     "battery-analyse", "battery-figures")}
+TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
 
 
 def step(command: str) -> ModuleType:
@@ -63,112 +61,23 @@ def step(command: str) -> ModuleType:
     return importlib.import_module(STEPS[command])
 
 
-# ------------------------------------------------------------------------------------------------------
-# arguments: each flag's value is checked as it is parsed; an error is one line naming the flag
-# ------------------------------------------------------------------------------------------------------
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with its errors in one line (``edqd run: error: argument --seed: ...``), status 2, no usage."""
-
-    def error(self, message: str) -> None:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
-def _arg(check, allowed: str):
-    """An argparse type: ``check(text)`` gives the value or raises ValueError; the message says what is allowed."""
-
-    def parse(text: str):
-        try:
-            return check(text)
-        except (ValueError, OverflowError):
-            shown = text if _is_number(text) else repr(text)  # -1 as in the config's messages, 'x' quoted
-            raise argparse.ArgumentTypeError(f"got {shown}, allowed: {allowed}") from None
-
-    parse.__name__ = allowed  # argparse names the type in some messages
-    return parse
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return text.strip() == text
-
-
-def _int_at_least(lo: int):
-    def check(text: str) -> int:
-        if (v := int(text)) < lo:
-            raise ValueError(text)
-        return v
-
-    return _arg(check, f"an integer >= {lo}")
-
-
-def _finite(lo_exclusive: float | None = None):
-    def check(text: str) -> float:
-        v = float(text)
-        if not math.isfinite(v) or (lo_exclusive is not None and not v > lo_exclusive):
-            raise ValueError(text)
-        return v
-
-    return _arg(check, "a finite number" + ("" if lo_exclusive is None else f" > {lo_exclusive:g}"))
-
-
-def _out(check, allowed: str):
-    """An argparse type for an output path: ``check`` (edqd._io) refuses a path that cannot be written."""
-
-    def parse(text: str) -> Path:
-        try:
-            return check(text, "")
-        except ValueError as e:
-            raise argparse.ArgumentTypeError(str(e).removeprefix(": ")) from None
-
-    parse.__name__ = allowed
-    return parse
-
-
-_SEED = _arg(lambda text: check_seed(int(text)), "an integer >= 0 and < 2**63")
-_OUT_DIR = _out(check_out_dir, "a writable directory")
-_OUT_FILE = _out(check_out_file, "a writable file")
-TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
-
-
-def _flag(p: argparse.ArgumentParser, command: str, flag: str, help: str | None = None, **kw) -> None:
-    """``flag`` with its default (shown in ``help``) and its range from the Settings of ``command``'s step."""
-    f = {f.name: f for f in fields(step(command).Settings)}[flag.removeprefix("--").replace("-", "_")]
-    kw.setdefault("default", f.default)
-    if f.default is not None and f.default is not MISSING and help is not None:
-        help += f" (default: {f.default:g})" if isinstance(f.default, float) else f" (default: {f.default})"
-    kind, lo = f.metadata.get("kind"), f.metadata.get("lo")
-    if kind is not None:
-        kw.setdefault("type", _int_at_least(lo) if kind is int else _finite(lo))
-    p.add_argument(flag, help=help, **kw)
-
-
-def _settings_help(command: str, then: str = "") -> str:
-    """``--config-json``'s help: the keys of ``command``'s settings with their defaults (edqd.steps)."""
-    cls = step(command).Settings
-    keys = [f'"{f.name}": ' + ("[...]" if f.default is MISSING else json.dumps(f.default))
-            for f in fields(cls) if f.metadata.get("ok") is not None]
-    return "{" + ", ".join(keys) + then + "}"
+def _flag(p: argparse.ArgumentParser, command: str, name: str, help: str | None = None, **kw) -> None:
+    flag(p, step(command).Settings, name, help, **kw)
 
 
 def _config_args(p: argparse.ArgumentParser, command: str) -> None:
     _flag(p, command, "--config", "YAML config")
     p.add_argument("--preset", help="preset of the config to apply: smoke, quick, ... (default: paper)")
-    p.add_argument("--config-json", help="the resolved config as JSON, or @FILE for JSON in a file (used by the "
-                   "workflow)")
+    p.add_argument("--config-json", help="the resolved config as JSON, or @FILE (used by the workflow)")
 
 
 def _run_args(p: argparse.ArgumentParser, command: str, out: str | None = None) -> None:
     """The flags of a step that simulates one run: its config, treatment and seed."""
     _config_args(p, command)
     p.add_argument("--treatment", required=True, help=TREATMENT)
-    p.add_argument("--seed", required=True, type=_SEED, help="integer >= 0")
+    p.add_argument("--seed", required=True, type=SEED, help="integer >= 0")
     if out:
-        p.add_argument("--out", required=True, type=_OUT_DIR, help=out)
+        p.add_argument("--out", required=True, type=OUT_DIR, help=out)
 
 
 def _final_state_args(p: argparse.ArgumentParser, command: str) -> None:
@@ -178,27 +87,25 @@ def _final_state_args(p: argparse.ArgumentParser, command: str) -> None:
     _flag(p, command, "--generations", "K: generations of evolution after the change", required=True)
 
 
-def _analysis_args(p: argparse.ArgumentParser, command: str, inputs: dict[str, str], out: str,
-                   settings: str | None = None) -> None:
-    """The flags of an analysis step: ``inputs`` (flag -> help; ``...`` at the end: one or more files)."""
-    for flag, text in inputs.items():
-        many = text.endswith("...")
-        p.add_argument(f"--{flag}", required=True, type=Path, nargs="+" if many else None,
+def _analysis_args(p: argparse.ArgumentParser, command: str, inputs: dict[str, str], out: str, more: str = "",
+                   after: str = "") -> None:
+    """An analysis step's flags: ``inputs`` (flag -> help; ``...`` ends one of files), --config-json, ``--out``."""
+    for name, text in inputs.items():
+        p.add_argument(f"--{name}", required=True, type=Path, nargs="+" if text.endswith("...") else None,
                        help=text.removesuffix("..."))
     if any(f.metadata.get("ok") for f in fields(step(command).Settings)):
-        p.add_argument("--config-json", help=settings or _settings_help(command))
-    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help=out)
+        p.add_argument("--config-json", help=settings_help(step(command).Settings, more) + after)
+    p.add_argument("--out", required=True, nargs="+", type=OUT_FILE, help=out)
 
 
 METRICS_CSV = "runs.csv from `edqd metrics`"
-RUNS = "run.npz of every run..."
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The `edqd` command line: every subcommand with its arguments (the workflow's rules call them)."""
-    ap = _Parser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     p = sub.add_parser("run", help="one run of one treatment and seed: run.npz and history.csv")
     _run_args(p, "run", out="output directory of the run")
@@ -206,17 +113,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("snapshot", help="PNG of the arena after some iterations with random controllers")
     _config_args(p, "snapshot")
-    _flag(p, "snapshot", "--seed", type=_SEED)
-    _flag(p, "snapshot", "--iterations")
+    _flag(p, "snapshot", "--seed", "integer >= 0: the random controllers' and the arena's", type=SEED)
+    _flag(p, "snapshot", "--iterations", "iterations before the picture")
     p.add_argument("--rays", action="store_true", help="draw the 12 sensor rays of every robot")
-    p.add_argument("--zoom", type=_finite(), nargs=3, metavar=("X", "Y", "HALF_WIDTH"), help="zoom on a square")
-    _flag(p, "snapshot", "--out", type=_OUT_FILE)
+    p.add_argument("--zoom", type=finite(), nargs=3, metavar=("X", "Y", "HALF_WIDTH"), help="zoom on a square")
+    _flag(p, "snapshot", "--out", "the PNG to write", type=OUT_FILE)
 
     p = sub.add_parser("animate", help="GIF (or MP4) of one lifetime of a run, robots coloured by behaviour cell")
     _config_args(p, "animate")
     p.add_argument("--treatment", required=True, help=TREATMENT)
-    _flag(p, "animate", "--seed", "integer >= 0", type=_SEED)
-    _flag(p, "animate", "--out", ".gif, or .mp4 if ffmpeg is installed", type=_OUT_FILE)
+    _flag(p, "animate", "--seed", "integer >= 0", type=SEED)
+    _flag(p, "animate", "--out", ".gif, or .mp4 if ffmpeg is installed", type=OUT_FILE)
     _flag(p, "animate", "--generations", "generations to run before the animated lifetime (default: run.generations, "
           "or the checkpoint's with --state; 0: the first lifetime)")
     p.add_argument("--state", type=Path,
@@ -224,16 +131,16 @@ def build_parser() -> argparse.ArgumentParser:
     _flag(p, "animate", "--every", "iterations between frames")
     _flag(p, "animate", "--fps", "frames per second")
     _flag(p, "animate", "--dpi", "resolution: 100 gives 880 x 700 px")
-    p.add_argument("--svg", type=_OUT_FILE,
+    p.add_argument("--svg", type=OUT_FILE,
                    help="also write an SVG with the GIF inside (it plays in Snakemake's report and any browser)")
 
     p = sub.add_parser("optimum", help="best fitness per cell over every run of every treatment -> optimum.npz")
     p.add_argument("--runs", required=True, nargs="+", type=Path, help="run.npz of every run")
-    p.add_argument("--out", required=True, type=_OUT_FILE, help="optimum.npz to write")
+    p.add_argument("--out", required=True, type=OUT_FILE, help="optimum.npz to write")
 
     p = sub.add_parser("metrics", help="per-run metrics, the n_occ history and the maps of every run")
-    _analysis_args(p, "metrics", {"runs": RUNS, "histories": "history.csv of each run, same order...",
-                                  "optimum": "optimum.npz from `edqd optimum`"},
+    _analysis_args(p, "metrics", {"runs": "run.npz of every run...", "optimum": "optimum.npz from `edqd optimum`",
+                                  "histories": "history.csv of each run, same order..."},
                    "runs.csv, n_occ_history.csv, maps.npz, localmaps.csv")
 
     p = sub.add_parser("stats", help="the paper's test chain for every pair of treatments, per metric")
@@ -252,31 +159,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("config-report", help="the resolved config as YAML and HTML, for the report")
     _config_args(p, "config-report")
-    p.add_argument("--out", required=True, nargs="+", type=_OUT_FILE, help="config.yaml and/or config.html")
+    p.add_argument("--out", required=True, nargs="+", type=OUT_FILE, help="config.yaml and/or config.html")
 
     p = sub.add_parser("ablation-compare",
                        help="the fidelity ablation: the paper's conclusions under the authors' code and its text")
     _analysis_args(p, "ablation-compare",
                    {"authors": "runs.csv and the pairwise stats CSVs of the authors' reading...",
                     "paper": "runs.csv and the pairwise stats CSVs of the paper's reading..."},
-                   "comparison.csv, .html and/or .tex", _settings_help("ablation-compare") + ', and for the '
-                   'captions "preset", "seeds", "generations", "paper_reading", "authors_reading"')
+                   "comparison.csv, .html and/or .tex", after=', and for the captions "preset", "seeds", '
+                   '"generations", "paper_reading", "authors_reading"')
 
     p = sub.add_parser("progress", help="where the latest workflow run stands: jobs done, runs going, time left")
     _flag(p, "progress", "--dir", "the workflow's directory", type=Path)
-    _flag(p, "progress", "--watch", "print again every SECONDS until the run is done", type=float,
-          metavar="SECONDS")
+    _flag(p, "progress", "--watch", "print again every SECONDS until the run is done", type=float, metavar="SECONDS")
 
     p = sub.add_parser("robustness", help="a run's final swarm in a world where one token colour vanished")
     _final_state_args(p, "robustness")
     p.add_argument("--vanish", required=True, help="the colour that vanishes: green (group 0) or red (group 1)")
     p.add_argument("--move-to-other", action="store_true", help="the vanished count moves to the other colour")
-    p.add_argument("--out", required=True, type=_OUT_DIR, help="output directory of the experiment")
+    p.add_argument("--out", required=True, type=OUT_DIR, help="output directory of the experiment")
 
     p = sub.add_parser("robustness-analyse", help="metrics, statistics and summary of the robustness experiment")
     _analysis_args(p, "robustness-analyse", {"experiments": "directories of `edqd robustness`..."},
-                   "metrics.csv, curves.csv, stats.csv, summary.html, {metric}.html",
-                   _settings_help("robustness-analyse", ', "generations": G, "seeds": n'))
+                   "metrics.csv, curves.csv, stats.csv, summary.html, {metric}.html", ', "generations": G, "seeds": n')
 
     p = sub.add_parser("robustness-figures", help="figures of the robustness experiment (PNG, PDF)")
     _analysis_args(p, "robustness-figures", {t: f"{t}.csv of `edqd robustness-analyse`" for t in
@@ -291,27 +196,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--battery-json",
                    help='the changes\' parameters and the maps at deployment, or @FILE: {"poison_value": -1, '
                         '"relocate_min_radius": 0.7, "scarcity_counts": [30, 30], "deploy_maps": "library"}')
-    p.add_argument("--out", required=True, nargs="+", type=_OUT_DIR,
+    p.add_argument("--out", required=True, nargs="+", type=OUT_DIR,
                    help="output directory of each change's experiment, in the order of --change")
 
     p = sub.add_parser("battery-analyse", help="metrics, statistics, verdicts and summary of the battery")
     _analysis_args(p, "battery-analyse", {"experiments": "directories of `edqd battery`..."},
                    "metrics.csv, curves.csv, references.csv, stats.csv, deploy.csv, cells.csv, summary.html, "
-                   "tests.html", _settings_help("battery-analyse", ', "changes": [...], "generations": G, "seeds": n'))
+                   "tests.html", ', "changes": [...], "generations": G, "seeds": n')
 
     p = sub.add_parser("battery-figures", help="one figure per change of the battery (PNG, PDF)")
     _analysis_args(p, "battery-figures", {t: f"{t}.csv of `edqd battery-analyse`" for t in
                                           ("curves", "references")}, "{change}.png and/or .pdf")
-    assert set(sub.choices) == set(STEPS), sorted(set(sub.choices) ^ set(STEPS))
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
     """The ``edqd`` command. Every error is one line on stderr (the traceback too with ``-v``).
 
-    Status 2: a bad input (a config value, a flag, an input or output file; the message names it), also
-    when a system error (OSError) names the file. Status 1: an error the checks did not foresee, a bug to
-    report with the output of ``-v``.
+    Status 2: a bad input (a config value, a flag, an input or output file; the message names it), also when a
+    system error (OSError) names the file. Status 1: an error the checks did not foresee (a bug; see ``-v``).
     """
     try:
         args = build_parser().parse_args(argv)
