@@ -27,7 +27,6 @@ to code (every stage's hash changed once then).
 from __future__ import annotations
 
 import ast
-import copy
 import functools
 import hashlib
 from collections.abc import Iterable
@@ -52,11 +51,6 @@ def _module_file(src: Path, name: str) -> Path | None:
 @functools.cache
 def _parse(path: Path, mtime_ns: int, size: int) -> ast.Module:
     return ast.parse(path.read_bytes(), filename=str(path))
-
-
-def _tree(path: Path) -> ast.Module:
-    st = path.stat()
-    return _parse(path, st.st_mtime_ns, st.st_size)
 
 
 @functools.cache
@@ -148,9 +142,14 @@ def code_digest(path: Path, keep_docstrings: bool = False) -> bytes:
     Every statement that is a string alone (a module's, class's or function's docstring, or an attribute's) is
     left out unless ``keep_docstrings``: it does nothing but, first in its body, set ``__doc__``.
     """
-    tree = _tree(path)
+    st = path.stat()
+    return _digest(path, st.st_mtime_ns, st.st_size, keep_docstrings)
+
+
+@functools.cache
+def _digest(path: Path, mtime_ns: int, size: int, keep_docstrings: bool) -> bytes:
+    tree = ast.parse(path.read_bytes(), filename=str(path))  # not _parse's tree: that one is cached, this is cut
     if not keep_docstrings:
-        tree = copy.deepcopy(tree)  # the parsed tree is cached: strip a copy
         for node in ast.walk(tree):
             body = getattr(node, "body", None)
             if isinstance(body, list) and body and isinstance(body[0], ast.stmt):

@@ -398,7 +398,7 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
     assert counts["edit viz/animation.py"] == {"animate": 2, "all": 1}
     for rel in ("_validate.py", "__init__.py", "steps/_common.py"):
         assert counts[f"edit {rel}"] == jobs(10), rel
-    assert counts["edit steps/run.py"] == jobs(10)
+    assert counts["edit steps/run.py"] == {k: n for k, n in jobs(10).items() if k != "config_report"}
     for rel in ("cli.py", "progress.py", "steps/progress.py", "stages.py"):  # the parser is no step's (issue 36)
         assert counts[f"edit {rel}"] == {}, rel
     assert counts["edit robustness.py"] == {"robustness": 20, **ROBUSTNESS_ANALYSIS}
