@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import logging
 import sys
 import traceback
@@ -46,6 +47,7 @@ from types import ModuleType
 
 from edqd._args import OUT_DIR, OUT_FILE, SEED, Parser, finite, flag, settings_help
 from edqd._io import RunFileError
+from edqd.changes import DEFAULTS as CHANGES
 
 # The parser and the dispatch only: each subcommand's code, defaults and ranges are its step module's (Settings,
 # main), imported by name: this file is in no workflow step (edqd.stages), a step imports only what it needs.
@@ -193,9 +195,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="one or more of vanish-{green,red}, vanish_replace-{green,red}, poison-{green,red}, "
                         "relocate, scarcity (one after the other, each from the run's final state)")
     p.add_argument("--no-deploy", action="store_true", help="skip the library deployed (no deployed.csv)")
-    p.add_argument("--battery-json",
-                   help='the changes\' parameters and the maps at deployment, or @FILE: {"poison_value": -1, '
-                        '"relocate_min_radius": 0.7, "scarcity_counts": [30, 30], "deploy_maps": "library"}')
+    p.add_argument("--battery-json", help="the changes' parameters (their defaults: edqd.changes) and the maps at "
+                   f'deployment, or @FILE: {json.dumps(CHANGES)[:-1]}, "deploy_maps": "library"}}')
     p.add_argument("--out", required=True, nargs="+", type=OUT_DIR,
                    help="output directory of each change's experiment, in the order of --change")
 
