@@ -172,9 +172,9 @@ def test_the_command_starts_without_pandas_matplotlib_or_scipy_stats(args):
 
 
 def test_what_the_review_found_each_file_belongs_to_exactly_its_steps():
-    """The review's examples (issue 11): the GIF palette is the animations' only; the config checks and the
-    package's __init__ are every step's; the parser (cli.py), the progress monitor and this module are no step's
-    (issue 36)."""
+    """The review's examples (issue 11): the GIF palette is the animations' only; the package's __init__ is every
+    step's, the config checks every step's that reads settings; the parser (cli.py, _args.py), the progress monitor
+    and this module are no step's (issue 36)."""
     files = {step: {f.relative_to(SRC).as_posix() for f in stage_files(step, SRC)} for step in STEPS}
 
     def steps_of(rel: str) -> set[str]:
