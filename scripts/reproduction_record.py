@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from edqd._usage import parse_usage
+
 FIGURES = ["n_occ_violin", "n_occ_generations", "expressed_map_occupancy", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
 ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_survival", "library_best_violin"]
@@ -128,7 +130,11 @@ def battery(root: Path) -> str:
 
 
 def timings(root: Path) -> str:
-    """Job times, CPU times and peak memory per rule from Snakemake's benchmark files (the ablation left out).
+    """Job times per rule from Snakemake's benchmark files, CPU time and peak memory from each job's log.
+
+    A job's log ends with its own totals (edqd._usage); a log without that line (an older edqd) falls back on the
+    benchmark file's sampled ``cpu_time`` and ``max_rss``, which miss up to a job's last 30 s. The ablation is left
+    out.
 
     ``mean_load`` is CPU time over wall time (1.0: a whole core per job); jobs below it waited for a core.
     A simulation stopped and started again resumes from its checkpoint (its log says "resumed"), so its
@@ -143,9 +149,12 @@ def timings(root: Path) -> str:
             continue
         s = pd.read_csv(f, sep="\t")
         log = root / "logs" / Path(*rel).with_suffix(".log")
-        resumed = log.is_file() and " resumed " in log.read_text()
-        rows.append({"rule": rule, "s": float(s["s"].iloc[0]), "cpu_s": float(s["cpu_time"].iloc[0]),
-                     "max_rss_mb": float(s["max_rss"].iloc[0]), "resumed": resumed})
+        text = log.read_text(errors="replace") if log.is_file() else ""
+        own = parse_usage(text)  # the job's own totals (edqd._usage); Snakemake's samples miss its last seconds
+        rows.append({"rule": rule, "s": float(s["s"].iloc[0]),
+                     "cpu_s": own["cpu_s"] if own else float(s["cpu_time"].iloc[0]),
+                     "max_rss_mb": own["max_rss_mib"] if own else float(s["max_rss"].iloc[0]),
+                     "resumed": " resumed " in text})
     df = pd.DataFrame(rows)
     whole = df.loc[~df["resumed"]].groupby("rule", sort=False).agg(
         median_s=("s", "median"), max_s=("s", "max"), median_cpu_s=("cpu_s", "median"))

@@ -445,3 +445,8 @@ def test_an_unforeseen_error_is_one_line_with_status_1(tmp_path, capsys, monkeyp
     assert err.count("\n") == 1
     assert "unexpected KeyError" in err
     assert "-v" in err
+
+
+@pytest.mark.parametrize("seed", ["1_000", " 12", "\u0661\u0662", "12.0", "0x10"])
+def test_a_seed_is_ascii_digits_only(tmp_path, refuses, seed):
+    refuses(["run", *RUN, "--seed", seed, "--out", tmp_path / "out"], r"argument --seed: got .*, allowed: an integer")

@@ -39,3 +39,19 @@ def test_a_resumed_simulation_counts_in_the_totals_and_not_in_the_medians(tmp_pa
     # rule, jobs, resumed, total_s, median_s, max_s, cpu_total_s, median_cpu_s, max_rss_mb, mean_load
     assert rows["simulate"] == ["simulate", "3", "1", "250.0", "110.0", "120.0", "205.0", "90.0", "400.0", "0.82"]
     assert rows["optimum"] == ["optimum", "1", "0", "4.0", "4.0", "4.0", "2.0", "2.0", "200.0", "0.50"]
+
+
+def test_a_jobs_own_usage_line_wins_over_the_sampled_benchmark():
+    """Snakemake's samples miss up to a job's last 30 s of CPU; the job's log ends with its own totals."""
+    import tempfile
+
+    from edqd._usage import usage_line
+
+    with tempfile.TemporaryDirectory() as d:
+        root = Path(d)
+        own = usage_line({"cpu_s": 118.0, "user_s": 117.0, "sys_s": 1.0, "max_rss_mib": 250.5, "wall_s": 121.0})
+        _job(root, "simulate/EDQD-M3/0", 120.0, 90.0, 240.0, f"INFO edqd.run: done\nINFO edqd.run: {own}\n")
+        _job(root, "simulate/EDQD-M3/1", 100.0, 80.0, 300.0, "INFO edqd.run: an older edqd's log\n")
+        rows = {line.split(" | ")[0].lstrip("| "): line.strip("| ").split(" | ")
+                for line in _script().timings(root).splitlines()[2:]}
+    assert rows["simulate"][6:9] == ["198.0", "99.0", "300.0"]  # 118 + 80 s, their median, the larger RSS

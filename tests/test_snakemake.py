@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from edqd._snakemake import benchmark_interval, one_reevaluation_timer
+from edqd._snakemake import one_reevaluation_timer
 
 
 class _Scheduler:
@@ -104,73 +104,3 @@ def test_the_workaround_is_applied_only_to_the_snakemake_it_was_written_for() ->
         assert one_reevaluation_timer(cls, version="9.99.0") is False
     assert cls._schedule_reevalutation is method
     assert one_reevaluation_timer(cls, version=WRITTEN_FOR) is True
-
-
-# ------------------------------------------------------------------ benchmark_interval
-def _benchmarked_copy():
-    """A copy of Snakemake's real ``benchmarked`` (the tests must not change the one Snakemake uses)."""
-    import contextlib
-    import types
-
-    from snakemake import benchmark
-
-    fn = benchmark.benchmarked.__wrapped__
-    copy = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__, fn.__defaults__, fn.__closure__)
-    return contextlib.contextmanager(copy)
-
-
-def test_benchmark_interval_makes_the_real_benchmarked_pass_its_interval_to_the_timer(monkeypatch):
-    from snakemake import benchmark
-
-    seen = []
-
-    class Timer:  # stands in for BenchmarkTimer: records the interval it is given
-        def __init__(self, pid, record, interval):
-            seen.append(interval)
-
-        def start(self):
-            pass
-
-        def cancel(self):
-            pass
-
-    monkeypatch.setattr(benchmark, "BenchmarkTimer", Timer)
-    copy = _benchmarked_copy()
-    with copy():
-        pass
-    assert seen == [30]  # Snakemake's default: every 30 s after the first 15 s
-    assert benchmark_interval(benchmarked=copy) is True
-    assert benchmark_interval(benchmarked=copy) is False  # twice is a no-op
-    with copy():
-        pass
-    assert seen == [30, 2.0]
-    assert benchmark.benchmarked.__wrapped__.__defaults__[-1] == 30  # the copy, not Snakemake's own
-
-
-def test_snakemakes_timer_samples_every_interval_once_past_its_short_start():
-    # the upstream logic the workaround relies on: after `interval` calls every `interval` seconds (not 0.5 s)
-    from snakemake.benchmark import ScheduledPeriodicTimer
-
-    class Timer(ScheduledPeriodicTimer):
-        def work(self):
-            pass
-
-    for interval, expected in ((2.0, 2.0), (30, 30)):
-        t = Timer(interval)
-        t._times_called = 100
-        with t._lock:
-            t._stopped = False
-            t._schedule()
-        assert t._timer.interval == expected
-        t.cancel()
-
-
-def test_benchmark_interval_refuses_bad_seconds_and_a_benchmark_without_interval():
-    with pytest.raises(ValueError, match="seconds: got 0"):
-        benchmark_interval(0, benchmarked=_benchmarked_copy())
-
-    def other(pid=None, record=None):
-        yield
-
-    with pytest.raises(RuntimeError, match=r"review edqd\._snakemake"):
-        benchmark_interval(benchmarked=other)

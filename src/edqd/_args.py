@@ -45,9 +45,21 @@ def _is_number(text: str) -> bool:
     return text.strip() == text
 
 
+def _integer(text: str) -> int:
+    """An integer in ASCII digits only.
+
+    Python's ``int`` also takes ``1_000``, spaces and other scripts' digits (``\u0661``), which a command line
+    should not pass as a seed or a count.
+    """
+    body = text[1:] if text[:1] in "+-" else text
+    if not (body.isascii() and body.isdigit()):
+        raise ValueError(text)
+    return int(text)
+
+
 def int_at_least(lo: int):
     def check(text: str) -> int:
-        if (v := int(text)) < lo:
+        if (v := _integer(text)) < lo:
             raise ValueError(text)
         return v
 
@@ -77,7 +89,7 @@ def _out(check, allowed: str):
     return parse
 
 
-SEED = _arg(lambda text: check_seed(int(text)), "an integer >= 0 and < 2**63")
+SEED = _arg(lambda text: check_seed(_integer(text)), "an integer >= 0 and < 2**63")
 OUT_DIR = _out(check_out_dir, "a writable directory")
 OUT_FILE = _out(check_out_file, "a writable file")
 

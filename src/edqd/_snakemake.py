@@ -10,11 +10,9 @@ jobs it runs (upstream: snakemake/snakemake pull request 3744, open). Here one p
 the loop still wakes once per timespan, so a job held back by the rate limit still starts, and the jobs,
 their order and the results are Snakemake's. ``benchmarks/scheduler.py`` measures the difference.
 
-A second one for its benchmark files: Snakemake samples a benchmarked job every 0.5 s for its first 15 s, then
-every 30 s, and takes no sample when the job ends, so ``cpu_time`` and ``mean_load`` miss up to the last 30 s of a
-job (upstream: snakemake/snakemake issue 851). The record's 130 s runs showed about 100 s of CPU, and every 27 s
-robustness job just under 15 s. Here every job is sampled every 2 s for its whole life (``benchmark_interval``),
-so a file misses at most the job's last 2 s; ``benchmarks/job_benchmarks.py`` measures both.
+It is applied only to the Snakemake it was written for (WRITTEN_FOR, environment.lock's). Snakemake's benchmark
+files are left as Snakemake writes them (their ``cpu_time`` misses up to a job's last 30 s: upstream issue 851);
+each job reports its own CPU time and peak memory at the end of its log instead (edqd._usage).
 """
 
 from __future__ import annotations
@@ -75,33 +73,4 @@ def one_reevaluation_timer(scheduler_cls: type | None = None, version: str | Non
     setattr(schedule_reevaluation, _MARK, True)
     schedule_reevaluation.__doc__ = "At most one pending re-evaluation timer (edqd._snakemake)."
     scheduler_cls._schedule_reevalutation = schedule_reevaluation
-    return True
-
-
-BENCHMARK_INTERVAL_S = 2.0  # a sample reads /proc/<pid>/smaps: 9 ms for a 290 MB robustness job, 0.45 % of a core
-
-
-def benchmark_interval(seconds: float = BENCHMARK_INTERVAL_S, benchmarked: Any = None) -> bool:
-    """Make Snakemake's ``benchmarked`` sample a job every ``seconds`` for its whole life, not every 30 s after 15 s.
-
-    ``cpu_time`` and ``mean_load`` in a benchmark file then miss at most the job's last ``seconds``. Returns True when
-    it changed the default now, False when it was that already. Raises ValueError for ``seconds`` <= 0 and
-    RuntimeError when ``benchmarked`` has no ``interval`` parameter (a Snakemake whose benchmark changed).
-    """
-    import inspect
-
-    if not seconds > 0:
-        raise ValueError(f"seconds: got {seconds!r}, allowed: > 0")
-    if benchmarked is None:
-        from snakemake import benchmark
-
-        benchmarked = benchmark.benchmarked
-    fn = getattr(benchmarked, "__wrapped__", benchmarked)  # @contextmanager keeps the generator function there
-    params = list(inspect.signature(fn).parameters.values())
-    if not params or params[-1].name != "interval" or params[-1].default is inspect.Parameter.empty:
-        raise RuntimeError(f"{fn.__module__}.{fn.__name__}{inspect.signature(fn)}: expected a last parameter "
-                           "'interval' with a default; review edqd._snakemake for this Snakemake version")
-    if fn.__defaults__[-1] == seconds:
-        return False
-    fn.__defaults__ = (*fn.__defaults__[:-1], float(seconds))
     return True

@@ -47,6 +47,7 @@ from types import ModuleType
 
 from edqd._args import OUT_DIR, OUT_FILE, SEED, Parser, finite, flag, settings_help
 from edqd._io import RunFileError
+from edqd._usage import usage_line
 from edqd.changes import DEFAULTS as CHANGES
 
 # The parser and the dispatch only: each subcommand's code, defaults and ranges are its step module's (Settings,
@@ -224,7 +225,10 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
     try:
-        return step(args.command).main(args)
+        status = step(args.command).main(args)
+        if args.command != "progress":  # a job's own CPU time and peak memory (edqd._usage), its log's last line
+            logging.getLogger(f"edqd.{args.command}").info(usage_line())
+        return status
     except KeyboardInterrupt:
         print(f"edqd {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -16,7 +16,7 @@ from snakemake.utils import validate
 from edqd import workflow as wf
 from edqd._validate import ConfigFileError
 from edqd._yaml import read_config_file
-from edqd._snakemake import benchmark_interval, one_reevaluation_timer
+from edqd._snakemake import one_reevaluation_timer
 from edqd.stages import stage_hash
 from edqd.workflow import (
     BATTERY_TABLES,
@@ -33,8 +33,6 @@ from edqd.workflow import (
 # Snakemake's scheduler otherwise wakes once a second per finished job, and soon takes most of a core
 # (edqd._snakemake says why; benchmarks/scheduler.py measures it).
 one_reevaluation_timer()
-# Its benchmark files otherwise miss up to the last 30 s of a job's CPU time (edqd._snakemake says why).
-benchmark_interval()
 
 SCHEMA = "../schemas/config.schema.yaml"
 ENV = "../envs/edqd.yaml"
