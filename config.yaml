@@ -58,7 +58,7 @@ analysis:
 # The robustness experiment (beyond the paper; docs/metrics.md, "Robustness"): after every run, all tokens of one
 # colour vanish and never respawn, each colour in turn; evolution continues for `generations` (online adaptation)
 # and every genome of the final swarm-map (EDQD) or every expressed genome (mEDEA-fps) is evaluated once in the
-# changed world (library reuse). It reads the runs' final_state.pkl and never changes the runs' own outputs.
+# changed world (library reuse). It reads the runs' final_state.npz and never changes the runs' own outputs.
 robustness:
   enabled: true          # part of the default target
   vanish: [green, red]   # the changes, one at a time: the colour that vanishes (green: group 0, red: group 1)

@@ -7,7 +7,7 @@ Workloads (names as ab.py and the child entry below take them):
     evolved-m3      lifetimes continued from the final state of a short EDQD-M3 run (made once, cached)
     evolved-medea   the same for mEDEA-fps
 
-The evolved state is ``final_state.pkl`` of ``edqd.run.run`` (the state before a run's last generation) for
+The evolved state is ``final_state.npz`` of ``edqd.run.run`` (the state before a run's last generation) for
 ``--evo-generations`` generations (default 100), cached in ``$EDQD_BENCH_CACHE`` (default
 ``~/.cache/edqd/bench-states``) under a key of the edqd sources' hash (every .py of the package, so each tree
 of an A/B comparison makes its own) and the parameters. A timed lifetime loads it into a fresh ``Run`` and
@@ -157,7 +157,7 @@ def bench_cache() -> Path:
 # ---------------------------------------------------------------------- the evolved state
 def evolved_state(treatment: str, generations: int = 100, lifetime: int = 800, robots: int = PAPER_ROBOTS,
                   seed: int = 0) -> Path:
-    """final_state.pkl of a run of ``treatment`` for ``generations`` generations; made once per code and params."""
+    """final_state.npz of a run of ``treatment`` for ``generations`` generations; made once per code and params."""
     from edqd.run import FINAL_STATE_FILE, run
 
     if generations < 2:

@@ -333,7 +333,7 @@ def _other(tmp_path: Path, finished: Path, files: tuple[str, ...]) -> Path:
 
 def _checkpoint_of(finished: Path, out: Path) -> None:
     """A checkpoint of the finished run's run (its final state serves: same treatment, seed and config)."""
-    shutil.copy2(finished / "final_state.pkl", out / "checkpoint.pkl")
+    shutil.copy2(finished / "final_state.npz", out / "checkpoint.npz")
 
 
 WHO = {  # another run than the finished one: (the arguments, what the message says differs)
@@ -343,13 +343,13 @@ WHO = {  # another run than the finished one: (the arguments, what the message s
 }
 
 
-@pytest.mark.parametrize("files", [("run.npz", "history.csv", "final_state.pkl"), ("run.npz",), ("final_state.pkl",),
-                                   ("history.csv", "final_state.pkl"), ("checkpoint.pkl",)],
+@pytest.mark.parametrize("files", [("run.npz", "history.csv", "final_state.npz"), ("run.npz",), ("final_state.npz",),
+                                   ("history.csv", "final_state.npz"), ("checkpoint.npz",)],
                          ids=lambda f: "+".join(f))
 @pytest.mark.parametrize("who", list(WHO))
 def test_a_directory_of_another_run_is_refused_and_left_alone(tmp_path, refuses, finished, files, who):
-    out = _other(tmp_path, finished, tuple(f for f in files if f != "checkpoint.pkl"))
-    if "checkpoint.pkl" in files:
+    out = _other(tmp_path, finished, tuple(f for f in files if f != "checkpoint.npz"))
+    if "checkpoint.npz" in files:
         _checkpoint_of(finished, out)
     args, says = WHO[who]
     err = refuses(["run", "--config", write_config(tmp_path, TINY), *args, "--out", out],
@@ -360,8 +360,8 @@ def test_a_directory_of_another_run_is_refused_and_left_alone(tmp_path, refuses,
 
 @pytest.mark.parametrize(("name", "pattern"), [
     ("run.npz", r"run\.npz: unreadable or truncated .*; it may be another run's, so it is left alone"),
-    ("final_state.pkl", r"final_state\.pkl: unreadable .*; it may be another run's"),
-    ("history.csv", r"holds a history\.csv that no run\.npz, final_state\.pkl or checkpoint\.pkl says is of"),
+    ("final_state.npz", r"final_state\.npz: unreadable .*; it may be another run's"),
+    ("history.csv", r"holds a history\.csv that no run\.npz, final_state\.npz or checkpoint\.npz says is of"),
 ])
 def test_a_file_that_does_not_say_whose_it_is_is_refused(tmp_path, refuses, name, pattern):
     out = tmp_path / "out"
@@ -371,7 +371,7 @@ def test_a_file_that_does_not_say_whose_it_is_is_refused(tmp_path, refuses, name
 
 
 def test_the_same_run_again_has_nothing_to_do_and_changes_nothing(tmp_path, caplog, finished):
-    out = _other(tmp_path, finished, ("run.npz", "history.csv", "final_state.pkl"))
+    out = _other(tmp_path, finished, ("run.npz", "run.json", "history.csv", "final_state.npz"))
     before = tree(out)
     with caplog.at_level(logging.INFO, logger="edqd.run"):
         assert cli.main(["run", "--config", str(write_config(tmp_path, TINY)), *RUN, "--out", str(out)]) == 0

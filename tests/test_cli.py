@@ -91,7 +91,7 @@ def test_cli_smoke_preset_writes_a_run(tmp_path, capsys):
     assert int(z["generations"]) == 8
     assert z["localmap_fitness"].shape == (20, 15, 15)
     assert len(pd.read_csv(out / HISTORY_FILE)) == 8
-    assert not (out / "checkpoint.pkl").exists()
+    assert not (out / "checkpoint.npz").exists()
 
 
 def test_cli_generations_override_and_config_json_give_the_same_run(tmp_path, capsys):

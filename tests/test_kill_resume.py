@@ -1,4 +1,4 @@
-"""A killed `edqd run` resumes to the same bytes as an uninterrupted run, final_state.pkl included.
+"""A killed `edqd run` resumes to the same bytes as an uninterrupted run, final_state.npz and run.json included.
 
 Each case kills `edqd run` at chosen points as kill -9 would: ``EDQD_TEST_EXIT=NAME:N:WHEN`` (edqd._io)
 ends the process at once at its N-th write of NAME, either during the write (temporary file written, not
@@ -27,21 +27,21 @@ from edqd._io import TEST_EXIT_STATUS
 
 CONFIG_YAML = Path(__file__).resolve().parents[1] / "config.yaml"
 SMOKE = ["run", "--config", str(CONFIG_YAML), "--preset", "smoke", "--treatment", "EDQD-M3", "--seed", "1"]
-# 7 generations, checkpoints after 2, 4 and 6, final_state.pkl before the 7th
+# 7 generations, checkpoints after 2, 4 and 6, final_state.npz before the 7th
 TINY = {"sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "robot_init_area": [460, 460, 80, 80],
                 "token_init_size": [120, 120]},
         "evo": {"dist_norm_radius": 60.0},
         "run": {"lifetime": 30, "generations": 7, "checkpoint_every": 2, "log_every": 1}}
-OUTPUTS = ("final_state.pkl", "history.csv", "run.npz")
+OUTPUTS = ("final_state.npz", "history.csv", "run.json", "run.npz")
 
-# md5 of the smoke run above, pinned: history.csv is that of commit d7f2ec1 (before issue 15); run.npz and
-# final_state.pkl (its memo-free pickle, issue 15) are those of the map positions in double (issue 15, item 5:
-# the same decisions, so the same history.csv; the positions take 8 bytes), final_state.pkl also with the radio
-# contacts as sorted lists instead of n x n matrices (issue 10; the same contacts), and with the neighbour grid as
-# slots sorted by cell instead of linked lists (issue 10; the same cells in the same order). Only a deliberate
-# change of the results may change them; then update them here, and say so.
+# md5 of the smoke run above, pinned: history.csv is that of commit d7f2ec1 (before issue 15); run.npz that of the
+# map positions in double (issue 15, item 5: the same decisions, so the same history.csv; the positions take 8
+# bytes). final_state.npz is the run state as edqd._state writes it (issue 37: an .npz with a JSON header instead
+# of a pickle; the same state: the previous pickle's md5 was b3d7e6d7700b0115d54e95ea44c657bd), run.json the
+# record of history.csv (issue 37). run.npz and history.csv did not change with the state's format. Only a
+# deliberate change of the results may change them; then update them here, and say so.
 PINNED = {"run.npz": "82ad20257833ea795fc03790e5a15c7a", "history.csv": "68a54f1c922eb774d9b49459fd4e37c3",
-          "final_state.pkl": "b3d7e6d7700b0115d54e95ea44c657bd"}
+          "final_state.npz": "8ddf3048078f69f1595db3d50e43abb2", "run.json": "dbc0fbb84fe2841b2e48d57e4f46821a"}
 
 
 def edqd(out: Path, exit_at: str | None = None) -> tuple[int, str]:
@@ -90,10 +90,10 @@ def test_the_smoke_run_has_its_pinned_bytes(smoke_reference):
 
 
 def test_a_smoke_run_killed_three_times_resumes_to_identical_bytes(tmp_path, smoke_reference):
-    for spec in ("checkpoint.pkl:2:done", "checkpoint.pkl:1:tmp", "final_state.pkl:1:tmp"):
+    for spec in ("checkpoint.npz:2:done", "checkpoint.npz:1:tmp", "final_state.npz:1:tmp"):
         rc, err = edqd(tmp_path, spec)
         assert rc == TEST_EXIT_STATUS, err
-    assert list(tmp_path.glob(".final_state.pkl.tmp*"))
+    assert list(tmp_path.glob(".final_state.npz.tmp*"))
     rc, err = edqd(tmp_path)
     assert rc == 0, err
     assert "resumed EDQD-M3 seed 1" in err
@@ -112,18 +112,18 @@ def tiny(tmp_path_factory) -> tuple[list[str], dict[str, str]]:
 
 
 @pytest.mark.parametrize("kills", [
-    ["checkpoint.pkl:1:tmp"],  # during the first checkpoint: nothing to resume from
-    ["checkpoint.pkl:1:done"],  # just after a checkpoint
-    ["checkpoint.pkl:2:done"],
-    ["checkpoint.pkl:3:tmp"],  # during a checkpoint, an older one on disk
-    ["checkpoint.pkl:3:done"],
-    ["final_state.pkl:1:tmp"],
-    ["final_state.pkl:1:done"],
+    ["checkpoint.npz:1:tmp"],  # during the first checkpoint: nothing to resume from
+    ["checkpoint.npz:1:done"],  # just after a checkpoint
+    ["checkpoint.npz:2:done"],
+    ["checkpoint.npz:3:tmp"],  # during a checkpoint, an older one on disk
+    ["checkpoint.npz:3:done"],
+    ["final_state.npz:1:tmp"],
+    ["final_state.npz:1:done"],
     ["history.csv:1:tmp"],
     ["history.csv:1:done"],  # history.csv written, run.npz not
     ["run.npz:1:tmp"],
     ["run.npz:1:done"],  # finished but for removing the checkpoint
-    ["checkpoint.pkl:1:done", "checkpoint.pkl:2:tmp", "history.csv:1:done"],  # killed three times
+    ["checkpoint.npz:1:done", "checkpoint.npz:2:tmp", "history.csv:1:done"],  # killed three times
 ], ids=lambda kills: "+".join(kills))
 def test_a_killed_run_resumes_to_identical_bytes(tmp_path, tiny, kills):
     args, reference = tiny
@@ -138,7 +138,7 @@ def test_a_killed_run_resumes_to_identical_bytes(tmp_path, tiny, kills):
     assert rc == 0, err
     if kills[-1] == "run.npz:1:done":
         assert "nothing to do" in err
-    elif kills[-1] != "checkpoint.pkl:1:tmp":
+    elif kills[-1] != "checkpoint.npz:1:tmp":
         assert "resumed EDQD-M2 seed 3" in err
     assert md5s(out) == reference
     assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUTS)  # no temporary file, no checkpoint

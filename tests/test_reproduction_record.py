@@ -32,7 +32,7 @@ def test_a_resumed_simulation_counts_in_the_totals_and_not_in_the_medians(tmp_pa
     _job(tmp_path, "simulate/EDQD-M3/0", 100.0, 80.0, 300.0, "INFO edqd.run: run EDQD-M3 seed 0\n")
     _job(tmp_path, "simulate/EDQD-M3/1", 120.0, 100.0, 310.0, "INFO edqd.run: run EDQD-M3 seed 1\n")
     _job(tmp_path, "simulate/EDQD-M3/2", 30.0, 25.0, 400.0,
-         "INFO edqd.run: resumed EDQD-M3 seed 2 from checkpoint.pkl at generation 700\n")
+         "INFO edqd.run: resumed EDQD-M3 seed 2 from checkpoint.npz at generation 700\n")
     _job(tmp_path, "workflow/optimum", 4.0, 2.0, 200.0)
     rows = {line.split(" | ")[0].lstrip("| "): line.strip("| ").split(" | ")
             for line in _script().timings(tmp_path).splitlines()[2:]}

@@ -14,6 +14,7 @@ import pytest
 from edqd.cli import main
 from edqd.config import RunConfig
 from edqd.evo import EvoConfig
+from edqd.record import RECORD_FILE, RunFileError, history_record, write_record
 from edqd.robustness import (
     ADAPTATION_COLUMNS,
     LIBRARY_COLUMNS,
@@ -77,7 +78,7 @@ def test_the_remaining_count_is_as_configured(runs):
     """Without the move the 15 tokens of the other colour remain; with it all 30 come back in that colour."""
     for move, expected in ((False, 15), (True, 30)):
         r = Run(tiny(), "EDQD-M2", 1)
-        load_state(r, runs["EDQD-M2"] / "final_state.pkl")
+        load_state(r, runs["EDQD-M2"] / "final_state.npz")
         r.step_generation()
         r.collect_and_insert()
         r.swarm.remove_token_group(0, move)
@@ -104,8 +105,13 @@ def test_a_final_state_that_does_not_replay_the_run_is_refused(tmp_path, runs):
     hist = pd.read_csv(d / HISTORY_FILE)
     hist.loc[hist.index[-1], "mean_fitness"] += 1.0
     hist.to_csv(d / HISTORY_FILE, index=False)
+    with pytest.raises(RunFileError, match=r"history\.csv: damaged: .* but run\.json records"):
+        adapt(tiny(), "EDQD-M2", 1, d, 0, K)  # its record says it is not the run's history
+    rec = json.loads((d / RECORD_FILE).read_text())
+    write_record(d / RECORD_FILE, history_record((d / HISTORY_FILE).read_bytes(), rec["treatment"], rec["seed"],
+                                                 rec["config_digest"], rec["generations"]))
     with pytest.raises(ReplayError, match="replaying the final state"):
-        adapt(tiny(), "EDQD-M2", 1, d, 0, K)
+        adapt(tiny(), "EDQD-M2", 1, d, 0, K)  # recorded: a history of another run, found by the replay
 
 
 @pytest.mark.parametrize("bad", [2, -1, "blue", True, 0.5])

@@ -5,13 +5,13 @@ from __future__ import annotations
 import itertools
 import json
 import logging
-import pickle
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from edqd import run as run_module
+from edqd._state import load_state_file, state_bytes
 from edqd.config import RunConfig
 from edqd.evo import EvoConfig
 from edqd.maps import EMPTY
@@ -132,8 +132,7 @@ def test_killed_run_resumes_to_the_same_bytes(tmp_path, monkeypatch, caplog, ref
     ckpt = tmp_path / CHECKPOINT_FILE
     assert ckpt.exists()
     assert not (tmp_path / RUN_FILE).exists()  # a killed run leaves nothing that looks finished
-    with open(ckpt, "rb") as fh:
-        assert pickle.load(fh)["generation"] == 2  # checkpoint_every = 2
+    assert load_state_file(ckpt)["generation"] == 2  # checkpoint_every = 2
     calls = count_steps(monkeypatch)
     with caplog.at_level(logging.INFO, logger="edqd.run"):
         run(tiny(), name, 0, tmp_path)
@@ -155,13 +154,21 @@ def test_checkpoint_resumes_under_other_bookkeeping_settings(tmp_path, monkeypat
     assert outputs(tmp_path)[1] == reference["EDQD-M2"][1][1]
 
 
+def through_file(state: dict, tmp_path) -> dict:
+    """``state`` written as a run state file and read back (edqd._state)."""
+    path = tmp_path / "through.npz"
+    path.write_bytes(state_bytes(state))
+    return load_state_file(path)
+
+
 def test_state_dict_round_trip_continues_identically(tmp_path, reference):
     """A Run saved by hand after two generations and restored into a fresh Run finishes identically."""
     cfg = tiny()
     a = Run(cfg, "EDQD-M2", 0)
     for _ in range(2):
         a.step_generation()
-    saved = pickle.loads(pickle.dumps(a.state_dict()))
+    saved = through_file(a.state_dict(), tmp_path)
+    assert state_bytes(saved) == state_bytes(a.state_dict())  # the same types back: the same bytes
     b = Run(cfg, "EDQD-M2", 0)
     b.load_state_dict(saved)
     while b.generation < GENS:
@@ -192,7 +199,7 @@ def test_a_state_with_the_older_linked_list_grid_finishes_identically(tmp_path, 
     a = Run(tiny(), "EDQD-M2", 0)
     for _ in range(2):
         a.step_generation()
-    saved = pickle.loads(pickle.dumps(a.state_dict()))
+    saved = through_file(a.state_dict(), tmp_path)
     old = {**saved, "sim": _as_lists(saved["sim"])}
     assert "head" in old["sim"]
     assert "sobj" not in old["sim"]
@@ -224,7 +231,7 @@ def test_checkpoint_of_another_run_is_refused_and_kept(tmp_path, monkeypatch, co
     _foreign_checkpoint(tmp_path, monkeypatch, config, name, seed)
     before = (tmp_path / CHECKPOINT_FILE).read_bytes()
     calls = count_steps(monkeypatch)
-    with pytest.raises(run_module.OutputDirError, match=rf"holds checkpoint\.pkl of {name} seed {seed} "
+    with pytest.raises(run_module.OutputDirError, match=rf"holds checkpoint\.npz of {name} seed {seed} "
                                                         rf"\(config {config.digest()}\), not of EDQD-M1 seed 0"):
         run(tiny(), "EDQD-M1", 0, tmp_path)
     assert calls == []
@@ -233,20 +240,20 @@ def test_checkpoint_of_another_run_is_refused_and_kept(tmp_path, monkeypatch, co
 
 
 def test_unreadable_checkpoint_is_ignored_with_one_warning(tmp_path, caplog, reference):
-    (tmp_path / CHECKPOINT_FILE).write_bytes(b"not a pickle at all")
+    (tmp_path / CHECKPOINT_FILE).write_bytes(b"not an npz at all")
     with caplog.at_level(logging.WARNING, logger="edqd.run"):
         run(tiny(), "EDQD-R", 0, tmp_path)
     warnings = [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
     assert len(warnings) == 1, warnings
-    assert "checkpoint.pkl: unreadable" in warnings[0]
+    assert "checkpoint.npz: unreadable" in warnings[0]
     assert "starts from generation 0" in warnings[0]
     assert outputs(tmp_path) == reference["EDQD-R"][1]
 
 
 def test_finished_run_writes_no_checkpoint_at_its_last_generation(tmp_path, monkeypatch):
     writes = []
-    real = run_module.save_pickle
-    monkeypatch.setattr(run_module, "save_pickle",
+    real = run_module.save_state
+    monkeypatch.setattr(run_module, "save_state",
                         lambda p, obj: (writes.append((p.name, obj["generation"])), real(p, obj)))
     run(tiny(checkpoint_every=1), "EDQD-R", 0, tmp_path)
     assert writes == [(CHECKPOINT_FILE, g) for g in (1, 2, 3, 4)] + [(FINAL_STATE_FILE, GENS - 1)]
@@ -256,7 +263,7 @@ def test_finished_run_writes_no_checkpoint_at_its_last_generation(tmp_path, monk
 
 @pytest.mark.parametrize("name", TREATMENTS)
 def test_final_state_replays_the_final_generation_exactly(reference, name):
-    """final_state.pkl is the state before the last generation: replayed, it gives run.npz's behaviours."""
+    """final_state.npz is the state before the last generation: replayed, it gives run.npz's behaviours."""
     d = reference[name][0]
     r = Run(tiny(), name, 0)
     load_state(r, d / FINAL_STATE_FILE)
@@ -276,12 +283,12 @@ def test_load_state_refuses_another_run_and_names_a_foreign_file(tmp_path, refer
     d = reference["EDQD-M1"][0]
     with pytest.raises(ValueError, match="treatment EDQD-M1 seed 0"):
         load_state(Run(tiny(), "EDQD-M2", 0), d / FINAL_STATE_FILE)
-    bad = tmp_path / "x.pkl"
-    bad.write_bytes(pickle.dumps({"a": 1}))
+    bad = tmp_path / "x.npz"
+    bad.write_bytes(state_bytes({"a": 1}))
     with pytest.raises(RunFileError, match="not a run checkpoint"):
         load_state(Run(tiny(), "EDQD-M1", 0), bad)
     with pytest.raises(FileNotFoundError, match="no such file"):
-        load_state(Run(tiny(), "EDQD-M1", 0), tmp_path / "missing.pkl")
+        load_state(Run(tiny(), "EDQD-M1", 0), tmp_path / "missing.npz")
 
 
 # --------------------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ cores: all                 # one job per core; every rule is single-threaded (th
 printshellcmds: false      # one line per job (its message: what it makes, where its log is); -p shows commands
 quiet: [host, reason]      # no host banner, no "reason" block per job
 show-failed-logs: true     # print the log of a failed job (each rule logs to logs/)
-rerun-incomplete: true     # a killed simulate job resumes from its checkpoint (results/runs/.../checkpoint.pkl)
+rerun-incomplete: true     # a killed simulate job resumes from its checkpoint (results/runs/.../checkpoint.npz)
 keep-going: true           # one failed run does not stop the other simulations
 latency-wait: 10           # seconds to wait for output files on a slow shared file system
 rerun-triggers:            # params: each step's settings file and a hash of the sources it imports (edqd.stages)

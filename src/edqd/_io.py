@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import io
+import math
 import os
-import pickle
+import signal
+import threading
 import zipfile
-from collections.abc import Callable
+import zlib
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import BinaryIO
 
 import numpy as np
 
@@ -90,21 +94,61 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
 def atomic_write_with(path: Path | str, write: Callable[[BinaryIO], object]) -> None:
     """``write(fh)`` into a temporary file beside ``path``, then rename it over ``path``.
 
-    For large outputs written as they are made (a checkpoint's pickle), so that they need no copy in memory.
+    A write that fails (a full disk, SIGINT, SIGTERM: see ``terminate_as_exception``) removes its temporary
+    file, so that it holds no space, and an OSError names ``path``, the destination.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = tmp_name(path)
     test_exit = _test_exit_point(path)
-    with open(tmp, "wb") as fh:
-        write(fh)
-        fh.flush()
-        os.fsync(fh.fileno())
-    if test_exit == "tmp":
-        os._exit(TEST_EXIT_STATUS)
-    os.replace(tmp, path)
+    with terminate_as_exception():
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            with open(tmp, "wb") as fh:
+                write(fh)
+                fh.flush()
+                os.fsync(fh.fileno())
+            if test_exit == "tmp":
+                os._exit(TEST_EXIT_STATUS)
+            os.replace(tmp, path)
+        except BaseException as e:
+            tmp.unlink(missing_ok=True)
+            if isinstance(e, OSError) and str(path) not in str(e):
+                raise OSError(e.errno, f"{path}: not written ({e.strerror or e}); nothing of it is left") from e
+            raise
     if test_exit == "done":
         os._exit(TEST_EXIT_STATUS)
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised as an exception (``terminate_as_exception``) so that cleanups run; not an error."""
+
+
+@contextmanager
+def terminate_as_exception() -> Iterator[None]:
+    """Within it SIGTERM raises ``Terminated``; when that leaves the block the process ends by SIGTERM after all.
+
+    SIGTERM's default action ends the process at once, and a write under way leaves its temporary file (and a
+    run its lock file). With this the cleanups (``finally``, ``except BaseException``) run first, then the
+    process dies by the signal as it would have (its status says so). Only in the main thread, and only where
+    SIGTERM has its default action: a handler that someone else installed is left alone, and nested uses are
+    one.
+    """
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGTERM) != signal.SIG_DFL:
+        yield
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        raise Terminated(f"signal {signum}")
+
+    signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    except Terminated:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGTERM)
+        raise  # reached only if the signal is blocked
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 # Tests only (tests/test_kill_resume.py): EDQD_TEST_EXIT=NAME:N:WHEN ends the process at once, as kill -9
@@ -143,50 +187,104 @@ def save_npz(path: Path | str, arrays: dict[str, np.ndarray]) -> None:
     atomic_write_bytes(path, npz_bytes(arrays))
 
 
+MAX_NPZ_MB_DEFAULT = 1024
+"""The most an .npz file may unpack to, in MiB, unless ``EDQD_MAX_NPZ_MB`` says otherwise.
+
+A run state of the paper's 200 robots unpacks to about 60 MB at most (every map cell filled), run.npz to about
+3 MB; a zip bomb of a few MB would unpack to GiB (issue 37).
+"""
+
+
+def max_npz_bytes() -> int:
+    """The limit on what one .npz may unpack to: ``EDQD_MAX_NPZ_MB`` MiB, else ``MAX_NPZ_MB_DEFAULT``."""
+    raw = os.environ.get("EDQD_MAX_NPZ_MB", "")
+    if not raw:
+        return MAX_NPZ_MB_DEFAULT << 20
+    try:
+        mb = int(raw)
+    except ValueError:
+        mb = 0
+    if mb < 1:
+        raise ValueError(f"EDQD_MAX_NPZ_MB: got {raw!r}, allowed: an integer >= 1 (MiB)")
+    return mb << 20
+
+
+def _read_array_member(fh: BinaryIO, size: int) -> np.ndarray:
+    """One .npy member, its declared shape checked against the member's declared size before any allocation."""
+    version = np.lib.format.read_magic(fh)
+    if version == (1, 0):
+        shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
+    elif version == (2, 0):
+        shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
+    else:
+        raise ValueError(f"an .npy of format version {version}, allowed: 1.0, 2.0")
+    if dtype.hasobject:
+        raise ValueError("an array of Python objects (stored as a pickle)")
+    nbytes = math.prod(shape) * dtype.itemsize
+    if nbytes > size:
+        raise ValueError(f"an array of shape {shape} and dtype {dtype} ({nbytes} bytes) in a member of {size} bytes")
+    arr = np.empty(shape, dtype=dtype, order="F" if fortran else "C")
+    buf = memoryview(arr.ravel(order="K").view(np.uint8)) if nbytes else memoryview(b"")
+    got = 0
+    while got < nbytes:
+        n = fh.readinto(buf[got:])
+        if not n:
+            raise EOFError(f"its data ends after {got} of {nbytes} bytes")
+        got += n
+    if fh.read(1):  # also reaches the member's end, where zipfile checks its CRC
+        raise ValueError("data beyond its array")
+    return arr
+
+
+def read_npz_members(path: Path | str, only: tuple[str, ...] | None = None,
+                     max_bytes: int | None = None) -> dict[str, np.ndarray]:
+    """The arrays of an .npz (all, or those named ``only``), never a pickle, never more than ``max_bytes`` unpacked.
+
+    The zip's declared sizes are summed before anything is inflated, and each array's declared shape must fit in
+    its member's declared size (zipfile never inflates a member beyond it), so a zip bomb costs nothing.
+
+    Raises:
+        FileNotFoundError: no such file.
+        RunFileError: naming the file: not a zip, truncated, a pickled or oversized member, a duplicate key.
+    """
+    path = Path(path)
+    limit = max_npz_bytes() if max_bytes is None else max_bytes
+    try:
+        zf = zipfile.ZipFile(path)
+    except FileNotFoundError:
+        raise
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as e:
+        raise RunFileError(f"{path}: unreadable or truncated ({e})") from None
+    with zf:
+        infos = [i for i in zf.infolist() if only is None or i.filename.removesuffix(".npy") in only]
+        total = sum(i.file_size for i in infos)
+        if total > limit:
+            raise RunFileError(f"{path}: its arrays unpack to {total / 2**20:.1f} MiB, more than the limit of "
+                               f"{limit / 2**20:.0f} MiB (a damaged file, or a zip bomb?); EDQD_MAX_NPZ_MB=N "
+                               "raises the limit for a file you trust")
+        out: dict[str, np.ndarray] = {}
+        for info in infos:
+            key = info.filename.removesuffix(".npy")
+            if key == info.filename or key in out:
+                raise RunFileError(f"{path}: member {info.filename!r} is not one array of an .npz (a name without "
+                                   ".npy, or twice)")
+            try:
+                with zf.open(info) as fh:
+                    out[key] = _read_array_member(fh, info.file_size)
+            except (zipfile.BadZipFile, ValueError, OSError, EOFError, zlib.error, NotImplementedError) as e:
+                raise RunFileError(f"{path}: unreadable or truncated: member {info.filename!r}: "
+                                   f"{type(e).__name__}: {e}") from None
+    return out
+
+
 def load_npz(path: Path | str, required: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
     """All arrays of an .npz file; a RunFileError names the file if it is unreadable or lacks a key."""
     path = Path(path)
     try:
-        with np.load(path, allow_pickle=False) as z:
-            out = {k: z[k] for k in z.files}
+        out = read_npz_members(path)
     except FileNotFoundError:
         raise RunFileError(f"{path}: missing") from None
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as e:
-        raise RunFileError(f"{path}: unreadable or truncated ({e})") from e
     missing = [k for k in required if k not in out]
     if missing:
         raise RunFileError(f"{path}: lacks {missing}; rerun the job that writes it")
     return out
-
-
-def pickle_bytes(obj: Any) -> bytes:
-    """``obj`` pickled so that the bytes follow from its content alone, not from which objects it shares.
-
-    The pickle memo writes an object met twice (a string, a dtype) once and refers back to it, so equal
-    content that shares differently pickles differently: a resumed run's history rows have keys unpickled
-    from its checkpoint, an uninterrupted run's share the literals of one function. Fast mode keeps no memo
-    (about 2 % larger; the state holds no reference cycles, which fast mode cannot write).
-    """
-    buf = io.BytesIO()
-    _dump_pickle(buf, obj)
-    return buf.getvalue()
-
-
-def _dump_pickle(fh: BinaryIO, obj: Any) -> None:
-    p = pickle.Pickler(fh, protocol=pickle.HIGHEST_PROTOCOL)
-    p.fast = True
-    p.dump(obj)
-
-
-def save_pickle(path: Path | str, obj: Any) -> None:
-    """``obj`` as ``pickle_bytes`` writes it, into ``path`` atomically, pickled straight into the file.
-
-    Not via the bytes in memory: an EDQD-M2 checkpoint is about 18 MB, and its bytes and their copy out of the
-    buffer raised a run's peak RSS by about 35 MB.
-    """
-    atomic_write_with(path, lambda fh: _dump_pickle(fh, obj))
-
-
-def load_pickle(path: Path | str) -> Any:
-    with open(path, "rb") as fh:
-        return pickle.load(fh)

@@ -40,7 +40,7 @@ from edqd.changes import COLOURED, DEFAULTS, KINDS, Change, battery_changes, cha
 from edqd.config import RunConfig
 from edqd.maps import EMPTY, LocalMaps, insert_single
 from edqd.record import RUN_FILE, RunRecord, read_run
-from edqd.robustness import LIBRARY_COLUMNS, _check_generations, adapt_after, evaluate_genomes, library
+from edqd.robustness import LIBRARY_COLUMNS, _check_generations, adapt_after, check_run_dir, evaluate_genomes, library
 from edqd.run import Run
 from edqd.sim import Swarm
 
@@ -185,6 +185,7 @@ def battery_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
     deploy_maps = check_deploy_maps(deploy_maps)
     change.check(config.sim.token_counts)
     out = Path(out)
+    check_run_dir(config, treatment, seed, run_dir)  # before the library's evaluation: a damaged run fails at once
     t0 = time.perf_counter()
     genomes, lib, lib_map = library_rows(config, treatment, seed, run_dir, change)
     best = int(np.argmax(lib["fitness"].to_numpy())) if len(lib) else None

@@ -9,6 +9,7 @@ figure drawn from runs draws their bins, whatever config the drawing step is giv
 
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import dataclass, fields
 from functools import cached_property
@@ -17,9 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from edqd._io import RunFileError, load_npz, save_npz
+from edqd._io import RunFileError, atomic_write_bytes, load_npz, save_npz
 
 RUN_FILE = "run.npz"
+RECORD_FILE = "run.json"
+"""Beside run.npz: what a finished run's history.csv must be (rows, sha256), so that a damaged one is found."""
+RECORD_FORMAT = "edqd-run-record"
+RECORD_FORMAT_VERSION = 1
 
 BIN_SCALE_DEFAULT = 14.5
 """``evo.bin_scale`` of a config that does not name it (the authors' value, quirk Q19)."""
@@ -133,6 +138,61 @@ def read_run(path: Path | str) -> RunRecord:
     return RunRecord.from_arrays(load_npz(path, RUN_KEYS), path)
 
 
+def history_record(history: bytes, treatment: str, seed: int, digest: str, generations: int) -> dict[str, Any]:
+    """The record of a finished run (run.json): whose it is and its history.csv's data rows and sha256."""
+    return {"format": RECORD_FORMAT, "format_version": RECORD_FORMAT_VERSION, "treatment": treatment, "seed": seed,
+            "config_digest": digest, "generations": generations,
+            "history": {"file": "history.csv", "rows": _rows(history), "sha256": hashlib.sha256(history).hexdigest()}}
+
+
+def _rows(text: bytes) -> int:
+    return max(text.count(b"\n") - 1, 0)  # the header is not a row
+
+
+def write_record(path: Path | str, record: dict[str, Any]) -> None:
+    """run.json, atomically; sorted keys, no time: the same run, the same bytes."""
+    atomic_write_bytes(path, (json.dumps(record, indent=1, sort_keys=True) + "\n").encode())
+
+
+def read_history_bytes(path: Path | str) -> bytes:
+    """A finished run's history.csv, checked against the run.json beside it (rows and sha256) before it is used.
+
+    Every reader of a history.csv reads it through this, so that a truncated or damaged history never passes
+    as a complete run (issue 37).
+
+    Raises:
+        RunFileError: naming the file: missing, no run.json beside it, or not what run.json records.
+    """
+    path = Path(path)
+    rec_path = path.parent / RECORD_FILE
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise RunFileError(f"{path}: missing") from None
+    try:
+        rec = json.loads(rec_path.read_text()[: 1 << 20])
+        want = rec["history"]
+        rows, sha = int(want["rows"]), str(want["sha256"])
+        if rec.get("format") != RECORD_FORMAT:
+            raise ValueError(f"format {rec.get('format')!r}")
+    except FileNotFoundError:
+        raise RunFileError(f"{path}: no {RECORD_FILE} beside it records its rows and hash (a run of an older edqd, "
+                           f"or one not finished): rerun the run (`edqd run`) that writes it") from None
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise RunFileError(f"{rec_path}: not a run record of `edqd run` ({type(e).__name__}: {e}); rerun the run "
+                           "that writes it") from None
+    got_rows, got_sha = _rows(data), hashlib.sha256(data).hexdigest()
+    if (got_rows, got_sha) != (rows, sha):
+        raise RunFileError(f"{path}: damaged: {got_rows} rows, sha256 {got_sha[:12]}..., but {RECORD_FILE} records "
+                           f"{rows} rows, sha256 {sha[:12]}...: remove {RUN_FILE} beside it and rerun the run")
+    return data
+
+
+def check_history(path: Path | str) -> None:
+    """Raise RunFileError unless ``path`` is the history.csv its run.json records (``read_history_bytes``)."""
+    read_history_bytes(path)
+
+
 def map_geometry(records: list[RunRecord] | tuple[RunRecord, ...]) -> tuple[int, float]:
     """``(n_bins, bin_scale)`` that every one of ``records`` shares: the maps a figure of them draws.
 
@@ -147,4 +207,5 @@ def map_geometry(records: list[RunRecord] | tuple[RunRecord, ...]) -> tuple[int,
     return geometry.pop()
 
 
-__all__ = ["RUN_FILE", "RUN_KEYS", "RunFileError", "RunRecord", "map_geometry", "read_run"]
+__all__ = ["RECORD_FILE", "RUN_FILE", "RUN_KEYS", "RunFileError", "RunRecord", "check_history", "history_record",
+           "map_geometry", "read_history_bytes", "read_run", "write_record"]

@@ -5,7 +5,7 @@ that test as its next step (Discussion). After a run ends, every token of one co
 respawns (optionally its count moves to the other colour). Two responses are measured:
 
 1. Online adaptation: evolution goes on from the run's final state for K generations in the changed
-   world. The run's ``final_state.pkl`` is the state before its final generation; replaying that
+   world. The run's ``final_state.npz`` is the state before its final generation; replaying that
    generation gives the run's last history row exactly (checked), its boundary's first half
    (collection, inserts) follows, then the change, then selection and the K lifetimes after it.
 2. Library reuse: every genome of the final swarm-map (EDQD) or every expressed genome (mEDEA-fps) is
@@ -18,6 +18,7 @@ Nothing here writes into the run's directory: the normal outputs are the same wi
 
 from __future__ import annotations
 
+import io
 import json
 import logging
 import math
@@ -31,7 +32,7 @@ import pandas as pd
 from edqd._io import atomic_write_bytes
 from edqd.config import RunConfig
 from edqd.maps import EMPTY, flat_cells
-from edqd.record import RUN_FILE, RunRecord, read_run
+from edqd.record import RUN_FILE, RunRecord, read_history_bytes, read_run
 from edqd.run import FINAL_STATE_FILE, HISTORY_COLUMNS, HISTORY_FILE, Run, load_state
 from edqd.sim import Swarm
 
@@ -75,7 +76,7 @@ def adapt(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, gro
     Raises:
         ValueError: bad group or generations, or a final state of another treatment or seed.
         ReplayError: the final state does not replay the run's last generation.
-        RunFileError / FileNotFoundError: a missing or unreadable final_state.pkl or history.csv.
+        RunFileError / FileNotFoundError: a missing, unreadable or damaged final_state.npz or history.csv.
     """
     group = check_group(group)
 
@@ -128,7 +129,7 @@ def adapt_after(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
 
 def _check_replay(row: dict[str, float], history_path: Path, generation: int) -> None:
     """The replayed final lifetime must be the run's: same active count, n_occ and fitness."""
-    hist = pd.read_csv(history_path)
+    hist = pd.read_csv(io.BytesIO(read_history_bytes(history_path)))
     if len(hist) != generation + 1:
         raise ReplayError(f"{history_path}: {len(hist)} rows, but the final state is before generation {generation}")
     ref = hist.iloc[-1]
@@ -213,6 +214,18 @@ def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | s
 
 
 # --------------------------------------------------------------------------------------------- the job
+def check_run_dir(config: RunConfig, treatment: str, seed: int, run_dir: Path | str) -> RunRecord:
+    """The run's files checked before any work: final_state.npz (``load_state``), history.csv (its run.json), run.npz.
+
+    Returns run.npz's record. The experiment evaluates the library (minutes) before it replays the final state;
+    a damaged final state or history must fail before that, naming the file.
+    """
+    run_dir = Path(run_dir)
+    load_state(Run(config, treatment, seed), run_dir / FINAL_STATE_FILE)
+    read_history_bytes(run_dir / HISTORY_FILE)
+    return read_run(run_dir / RUN_FILE)
+
+
 def robustness_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, out: Path | str,
                    group: int, generations: int, move_to_other: bool = False) -> tuple[Path, Path, Path]:
     """One run's whole experiment for one change; returns the paths of the three files.
@@ -222,6 +235,7 @@ def robustness_run(config: RunConfig, treatment: str, seed: int, run_dir: Path |
     """
     group, generations = check_group(group), _check_generations(generations)
     out = Path(out)
+    check_run_dir(config, treatment, seed, run_dir)
     t0 = time.perf_counter()
     lib = library_rows(config, treatment, seed, run_dir, group, move_to_other)
     log.info("library of %d genomes evaluated in %.1fs: best fitness %.1f, median %.1f", len(lib),
@@ -237,6 +251,7 @@ def robustness_run(config: RunConfig, treatment: str, seed: int, run_dir: Path |
     return paths
 
 
-__all__ = ["adapt", "adapt_after", "library", "evaluate_library", "library_rows", "robustness_run", "check_group",
+__all__ = ["adapt", "adapt_after", "check_run_dir", "library", "evaluate_library", "library_rows", "robustness_run",
+           "check_group",
            "ReplayError", "GROUP_NAMES", "ADAPTATION_COLUMNS", "LIBRARY_COLUMNS", "ADAPTATION_FILE", "LIBRARY_FILE",
            "EXPERIMENT_FILE"]

@@ -12,13 +12,16 @@ the ones those genomes expressed.
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import logging
 import math
-import pickle
+import os
+import socket
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -30,22 +33,35 @@ from edqd._io import (
     RunFileError,
     atomic_write_bytes,
     check_out_dir,
-    load_pickle,
     remove_stale_tmp,
-    save_pickle,
+    terminate_as_exception,
 )
 from edqd._rng import check_seed
+from edqd._state import PICKLE_ADVICE, load_state_file, read_header, save_state
 from edqd.config import RunConfig
 from edqd.evo import Behaviours, Evolution, treatment
 from edqd.maps import map_metrics, n_occ, swarm_map_fitness
-from edqd.record import RUN_FILE, RUN_KEYS, RunRecord, read_run
+from edqd.record import (
+    RECORD_FILE,
+    RUN_FILE,
+    RUN_KEYS,
+    RunRecord,
+    check_history,
+    history_record,
+    read_run,
+    write_record,
+)
 from edqd.sim import CONTACT_FIELDS, SimState, Swarm, grid_from_lists
 
 log = logging.getLogger("edqd.run")
 
 HISTORY_FILE = "history.csv"
-CHECKPOINT_FILE = "checkpoint.pkl"
-FINAL_STATE_FILE = "final_state.pkl"  # the state before the final generation (kept)
+CHECKPOINT_FILE = "checkpoint.npz"
+FINAL_STATE_FILE = "final_state.npz"  # the state before the final generation (kept)
+OLD_STATE_FILES = ("checkpoint.pkl", "final_state.pkl")
+"""The pickled run states of an edqd before issue 37: never read (unpickling can run code), a run refuses them."""
+LOCK_FILE = ".edqd-run.lock"
+"""Held (flock) by the one `edqd run` writing a directory, for the whole run; it records pid, host and start."""
 HISTORY_COLUMNS = ("generation", "active", "n_occ", "mean_fitness", "max_fitness", "tokens_group0",
                    "tokens_group1", "swarm_map_coverage", "qd_score")
 
@@ -206,10 +222,10 @@ def upgrade_grid(d: dict[str, Any]) -> None:
 
 
 def load_state(r: Run, state: Path | str) -> None:
-    """Load a checkpoint.pkl or final_state.pkl of the run driver into ``r``.
+    """Load a checkpoint.npz or final_state.npz of the run driver into ``r``, every part of it checked first.
 
     It must be of the same treatment and seed, with arrays of the same shapes (else ValueError;
-    RunFileError for a file that is not a readable run state).
+    RunFileError for a file that is not a readable or sound run state: see ``check_state``).
 
     A checkpoint whose config digest differs is loaded with a warning rather than refused: the digest
     also covers ``run.generations``, so a checkpoint of ``edqd run --generations N`` differs in it
@@ -217,36 +233,190 @@ def load_state(r: Run, state: Path | str) -> None:
     """
     state = Path(state)
     try:
-        d = load_pickle(state)
+        d = load_state_file(state)
     except FileNotFoundError:
         raise FileNotFoundError(f"--state: {state}: no such file") from None
-    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, ValueError, TypeError) as e:
-        raise RunFileError(f"{state}: not a readable checkpoint ({e})") from e
-    if not isinstance(d, dict) or not {"digest", "treatment", "seed", "sim", "generation"} <= set(d):
-        raise RunFileError(f"{state}: not a run checkpoint (checkpoint.pkl of `edqd run`)")
+    if not {"digest", "treatment", "seed", "sim", "generation"} <= set(d):
+        raise RunFileError(f"{state}: not a run checkpoint (checkpoint.npz of `edqd run`)")
     if (d["treatment"], d["seed"]) != (r.treatment.name, r.seed):
         raise ValueError(f"--state: {state} is a checkpoint of treatment {d['treatment']} seed {d['seed']}, "
                          f"not of {r.treatment.name} seed {r.seed}")
     st = r.swarm.state
-    upgrade_grid(d)
-    for name, value in d["sim"].items():
+    for name, value in d["sim"].items() if isinstance(d["sim"], dict) else ():
         want = getattr(st, name, None)
         if want is None or np.shape(value) != want.shape:
             raise ValueError(f"--state: {state}: sim.{name} has shape {np.shape(value)}, this config's "
                              f"{None if want is None else want.shape}: a checkpoint of another config")
-    if d["digest"] != r.config.digest():
+    same = d["digest"] == r.config.digest()
+    if not same:
         log.warning("%s was written under config %s, not this config's %s (another run.generations, or "
                     "another setting): animating with this config", state, d["digest"], r.config.digest())
-    r.load_state_dict(d)
+    load_checked(r, d, state, max_generation=None, lifetime=r.config.lifetime if same else None)
+
+
+# ---------------------------------------------------------------------- a run state is checked before it is used
+_FIXED_SHAPE = ("sim/", "sigma", "birth", "maps/fitness", "memory/fitness")
+"""Arrays whose shape follows from the config (exactly the fresh run's); any other may differ in its first axis."""
+_INF_ALLOWED = ("sim/sx", "sim/sy")  # +inf marks an object not in the arena (the grid's slots)
+
+
+def check_state(r: Run, d: dict[str, Any], path: Path, max_generation: int | None = None,
+                lifetime: int | None = None) -> None:
+    """Refuse a run state that does not fit ``r``: its keys, types, shapes, ranges and finiteness, before it is used.
+
+    The form is that of ``r.state_dict()`` (a fresh run of this config), so a key added to ``state_dict`` is
+    checked without code here: the same keys, for an array the same dtype and number of axes, and the same
+    shape where it follows from the config (``_FIXED_SHAPE``; elsewhere all axes but the first). The indices
+    that kernels follow unchecked (contacts, grid slots, update order, map entries) must be in range, floats
+    finite (no NaN; +inf only where it marks an object outside the arena), the generation within
+    ``0..max_generation`` with one history row per completed lifetime, and the iteration ``generation *
+    lifetime`` when ``lifetime`` is given.
+
+    Raises:
+        RunFileError: naming ``path`` and the field, what was found and what is allowed.
+    """
+    def bad(field: str, msg: str) -> RunFileError:
+        return RunFileError(f"{path}: {field}: {msg}; a damaged run state (remove it)")
+
+    template = r.state_dict()
+    _check_form(template, d, "", bad)
+    g, it = d["generation"], d["iteration"]
+    if g < 0 or (max_generation is not None and g > max_generation):
+        raise bad("generation", f"got {g}, allowed: 0 to {max_generation}" if max_generation is not None
+                  else f"got {g}, allowed: >= 0")
+    if it < 0 or (lifetime is not None and it != g * lifetime):
+        raise bad("iteration", f"got {it}, allowed: generation x lifetime = {g} x {lifetime}"
+                  if lifetime is not None else f"got {it}, allowed: >= 0")
+    hist = d["history"]
+    if len(hist) != max(g - 1, 0):
+        raise bad("history", f"{len(hist)} rows at generation {g}, allowed: {max(g - 1, 0)} (one per lifetime "
+                  "evaluated)")
+    for i, row in enumerate(hist):
+        numbers = isinstance(row, dict) and all(isinstance(v, int | float | np.integer | np.floating)
+                                                and not isinstance(v, bool) for v in row.values())
+        if not numbers or set(row) != set(HISTORY_COLUMNS) or row["generation"] != i:
+            raise bad(f"history/{i}", f"got {row!r:.120}, allowed: a row of {list(HISTORY_COLUMNS)} numbers, "
+                      f"generation {i}")
+    _walk_arrays(d, "", lambda where, a: _check_finite(where, a, bad))
+    sim, n = d["sim"], r.config.sim.n_robots
+    n_obj = len(sim["opos"])
+    n_cells = len(sim["gstart"]) - 1
+    ranges = {"sid": (-1, n_obj), "ground": (-1, n_obj), "ocell": (0, n_cells), "tgroup": (0, 2),
+              "gstart": (0, n_obj + 1)}
+    for name, (lo, hi) in ranges.items():
+        _check_range(f"sim/{name}", sim[name], lo, hi, bad)
+    for name, size in (("sobj", n_obj), ("oslot", n_obj), ("order", n)):
+        if not np.array_equal(np.sort(sim[name]), np.arange(size)):
+            raise bad(f"sim/{name}", f"not a permutation of 0..{size - 1}")
+    if not np.array_equal(sim["oslot"][sim["sobj"]], np.arange(n_obj)):
+        raise bad("sim/oslot", "not the inverse of sim/sobj")
+    if np.any(np.diff(sim["gstart"]) < 0) or sim["gstart"][-1] != n_obj:
+        raise bad("sim/gstart", f"not non-decreasing up to {n_obj}")
+    c = d["contacts"]
+    if not len(c["receiver"]) == len(c["sender"]) == len(c["fitness"]):
+        raise bad("contacts", "receiver, sender and fitness differ in length")
+    for name in ("receiver", "sender"):
+        _check_range(f"contacts/{name}", c[name], 0, n, bad)
+    for name in ("maps", "memory"):
+        m = d[name]
+        filled = int(np.count_nonzero(m["fitness"] != -1))
+        if m["index"].ndim != 1 or len(m["index"]) != filled:
+            raise bad(f"{name}/index", f"{len(m['index'])} entries for {filled} filled cells")
+        _check_range(f"{name}/index", m["index"], 0, len(m["entries"]), bad)
+    for name, obj, attr in r._streams():
+        scratch = type(getattr(obj, attr).bit_generator)()
+        try:
+            scratch.state = d["rng"][name]
+        except (TypeError, ValueError, KeyError, OverflowError) as e:
+            raise bad(f"rng/{name}", f"not a state of {type(scratch).__name__} ({e})") from None
+
+
+def _check_form(want: Any, got: Any, where: str, bad: Callable[[str, str], RunFileError]) -> None:
+    field = where or "/"
+    if isinstance(want, np.ndarray):
+        if not isinstance(got, np.ndarray) or got.dtype != want.dtype or got.ndim != want.ndim:
+            desc = f"{got.dtype} {got.shape}" if isinstance(got, np.ndarray) else type(got).__name__
+            raise bad(field, f"got {desc}, allowed: {want.dtype} with {want.ndim} axes")
+        fixed = where.startswith(_FIXED_SHAPE[0]) or where in _FIXED_SHAPE
+        if (got.shape != want.shape) if fixed else (got.shape[1:] != want.shape[1:]):
+            raise bad(field, f"has shape {got.shape}, allowed: {want.shape if fixed else ('n', *want.shape[1:])}")
+    elif isinstance(want, dict):
+        if not isinstance(got, dict):
+            raise bad(field, f"got a {type(got).__name__}, allowed: a dict")
+        if set(got) != set(want):
+            missing, extra = sorted(set(want) - set(got)), sorted(set(got) - set(want))
+            raise bad(field, f"lacks {missing}" if missing else f"has keys no run state has: {extra}")
+        for k in want:
+            _check_form(want[k], got[k], f"{where}/{k}" if where else k, bad)
+    elif isinstance(want, list | tuple):
+        if not isinstance(got, type(want)):
+            raise bad(field, f"got a {type(got).__name__}, allowed: a {type(want).__name__}")
+    elif isinstance(want, bool | str):
+        if type(got) is not type(want):
+            raise bad(field, f"got {got!r:.80}, allowed: a {type(want).__name__}")
+    elif isinstance(want, int | np.integer):
+        if isinstance(got, bool) or not isinstance(got, int | np.integer):
+            raise bad(field, f"got {got!r:.80}, allowed: an integer")
+    elif isinstance(want, float | np.floating):
+        if isinstance(got, bool) or not isinstance(got, int | float | np.integer | np.floating):
+            raise bad(field, f"got {got!r:.80}, allowed: a number")
+
+
+def _walk_arrays(x: Any, where: str, visit: Callable[[str, np.ndarray], None]) -> None:
+    if isinstance(x, np.ndarray):
+        visit(where, x)
+    elif isinstance(x, dict):
+        for k, v in x.items():
+            _walk_arrays(v, f"{where}/{k}" if where else k, visit)
+    elif isinstance(x, list | tuple):
+        for i, v in enumerate(x):
+            _walk_arrays(v, f"{where}/{i}", visit)
+
+
+def _check_finite(where: str, a: np.ndarray, bad: Callable[[str, str], RunFileError]) -> None:
+    if a.dtype.kind not in "fc":
+        return
+    ok = ~np.isnan(a) if where in _INF_ALLOWED else np.isfinite(a)
+    if not ok.all():
+        raise bad(where, f"{int(a.size - ok.sum())} values NaN or infinite, allowed: finite numbers")
+
+
+def _check_range(where: str, a: np.ndarray, lo: int, hi: int, bad: Callable[[str, str], RunFileError]) -> None:
+    if a.size and (a.min() < lo or a.max() >= hi):
+        raise bad(where, f"values {a.min()} to {a.max()}, allowed: {lo} to {hi - 1}")
+
+
+def load_checked(r: Run, d: dict[str, Any], path: Path, max_generation: int | None,
+                 lifetime: int | None) -> None:
+    """``check_state``, then the state into ``r``, then the maps it decoded checked too (finite, in range).
+
+    A state that passes the checks but still fails to load (one the checks did not foresee) is a RunFileError
+    naming ``path`` too, never a crash inside the simulator.
+    """
+    check_state(r, d, path, max_generation, lifetime)
+    try:
+        r.load_state_dict(d)
+    except (ValueError, IndexError, KeyError, TypeError) as e:
+        raise RunFileError(f"{path}: a damaged run state ({type(e).__name__}: {e}); remove it") from None
+    ev = r.evolution
+    for name, maps in (("maps", ev.maps), ("memory", ev.memory)):
+        for key, arr in maps.as_dict().items():
+            if arr.dtype.kind == "f" and not np.isfinite(arr).all():
+                raise RunFileError(f"{path}: {name}/entries: its {key} holds NaN or infinite values, allowed: "
+                                   "finite numbers; a damaged run state (remove it)")
 
 
 # ---------------------------------------------------------------------- whose outputs a directory holds
-OUTPUT_FILES = (RUN_FILE, HISTORY_FILE, FINAL_STATE_FILE, CHECKPOINT_FILE)
+OUTPUT_FILES = (RUN_FILE, RECORD_FILE, HISTORY_FILE, FINAL_STATE_FILE, CHECKPOINT_FILE)
 """Every file ``run`` writes into its directory (and, while writing, a temporary file beside each)."""
 
 
 class OutputDirError(ValueError):
     """``--out`` holds outputs of another run (or ones that say not whose they are); the message says which."""
+
+
+class RunLockedError(OutputDirError):
+    """Another `edqd run` holds ``--out``'s lock; the message names it (pid, host, start)."""
 
 
 def _owner_of_npz(path: Path) -> tuple[str, int, str]:
@@ -256,11 +426,8 @@ def _owner_of_npz(path: Path) -> tuple[str, int, str]:
 
 
 def _owner_of_state(path: Path) -> tuple[str, int, str]:
-    """(treatment, seed, config digest) of a checkpoint.pkl or final_state.pkl; RunFileError if unreadable."""
-    try:
-        d = load_pickle(path)
-    except Exception as e:  # any damage: truncated, not a pickle, a pickle of something else
-        raise RunFileError(f"{path}: unreadable ({type(e).__name__}: {e})") from e
+    """(treatment, seed, config digest) of a checkpoint.npz or final_state.npz from its header; RunFileError if not."""
+    d = read_header(path)  # RunFileError names the file: unreadable, a pickle, not a run state
     if not isinstance(d, dict) or not {"digest", "treatment", "seed"} <= set(d):
         raise RunFileError(f"{path}: not a run state of `edqd run`")
     return str(d["treatment"]), int(d["seed"]), str(d["digest"])
@@ -274,15 +441,21 @@ def check_out(out: Path, this: tuple[str, int, str]) -> tuple[bool, bool]:
     """Refuse, before any work, a directory holding another run's outputs; say what it holds of this run.
 
     The files record whose they are: run.npz its treatment, seed and config (the config digest is the hash
-    of its ``config_json``), checkpoint.pkl and final_state.pkl the same in their state; history.csv is
-    vouched for by the others. Returns ``(complete, resumable)``: this run's run.npz, history.csv and
-    final_state.pkl are all there; a checkpoint of this run is there. An unreadable checkpoint is only lost
-    time (one warning, it is replaced); an unreadable run.npz or final_state.pkl might be anyone's (refused).
+    of its ``config_json``), checkpoint.npz and final_state.npz the same in their header; history.csv is
+    vouched for by the others, and run.json records its rows and hash. Returns ``(complete, resumable)``: this
+    run's run.npz, run.json, final_state.npz and a history.csv that matches run.json are all there; a checkpoint
+    of this run is there. An unreadable checkpoint is only lost time (one warning, it is replaced); an
+    unreadable run.npz or final_state.npz might be anyone's (refused). A history.csv that does not match its
+    run.json is a damaged output (one warning; the run is made again, the same bytes).
 
     Raises:
-        OutputDirError: a file of another run, an unreadable run.npz or final_state.pkl, or a history.csv
-            that no file beside it says is this run's.
+        OutputDirError: a pickled run state of an older edqd (never read), a file of another run, an unreadable
+            run.npz or final_state.npz, or a history.csv that no file beside it says is this run's.
     """
+    old = [name for name in OLD_STATE_FILES if (out / name).exists()]
+    if old:
+        raise OutputDirError(f"--out {out}: holds {', '.join(old)}, {PICKLE_ADVICE}: remove {' and '.join(old)} "
+                             f"(the run then starts again from generation 0, or finds its finished outputs)")
     owners: dict[str, tuple[str, int, str]] = {}
     for name in (RUN_FILE, FINAL_STATE_FILE, CHECKPOINT_FILE):
         path = out / name
@@ -308,24 +481,102 @@ def check_out(out: Path, this: tuple[str, int, str]) -> tuple[bool, bool]:
         raise OutputDirError(f"--out {out}: holds a {HISTORY_FILE} that no {RUN_FILE}, {FINAL_STATE_FILE} or "
                              f"{CHECKPOINT_FILE} says is of {_describe(this)}: choose another --out, or remove it")
     complete = {RUN_FILE, FINAL_STATE_FILE} <= set(owners) and (out / HISTORY_FILE).exists()
+    if complete:
+        try:
+            check_history(out / HISTORY_FILE)
+        except RunFileError as e:
+            log.warning("%s: the run is made again (the same bytes)", e)
+            complete = False
     return complete, CHECKPOINT_FILE in owners
+
+
+# ---------------------------------------------------------------------- one writer per directory
+@contextmanager
+def locked(out: Path, this: tuple[str, int, str]) -> Iterator[None]:
+    """Hold ``out``'s lock (``LOCK_FILE``, flock) for the block: one `edqd run` writes a directory at a time.
+
+    A second run into the same directory fails at once with RunLockedError naming the holder (pid, host,
+    start, what it runs). The lock goes with the process (the kernel drops it, even after kill -9), so a stale
+    lock file never blocks; the file is removed when the run ends. The inode is checked after locking, so that
+    a lock taken on a file its holder has just removed does not count.
+    """
+    path = out / LOCK_FILE
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise RunLockedError(f"--out {out}: another `edqd run` is writing it ({_holder(path)}; lock {path}): "
+                                 "wait for it to end, or choose another --out") from None
+        except BaseException:
+            os.close(fd)
+            raise
+        try:
+            same = os.stat(path).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)  # its holder removed it as we locked it: lock the file that is there now
+    try:
+        info = {"pid": os.getpid(), "host": socket.gethostname(),
+                "start": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "run": _describe(this)}
+        os.ftruncate(fd, 0)
+        os.write(fd, (json.dumps(info) + "\n").encode())
+        yield
+    finally:
+        try:
+            path.unlink(missing_ok=True)
+        finally:
+            os.close(fd)
+
+
+def _holder(path: Path) -> str:
+    """Who holds the lock, as its file says: 'pid 12 on host h since 2026-...Z (EDQD-M2 seed 0 ...)'."""
+    try:
+        info = json.loads(path.read_text()[:4096])
+        return f"pid {info['pid']} on host {info['host']} since {info['start']}, {info['run']}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "a process that has not yet written its name"
 
 
 # ---------------------------------------------------------------------- the driver
 def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> Path:
     """Perform one whole run into directory ``out`` and return the path of its run.npz.
 
-    Resumes from ``out/checkpoint.pkl`` if one of the same run exists; does nothing if the run is
-    complete there. Writes history.csv, then run.npz (both atomically; run.npz last, so it marks a
-    finished run) and removes the checkpoint. Keeps ``out/final_state.pkl``, the state before the final
+    Resumes from ``out/checkpoint.npz`` if one of the same run exists (checked first: a damaged one is
+    warned about and the run starts from generation 0); does nothing if the run is complete there. Writes
+    history.csv, run.json (its row count and hash), then run.npz (all atomically; run.npz last, so it marks a
+    finished run) and removes the checkpoint. Keeps ``out/final_state.npz``, the state before the final
     generation: with ``load_state`` and ``step_generation`` it replays that lifetime exactly (animations,
-    the robustness experiment). Before any simulation: ValueError for a bad treatment or seed or an
-    unusable ``out``, OutputDirError if ``out`` holds another run's outputs (see ``check_out``); temporary
-    files that killed writes of this run left behind are removed.
+    the robustness experiment). Holds ``out``'s lock throughout (``locked``). Before any simulation:
+    ValueError for a bad treatment or seed or an unusable ``out``, OutputDirError if ``out`` holds another
+    run's outputs (see ``check_out``) or another run holds its lock; temporary files that killed writes of this
+    run left behind are removed. SIGTERM ends it as SIGINT does, removing its temporary and lock files.
     """
     t0 = time.perf_counter()
     this = (treatment(treatment_name).name, check_seed(seed), config.digest())
     out = check_out_dir(out)
+    made = [p for p in (out, *out.parents) if not p.exists()]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OSError(e.errno, f"--out {out}: cannot make the directory ({e.strerror})") from None
+    try:
+        with terminate_as_exception(), locked(out, this):
+            return _run_locked(config, treatment_name, seed, out, this, t0)
+    except BaseException:
+        for p in made:  # a run refused before it wrote anything leaves no directory behind, as before the lock
+            try:
+                p.rmdir()
+            except OSError:
+                break
+        raise
+
+
+def _run_locked(config: RunConfig, treatment_name: str, seed: int, out: Path, this: tuple[str, int, str],
+                t0: float) -> Path:
     complete, resumable = check_out(out, this)
     for name in OUTPUT_FILES:
         for tmp in remove_stale_tmp(out / name):
@@ -337,20 +588,24 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
                  out, RUN_FILE)
         return out / RUN_FILE
     r = Run(config, treatment_name, seed)  # places the swarm
-    if resumable:
-        r.load_state_dict(load_pickle(ckpt))
-        log.info("resumed %s seed %d from %s at generation %d", r.treatment.name, r.seed, ckpt, r.generation)
     n_gen = config.generations
+    if resumable:
+        try:
+            load_checked(r, load_state_file(ckpt), ckpt, max_generation=n_gen - 1, lifetime=config.lifetime)
+            log.info("resumed %s seed %d from %s at generation %d", r.treatment.name, r.seed, ckpt, r.generation)
+        except RunFileError as e:
+            log.warning("ignoring %s; this run starts from generation 0 and replaces it", e)
+            r = Run(config, treatment_name, seed)
     log.info("run %s seed %d: %d robots, %d generations of %d iterations, config %s", r.treatment.name, r.seed,
              config.sim.n_robots, n_gen, config.lifetime, config.digest())
     g_start, t_start = r.generation, time.perf_counter()
     while r.generation < n_gen:
         if r.generation == n_gen - 1:  # kept: replaying the last lifetime from it continues the run exactly
-            save_pickle(out / FINAL_STATE_FILE, r.state_dict())
+            save_state(out / FINAL_STATE_FILE, r.state_dict())
         r.step_generation()
         g = r.generation
         if g % config.checkpoint_every == 0 and g < n_gen:
-            save_pickle(ckpt, r.state_dict())
+            save_state(ckpt, r.state_dict())
         if g % config.log_every == 0 or g == n_gen:
             h = r.history[-1] if r.history else None
             el = time.perf_counter() - t_start
@@ -387,8 +642,15 @@ def history_csv(rows: list[dict[str, float]]) -> str:
 
 
 def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
-    """history.csv and run.npz, the two output files of a run (README, "One run")."""
-    atomic_write_bytes(out / HISTORY_FILE, history_csv(r.history).encode())
+    """history.csv, run.json and run.npz: the two output files of a run (README, "One run") and the record.
+
+    run.json (``edqd.record.write_record``) holds history.csv's row count and hash, which every reader of
+    history.csv checks; it is written before run.npz, which stays the file that marks a finished run, and
+    leaves run.npz's bytes as they were.
+    """
+    text = history_csv(r.history).encode()
+    atomic_write_bytes(out / HISTORY_FILE, text)
+    write_record(out / RECORD_FILE, history_record(text, r.treatment.name, r.seed, r.config.digest(), r.generation))
     ev, st = r.evolution, r.swarm.state
     sm = ev.swarm_map()
     RunRecord(
@@ -409,6 +671,7 @@ def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
     ).write(out / RUN_FILE)
 
 
-__all__ = ["Run", "RunConfig", "RunFileError", "OutputDirError", "check_out", "OUTPUT_FILES", "run", "history_csv",
-           "load_state", "write_outputs", "FINAL_STATE_FILE", "HISTORY_COLUMNS", "RUN_FILE", "RUN_KEYS", "RunRecord",
-           "read_run"]
+__all__ = ["Run", "RunConfig", "RunFileError", "OutputDirError", "RunLockedError", "check_out", "check_state",
+           "OUTPUT_FILES", "run", "history_csv", "load_state", "load_checked", "locked", "write_outputs",
+           "CHECKPOINT_FILE", "FINAL_STATE_FILE", "LOCK_FILE", "OLD_STATE_FILES", "RECORD_FILE", "HISTORY_COLUMNS",
+           "RUN_FILE", "RUN_KEYS", "RunRecord", "read_run"]

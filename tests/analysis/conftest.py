@@ -52,7 +52,7 @@ def _make_run(treatment: str, seed: int, *, localmaps=None, cells=None, fitness=
 
 
 def _write_run(root: Path, run: RunRecord, n_occ_per_gen=None) -> tuple[Path, Path]:
-    """Write run.npz and a matching history.csv under root/treatment/seed/; return both paths."""
+    """Write run.npz, a matching history.csv and its run.json under root/treatment/seed/; return both paths."""
     d = root / run.treatment / str(run.seed)
     d.mkdir(parents=True, exist_ok=True)
     run.write(d / "run.npz")
@@ -69,7 +69,22 @@ def _write_run(root: Path, run: RunRecord, n_occ_per_gen=None) -> tuple[Path, Pa
                       "tokens_group0": 1, "tokens_group1": 1, "swarm_map_coverage": float((sm != EMPTY).mean()),
                       "qd_score": float(sm[sm != EMPTY].sum())})
     h.to_csv(d / "history.csv", index=False)
+    _record(d / "history.csv")
     return d / "run.npz", d / "history.csv"
+
+
+def _record(history: Path) -> None:
+    """run.json beside ``history`` records it (rows, sha256), as `edqd run` writes it: the readers check it."""
+    from edqd.record import RECORD_FILE, history_record, write_record
+
+    rec = history_record(history.read_bytes(), "hand-made", 0, "0" * 16, 0)
+    write_record(history.parent / RECORD_FILE, rec)
+
+
+@pytest.fixture
+def record():
+    """Records a history.csv changed on purpose in the run.json beside it (see ``_record``)."""
+    return _record
 
 
 @pytest.fixture

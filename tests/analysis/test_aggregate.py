@@ -177,7 +177,7 @@ def test_metrics_tables_rejects_mismatched_lists(experiment):
         metrics_tables(run_paths[:2], history_paths[:1], optimum_of_runs(runs))
 
 
-def test_history_must_have_one_row_per_generation(tmp_path, make_run, write_run):
+def test_history_must_have_one_row_per_generation(tmp_path, make_run, write_run, record):
     _, hist = write_run(tmp_path, make_run("EDQD-R", 0, generations=3))
     assert len(load_history(hist, 3)) == 3
     with pytest.raises(RunFileError, match=r"history\.csv: 3 rows, expected one per generation \(4\)"):
@@ -185,7 +185,27 @@ def test_history_must_have_one_row_per_generation(tmp_path, make_run, write_run)
     with pytest.raises(RunFileError, match="missing"):
         load_history(tmp_path / "nope.csv")
     pd.DataFrame({"generation": [0]}).to_csv(hist, index=False)
+    record(hist)
     with pytest.raises(RunFileError, match="lacks columns"):
+        load_history(hist)
+
+
+@pytest.mark.parametrize("damage", ["truncated", "garbage", "a row less", "no record"])
+def test_a_damaged_history_is_refused_by_its_record(tmp_path, make_run, write_run, damage):
+    """run.json records history.csv's rows and hash: a truncated or garbage one never passes as a whole run."""
+    _, hist = write_run(tmp_path, make_run("EDQD-R", 0, generations=3))
+    data = hist.read_bytes()
+    if damage == "truncated":
+        hist.write_bytes(data[: len(data) * 2 // 3])
+    elif damage == "garbage":
+        hist.write_bytes(b"\x00garbage" * 20)
+    elif damage == "a row less":
+        hist.write_bytes(data[: data.rstrip(b"\n").rindex(b"\n") + 1])
+    else:
+        (hist.parent / "run.json").unlink()
+    match = (rf"{hist}: no run\.json beside it records its rows and hash" if damage == "no record"
+             else rf"{hist}: damaged: \d+ rows, sha256 \w+\.\.\., but run\.json records 3 rows")
+    with pytest.raises(RunFileError, match=match):
         load_history(hist)
 
 
@@ -197,13 +217,14 @@ def test_a_history_that_disagrees_with_run_npz_is_refused(tmp_path, make_run, wr
 
 
 @pytest.mark.parametrize("column", ["active", "n_occ", "mean_fitness", "swarm_map_coverage", "qd_score"])
-def test_histories_in_another_order_than_their_runs_are_refused(experiment, column):
+def test_histories_in_another_order_than_their_runs_are_refused(experiment, record, column):
     """Each compared value alone tells two runs' histories apart (here: made to differ only in it)."""
     runs, run_paths, history_paths = experiment
     metrics_tables(run_paths, history_paths, optimum_of_runs(runs))  # in order: accepted
     h = pd.read_csv(history_paths[1])
     h.loc[h.index[-1], column] += 1
     h.to_csv(history_paths[1], index=False)
+    record(history_paths[1])
     with pytest.raises(RunFileError, match=rf"not the history of {run_paths[1]}: its last {column}"):
         metrics_tables(run_paths, history_paths, optimum_of_runs(runs))
 

@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 from edqd import cli
-from edqd._io import save_pickle
+from edqd._state import save_state
 from edqd.config import RunConfig
 from edqd.evo import EvoConfig
 from edqd.run import Run, RunFileError
@@ -181,12 +181,12 @@ def test_animate_run_from_a_checkpoint_equals_running_there(tmp_path):
     r = Run(TINY_RUN, "EDQD-M3", 3)
     r.step_generation()
     r.step_generation()
-    save_pickle(tmp_path / "checkpoint.pkl", r.state_dict())
-    a = animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "checkpoint.pkl", every=3, dpi=40)
+    save_state(tmp_path / "checkpoint.npz", r.state_dict())
+    a = animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "checkpoint.npz", every=3, dpi=40)
     b = animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "b.gif", generations=2, every=3, dpi=40)
     assert a.read_bytes() == b.read_bytes()
     assert _gif(a).n_frames == frame_count(TINY_RUN.lifetime - 1, 3)
-    c = animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "c.gif", state=tmp_path / "checkpoint.pkl",
+    c = animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "c.gif", state=tmp_path / "checkpoint.npz",
                     generations=3, every=3, dpi=40)
     assert _gif(c).n_frames == frame_count(TINY_RUN.lifetime - 1, 3)
     first = animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "g0.gif", generations=0, every=3, dpi=40)
@@ -196,19 +196,19 @@ def test_animate_run_from_a_checkpoint_equals_running_there(tmp_path):
 def test_animate_run_refuses_a_checkpoint_of_another_run(tmp_path):
     r = Run(TINY_RUN, "EDQD-M3", 3)
     r.step_generation()
-    save_pickle(tmp_path / "checkpoint.pkl", r.state_dict())
+    save_state(tmp_path / "checkpoint.npz", r.state_dict())
     with pytest.raises(ValueError, match="treatment EDQD-M3 seed 3"):
-        animate_run(TINY_RUN, "EDQD-M3", 4, tmp_path / "a.gif", state=tmp_path / "checkpoint.pkl")
+        animate_run(TINY_RUN, "EDQD-M3", 4, tmp_path / "a.gif", state=tmp_path / "checkpoint.npz")
     other = dataclasses.replace(TINY_RUN, sim=dataclasses.replace(TINY, n_robots=8))
     with pytest.raises(ValueError, match="another config"):
-        animate_run(other, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "checkpoint.pkl")
+        animate_run(other, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "checkpoint.npz")
     with pytest.raises(ValueError, match="already at generation 1"):
-        animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "checkpoint.pkl", generations=0)
-    (tmp_path / "bad.pkl").write_bytes(b"not a pickle")
-    with pytest.raises(RunFileError, match=r"bad\.pkl"):
-        animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "bad.pkl")
-    with pytest.raises(FileNotFoundError, match=r"missing\.pkl"):
-        animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "missing.pkl")
+        animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "checkpoint.npz", generations=0)
+    (tmp_path / "bad.npz").write_bytes(b"not an npz")
+    with pytest.raises(RunFileError, match=r"bad\.npz: unreadable or truncated"):
+        animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "bad.npz")
+    with pytest.raises(FileNotFoundError, match=r"missing\.npz"):
+        animate_run(TINY_RUN, "EDQD-M3", 3, tmp_path / "a.gif", state=tmp_path / "missing.npz")
     assert not (tmp_path / "a.gif").exists()
 
 
@@ -251,7 +251,7 @@ def _check_svg_holds(svg: Path, gif: Path) -> None:
     (["--treatment", "EDQD-M3", "--every", "0"], "every: got 0"),
     (["--treatment", "EDQD-M3", "--generations", "-2"], "generations: got -2"),
     (["--treatment", "EDQD-M3", "--out", "anim.png"], "end in"),
-    (["--treatment", "EDQD-M3", "--state", "missing.pkl"], "missing.pkl"),
+    (["--treatment", "EDQD-M3", "--state", "missing.npz"], "missing.npz"),
     (["--treatment", "EDQD-M3", "--out", "anim.mp4", "--svg", "anim.svg"], "--svg: needs --out to be a .gif"),
 ])
 def test_cli_animate_refuses_bad_input_with_status_2(tmp_path, capsys, monkeypatch, extra, match):

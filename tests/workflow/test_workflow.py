@@ -79,7 +79,7 @@ OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
            + [f"results/robustness/{f}.{x}" for f in ("fitness_around_change", "recovery_survival",
                                                      "library_best_violin") for x in ("png", "pdf")]
            + [f"results/animations/{t}.{x}" for t in ("EDQD-M3", "mEDEA-fps") for x in ("gif", "svg")]
-           + [f"results/runs/{t}/{s}/final_state.pkl" for t in TREATMENTS for s in (0, 1)]
+           + [f"results/runs/{t}/{s}/final_state.npz" for t in TREATMENTS for s in (0, 1)]
            + [f"results/robustness/{c}/{t}/{s}/{f}" for c in ("green", "red") for t in TREATMENTS for s in (0, 1)
               for f in ("adaptation.csv", "library.csv", "experiment.json")])
 

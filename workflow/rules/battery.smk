@@ -4,9 +4,10 @@
 # under results/battery/.
 rule battery_run:
     input:
-        final_state="results/runs/{treatment}/{seed}/final_state.pkl",
+        final_state="results/runs/{treatment}/{seed}/final_state.npz",
         run="results/runs/{treatment}/{seed}/run.npz",
         history="results/runs/{treatment}/{seed}/history.csv",
+        record="results/runs/{treatment}/{seed}/run.json",
     output:
         adaptation=battery_outputs("adaptation.csv"),
         library=battery_outputs("library.csv"),
@@ -44,7 +45,7 @@ rule battery_analyse:
             "results/runs/{treatment}/{seed}/{name}",
             treatment=TREATMENTS,
             seed=range(config["seeds"]),
-            name=["run.npz", "history.csv"],
+            name=["run.npz", "history.csv", "run.json"],
         ),
     output:
         tables=expand("results/battery/{t}.csv", t=BATTERY_TABLES),

@@ -24,6 +24,7 @@ rule metrics:
     input:
         runs=all_runs("run.npz"),
         histories=all_runs("history.csv"),
+        records=all_runs("run.json"),  # what each history.csv must be (checked by the reader)
         optimum="results/{arm}optimum.npz",
     output:
         runs="results/{arm}metrics/runs.csv",

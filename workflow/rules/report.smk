@@ -55,11 +55,11 @@ rule config_report:
         "edqd config-report --config-json @{params.config:q} --out {output} > {log} 2>&1"
 
 
-# One lifetime of the drawn run at the final generation (edqd animate), replayed from its final_state.pkl. The
+# One lifetime of the drawn run at the final generation (edqd animate), replayed from its final_state.npz. The
 # report shows PNG, JPEG and SVG images but no GIF, so the GIF also comes inside an SVG (edqd.viz.pages.gif_svg).
 rule animate:
     input:
-        state=lambda wildcards: f"results/runs/{wildcards.treatment}/{config['analysis']['drawn_seed']}/final_state.pkl",
+        state=lambda wildcards: f"results/runs/{wildcards.treatment}/{config['analysis']['drawn_seed']}/final_state.npz",
     output:
         gif="results/animations/{treatment}.gif",
         svg=report(

@@ -3,9 +3,10 @@
 # report's section. It reads the runs' files and writes only under results/robustness/.
 rule robustness:
     input:
-        final_state="results/runs/{treatment}/{seed}/final_state.pkl",
+        final_state="results/runs/{treatment}/{seed}/final_state.npz",
         run="results/runs/{treatment}/{seed}/run.npz",
         history="results/runs/{treatment}/{seed}/history.csv",
+        record="results/runs/{treatment}/{seed}/run.json",
     output:
         adaptation="results/robustness/{change}/{treatment}/{seed}/adaptation.csv",
         library="results/robustness/{change}/{treatment}/{seed}/library.csv",
@@ -43,7 +44,7 @@ rule robustness_analyse:
             "results/runs/{treatment}/{seed}/{name}",
             treatment=TREATMENTS,
             seed=range(config["seeds"]),
-            name=["run.npz", "history.csv"],
+            name=["run.npz", "history.csv", "run.json"],
         ),
     output:
         metrics="results/robustness/metrics.csv",

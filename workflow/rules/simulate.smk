@@ -1,12 +1,14 @@
-# One run of one treatment and seed (edqd run): run.npz and history.csv (README, "One run"), and
-# final_state.pkl, the state before the final generation, from which the robustness experiment and the
-# report's animations replay the final lifetime exactly.
+# One run of one treatment and seed (edqd run): run.npz and history.csv (README, "One run"), run.json (the
+# record of history.csv's rows and hash, which every reader of it checks), and final_state.npz, the state
+# before the final generation, from which the robustness experiment and the report's animations replay the
+# final lifetime exactly.
 # {arm} is empty for the main workflow and ablation/{reading}/ for the fidelity ablation (common.smk).
 rule simulate:
     output:
         run="results/{arm}runs/{treatment}/{seed}/run.npz",
         history="results/{arm}runs/{treatment}/{seed}/history.csv",
-        final_state="results/{arm}runs/{treatment}/{seed}/final_state.pkl",
+        record="results/{arm}runs/{treatment}/{seed}/run.json",
+        final_state="results/{arm}runs/{treatment}/{seed}/final_state.npz",
     log:
         "logs/{arm}simulate/{treatment}/{seed}.log",
     benchmark:

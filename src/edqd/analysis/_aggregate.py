@@ -15,6 +15,7 @@ Everything is computed from the record of each run (run.npz, read by ``edqd.reco
 
 from __future__ import annotations
 
+import io
 import logging
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -26,7 +27,7 @@ from edqd._io import RunFileError
 from edqd.analysis._metrics import expressed_map, median_localmap_precision, optimum, precision
 from edqd.analysis._names import TREATMENTS, is_edqd
 from edqd.maps import EMPTY, EliteRule, LocalMaps, filled_cells, map_metrics, n_occ, swarm_map
-from edqd.record import RunRecord, read_run
+from edqd.record import RunRecord, read_history_bytes, read_run
 
 log = logging.getLogger("edqd.analysis")
 
@@ -67,16 +68,16 @@ _HISTORY_NEEDED = ("generation", "active", "n_occ", "mean_fitness", "swarm_map_c
 
 
 def load_history(path: Path | str, generations: int | None = None) -> pd.DataFrame:
-    """One run's history.csv; with ``generations``, checks that it has one row per generation.
+    """One run's history.csv, checked against its run.json (rows, sha256); with ``generations``, one row each.
 
     Raises:
-        RunFileError: the file is missing or unreadable, lacks a column, or has the wrong number of rows.
+        RunFileError: the file is missing, damaged (not what the run.json beside it records) or unreadable, lacks
+            a column, or has the wrong number of rows.
     """
     path = Path(path)
+    data = read_history_bytes(path)
     try:
-        h = pd.read_csv(path)
-    except FileNotFoundError:
-        raise RunFileError(f"{path}: missing") from None
+        h = pd.read_csv(io.BytesIO(data))
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
         raise RunFileError(f"{path}: unreadable ({e})") from e
     missing = [c for c in _HISTORY_NEEDED if c not in h.columns]

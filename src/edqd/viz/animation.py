@@ -407,7 +407,7 @@ def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, 
         generations: generations run before the animated lifetime (0: the first lifetime). Default:
             ``config.generations``, or the checkpoint's generation when ``state`` is given; with a
             state, generations beyond the checkpoint's are run on from it.
-        state: a checkpoint.pkl of ``edqd run`` (same config, treatment and seed) to start from.
+        state: a checkpoint.npz or final_state.npz of ``edqd run`` (same config, treatment and seed) to start from.
         every: draw every ``every``-th iteration, as :func:`animate`.
         fps: frames per second, as :func:`animate`.
         dpi: resolution, as :func:`animate`.
