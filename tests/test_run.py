@@ -509,3 +509,25 @@ def test_history_csv_writes_the_bytes_pandas_wrote():
     assert history_csv(rows) == expected
     assert history_csv([]) == pd.DataFrame([], columns=list(HISTORY_COLUMNS)).to_csv(index=False)
     assert ",," in expected  # NaN is an empty field: the test covers it
+
+
+def test_a_key_added_to_state_dict_needs_no_code_in_the_format_or_its_checks(tmp_path, monkeypatch, caplog, reference):
+    """Another part may add a key of nested arrays to ``state_dict``: checkpoints hold it and resume as before."""
+    real = Run.state_dict
+
+    def with_archive(self):
+        d = real(self)
+        d["archive"] = {"genomes": np.full((self.generation, 4), 0.5), "meta": [{"born": np.arange(2)}]}
+        return d
+
+    monkeypatch.setattr(Run, "state_dict", with_archive)
+    with monkeypatch.context() as m:
+        kill_at(m, 3)
+        with pytest.raises(KilledError):
+            run(tiny(), "EDQD-M3", 0, tmp_path)
+    assert load_state_file(tmp_path / CHECKPOINT_FILE)["archive"]["genomes"].shape == (2, 4)
+    with caplog.at_level(logging.INFO, logger="edqd.run"):
+        run(tiny(), "EDQD-M3", 0, tmp_path)
+    assert "resumed EDQD-M3 seed 0" in caplog.text
+    assert "WARNING" not in caplog.text
+    assert outputs(tmp_path) == reference["EDQD-M3"][1]
