@@ -39,6 +39,7 @@ CFG = {"sim": {"n_robots": 6, "token_counts": [4, 4], "arena_radius": 60.0, "rob
                "token_init_size": [120, 120]},
        "evo": {"dist_norm_radius": 60.0},
        "run": {"lifetime": 20, "generations": 5, "checkpoint_every": 2, "log_every": 1}}
+# a run of --generations 100000 under this config checkpoints every second generation
 RUN = ["--treatment", "EDQD-M2", "--seed", "0"]
 OUTPUTS = (FINAL_STATE_FILE, HISTORY_FILE, "run.json", RUN_FILE)
 
@@ -392,3 +393,23 @@ def test_a_full_disk_fails_in_one_line_naming_the_file_and_leaves_no_temporary_f
     rc, err = edqd(capsys, "run", "--config", cfg, *RUN, "--out", out)
     assert rc == 0, err
     assert md5s(out) == reference
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_sigterm_or_sigint_leaves_no_temporary_or_lock_file(tmp_path, setup, sig):
+    """A run stopped by the signal, mid-run (most likely during its every-generation checkpoint), keeps only its
+    checkpoint: no temporary file, no lock file; SIGTERM still ends it by the signal, SIGINT with status 130."""
+    import signal
+
+    cfg, _, _ = setup
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "edqd.cli", "run", "--config", str(cfg), *RUN, "--generations",
+                          "100000", "--out", str(out)], stderr=subprocess.PIPE, text=True)
+    for line in p.stderr:
+        if "3/100000 generations run" in line:
+            break
+    p.send_signal(getattr(signal, sig))
+    rc = p.wait(timeout=60)
+    assert rc == (-signal.SIGTERM if sig == "SIGTERM" else 130)
+    assert not [q.name for q in out.iterdir() if q.name.startswith(".")]  # no .*.tmp<pid>, no .edqd-run.lock
+    assert {q.name for q in out.iterdir()} <= {CHECKPOINT_FILE}
