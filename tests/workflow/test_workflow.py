@@ -172,6 +172,31 @@ def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tm
     assert commands(on.stdout) == commands(off.stdout)
 
 
+def test_a_planted_pickle_stops_the_simulate_job_unread(tmp_path):
+    """Issue 37: a hostile results/runs/.../checkpoint.pkl ran its command in the simulate job. It is never read:
+    the job fails saying to remove it; once removed the job runs (and writes run.json, the record of history.csv)."""
+    import pickle
+
+    class Payload:
+        def __reduce__(self):
+            return (shutil.os.system, (f"touch {tmp_path / 'pwned'}",))
+
+    wd = copy_workflow(tmp_path / "wf")
+    d = wd / "results" / "runs" / "EDQD-R" / "0"
+    d.mkdir(parents=True)
+    (d / "checkpoint.pkl").write_bytes(pickle.dumps({"treatment": "EDQD-R", "seed": 0, "x": Payload()}))
+    target = "results/runs/EDQD-R/0/run.npz"
+    r = snakemake(wd, target, "--cores", "1", "--config", "preset=smoke")
+    assert r.returncode != 0, r.stdout[-3000:]
+    log = (wd / "logs" / "simulate" / "EDQD-R" / "0.log").read_text()
+    assert "checkpoint.pkl, a pickled run state of an edqd before issue 37, no longer read" in log, log
+    assert not (tmp_path / "pwned").exists()
+    (d / "checkpoint.pkl").unlink()
+    r = snakemake(wd, target, "--cores", "1", "--config", "preset=smoke")
+    assert r.returncode == 0, r.stdout[-3000:]
+    assert sorted(p.name for p in d.iterdir()) == ["final_state.npz", "history.csv", "run.json", "run.npz"]
+
+
 @pytest.mark.parametrize(("override", "message"), [
     (("--config", "seeds=0"), "seeds: 0 is less than the minimum of 1"),
     (("--config", "treatments=[EDQD-R,EDQD-X]"), "treatments.1: 'EDQD-X' is not one of"),
