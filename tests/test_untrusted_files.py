@@ -374,20 +374,23 @@ def small_disk(tmp_path):
         subprocess.run(["umount", "-l", str(mnt)], check=False)
 
 
+@pytest.mark.parametrize(("left", "fails"), [(8192, CHECKPOINT_FILE), (0, LOCK_FILE)],
+                         ids=["the-checkpoint-does-not-fit", "nothing-fits"])
 def test_a_full_disk_fails_in_one_line_naming_the_file_and_leaves_no_temporary_file(tmp_path, capsys, setup,
-                                                                                    small_disk):
+                                                                                    small_disk, left, fails):
+    """8 kB left: the lock file fits, a checkpoint (about 20 kB) does not; nothing left: not even the lock's pid."""
     cfg, _, reference = setup
     filler = small_disk / "filler"
     out = small_disk / "out"
     out.mkdir()
     st = os.statvfs(small_disk)
-    free = st.f_bavail * st.f_frsize
-    with open(filler, "wb") as fh:  # leave 8 kB: the lock file fits, a checkpoint (about 20 kB) does not
-        fh.write(bytes(free - 8192))
+    with open(filler, "wb") as fh:
+        fh.write(bytes(st.f_bavail * st.f_frsize - left))
     rc, err = edqd(capsys, "run", "--config", cfg, *RUN, "--out", out)
     assert rc == 2, err
     assert err.count("\n") == 1, err
-    assert f"[Errno 28] {out / CHECKPOINT_FILE}: not written (No space left on device)" in err
+    assert f"[Errno 28] {out / fails}: " in err
+    assert "(No space left on device)" in err
     assert sorted(p.name for p in out.iterdir()) == []  # no temporary file holds the space, no lock file
     filler.unlink()
     rc, err = edqd(capsys, "run", "--config", cfg, *RUN, "--out", out)

@@ -502,7 +502,10 @@ def locked(out: Path, this: tuple[str, int, str]) -> Iterator[None]:
     """
     path = out / LOCK_FILE
     while True:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as e:
+            raise OSError(e.errno, f"{path}: cannot make the run's lock file ({e.strerror})") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -522,8 +525,11 @@ def locked(out: Path, this: tuple[str, int, str]) -> Iterator[None]:
     try:
         info = {"pid": os.getpid(), "host": socket.gethostname(),
                 "start": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "run": _describe(this)}
-        os.ftruncate(fd, 0)
-        os.write(fd, (json.dumps(info) + "\n").encode())
+        try:
+            os.ftruncate(fd, 0)
+            os.write(fd, (json.dumps(info) + "\n").encode())
+        except OSError as e:
+            raise OSError(e.errno, f"{path}: cannot write the run's lock file ({e.strerror})") from None
         yield
     finally:
         try:
