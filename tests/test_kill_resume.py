@@ -121,6 +121,8 @@ def tiny(tmp_path_factory) -> tuple[list[str], dict[str, str]]:
     ["final_state.npz:1:done"],
     ["history.csv:1:tmp"],
     ["history.csv:1:done"],  # history.csv written, run.npz not
+    ["run.json:1:tmp"],
+    ["run.json:1:done"],  # history.csv and its record written, run.npz not
     ["run.npz:1:tmp"],
     ["run.npz:1:done"],  # finished but for removing the checkpoint
     ["checkpoint.npz:1:done", "checkpoint.npz:2:tmp", "history.csv:1:done"],  # killed three times

@@ -20,7 +20,8 @@ from edqd.run import HISTORY_FILE, RUN_FILE, run
 CONFIG_YAML = Path(__file__).resolve().parents[1] / "config.yaml"
 
 # (treatment, extra config) -> md5 of (run.npz, history.csv). history.csv as of fa3d2b9; run.npz since the map
-# positions are kept in double (issue 15 item 5: the same decisions, so the same history.csv)
+# positions are kept in double (issue 15 item 5: the same decisions, so the same history.csv). Issue 37 (the run
+# state as .npz instead of a pickle, run.json beside history.csv) changed none of them.
 PINNED = {
     ("EDQD-R", ""): ("380fddc52d488e1a723ed481d11f4071", "e9fc9f3e9ca18ceb9c6b95ea1b876d97"),
     ("EDQD-M1", ""): ("d516fa15598932e5bc2de3690f379117", "06d7ffd9092f4030c1288069a9d99358"),

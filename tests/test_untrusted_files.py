@@ -416,3 +416,17 @@ def test_sigterm_or_sigint_leaves_no_temporary_or_lock_file(tmp_path, setup, sig
     assert rc == (-signal.SIGTERM if sig == "SIGTERM" else 130)
     assert not [q.name for q in out.iterdir() if q.name.startswith(".")]  # no .*.tmp<pid>, no .edqd-run.lock
     assert {q.name for q in out.iterdir()} <= {CHECKPOINT_FILE}
+
+
+def test_a_record_of_another_run_is_refused_and_an_unreadable_one_remade(tmp_path, capsys, caplog, setup):
+    cfg, finished, reference = setup
+    out = copy_run(finished, tmp_path / "out", ("run.json",))
+    rc, err = edqd(capsys, "run", "--config", cfg, "--treatment", "EDQD-R", "--seed", "0", "--out", out)
+    assert rc == 2, err
+    assert "holds run.json of EDQD-M2 seed 0" in err
+    (out / "run.json").write_text("{garbage")
+    with caplog.at_level(logging.WARNING, logger="edqd.run"):
+        rc, err = edqd(capsys, "run", "--config", cfg, *RUN, "--out", out)
+    assert rc == 0, err
+    assert "run.json: unreadable" in caplog.text
+    assert md5s(out) == reference

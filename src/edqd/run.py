@@ -433,6 +433,22 @@ def _owner_of_state(path: Path) -> tuple[str, int, str]:
     return str(d["treatment"]), int(d["seed"]), str(d["digest"])
 
 
+def _owner_of_record(path: Path) -> tuple[str, int, str] | None:
+    """(treatment, seed, config digest) that a run.json records; None if there is none or it is unreadable.
+
+    An unreadable record is only the note of a finished run, made again with it (never trusted: the run is not
+    complete without it).
+    """
+    if not path.exists():
+        return None
+    try:
+        rec = json.loads(path.read_text()[: 1 << 20])
+        return str(rec["treatment"]), int(rec["seed"]), str(rec["config_digest"])
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        log.warning("ignoring %s: unreadable (%s: %s); this run writes it again", path, type(e).__name__, e)
+        return None
+
+
 def _describe(owner: tuple[str, int, str]) -> str:
     return f"{owner[0]} seed {owner[1]} (config {owner[2]})"
 
@@ -469,6 +485,9 @@ def check_out(out: Path, this: tuple[str, int, str]) -> tuple[bool, bool]:
                 continue
             raise OutputDirError(f"--out {out}: {e}; it may be another run's, so it is left alone: remove it to "
                                  f"run {_describe(this)} there, or choose another --out") from None
+    record = _owner_of_record(out / RECORD_FILE)
+    if record is not None:
+        owners[RECORD_FILE] = record
     others = {name: o for name, o in owners.items() if o != this}
     if others:
         held = "; ".join(f"{name} of {_describe(o)}" for name, o in others.items())
@@ -480,7 +499,7 @@ def check_out(out: Path, this: tuple[str, int, str]) -> tuple[bool, bool]:
     if (out / HISTORY_FILE).exists() and not owners:
         raise OutputDirError(f"--out {out}: holds a {HISTORY_FILE} that no {RUN_FILE}, {FINAL_STATE_FILE} or "
                              f"{CHECKPOINT_FILE} says is of {_describe(this)}: choose another --out, or remove it")
-    complete = {RUN_FILE, FINAL_STATE_FILE} <= set(owners) and (out / HISTORY_FILE).exists()
+    complete = {RUN_FILE, FINAL_STATE_FILE, RECORD_FILE} <= set(owners) and (out / HISTORY_FILE).exists()
     if complete:
         try:
             check_history(out / HISTORY_FILE)
