@@ -531,3 +531,48 @@ def test_a_key_added_to_state_dict_needs_no_code_in_the_format_or_its_checks(tmp
     assert "resumed EDQD-M3 seed 0" in caplog.text
     assert "WARNING" not in caplog.text
     assert outputs(tmp_path) == reference["EDQD-M3"][1]
+
+
+def _leaves(x, path=()):
+    """Every path into a state: dict keys, the first items of lists."""
+    if isinstance(x, dict):
+        for k, v in x.items():
+            yield from _leaves(v, (*path, k))
+    elif isinstance(x, list):
+        for i, v in enumerate(x[:1]):
+            yield from _leaves(v, (*path, i))
+        yield path
+    else:
+        yield path
+
+
+@pytest.mark.parametrize("bad", [None, "x", -1, 10**40, float("nan"), [], np.zeros((2, 2)), np.full(3, -5)],
+                         ids=repr)
+def test_any_field_of_a_checkpoint_replaced_is_a_named_run_file_error(tmp_path, bad):
+    """Every field of a checkpoint set to a wrong value: check_state (or the load after it) refuses it naming
+    the file, never an unexpected error of the simulator or a crash in its kernels."""
+    import copy
+
+    cfg = tiny()
+    r = Run(cfg, "EDQD-M3", 0)
+    for _ in range(3):
+        r.step_generation()
+    base = r.state_dict()
+    path = tmp_path / CHECKPOINT_FILE
+    refused = 0
+    for leaf in _leaves(base):
+        if leaf[0] in ("version", "digest", "treatment", "seed"):  # who it is: check_out's and load_state's checks
+            continue
+        if len(leaf) == 3 and leaf[0] == "history" and isinstance(bad, float) and leaf[-1] not in (
+                "generation", "active", "n_occ", "tokens_group0", "tokens_group1"):
+            continue  # NaN is a history's float when no robot is active
+        d = copy.deepcopy(base)
+        parent = d
+        for k in leaf[:-1]:
+            parent = parent[k]
+        parent[leaf[-1]] = bad
+        path.write_bytes(state_bytes(d))
+        with pytest.raises(RunFileError, match=rf"^{path}: "):
+            run_module.load_checked(Run(cfg, "EDQD-M3", 0), load_state_file(path), path, 4, cfg.lifetime)
+        refused += 1
+    assert refused > 60

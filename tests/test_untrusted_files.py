@@ -399,9 +399,11 @@ def test_a_full_disk_fails_in_one_line_naming_the_file_and_leaves_no_temporary_f
 
 
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
-def test_sigterm_or_sigint_leaves_no_temporary_or_lock_file(tmp_path, setup, sig):
-    """A run stopped by the signal, mid-run (most likely during its every-generation checkpoint), keeps only its
-    checkpoint: no temporary file, no lock file; SIGTERM still ends it by the signal, SIGINT with status 130."""
+@pytest.mark.parametrize("after", [3, 4, 5])
+def test_sigterm_or_sigint_leaves_no_temporary_or_lock_file(tmp_path, setup, sig, after):
+    """A run stopped by the signal mid-run keeps only its checkpoint: no temporary file, no lock file; SIGTERM
+    still ends it by the signal, SIGINT with status 130. Before the signals were deferred to the next generation
+    (edqd._io.deferred_signals), about one SIGINT in six crashed the process (SIGSEGV) inside a kernel."""
     import signal
 
     cfg, _, _ = setup
@@ -409,7 +411,7 @@ def test_sigterm_or_sigint_leaves_no_temporary_or_lock_file(tmp_path, setup, sig
     p = subprocess.Popen([sys.executable, "-m", "edqd.cli", "run", "--config", str(cfg), *RUN, "--generations",
                           "100000", "--out", str(out)], stderr=subprocess.PIPE, text=True)
     for line in p.stderr:
-        if "3/100000 generations run" in line:
+        if f"{after}/100000 generations run" in line:
             break
     p.send_signal(getattr(signal, sig))
     rc = p.wait(timeout=60)

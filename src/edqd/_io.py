@@ -151,6 +151,55 @@ def terminate_as_exception() -> Iterator[None]:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
+class DeferredSignals:
+    """SIGINT and SIGTERM received within ``deferred_signals``, raised by ``check()`` at the caller's safe points."""
+
+    def __init__(self) -> None:
+        self.pending: list[int] = []
+
+    def note(self, signum: int, frame: object) -> None:
+        self.pending.append(signum)
+
+    def check(self) -> None:
+        """Raise KeyboardInterrupt (SIGINT) or Terminated (SIGTERM) if one arrived since the block began."""
+        if self.pending:
+            signum = self.pending[0]
+            if signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            raise Terminated(f"signal {signum}")
+
+
+@contextmanager
+def deferred_signals() -> Iterator[DeferredSignals]:
+    """Within it SIGINT and SIGTERM are noted, not raised, until the caller's ``check()`` at a safe point.
+
+    A KeyboardInterrupt raised at an arbitrary point can land inside the call of a Numba kernel that takes a
+    NumPy Generator, and there it crashed the process (SIGSEGV, about one SIGINT in six during `edqd run`),
+    with a write's temporary file left behind. Raised at a safe point instead (between generations), the
+    cleanups run; SIGTERM then still ends the process by the signal (``terminate_as_exception``). Only in the
+    main thread, and only for a signal whose handler is Python's default.
+    """
+    box = DeferredSignals()
+    if threading.current_thread() is not threading.main_thread():
+        yield box
+        return
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    taken = [s for s, h in old.items() if h in (signal.SIG_DFL, signal.default_int_handler)]
+    for s in taken:
+        signal.signal(s, box.note)
+    try:
+        yield box
+    except Terminated:
+        for s in taken:
+            signal.signal(s, old[s])
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGTERM)
+        raise  # reached only if the signal is blocked
+    finally:
+        for s in taken:
+            signal.signal(s, old[s])
+
+
 # Tests only (tests/test_kill_resume.py): EDQD_TEST_EXIT=NAME:N:WHEN ends the process at once, as kill -9
 # would (no cleanup, no exception), at its N-th write of a file called NAME: WHEN "tmp" once the temporary
 # file is written and before the rename (a kill during the write), "done" just after the rename.

@@ -30,11 +30,12 @@ import numpy as np
 
 from edqd import __version__
 from edqd._io import (
+    DeferredSignals,
     RunFileError,
     atomic_write_bytes,
     check_out_dir,
+    deferred_signals,
     remove_stale_tmp,
-    terminate_as_exception,
 )
 from edqd._rng import check_seed
 from edqd._state import PICKLE_ADVICE, load_state_file, read_header, save_state
@@ -241,9 +242,9 @@ def load_state(r: Run, state: Path | str) -> None:
     if (d["treatment"], d["seed"]) != (r.treatment.name, r.seed):
         raise ValueError(f"--state: {state} is a checkpoint of treatment {d['treatment']} seed {d['seed']}, "
                          f"not of {r.treatment.name} seed {r.seed}")
-    st = r.swarm.state
+    st, sim_fields = r.swarm.state, {f.name for f in fields(SimState)}
     for name, value in d["sim"].items() if isinstance(d["sim"], dict) else ():
-        want = getattr(st, name, None)
+        want = getattr(st, name) if name in sim_fields else None
         if want is None or np.shape(value) != want.shape:
             raise ValueError(f"--state: {state}: sim.{name} has shape {np.shape(value)}, this config's "
                              f"{None if want is None else want.shape}: a checkpoint of another config")
@@ -258,6 +259,7 @@ def load_state(r: Run, state: Path | str) -> None:
 _FIXED_SHAPE = ("sim/", "sigma", "birth", "maps/fitness", "memory/fitness")
 """Arrays whose shape follows from the config (exactly the fresh run's); any other may differ in its first axis."""
 _INF_ALLOWED = ("sim/sx", "sim/sy")  # +inf marks an object not in the arena (the grid's slots)
+_HISTORY_INTS = ("generation", "active", "n_occ", "tokens_group0", "tokens_group1")  # integers in history.csv
 
 
 def check_state(r: Run, d: dict[str, Any], path: Path, max_generation: int | None = None,
@@ -291,14 +293,21 @@ def check_state(r: Run, d: dict[str, Any], path: Path, max_generation: int | Non
     if len(hist) != max(g - 1, 0):
         raise bad("history", f"{len(hist)} rows at generation {g}, allowed: {max(g - 1, 0)} (one per lifetime "
                   "evaluated)")
+    n = r.config.sim.n_robots
     for i, row in enumerate(hist):
-        numbers = isinstance(row, dict) and all(isinstance(v, int | float | np.integer | np.floating)
-                                                and not isinstance(v, bool) for v in row.values())
-        if not numbers or set(row) != set(HISTORY_COLUMNS) or row["generation"] != i:
-            raise bad(f"history/{i}", f"got {row!r:.120}, allowed: a row of {list(HISTORY_COLUMNS)} numbers, "
-                      f"generation {i}")
+        if not isinstance(row, dict) or set(row) != set(HISTORY_COLUMNS):
+            raise bad(f"history/{i}", f"got {row!r:.120}, allowed: a row of {list(HISTORY_COLUMNS)}")
+        for c, v in row.items():
+            top = n if c in ("active", "n_occ") else 2**63 - 1
+            ok = (isinstance(v, int | np.integer) and 0 <= v <= top) if c in _HISTORY_INTS else (
+                isinstance(v, float | np.floating))
+            if isinstance(v, bool) or not ok:
+                raise bad(f"history/{i}/{c}", f"got {v!r:.40}, allowed: " + (f"an integer 0 to {top}" if c in
+                          _HISTORY_INTS else "a float"))
+        if row["generation"] != i:
+            raise bad(f"history/{i}/generation", f"got {row['generation']}, allowed: {i}")
     _walk_arrays(d, "", lambda where, a: _check_finite(where, a, bad))
-    sim, n = d["sim"], r.config.sim.n_robots
+    sim = d["sim"]
     n_obj = len(sim["opos"])
     n_cells = len(sim["gstart"]) - 1
     ranges = {"sid": (-1, n_obj), "ground": (-1, n_obj), "ocell": (0, n_cells), "tgroup": (0, 2),
@@ -329,6 +338,10 @@ def check_state(r: Run, d: dict[str, Any], path: Path, max_generation: int | Non
             scratch.state = d["rng"][name]
         except (TypeError, ValueError, KeyError, OverflowError) as e:
             raise bad(f"rng/{name}", f"not a state of {type(scratch).__name__} ({e})") from None
+        ints = _ints_of(d["rng"][name])
+        if (scratch.state != d["rng"][name] or any(not 0 <= v < 2**128 for _, v in ints)
+                or any(k == "has_uint32" and v not in (0, 1) for k, v in ints)):
+            raise bad(f"rng/{name}", f"values out of range for {type(scratch).__name__}")
 
 
 def _check_form(want: Any, got: Any, where: str, bad: Callable[[str, str], RunFileError]) -> None:
@@ -360,6 +373,13 @@ def _check_form(want: Any, got: Any, where: str, bad: Callable[[str, str], RunFi
     elif isinstance(want, float | np.floating):
         if isinstance(got, bool) or not isinstance(got, int | float | np.integer | np.floating):
             raise bad(field, f"got {got!r:.80}, allowed: a number")
+
+
+def _ints_of(x: Any, key: str = "") -> list[tuple[str, int]]:
+    """(key, value) of every integer in a nested dict (a bit generator's state)."""
+    if isinstance(x, dict):
+        return [kv for k, v in x.items() for kv in _ints_of(v, str(k))]
+    return [(key, int(x))] if isinstance(x, int | np.integer) and not isinstance(x, bool) else []
 
 
 def _walk_arrays(x: Any, where: str, visit: Callable[[str, np.ndarray], None]) -> None:
@@ -578,7 +598,8 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
     the robustness experiment). Holds ``out``'s lock throughout (``locked``). Before any simulation:
     ValueError for a bad treatment or seed or an unusable ``out``, OutputDirError if ``out`` holds another
     run's outputs (see ``check_out``) or another run holds its lock; temporary files that killed writes of this
-    run left behind are removed. SIGTERM ends it as SIGINT does, removing its temporary and lock files.
+    run left behind are removed. SIGINT and SIGTERM stop it at the next generation (``deferred_signals``),
+    leaving its last checkpoint and no temporary or lock file; SIGTERM still ends the process by the signal.
     """
     t0 = time.perf_counter()
     this = (treatment(treatment_name).name, check_seed(seed), config.digest())
@@ -589,8 +610,8 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
     except OSError as e:
         raise OSError(e.errno, f"--out {out}: cannot make the directory ({e.strerror})") from None
     try:
-        with terminate_as_exception(), locked(out, this):
-            return _run_locked(config, treatment_name, seed, out, this, t0)
+        with deferred_signals() as signals, locked(out, this):
+            return _run_locked(config, treatment_name, seed, out, this, t0, signals)
     except BaseException:
         for p in made:  # a run refused before it wrote anything leaves no directory behind, as before the lock
             try:
@@ -601,7 +622,7 @@ def run(config: RunConfig, treatment_name: str, seed: int, out: Path | str) -> P
 
 
 def _run_locked(config: RunConfig, treatment_name: str, seed: int, out: Path, this: tuple[str, int, str],
-                t0: float) -> Path:
+                t0: float, signals: DeferredSignals) -> Path:
     complete, resumable = check_out(out, this)
     for name in OUTPUT_FILES:
         for tmp in remove_stale_tmp(out / name):
@@ -625,6 +646,7 @@ def _run_locked(config: RunConfig, treatment_name: str, seed: int, out: Path, th
              config.sim.n_robots, n_gen, config.lifetime, config.digest())
     g_start, t_start = r.generation, time.perf_counter()
     while r.generation < n_gen:
+        signals.check()  # SIGINT, SIGTERM: here, between generations, never inside a kernel or a write
         if r.generation == n_gen - 1:  # kept: replaying the last lifetime from it continues the run exactly
             save_state(out / FINAL_STATE_FILE, r.state_dict())
         r.step_generation()
@@ -643,6 +665,8 @@ def _run_locked(config: RunConfig, treatment_name: str, seed: int, out: Path, th
     b = r.collect_and_insert()
     write_outputs(r, b, out)
     ckpt.unlink(missing_ok=True)
+    if signals.pending:
+        log.info("signal %d arrived as the run finished: its outputs are whole", signals.pending[0])
     log.info("done in %.1fs: %s", time.perf_counter() - t0, out / RUN_FILE)
     return out / RUN_FILE
 
