@@ -174,8 +174,8 @@ class SimConfig:
              f"in [1, {MAX_PLACEMENT_TRIALS}]")
         need(0 <= self.robot_init_min_gap <= self.world_size, "robot_init_min_gap",
              f"in [0, world_size = {self.world_size:g}]")
-        need(all(0 <= v <= 2 * self.world_size for v in self.token_init_size), "token_init_size",
-             f"two numbers in [0, 2 x world_size = {2 * self.world_size:g}]")
+        need(all(0 <= v <= 10 * MAX_WORLD for v in self.token_init_size), "token_init_size",
+             f"two numbers in [0, {10 * MAX_WORLD:g}]")
         need(len(self.token_values) == 2 and all(abs(v) <= MAX_TOKEN_VALUE for v in self.token_values),
              "token_values", f"two numbers in [-{MAX_TOKEN_VALUE:g}, {MAX_TOKEN_VALUE:g}] (fitness per token of "
              "each group)")
