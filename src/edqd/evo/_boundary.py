@@ -94,7 +94,7 @@ class Absorbed(NamedTuple):
 
     Not for EDQD-M3: its MemoryMap joins the LocalMap at every selection, so the rows a pair merges share nearly
     every entry, and the whole-row merge's streaming pass (most cells decided from their bits) cost less than
-    reading the cells written since, scattered (1000-generation runs: 2.4-2.5 s of evolution against 1.9-2.3 s).
+    reading the cells written since, scattered (in 1000-generation runs; docs/performance.md).
     """
 
     use: bool

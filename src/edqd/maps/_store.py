@@ -174,7 +174,7 @@ class LocalMaps:
             """The rows of these filled cells, written column block by block straight from the fields.
 
             Not ``rows[:, k:k + w] = arr[cells]``: that gather is a temporary as large as the genome block
-            (14.7 MB for EDQD-M2's 30,000 distinct LocalMap entries), on top of the rows themselves.
+            (docs/performance.md gives its size), on top of the rows themselves.
             """
             rows = np.empty((cells.shape[0], width), np.uint32)
             k = 0
@@ -185,8 +185,8 @@ class LocalMaps:
 
         # Distinct rows by a 64-bit hash (fast), checked exactly; a collision falls back to sorting the rows.
         # The hash is a sum mod 2^64 over the columns. Both passes read the fields' words in place (Numba, one
-        # field at a time), without the (n, width) rows: at the paper's size those were 45 MB per map set, and
-        # making them twice cost about 85 ms a checkpoint's map set, 9 % of a run of EDQD-M3 at 21 checkpoints.
+        # field at a time), without the (n, width) rows, whose size and time at the paper's size
+        # docs/performance.md records.
         mult = (np.arange(1, width + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
         h = np.zeros(n, np.uint64)
         k = 0

@@ -169,8 +169,8 @@ DEG = math.pi / 180.0
 # ============================================================================== the grid
 # The objects' slots are sorted by cell, row by row, so that the cells of one grid row that a query reads are one
 # run of slots: a 3 x 3 query reads three runs, as one loop, with the positions beside the slots and no branch per
-# object (a linked list per cell cost a dependent load and a mispredicted loop exit per cell: ``gather`` was 1.6x
-# dearer so). Within a cell the slots keep the order that a linked list with insertion at the head would have:
+# object (a linked list per cell cost a dependent load and a mispredicted loop exit per cell; the measurement:
+# docs/performance.md). Within a cell the slots keep the order that a linked list with insertion at the head would have:
 # an object entering a cell goes to the front of its slots, and a move between cells shifts only the slots
 # between the two. That order is the order of ``gather``'s candidates, on which ties between equal ray hits
 # depend, so it is part of a run's result.
@@ -388,7 +388,7 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     origin and direction are constants (``sens`` rows: forward, right, cos, sin of the angle); the
     inner loop over the rays is branch-free so that it vectorises, and runs over the padded table's columns, a
     multiple of ``RAY_PAD`` the compiler can see, so that it has no scalar remainder (whose branch per ray
-    mispredicted; 1.035-1.085x over 12 columns, ``benchmarks/ab_kernels.py``). ``obj.otype``/``obj.oid`` map an object
+    mispredicted; ``benchmarks/ab_kernels.py``, docs/performance.md). ``obj.otype``/``obj.oid`` map an object
     index (plus "nothing" and "wall" at the end) to what a ray reports (``_hit_code``).
     """
     opos, orad, otype, oid = obj
@@ -728,8 +728,8 @@ def perceptron(i, genome, sensors, tgroup, prm):
 # holding the sender's fitness at the last contact. A robot hears few others per lifetime, so the table grows
 # with the contacts, not with n^2 (an n x n matrix was 125 MB at 5000 robots, and its writes scattered), and
 # a contact costs one or two probes of a small table, not a walk along the receiver's list.
-CONTACT_ROOM = 4  # slots per record the table keeps at least (load <= 1/4: short probe runs; measured
-                  # with benchmarks/contacts.py, load 1/2 made a contact about 1.5x as costly)
+CONTACT_ROOM = 4  # slots per record the table keeps at least (load <= 1/4: short probe runs; load 1/2 made a
+                  # contact dearer, benchmarks/contacts.py, docs/performance.md)
 
 
 @njit(cache=True)
@@ -795,7 +795,7 @@ def contact_lists(ckey, cfit, n_robots):
 
     Speed: a counting pass by receiver, then each record put into its receiver's list by insertion (a
     receiver hears a few others a generation: 9.5 on average, 31 at most, in an evolved EDQD-M3 swarm), instead
-    of sorting every key (``np.argsort``): 2.5x faster for an evolved EDQD-M3 swarm's table, 1.8x for mEDEA-fps's.
+    of sorting every key (``np.argsort``), which was slower for evolved swarms' tables (docs/performance.md).
     """
     ptr = np.zeros(n_robots + 1, np.int64)
     for c in range(ckey.shape[0]):
@@ -929,8 +929,8 @@ def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
     does not depend on the others' moves, so all of them are computed first, in one loop of independent
     iterations. The loop of moves is one chain of dependent steps (each move reads the grid the last one
     wrote); libm's sin and cos and the target's arithmetic no longer stand at the start of each link
-    (``benchmarks/ab_kernels.py``: 1.05x for the speed, heading, cos and sin, 1.01-1.02x more for the target
-    and cell; precomputing the target's wall tests too was 1.5-2 % slower).
+    (``benchmarks/ab_kernels.py``; precomputing the target's wall tests too was slower; the measurements:
+    docs/performance.md).
     """
     heading, speed, des_v, des_rot = motion
     opos = obj.opos

@@ -269,7 +269,7 @@ class _Frame:
     def rgba(self) -> memoryview:
         """The frame's RGBA pixels now: the static picture (drawn once) with the moving artists over it.
 
-        Redrawing only what moves is about three times faster than a full draw, whose time goes mostly
+        Redrawing only what moves is faster than a full draw (docs/performance.md), whose time goes mostly
         into the key's and the legend's text.
         """
         canvas = self.fig.canvas
