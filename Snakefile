@@ -1,16 +1,14 @@
 # EDQD (Hart, Steyven & Paechter, GECCO 2018): 5 treatments x 30 seeds, the paper's metrics, statistics,
 # figures and tables. Usage (README; profiles/default is loaded by itself):
 #   snakemake --cores 2 --config preset=smoke
-#   snakemake --report reports/report.html
+#   snakemake --report reports/report.html   (of the results as they are: it reads their config)
 #   snakemake --cores 2 ablation   (the fidelity ablation, docs/fidelity.md §3)
 #   snakemake --cores 2 battery    (the battery of changed worlds, docs/metrics.md "The battery")
 # The default target includes the robustness experiment (robustness.enabled) and the animations of the report.
 configfile: "config.yaml"
 
 
-report: "workflow/report/workflow.rst"
-
-
+# The report's home page (workflow/report/workflow.rst) is written from the results: workflow/rules/report.smk.
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/metrics.smk"
@@ -22,25 +20,34 @@ include: "workflow/rules/ablation.smk"
 include: "workflow/rules/battery.smk"
 
 
+# Each target has a message: Snakemake prints it in place of the target's whole input list (hundreds of paths).
 rule all:
     default_target: True
+    message:
+        "all: the default target is complete; its report: snakemake --report reports/report.html"
     input:
         get_final_output(),
 
 
 # The paper's part of `all` (its figures, tables, the comparison with the paper), for an early report.
 rule paper:
+    message:
+        "paper: the paper's runs, figures and tables are complete"
     input:
         get_paper_output(),
 
 
 # Not part of `all`: the quick preset as the authors' code behaves and as the paper's text reads (config.yaml).
 rule ablation:
+    message:
+        "ablation: the fidelity ablation is complete -> results/ablation/comparison.html"
     input:
         get_ablation_output(),
 
 
 # Not part of `all`: the battery of changed worlds after every run (config.yaml, `battery:`).
 rule battery:
+    message:
+        "battery: the battery of changed worlds is complete -> results/battery/summary.html"
     input:
         get_battery_output(),

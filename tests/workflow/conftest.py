@@ -43,6 +43,7 @@ def smoke(tmp_path_factory) -> Path:
     (wd / "snakemake-run.txt").write_text(r.stdout)  # what the terminal showed (test_workflow reads it)
     counts = job_counts(r.stdout)
     assert counts == jobs(10), r.stdout[-3000:]
-    r = snakemake(wd, "--report", "reports/report.html", "--config", "preset=smoke")
+    # the report as the README and the Snakefile say: without the run's --config (it reads the results' own)
+    r = snakemake(wd, "--report", "reports/report.html")
     assert r.returncode == 0, r.stdout[-3000:]
     return wd

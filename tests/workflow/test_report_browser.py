@@ -31,11 +31,12 @@ def chromium_path() -> str | None:
 def browser():
     path = chromium_path()
     if path is None:
-        message = "no Chromium: `bash scripts/install-browser.sh` installs Debian's package (as root)"
+        message = ("no Chromium: `bash scripts/install-browser.sh` installs Debian's package (as root), or set "
+                   "EDQD_CHROMIUM to a Chromium binary, to run it")
         if os.environ.get("CI"):
             pytest.fail(message)  # CI must check the report in a browser, never skip it silently
         pytest.skip(message)
-    sync_api = pytest.importorskip("playwright.sync_api")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="needs Playwright: scripts/setup.sh installs it")
     with sync_api.sync_playwright() as p:
         b = p.chromium.launch(executable_path=path, args=CHROMIUM_FLAGS)
         yield b
@@ -45,8 +46,8 @@ def browser():
 class Report:
     """One tab on the report that records every script error and failed console message."""
 
-    def __init__(self, browser, path):
-        self.page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    def __init__(self, browser, path, viewport=(1400, 1000)):
+        self.page = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
         self.errors: list[str] = []
         self.page.on("pageerror", lambda e: self.errors.append(f"page error: {e}"))
         self.page.on("console", lambda m: self.errors.append(f"console {m.type}: {m.text}")
@@ -103,6 +104,33 @@ def test_the_landing_page_names_every_section(report):
         assert section in report.categories, section
         assert f"{section}:" in text or f"{section} (" in text, f"the landing page does not describe {section}"
     assert report.errors == []
+
+
+@pytest.mark.parametrize("viewport", [(1400, 1000), (1280, 720)])
+def test_the_home_pages_first_line_is_in_the_window(browser, smoke, viewport):
+    """Snakemake centres its content vertically: a home page taller than the window began above its top (issue 35)."""
+    r = Report(browser, smoke / "reports" / "report.html", viewport)
+    try:
+        title = r.page.get_by_text("EDQD reproduction: Hart, Steyven & Paechter, GECCO 2018").first
+        title.wait_for()
+        for what, box in (("the title", title.bounding_box()),
+                          ("its first line", r.page.get_by_text("These results:").first.bounding_box())):
+            assert box is not None, what
+            assert box["y"] >= 0, f"{what} at {box}, above the window of {viewport}"
+            assert box["y"] + box["height"] <= viewport[1], f"{what} at {box}, below the window of {viewport}"
+        assert r.errors == [], r.errors
+    finally:
+        r.page.close()
+
+
+def test_the_home_page_states_the_results_not_the_command_line(report):
+    """The smoke report, made without --config (tests/workflow/conftest.py), labels the smoke run's results."""
+    report.home()
+    text = report.page.inner_text("body")
+    assert "preset smoke, 5 treatments x 2 seeds, 20 robots, 8 generations of 200 iterations" in text, text[:2000]
+    assert "made at commit" in text
+    assert "pairwise conclusions (Tables 2, 4 and 5) hold here" in text
+    assert "30 seeds each" not in text
 
 
 @pytest.mark.parametrize("page", ["Workflow", "Statistics", "About"])

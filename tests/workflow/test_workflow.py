@@ -243,9 +243,29 @@ def test_smoke_produces_every_table_figure_and_the_report(smoke):
     assert b"data:image/gif;base64," in (smoke / "results/animations/EDQD-M3.svg").read_bytes()
     assert (smoke / "results/animations/EDQD-M3.gif").read_bytes().startswith(b"GIF8")
     for text in ("Swarm diversity", "Paper comparison", "Configuration", "Robustness", "Animations",
-                 "This run of the workflow",
+                 "These results:",
                  "preset <tt class=\\\"docutils literal\\\">smoke</tt>"):
         assert text in report, text
+
+
+@pytest.mark.workflow
+def test_the_report_labels_the_results_it_shows_not_the_command_line(smoke):
+    """The smoke report is made without --config (conftest): its home page and captions are the smoke run's."""
+    report = (smoke / "reports/report.html").read_text()
+    for text in ("20 robots, 8\\ngenerations of 200 iterations", "(generation 8)", "(2 runs per treatment)",
+                 "This run used\\n2 seeds and 8 generations"):
+        assert text in report, text
+    for text in ("generation 1000)", "30 runs per treatment"):
+        assert text not in report, text
+    assert (smoke / "results/provenance.json").exists()
+
+
+@pytest.mark.workflow
+def test_a_report_whose_config_disagrees_with_the_results_stops_naming_both(smoke):
+    r = snakemake(smoke, "--report", "reports/other.html", "--config", "preset=quick")
+    assert r.returncode != 0
+    assert "preset 'quick' here, 'smoke' in results/config.yaml" in r.stdout, r.stdout[-3000:]
+    assert not (smoke / "reports/other.html").exists()
 
 
 @pytest.mark.workflow
@@ -253,7 +273,7 @@ def test_the_paper_comes_first_and_each_job_is_one_short_line(smoke):
     """Simulations before the robustness jobs they make ready, then the paper's analysis before the rest."""
     out = (smoke / "snakemake-run.txt").read_text()
     started = re.findall(r"^Job \d+: (\w+): (.*)$", out, re.M)
-    assert len(started) == sum(jobs(10).values()) - 1, out[-3000:]  # every job but the target `all`
+    assert len(started) == sum(jobs(10).values()), out[-3000:]  # every job, the target `all` by its message
     order = [rule for rule, _ in started]
     last = {rule: max(i for i, r in enumerate(order) if r == rule) for rule in order}
     first = {rule: min(i for i, r in enumerate(order) if r == rule) for rule in order}

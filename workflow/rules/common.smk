@@ -15,6 +15,7 @@ from snakemake.utils import validate
 from edqd import workflow as wf
 from edqd._snakemake import benchmark_interval, one_reevaluation_timer
 from edqd.stages import stage_hash
+from edqd.viz import report as report_of_results
 from edqd.workflow import (
     BATTERY_TABLES,
     FIGURES,
@@ -55,11 +56,19 @@ def schema_validated(cfg, what):
 # config.yaml + --config, then the preset, then --config again (it wins), every check; ARMS: the config of each
 # arm, the wildcard `arm` of every results path of simulate -> optimum -> metrics -> stats: "" for the main
 # workflow (results/runs/...), ablation/{reading}/ for a reading of the fidelity ablation (docs/fidelity.md §3).
+# `snakemake --report` shows the results under results/, so it takes their config (results/config.yaml), not the
+# command line's alone; a --config that disagrees with them stops it, naming both (edqd.viz.report).
+OVERRIDES = workflow.config_settings.overwrite_config or {}
 try:
-    RESOLVED = wf.resolve(
-        config, workflow.config_settings.overwrite_config or {}, schema_validated
-    )
-except wf.WorkflowConfigError as e:
+    if report_of_results.reporting():
+        OVERRIDES = report_of_results.follow_results(
+            config,
+            OVERRIDES,
+            given=bool(OVERRIDES),
+            resolve=lambda c, o: wf.resolve(c, o, schema_validated).config,
+        )
+    RESOLVED = wf.resolve(config, OVERRIDES, schema_validated)
+except (wf.WorkflowConfigError, report_of_results.ReportConfigError) as e:
     raise WorkflowError(str(e)) from None
 config.clear()
 config.update(RESOLVED.config)
@@ -231,6 +240,7 @@ def get_paper_output():
             ext=["csv", "tex", "html"],
         ),
         "results/tables/pairwise_tests.html",
+        "results/provenance.json",  # the report's home page: the preset and commit of the comparison
         "results/config.yaml",
         "results/config.html",
     ]

@@ -1,4 +1,20 @@
 # What the HTML report shows besides the figures and tables: the paper beside ours, and the config used.
+
+# The report's home page, written from the results it shows (edqd.viz.report.home_page: their config, the commit
+# of their comparison with the paper, the headline) into .snakemake/, since Snakemake's own template sees only
+# the command line's config.
+if report_of_results.reporting() or "--report-after-run" in sys.argv:
+    REPORT_HOME = Path(".snakemake/edqd/report_home.rst").resolve()
+    REPORT_HOME.parent.mkdir(parents=True, exist_ok=True)
+    REPORT_HOME.write_text(
+        report_of_results.home_page(
+            Path(workflow.basedir) / "workflow/report/workflow.rst",
+            config,
+            Path("results") if report_of_results.reporting() else None,
+        )
+    )
+    workflow.report(str(REPORT_HOME))
+
 rule paper_comparison:
     input:
         metrics="results/metrics/runs.csv",
@@ -11,6 +27,7 @@ rule paper_comparison:
             labels={"table": "Tables 2-5: paper vs ours"},
         ),
         other=expand("results/tables/paper_comparison.{ext}", ext=["csv", "tex"]),
+        provenance="results/provenance.json",
     log:
         "logs/paper_comparison.log",
     benchmark:
@@ -22,11 +39,16 @@ rule paper_comparison:
     params:
         config=tables_settings,
         code=source_hash("tables"),
+        preset=lookup(dpath="preset", within=config),
     message:
         "paper_comparison: the paper's tables beside ours -> results/tables/paper_comparison.html"
+    # provenance.json: the preset, and the commit of the checkout it runs in (the working directory), for the
+    # report's home page (edqd.viz.report)
     shell:
         "edqd tables --metrics {input.metrics} --stats {input.stats}"
-        " --config-json @{params.config:q} --out {output} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output.html} {output.other} > {log} 2>&1"
+        " && python -m edqd.viz.report --provenance {output.provenance:q} --preset {params.preset:q}"
+        " --repo . >> {log} 2>&1"
 
 
 rule config_report:
