@@ -16,5 +16,7 @@ rerun-triggers:            # params: each step's settings file and a hash of the
   - software-env
   - code
 default-resources:
-  mem_mb: 1024             # one run peaks well under 1 GiB (README, "Speed")
+  mem_mb: 1024             # one run peaks well under 1 GiB (docs/performance.md)
+  disk_mb: 1000            # Snakemake's default, max(2*input.size_mb, 1000), evaluated while --report builds its DAG,
+                           # leaves "RuntimeWarning: coroutine ... never awaited" on the terminal; a number does not
   runtime: 30              # minutes
