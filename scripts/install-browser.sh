@@ -11,7 +11,8 @@ if [ "$(id -u)" != 0 ] || ! command -v apt-get >/dev/null 2>&1; then
        "package (or set EDQD_CHROMIUM to a Chromium binary) to run the report's browser test" >&2
   exit 1
 fi
-echo "install-browser: installing Debian's chromium (once; about a minute)" >&2
+echo "install-browser: no chromium on the PATH: installing the system package 'chromium' with apt-get" \
+     "(apt-get update, then apt-get install chromium; as root, once, about a minute) for the report's browser test" >&2
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends chromium >/dev/null

@@ -4,6 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# the report's browser test needs Chromium: as root with apt-get and no chromium on the PATH, this installs Debian's
+# `chromium` package (install-browser.sh says so first); otherwise that test is skipped and says how to run it
 bash scripts/install-browser.sh || echo "test.sh: the report's browser test will be skipped (CI=true: it fails)" >&2
 VENV="${EDQD_VENV:-.venv}"
 export PATH="$PWD/$VENV/bin:$PATH"

@@ -42,7 +42,7 @@ def tracked() -> dict[str, str]:
     try:
         out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
-        pytest.skip("not a git checkout: the tracked files are unknown")
+        pytest.skip("not a git checkout, so the tracked files are unknown: run it in a git clone")
     files = {}
     for name in out.decode().split("\0"):
         path = ROOT / name

@@ -154,7 +154,7 @@ print(json.dumps(out))
 """
 
 
-@pytest.mark.skipif(sys.platform == "win32", reason="os.fork")
+@pytest.mark.skipif(sys.platform == "win32", reason="needs os.fork: runs on Linux and macOS")
 def test_python_imports_nothing_outside_the_static_closure():
     names = sorted(".".join(("edqd", *p.relative_to(SRC).with_suffix("").parts)).removesuffix(".__init__")
                    for p in SRC.rglob("*.py") if "__pycache__" not in p.parts)

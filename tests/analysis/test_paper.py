@@ -14,7 +14,8 @@ import pytest
 from edqd.analysis import NUM_BEHAVIOURS, PAIRWISE_TABLES, PRECISION_LM, SWARM_P, TREATMENTS, UNIQ_B
 
 TEX = Path(os.environ["EDQD_PAPER_TEX"]) if os.environ.get("EDQD_PAPER_TEX") else None
-needs_tex = pytest.mark.skipif(TEX is None, reason="EDQD_PAPER_TEX (the paper's LaTeX source) is not set")
+needs_tex = pytest.mark.skipif(TEX is None, reason="needs the paper's LaTeX source, not in the repository: "
+                               "set EDQD_PAPER_TEX=/path/to/edqd-gecco2018.tex to run it")
 
 CELL = re.compile(r"\$([<>=])\$\s*(\\textbf\{)?([0-9.]+e[-+][0-9]+)")
 

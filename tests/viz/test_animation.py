@@ -146,7 +146,8 @@ def test_bad_arguments_are_refused_before_stepping(tmp_path, monkeypatch):
         animate(sw, tmp_path / "a.gif", iterations=2, cell_of=lambda s: np.zeros((3, 2), int))
 
 
-@pytest.mark.skipif(not anim.animation.writers.is_available("ffmpeg"), reason="ffmpeg not installed")
+@pytest.mark.skipif(not anim.animation.writers.is_available("ffmpeg"),
+                    reason="needs ffmpeg on the PATH: install it (Debian: apt-get install ffmpeg) to run it")
 def test_mp4_with_ffmpeg(tmp_path):
     out = animate(random_swarm(TINY, 0), tmp_path / "a.mp4", iterations=4, every=2, dpi=40)
     assert out.stat().st_size > 0
