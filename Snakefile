@@ -23,31 +23,31 @@ include: "workflow/rules/battery.smk"
 # Each target has a message: Snakemake prints it in place of the target's whole input list (hundreds of paths).
 rule all:
     default_target: True
-    message:
-        "all: the default target is complete; its report: snakemake --report reports/report.html"
     input:
         get_final_output(),
+    message:
+        "all: the default target is complete; its report: snakemake --report reports/report.html"
 
 
 # The paper's part of `all` (its figures, tables, the comparison with the paper), for an early report.
 rule paper:
-    message:
-        "paper: the paper's runs, figures and tables are complete"
     input:
         get_paper_output(),
+    message:
+        "paper: the paper's runs, figures and tables are complete"
 
 
 # Not part of `all`: the quick preset as the authors' code behaves and as the paper's text reads (config.yaml).
 rule ablation:
-    message:
-        "ablation: the fidelity ablation is complete -> results/ablation/comparison.html"
     input:
         get_ablation_output(),
+    message:
+        "ablation: the fidelity ablation is complete -> results/ablation/comparison.html"
 
 
 # Not part of `all`: the battery of changed worlds after every run (config.yaml, `battery:`).
 rule battery:
-    message:
-        "battery: the battery of changed worlds is complete -> results/battery/summary.html"
     input:
         get_battery_output(),
+    message:
+        "battery: the battery of changed worlds is complete -> results/battery/summary.html"

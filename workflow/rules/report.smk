@@ -15,6 +15,7 @@ if report_of_results.reporting() or "--report-after-run" in sys.argv:
     )
     workflow.report(str(REPORT_HOME))
 
+
 rule paper_comparison:
     input:
         metrics="results/metrics/runs.csv",
