@@ -65,3 +65,14 @@ def test_no_speed_up_figures_in_the_packages_docstrings():
     hits = [f"{p.relative_to(ROOT)}:{i}" for p in sorted((ROOT / "src").rglob("*.py"))
             for i, line in enumerate(p.read_text().splitlines(), 1) if re.search(r"[0-9]\.[0-9]+x", line)]
     assert hits == [], f"measurements belong in docs/performance.md: {hits}"
+
+
+def test_what_is_where_names_every_module_and_subpackage():
+    text = (ROOT / "README.md").read_text()
+    table = text[text.index("## What is where"):]
+    table = table[:table.index("\n## ")]
+    pkg = ROOT / "src" / "edqd"
+    names = [p.name for p in pkg.glob("*.py") if p.name != "__init__.py"] + [
+        p.name + "/" for p in pkg.iterdir() if (p / "__init__.py").exists()]
+    missing = [n for n in sorted(names) if f"`{n}`" not in table and f"`src/edqd/{n}`" not in table]
+    assert missing == [], f"README, What is where: {missing}"
