@@ -54,7 +54,7 @@ default-resources:
 set-resources:
   simulate:                # one run: 200 robots x 800 iterations x 1000 generations, under a minute at the
     runtime: 10            #   about 3 M robot-steps/s; 10 min leaves room for slower nodes
-    mem_mb: 1024           #   peak memory well under 1 GiB (README, "Speed")
+    mem_mb: 1024           #   peak memory well under 1 GiB (docs/performance.md)
   optimum:                 # reads all 150 run.npz files
     runtime: 10
     mem_mb: 2000
