@@ -70,7 +70,8 @@ class Report:
         self.page.wait_for_timeout(150)
 
     def rows(self):
-        return self.page.locator("table tbody tr")
+        """The rows of the menu's list of items (not those of the home page's own table, a docutils one)."""
+        return self.page.locator("table:not(.docutils) tbody tr")
 
     def shown_image(self):
         """The image the content panel shows (the report's logo is not it)."""
