@@ -127,7 +127,7 @@ ablation:
     # "the same size as robots"); the other quirks have no switch or the paper says nothing (docs/fidelity.md §2).
 
 presets:
-  smoke:                 # the whole workflow in a few minutes (CI)
+  smoke:                 # the whole workflow on a tiny swarm (CI)
     sim: {n_robots: 20, arena_radius: 110.0, robot_init_area: [420, 420, 160, 160], token_counts: [15, 15],
           token_init_size: [220, 220]}
     evo: {dist_norm_radius: 110.0}
@@ -135,7 +135,7 @@ presets:
     seeds: 2
     robustness: {generations: 3, baseline_window: 2, plot_before: 4}
     battery: {generations: 3, baseline_window: 2, reference_window: 2, plot_before: 4, scarcity_counts: [5, 5]}
-  quick:                 # the full swarm, enough to see EDQD above mEDEA-fps in n_occ (about 6 minutes)
+  quick:                 # the full swarm, enough to see EDQD above mEDEA-fps in n_occ
     run: {generations: 400}   # at 100 generations mEDEA-fps has not yet lost its diversity
     seeds: 5
     robustness: {generations: 100}
