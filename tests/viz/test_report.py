@@ -121,3 +121,16 @@ def test_the_home_page_is_valid_restructuredtext_with_and_without_results(tmp_pa
     html = _html(report.home_page(template, cfg, tmp_path / "results"))
     for text in ("<table", "11.5", "abc1234567"):
         assert text in html
+
+
+def test_a_key_the_results_config_lacks_does_not_count_as_a_difference(tmp_path):
+    path = _results(tmp_path, "smoke")
+    ours = yaml.safe_load(path.read_text())
+    del ours["analysis"]["dpi"]
+    del ours["animation"]
+    path.write_text(yaml.safe_dump(ours))
+    config = deep_merge(CONFIG, {"preset": "smoke"})
+    assert report.follow_results(config, {"preset": "smoke"}, given=True, resolve=_resolve, path=path) == {
+        "preset": "smoke"}
+    assert report.differing({"a": {"b": 1, "c": 2}}, {"a": {"b": 1}}) == []
+    assert report.differing({"a": {"b": 1}}, {"a": {"b": 2}, "d": 0}) == ["a", "d"]

@@ -51,10 +51,20 @@ def results_config(path: Path = RESULTS_CONFIG) -> dict[str, Any] | None:
     return cfg if isinstance(cfg, dict) else None
 
 
-def differing(a: Mapping[str, Any], b: Mapping[str, Any]) -> list[str]:
-    """The top-level keys whose values differ between two resolved configs (a key only one has counts)."""
-    a, b = _plain(dict(a)), _plain(dict(b))
-    return sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+def _differs(now: Any, ours: Any) -> bool:
+    """Whether ``now`` differs from ``ours`` in what ``ours`` states.
+
+    A key ``ours`` lacks (e.g. one added to the config since the results were made) does not count.
+    """
+    if isinstance(now, dict) and isinstance(ours, dict):
+        return any(k not in now or _differs(now[k], v) for k, v in ours.items())
+    return now != ours
+
+
+def differing(now: Mapping[str, Any], ours: Mapping[str, Any]) -> list[str]:
+    """The top-level keys of the results' config ``ours`` whose values the resolved config ``now`` does not have."""
+    now, ours = _plain(dict(now)), _plain(dict(ours))
+    return sorted(k for k, v in ours.items() if k not in now or _differs(now[k], v))
 
 
 def follow_results(config: dict[str, Any], overrides: Mapping[str, Any], given: bool,
