@@ -67,7 +67,8 @@ def test_a_config_that_disagrees_with_the_results_stops_the_report_naming_both(t
     with pytest.raises(report.ReportConfigError, match=r"preset 'quick' here, 'smoke' in .*results/config.yaml") as e:
         report.follow_results(deep_merge(CONFIG, {"preset": "quick"}), {"preset": "quick"}, given=True,
                               resolve=_resolve, path=path)
-    assert "seeds: 5 here, 2 in" in str(e.value)
+    assert "seeds: 5 here, 2 there" in str(e.value)
+    assert "sim.n_robots: 200 here, 20 there" in str(e.value)
 
 
 def test_no_results_leave_the_command_line_as_it_is(tmp_path):

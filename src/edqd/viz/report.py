@@ -61,6 +61,14 @@ def _differs(now: Any, ours: Any) -> bool:
     return now != ours
 
 
+def leaf_differences(now: Any, ours: Any, at: str = "") -> list[tuple[str, Any, Any]]:
+    """(dotted key, value here, value in the results) of every value ``ours`` states that ``now`` does not have."""
+    if isinstance(now, dict) and isinstance(ours, dict):
+        return [d for k, v in ours.items()
+                for d in leaf_differences(now.get(k), v, f"{at}.{k}" if at else str(k))]
+    return [] if _plain(now) == _plain(ours) else [(at, now, ours)]
+
+
 def differing(now: Mapping[str, Any], ours: Mapping[str, Any]) -> list[str]:
     """The top-level keys of the results' config ``ours`` whose values the resolved config ``now`` does not have."""
     now, ours = _plain(dict(now)), _plain(dict(ours))
@@ -88,8 +96,10 @@ def follow_results(config: dict[str, Any], overrides: Mapping[str, Any], given: 
     if not keys:
         return dict(overrides)
     if given:
-        both = "; ".join(f"{k}: {json.dumps(_plain(now.get(k)))} here, {json.dumps(_plain(ours.get(k)))} in {path}"
-                         for k in keys)
+        leaves = sorted((d for d in leaf_differences(_plain(now), _plain(ours)) if d[0] != "preset"),
+                        key=lambda d: d[0].count("."))  # top-level values (seeds, treatments) first
+        both = "; ".join(f"{k}: {json.dumps(a)} here, {json.dumps(b)} there" for k, a, b in leaves[:6])
+        both += f"; {len(leaves) - 6} more" if len(leaves) > 6 else ""
         raise ReportConfigError(
             f"snakemake --report: this command's config is not the one the results under {path.parent}/ were made "
             f"with (preset {now.get('preset')!r} here, {ours.get('preset')!r} in {path}; {both}). Leave out "
