@@ -66,7 +66,7 @@ def jobs(n_sim: int) -> dict[str, int]:
 
 FIGURES = ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
-TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP", "paper_comparison"]
+TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP", "paper_comparison", "paper_z"]
 OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
            + [f"results/tables/{t}.{x}" for t in TABLES for x in ("csv", "tex", "html")]
            + ["results/tables/pairwise_tests.html", "results/config.yaml", "results/config.html",
@@ -79,7 +79,8 @@ OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
            + [f"results/robustness/{f}.{x}" for f in ("fitness_around_change", "recovery_survival",
                                                      "library_best_violin") for x in ("png", "pdf")]
            + [f"results/animations/{t}.{x}" for t in ("EDQD-M3", "mEDEA-fps") for x in ("gif", "svg")]
-           + [f"results/runs/{t}/{s}/final_state.pkl" for t in TREATMENTS for s in (0, 1)]
+           + [f"results/runs/{t}/{s}/{f}" for t in TREATMENTS for s in (0, 1)
+              for f in ("final_state.pkl", "authors.npz", "authors_history.csv")]
            + [f"results/robustness/{c}/{t}/{s}/{f}" for c in ("green", "red") for t in TREATMENTS for s in (0, 1)
               for f in ("adaptation.csv", "library.csv", "experiment.json")])
 

@@ -10,14 +10,18 @@ from pathlib import Path
 
 import jsonschema
 from snakemake.exceptions import WorkflowError
+from snakemake.logging import logger
 from snakemake.utils import validate
 
 from edqd import workflow as wf
+from edqd._validate import ConfigFileError
+from edqd._yaml import read_config_file
 from edqd._snakemake import benchmark_interval, one_reevaluation_timer
 from edqd.stages import stage_hash
 from edqd.viz import report as report_of_results
 from edqd.workflow import (
     BATTERY_TABLES,
+    COMPARISON_TABLES,
     FIGURES,
     PAIRWISE_STATS,
     READINGS,
@@ -53,23 +57,40 @@ def schema_validated(cfg, what):
     return cfg
 
 
-# config.yaml + --config, then the preset, then --config again (it wins), every check; ARMS: the config of each
+# config.yaml, then the preset, then --configfile and --config (they win; a file that overrides every value of the
+# preset is refused, one that overrides some is announced), every check; ARMS: the config of each
 # arm, the wildcard `arm` of every results path of simulate -> optimum -> metrics -> stats: "" for the main
 # workflow (results/runs/...), ablation/{reading}/ for a reading of the fidelity ablation (docs/fidelity.md §3).
+# Snakemake has read the config files with a plain YAML loader; read them again strictly (edqd._yaml: bounded
+# size, no aliases, no key given twice) before anything walks their values.
 # `snakemake --report` shows the results under results/, so it takes their config (results/config.yaml), not the
 # command line's alone; a --config that disagrees with them stops it, naming both (edqd.viz.report).
 OVERRIDES = workflow.config_settings.overwrite_config or {}
 try:
+    CLI_FILES = {str(f) for f in workflow.config_settings.configfiles}
+    FILES = {str(f): read_config_file(f) for f in workflow.configfiles}
+    CLI_CONFIGS = {
+        f: c for f, c in FILES.items() if f in CLI_FILES and isinstance(c, dict)
+    }
+    BASE = next((c for f, c in FILES.items() if f not in CLI_FILES), None)
     if report_of_results.reporting():
         OVERRIDES = report_of_results.follow_results(
             config,
             OVERRIDES,
             given=bool(OVERRIDES),
-            resolve=lambda c, o: wf.resolve(c, o, schema_validated).config,
+            resolve=lambda c, o: wf.resolve(
+                c, o, schema_validated, CLI_CONFIGS, BASE
+            ).config,
         )
-    RESOLVED = wf.resolve(config, OVERRIDES, schema_validated)
-except (wf.WorkflowConfigError, report_of_results.ReportConfigError) as e:
+    RESOLVED = wf.resolve(config, OVERRIDES, schema_validated, CLI_CONFIGS, BASE)
+except (
+    wf.WorkflowConfigError,
+    ConfigFileError,
+    report_of_results.ReportConfigError,
+) as e:
     raise WorkflowError(str(e)) from None
+for note in RESOLVED.notes:
+    logger.warning(f"edqd: {note}")
 config.clear()
 config.update(RESOLVED.config)
 ARMS = RESOLVED.arms
@@ -236,7 +257,7 @@ def get_paper_output():
         *expand("results/figures/{figure}.{ext}", figure=FIGURES, ext=["png", "pdf"]),
         *expand(
             "results/tables/{table}.{ext}",
-            table=[*TABLES, "paper_comparison"],
+            table=[*TABLES, *COMPARISON_TABLES],
             ext=["csv", "tex", "html"],
         ),
         "results/tables/pairwise_tests.html",

@@ -27,7 +27,15 @@ rule paper_comparison:
             category="Paper comparison",
             labels={"table": "Tables 2-5: paper vs ours"},
         ),
-        other=expand("results/tables/paper_comparison.{ext}", ext=["csv", "tex"]),
+        z=report(
+            "results/tables/paper_z.html",
+            caption="../report/paper_z.rst",
+            category="Paper comparison",
+            labels={"table": "Tables 2, 4, 5: p on one z scale"},
+        ),
+        other=expand(
+            "results/tables/{table}.{ext}", table=COMPARISON_TABLES, ext=["csv", "tex"]
+        ),
         provenance="results/provenance.json",
     log:
         "logs/paper_comparison.log",
@@ -42,12 +50,12 @@ rule paper_comparison:
         code=source_hash("tables"),
         preset=lookup(dpath="preset", within=config),
     message:
-        "paper_comparison: the paper's tables beside ours -> results/tables/paper_comparison.html"
+        "paper_comparison: the paper's tables beside ours -> results/tables/paper_comparison.html, paper_z.html"
     # provenance.json: the preset, and the commit of the checkout it runs in (the working directory), for the
     # report's home page (edqd.viz.report)
     shell:
         "edqd tables --metrics {input.metrics} --stats {input.stats}"
-        " --config-json @{params.config:q} --out {output.html} {output.other} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output.html} {output.z} {output.other} > {log} 2>&1"
         " && python -m edqd.viz.report --provenance {output.provenance:q} --preset {params.preset:q}"
         " --repo . >> {log} 2>&1"
 
