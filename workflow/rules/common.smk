@@ -18,6 +18,7 @@ from edqd._validate import ConfigFileError
 from edqd._yaml import read_config_file
 from edqd._snakemake import one_reevaluation_timer
 from edqd.stages import stage_hash
+from edqd.viz import report as report_of_results
 from edqd.workflow import (
     BATTERY_TABLES,
     COMPARISON_TABLES,
@@ -60,17 +61,31 @@ def schema_validated(cfg, what):
 # workflow (results/runs/...), ablation/{reading}/ for a reading of the fidelity ablation (docs/fidelity.md §3).
 # Snakemake has read the config files with a plain YAML loader; read them again strictly (edqd._yaml: bounded
 # size, no aliases, no key given twice) before anything walks their values.
+# `snakemake --report` shows the results under results/, so it takes their config (results/config.yaml), not the
+# command line's alone; a --config that disagrees with them stops it, naming both (edqd.viz.report).
+OVERRIDES = workflow.config_settings.overwrite_config or {}
 try:
     CLI_FILES = {str(f) for f in workflow.config_settings.configfiles}
     FILES = {str(f): read_config_file(f) for f in workflow.configfiles}
-    RESOLVED = wf.resolve(
-        config,
-        workflow.config_settings.overwrite_config or {},
-        schema_validated,
-        {f: c for f, c in FILES.items() if f in CLI_FILES and isinstance(c, dict)},
-        next((c for f, c in FILES.items() if f not in CLI_FILES), None),
-    )
-except (wf.WorkflowConfigError, ConfigFileError) as e:
+    CLI_CONFIGS = {
+        f: c for f, c in FILES.items() if f in CLI_FILES and isinstance(c, dict)
+    }
+    BASE = next((c for f, c in FILES.items() if f not in CLI_FILES), None)
+    if report_of_results.reporting():
+        OVERRIDES = report_of_results.follow_results(
+            config,
+            OVERRIDES,
+            given=bool(OVERRIDES),
+            resolve=lambda c, o: wf.resolve(
+                c, o, schema_validated, CLI_CONFIGS, BASE
+            ).config,
+        )
+    RESOLVED = wf.resolve(config, OVERRIDES, schema_validated, CLI_CONFIGS, BASE)
+except (
+    wf.WorkflowConfigError,
+    ConfigFileError,
+    report_of_results.ReportConfigError,
+) as e:
     raise WorkflowError(str(e)) from None
 for note in RESOLVED.notes:
     logger.warning(f"edqd: {note}")
@@ -244,6 +259,7 @@ def get_paper_output():
             ext=["csv", "tex", "html"],
         ),
         "results/tables/pairwise_tests.html",
+        "results/provenance.json",  # the report's home page: the preset and commit of the comparison
         "results/config.yaml",
         "results/config.html",
     ]

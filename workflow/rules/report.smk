@@ -1,4 +1,21 @@
 # What the HTML report shows besides the figures and tables: the paper beside ours, and the config used.
+
+# The report's home page, written from the results it shows (edqd.viz.report.home_page: their config, the commit
+# of their comparison with the paper, the headline) into .snakemake/, since Snakemake's own template sees only
+# the command line's config.
+if report_of_results.reporting() or "--report-after-run" in sys.argv:
+    REPORT_HOME = Path(".snakemake/edqd/report_home.rst").resolve()
+    REPORT_HOME.parent.mkdir(parents=True, exist_ok=True)
+    REPORT_HOME.write_text(
+        report_of_results.home_page(
+            Path(workflow.basedir) / "workflow/report/workflow.rst",
+            config,
+            Path("results") if report_of_results.reporting() else None,
+        )
+    )
+    workflow.report(str(REPORT_HOME))
+
+
 rule paper_comparison:
     input:
         metrics="results/metrics/runs.csv",
@@ -16,7 +33,10 @@ rule paper_comparison:
             category="Paper comparison",
             labels={"table": "Tables 2, 4, 5: p on one z scale"},
         ),
-        other=expand("results/tables/{table}.{ext}", table=COMPARISON_TABLES, ext=["csv", "tex"]),
+        other=expand(
+            "results/tables/{table}.{ext}", table=COMPARISON_TABLES, ext=["csv", "tex"]
+        ),
+        provenance="results/provenance.json",
     log:
         "logs/paper_comparison.log",
     benchmark:
@@ -28,11 +48,16 @@ rule paper_comparison:
     params:
         config=tables_settings,
         code=source_hash("tables"),
+        preset=lookup(dpath="preset", within=config),
     message:
         "paper_comparison: the paper's tables beside ours -> results/tables/paper_comparison.html, paper_z.html"
+    # provenance.json: the preset, and the commit of the checkout it runs in (the working directory), for the
+    # report's home page (edqd.viz.report)
     shell:
         "edqd tables --metrics {input.metrics} --stats {input.stats}"
-        " --config-json @{params.config:q} --out {output} > {log} 2>&1"
+        " --config-json @{params.config:q} --out {output.html} {output.z} {output.other} > {log} 2>&1"
+        " && python -m edqd.viz.report --provenance {output.provenance:q} --preset {params.preset:q}"
+        " --repo . >> {log} 2>&1"
 
 
 rule config_report:
