@@ -75,11 +75,12 @@ robustness:
 # target: `snakemake --cores 2 battery`. After every run one named change at a time, at the robustness experiment's
 # point: vanish (today's robustness change), vanish_replace (its count respawns as the other colour), poison
 # (collecting a colour costs fitness: the optimum moves along the ratio axis), relocate (tokens respawn only in an
-# outer ring: along the distance axis), scarcity (fewer tokens of both colours: a control). Per change: online
-# adaptation for `generations`, library reuse, and the library deployed (every robot starts from its best genome).
+# outer ring: along the distance axis), scarcity (fewer tokens of both colours: a control), neutral (one colour is
+# worth 0, the other 1: the other colour's specialists are optimal, issue 34). Per change: online adaptation for
+# `generations`, library reuse, and the library deployed (every robot starts from its best genome).
 battery:
-  changes: [vanish, vanish_replace, poison, relocate, scarcity]
-  colours: [green, red]  # vanish, vanish_replace and poison act on each colour in turn
+  changes: [vanish, vanish_replace, poison, relocate, scarcity, neutral]
+  colours: [green, red]  # vanish, vanish_replace, poison and neutral act on each colour in turn
   poison_value: -1.0     # fitness per token of the poisoned colour (the other earns +1; the fitness is floored at 0)
   relocate_min_radius: 0.7   # tokens only beyond 70 % of the arena's radius
   scarcity_counts: [30, 30]  # tokens kept per colour

@@ -13,7 +13,17 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from edqd.battery import ADAPTATION_FILE, DEPLOYED_FILE, LIBRARY_FILE, adapt, battery_run, evaluate_library
+from edqd.battery import (
+    ADAPTATION_FILE,
+    BATTERY_LIBRARY_COLUMNS,
+    DEPLOYED_FILE,
+    LIBRARY_FILE,
+    REEVALUATIONS,
+    adapt,
+    battery_run,
+    evaluate_library,
+    pick_winner,
+)
 from edqd.changes import change_named
 from edqd.cli import main
 from edqd.config import RunConfig
@@ -26,9 +36,9 @@ SIM = SimConfig(n_robots=20, token_counts=(15, 15), arena_radius=110.0, robot_in
                 token_init_size=(220, 220))  # the smoke preset's world
 GENS, K = 4, 3
 NAMES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green", "poison-red",
-         "relocate", "scarcity"]
+         "relocate", "scarcity", "neutral-green", "neutral-red"]
 SETTINGS = {"poison_value": -1.0, "relocate_min_radius": 0.7, "scarcity_counts": [5, 5]}
-KEEP_SHA256 = "8fb8173398ccdb3e76cd3eb990c4510d00745ba5dc68f3f386b50af71c410ddd"  # see the test using it
+KEEP_SHA256 = "cc68be49ff691ebe1f5842c36df83d446228e34e837caf667fea22a2d9caca3d"  # see the test using it
 
 
 def tiny() -> RunConfig:
@@ -56,8 +66,10 @@ def test_vanish_is_the_robustness_experiment_byte_for_byte(tmp_path, runs, name,
     a, b = tmp_path / "robustness", tmp_path / "battery"
     robustness_run(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], a, group, K, move)
     battery_run(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], b, change_named(name, SETTINGS), K, deploy=False)
-    for f in (ADAPTATION_FILE, LIBRARY_FILE):
-        assert (a / f).read_bytes() == (b / f).read_bytes(), f
+    assert (a / ADAPTATION_FILE).read_bytes() == (b / ADAPTATION_FILE).read_bytes()
+    # the battery's library.csv adds columns after the robustness experiment's, whose bytes it keeps
+    lib = pd.read_csv(b / LIBRARY_FILE)[list(LIBRARY_COLUMNS)]
+    assert lib.to_csv(index=False, float_format="%.6g").encode() == (a / LIBRARY_FILE).read_bytes()
     assert not (b / DEPLOYED_FILE).exists()
 
 
@@ -72,11 +84,56 @@ def test_every_change_runs_and_leaves_the_run_as_it_was(tmp_path, runs, name):
         assert list(t.columns) == list(ADAPTATION_COLUMNS)
         assert t["since_change"].tolist() == list(range(K))
     lib = pd.read_csv(tmp_path / LIBRARY_FILE)
-    assert list(lib.columns) == list(LIBRARY_COLUMNS)
+    assert list(lib.columns) == list(BATTERY_LIBRARY_COLUMNS)
     meta = json.loads((tmp_path / "experiment.json").read_text())
     assert meta["change"] == name
     assert meta["deployed"]
-    assert meta["deployed_cell"] == int(lib["cell"].iloc[int(lib["fitness"].idxmax())])
+    g = meta["deployed_genome"]
+    assert lib["fitness"].iloc[g] == lib["fitness"].max()  # a winner, whichever of the tied
+    assert meta["winner_ties"] == int((lib["fitness"] == lib["fitness"].max()).sum())
+    assert meta["deployed_cell"] == int(lib["cell"].iloc[g])
+    assert meta["reevaluations"] == REEVALUATIONS
+    assert meta["winner_fitness_reevaluated"] == pytest.approx(lib["fitness_reevaluated"].iloc[g], rel=1e-5)
+    assert set(meta["before_change"]) == {"mean_fitness", "best_fitness", "top10_fitness", "active"}
+    assert lib["fitness_reevaluated"].notna().all()
+    assert (lib["cell_after"].between(0, tiny().evo.n_bins ** 2 - 1)).all()
+
+
+def test_a_tie_at_the_best_is_broken_from_a_named_stream_not_by_the_first_index():
+    change = change_named("poison-green", SETTINGS)
+    fit = np.array([3.0, 7.0, 7.0, 1.0, 7.0])
+    picks = {pick_winner(fit, seed, change) for seed in range(40)}
+    assert {w for w, _ in picks} == {1, 2, 4}  # every tied genome wins for some seed, argmax would give 1 always
+    assert {t for _, t in picks} == {3}
+    assert pick_winner(fit, 5, change) == pick_winner(fit, 5, change)  # the same stream, the same winner
+    other = change_named("poison-red", SETTINGS)
+    assert [pick_winner(fit, s, change) for s in range(20)] != [pick_winner(fit, s, other) for s in range(20)]
+    assert pick_winner(np.array([1.0, 9.0, 2.0]), 0, change) == (1, 1)  # no tie: no draw
+    assert pick_winner(np.array([]), 0, change) == (None, 0)
+
+
+def test_the_library_is_re_evaluated_in_new_arenas(runs):
+    """The re-evaluations run every genome in new arenas and orders: not the first lifetime again."""
+    from edqd.battery import library_rows
+
+    cfg = tiny()
+    _, lib, _ = library_rows(cfg, "EDQD-M2", 1, runs["EDQD-M2"], change_named("relocate", SETTINGS), 2)
+    assert not np.allclose(lib["fitness"], lib["fitness_reevaluated"])
+    _, none, _ = library_rows(cfg, "EDQD-M2", 1, runs["EDQD-M2"], change_named("relocate", SETTINGS), 0)
+    assert none["fitness_reevaluated"].isna().all()
+    pd.testing.assert_series_equal(none["fitness"], lib["fitness"])  # the first evaluation does not depend on them
+
+
+def test_neutral_pays_only_the_other_colour(runs):
+    cfg = tiny()
+    change = change_named("neutral-green", SETTINGS)
+    assert change.params() == {"kind": "neutral", "colour": "green", "token_value": 0.0}
+    genomes = np.random.default_rng(0).normal(size=(7, SIM.n_weights))
+    res = evaluate_library(cfg, "EDQD-M2", 1, genomes, change)
+    np.testing.assert_array_equal(res[:, 0], res[:, 2])  # fitness = red tokens
+    assert res[:, 1].sum() > 0  # green tokens are still there and collected, for nothing
+    ada = adapt(cfg, "EDQD-M2", 1, runs["EDQD-M2"], change, K)
+    assert (ada["mean_fitness"] * ada["active"]).to_numpy() == pytest.approx(ada["tokens_group1"].to_numpy())
 
 
 def test_poison_costs_fitness_in_the_adaptation_and_the_library(runs):
@@ -236,7 +293,9 @@ def test_deployed_with_cleared_maps_empties_every_map(runs, monkeypatch):
 
 
 def test_deployed_with_kept_maps_gives_the_first_forms_bytes(tmp_path, runs):
-    # sha256 of deployed.csv as the battery wrote it before `deploy_maps` (commit f2264f9)
+    # sha256 of deployed.csv in the first form (`keep`, commit f2264f9), as re-pinned by issue 34: the library's
+    # batches are filled in a drawn order (the winner's competition changed) and deployed.csv has the columns
+    # best_fitness and top10_fitness
     battery_run(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], tmp_path, change_named("poison-green", SETTINGS), K,
                 deploy_maps="keep")
     assert hashlib.sha256((tmp_path / DEPLOYED_FILE).read_bytes()).hexdigest() == KEEP_SHA256

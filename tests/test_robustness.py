@@ -69,8 +69,19 @@ def test_vanished_colour_never_appears_again_and_the_run_is_untouched(tmp_path, 
     assert list(lib.columns) == list(LIBRARY_COLUMNS)
     assert (lib[f"tokens_group{group}"] == 0).all()
     meta = json.loads(meta_path.read_text())
+    before_change = meta.pop("before_change")
     assert meta == {"treatment": name, "seed": 1, "change": ("green", "red")[group], "run_dir": str(runs[name]),
                     "generations": K, "move_to_other": False}
+    # the levels before the change are those of the run's final lifetime (the replay), its best robot the history's
+    last = pd.read_csv(runs[name] / HISTORY_FILE).iloc[-1]
+    assert before_change["mean_fitness"] == pytest.approx(last["mean_fitness"], rel=1e-5)
+    assert before_change["best_fitness"] == pytest.approx(last["max_fitness"])
+    assert before_change["active"] == last["active"]
+    assert before_change["best_fitness"] >= before_change["top10_fitness"] > 0
+    # per lifetime after the change: the best robot is the history's max, the top 10 % between it and the mean
+    np.testing.assert_allclose(ada["best_fitness"], ada["max_fitness"].fillna(0.0))
+    assert (ada["top10_fitness"] <= ada["best_fitness"] + 1e-9).all()
+    assert (ada["top10_fitness"] * 1.0 >= ada["mean_fitness"].fillna(0.0) * ada["active"] / SIM.n_robots - 1e-9).all()
 
 
 def test_the_remaining_count_is_as_configured(runs):
@@ -140,8 +151,13 @@ def test_library_is_the_swarm_map_for_edqd_and_the_expressed_genomes_for_medea(r
     assert (meta2["source"] == "expressed").all()
 
 
-def test_library_batches_evaluate_every_genome_once_the_padding_is_dropped(monkeypatch):
-    """n + 3 genomes with n robots: two batches; genome k's result is the one of its own robot."""
+def test_library_batches_evaluate_every_genome_once_in_a_drawn_order_the_padding_is_dropped(monkeypatch):
+    """n + 3 genomes with n robots: two batches, filled in an order from the named stream ``library_order`` (not
+    the library's, where the last batch's few genomes would run among copies of the first); genome k's result is
+    the one of its own robot, and the padding, the first genomes of that order, is dropped."""
+    from edqd._rng import experiment_stream
+    from edqd.robustness import _batch_seed
+
     n = SIM.n_robots
     rng = np.random.default_rng(0)
     genomes = rng.uniform(-1, 1, (n + 3, SIM.n_weights))
@@ -156,9 +172,12 @@ def test_library_batches_evaluate_every_genome_once_the_padding_is_dropped(monke
     res = evaluate_library(tiny(), "EDQD-R", 4, genomes, 0)
     assert res.shape == (n + 3, 3)
     assert len(seen) == 2
-    np.testing.assert_array_equal(seen[0], genomes[:n])
-    np.testing.assert_array_equal(seen[1][:3], genomes[n:])  # then padding from the start
-    np.testing.assert_array_equal(seen[1][3:], genomes[:n - 3])
+    order = experiment_stream(_batch_seed(4, 0, 0), "library_order").permutation(n + 3)
+    assert not np.array_equal(order, np.arange(n + 3))
+    np.testing.assert_array_equal(seen[0], genomes[order[:n]])
+    np.testing.assert_array_equal(seen[1][:3], genomes[order[n:]])  # then padding from the order's start
+    np.testing.assert_array_equal(seen[1][3:], genomes[order[:n - 3]])
+    assert sorted(map(tuple, np.concatenate([seen[0], seen[1][:3]]))) == sorted(map(tuple, genomes))  # each once
     assert (res[:, 1] == 0).all()  # group 0 vanished: none collected
     np.testing.assert_array_equal(res[:, 0], res[:, 1] + res[:, 2])
     monkeypatch.undo()

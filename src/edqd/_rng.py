@@ -54,3 +54,24 @@ def draw_below(rng, n):
     if n == 1:
         return np.int64(0)  # rng == 0: no draw, as integers
     return np.int64(buffered_bounded_lemire_uint32(rng.bit_generator, n - 1))
+
+
+EXPERIMENT_PURPOSES: dict[str, int] = {
+    "library_order": 16,  # the order in which a library's genomes fill the evaluation batches (issue 34)
+    "winner_tie": 17,  # which of the library genomes tied at the best fitness is the winner (issue 34)
+}
+"""Purposes of the changed-world experiments' own streams; spawn keys apart from a run's PURPOSES (0-5)."""
+
+
+def experiment_stream(seed: int, purpose: str, *key: int) -> np.random.Generator:
+    """The generator of one purpose of a changed-world experiment (the battery, the robustness experiment).
+
+    As ``stream``: ``SeedSequence(seed)`` with a spawn key that names the purpose, then ``key`` (say, which
+    evaluation), so that a draw for one purpose never moves another's numbers. Never an unseeded generator.
+    """
+    if purpose not in EXPERIMENT_PURPOSES:
+        raise ValueError(f"purpose: got {purpose!r}, allowed: {sorted(EXPERIMENT_PURPOSES)}")
+    if any(isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 0 for k in key):
+        raise ValueError(f"key: got {key!r}, allowed: integers >= 0")
+    ss = np.random.SeedSequence(check_seed(seed), spawn_key=(EXPERIMENT_PURPOSES[purpose], *map(int, key)))
+    return np.random.Generator(np.random.PCG64(ss))

@@ -11,7 +11,9 @@ robustness experiment's point (after the final generation's collection and inser
   since the maps mark an empty cell by -1): the optimum moves along the ratio axis, to the specialists;
 - ``relocate``: every token respawns at once, and from then on, only beyond a fraction of the arena's radius
   (``sim.token_min_radius``): the optimum moves along the distance axis;
-- ``scarcity``: only the first few tokens of each colour stay (a control that favours no axis).
+- ``scarcity``: only the first few tokens of each colour stay (a control that favours no axis);
+- ``neutral``: a token of one colour is now worth 0, the other still 1 (issue 34): the one-colour specialists
+  of the other colour are optimal with no floor at 0 in play, a change that can favour diversity.
 
 Per run and change three responses: online adaptation (evolution goes on for K generations, as in the
 robustness experiment), library reuse (every library genome for one lifetime in the changed world, as there),
@@ -36,11 +38,19 @@ import numpy as np
 import pandas as pd
 
 from edqd._io import atomic_write_bytes
+from edqd._rng import experiment_stream
 from edqd.changes import COLOURED, DEFAULTS, KINDS, Change, battery_changes, change_named
 from edqd.config import RunConfig
-from edqd.maps import EMPTY, LocalMaps, insert_single
+from edqd.maps import EMPTY, LocalMaps, cells_of, flat_cells, insert_single
 from edqd.record import RUN_FILE, RunRecord, read_run
-from edqd.robustness import LIBRARY_COLUMNS, _check_generations, adapt_after, evaluate_genomes, library
+from edqd.robustness import (
+    LIBRARY_COLUMNS,
+    _check_generations,
+    adapt_after,
+    evaluate_genomes,
+    library,
+    reevaluate_genomes,
+)
 from edqd.run import Run
 from edqd.sim import Swarm
 
@@ -50,6 +60,12 @@ ADAPTATION_FILE = "adaptation.csv"
 DEPLOYED_FILE = "deployed.csv"
 LIBRARY_FILE = "library.csv"
 EXPERIMENT_FILE = "experiment.json"
+BATTERY_LIBRARY_COLUMNS = (*LIBRARY_COLUMNS, "cell_after", "fitness_reevaluated")
+"""library.csv of the battery: the robustness experiment's columns, then each genome's cell in the changed world
+(its behaviour in the first evaluation) and its mean fitness over ``REEVALUATIONS`` more lifetimes (issue 34)."""
+REEVALUATIONS = 3
+"""Lifetimes in which every library genome is evaluated again after the one that picks the winner (why:
+``edqd.robustness.reevaluate_genomes``); 3 cost 3 lifetimes per library batch, about 6 % of a change at K = 50."""
 DEPLOY_MAPS = ("library", "clear", "keep")
 """What every robot's maps hold when the library is deployed; the first is the default (docs/metrics.md)."""
 
@@ -94,6 +110,23 @@ def _library_entries(record: RunRecord) -> tuple[np.ndarray, np.ndarray]:
         return record.swarm_map_sigma.reshape(-1)[cells], record.swarm_map_robot.reshape(-1)[cells]
     robots = np.flatnonzero(record.active)
     return record.sigma[robots], robots
+
+
+def pick_winner(fitness: np.ndarray, seed: int, change: Change) -> tuple[int | None, int]:
+    """(the library's winner, how many genomes tie at the best fitness): a tie broken from a named stream.
+
+    Fitness counts tokens, so ties at the maximum are common; ``argmax`` would give the first flat cell, the
+    lowest ratio bin (the red specialists), and favour the changes that reward red (issue 34). The winner is
+    drawn uniformly among the tied genomes from the stream ``winner_tie`` of (seed, the change).
+    """
+    f = np.asarray(fitness, np.float64)
+    if f.size == 0:
+        return None, 0
+    tied = np.flatnonzero(f == f.max())
+    if tied.size == 1:
+        return int(tied[0]), 1
+    rng = experiment_stream(seed, "winner_tie", change.batch_seed(seed, 0))
+    return int(tied[rng.integers(tied.size)]), int(tied.size)
 
 
 # --------------------------------------------------------------------------------------------- adaptation
@@ -154,11 +187,12 @@ def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.n
     return evaluate_genomes(config, treatment, genomes, lambda b: change.batch_seed(seed, b), change.apply)
 
 
-def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | str,
-                 change: Change) -> tuple[np.ndarray, pd.DataFrame, LocalMaps]:
-    """(genomes, LIBRARY_COLUMNS rows, the library map): the run's library evaluated in the changed world.
+def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, change: Change,
+                 reevaluations: int = REEVALUATIONS) -> tuple[np.ndarray, pd.DataFrame, LocalMaps]:
+    """(genomes, BATTERY_LIBRARY_COLUMNS rows, the library map): the run's library evaluated in the changed world.
 
-    The map is that of those evaluations (``library_map``: what the maps hold when the library is deployed).
+    The map is that of the first evaluation (``library_map``: what the maps hold when the library is deployed);
+    ``fitness_reevaluated`` is each genome's mean over ``reevaluations`` more lifetimes (NaN for none).
     """
     record = read_run(Path(run_dir) / RUN_FILE)
     genomes, meta = library(record)
@@ -167,16 +201,26 @@ def library_rows(config: RunConfig, treatment: str, seed: int, run_dir: Path | s
     meta["fitness"] = res[:, 0]
     meta["tokens_group0"] = res[:, 1].astype(np.int64)
     meta["tokens_group1"] = res[:, 2].astype(np.int64)
+    meta["cell_after"] = flat_cells(cells_of(res[:, 3:], config.evo.n_bins), config.evo.n_bins) if len(meta) else []
+    again = (reevaluate_genomes(config, treatment, genomes, lambda b: change.batch_seed(seed, b), change.apply,
+                                reevaluations) if reevaluations > 0 else np.zeros((0, len(meta))))
+    meta["fitness_reevaluated"] = again.mean(axis=0) if len(again) else np.nan
     sigma, robot = _library_entries(record)
     template = LocalMaps.empty(1, config.sim.n_weights, config.evo.n_bins, config.evo.elite_rule)
     lib_map = library_map(template, genomes, res[:, 3:], res[:, 0], sigma, robot)
-    return genomes, meta[list(LIBRARY_COLUMNS)], lib_map
+    return genomes, meta[list(BATTERY_LIBRARY_COLUMNS)], lib_map
 
 
 # --------------------------------------------------------------------------------------------- the job
 def battery_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | str, out: Path | str, change: Change,
-                generations: int, deploy: bool = True, deploy_maps: str = DEPLOY_MAPS[0]) -> list[Path]:
+                generations: int, deploy: bool = True, deploy_maps: str = DEPLOY_MAPS[0],
+                reevaluations: int = REEVALUATIONS) -> list[Path]:
     """One run's experiment for one change; returns the paths of the files written.
+
+    The winner (the genome deployed) is the library's best in its first evaluation, a tie broken from a named
+    stream (``pick_winner``); ``reevaluations`` more lifetimes of every genome measure it without the winner's
+    curse. experiment.json records the tie count, the winner's re-evaluated fitness and the swarm's levels in the
+    replayed final lifetime (``before_change``).
 
     library.csv, adaptation.csv, deployed.csv (with ``deploy``, the maps at deployment as ``deploy_maps`` says)
     and, last, experiment.json, each written atomically under ``out``.
@@ -186,10 +230,10 @@ def battery_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
     change.check(config.sim.token_counts)
     out = Path(out)
     t0 = time.perf_counter()
-    genomes, lib, lib_map = library_rows(config, treatment, seed, run_dir, change)
-    best = int(np.argmax(lib["fitness"].to_numpy())) if len(lib) else None
-    log.info("library of %d genomes evaluated in %.1fs: best fitness %.1f (genome %s), median %.1f", len(lib),
-             time.perf_counter() - t0, lib["fitness"].max(), best, lib["fitness"].median())
+    genomes, lib, lib_map = library_rows(config, treatment, seed, run_dir, change, reevaluations)
+    best, ties = pick_winner(lib["fitness"].to_numpy(), seed, change)
+    log.info("library of %d genomes evaluated in %.1fs: best fitness %.1f (genome %s of %d tied), median %.1f",
+             len(lib), time.perf_counter() - t0, lib["fitness"].max(), best, ties, lib["fitness"].median())
     tables = {LIBRARY_FILE: lib, ADAPTATION_FILE: adapt(config, treatment, seed, run_dir, change, generations)}
     if deploy and best is not None:
         tables[DEPLOYED_FILE] = adapt(config, treatment, seed, run_dir, change, generations, genomes[best],
@@ -201,13 +245,18 @@ def battery_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
     meta = {"treatment": treatment, "seed": int(seed), "change": change.name, **change.params(),
             "run_dir": str(run_dir), "generations": generations, "deployed": DEPLOYED_FILE in tables,
             "deploy_maps": deploy_maps if DEPLOYED_FILE in tables else None,
-            "deployed_genome": best, "deployed_cell": None if best is None else int(lib["cell"].iloc[best])}
+            "deployed_genome": best, "deployed_cell": None if best is None else int(lib["cell"].iloc[best]),
+            "winner_ties": ties, "reevaluations": int(reevaluations),
+            "winner_fitness_reevaluated": None if best is None or reevaluations == 0
+            else float(lib["fitness_reevaluated"].iloc[best]),
+            "before_change": tables[ADAPTATION_FILE].attrs["before"]}  # the replay: the same in both arms
     atomic_write_bytes(out / EXPERIMENT_FILE, (json.dumps(meta, indent=1) + "\n").encode())
     paths.append(out / EXPERIMENT_FILE)
     log.info("done in %.1fs: %s", time.perf_counter() - t0, ", ".join(map(str, paths)))
     return paths
 
 
-__all__ = ["Change", "KINDS", "COLOURED", "battery_changes", "change_named", "adapt", "evaluate_library",
+__all__ = ["pick_winner", "BATTERY_LIBRARY_COLUMNS", "REEVALUATIONS",
+           "Change", "KINDS", "COLOURED", "battery_changes", "change_named", "adapt", "evaluate_library",
            "library_rows", "library_map", "check_deploy_maps", "DEPLOY_MAPS", "battery_run", "ADAPTATION_FILE",
            "DEPLOYED_FILE", "LIBRARY_FILE", "EXPERIMENT_FILE", "DEFAULTS"]

@@ -26,9 +26,9 @@ class Swarm(Protocol):
     def retire_tokens(self, keep: tuple[int, int]) -> int: ...
 
 GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red (as edqd.robustness)
-KINDS = ("vanish", "vanish_replace", "poison", "relocate", "scarcity")
+KINDS = ("vanish", "vanish_replace", "poison", "relocate", "scarcity", "neutral")
 """The named changes, in report order."""
-COLOURED = ("vanish", "vanish_replace", "poison")
+COLOURED = ("vanish", "vanish_replace", "poison", "neutral")
 """The changes that act on one colour: each is run in both directions (``poison-green``, ``poison-red``)."""
 DEFAULTS = {"poison_value": -1.0, "relocate_min_radius": 0.7, "scarcity_counts": [30, 30]}
 """The changes' parameters when the battery's settings leave them out (config.yaml's values)."""
@@ -80,6 +80,8 @@ class Change:
             p["min_radius"] = self.min_radius
         elif self.kind == "scarcity":
             p["counts"] = list(self.counts)
+        elif self.kind == "neutral":
+            p["token_value"] = 0.0
         return p
 
     def check(self, token_counts: Sequence[int]) -> None:
@@ -95,11 +97,11 @@ class Change:
             n = swarm.remove_token_group(g, self.kind == "vanish_replace")
             return f"{n} {GROUP_NAMES[g]} tokens vanish" + (" (their count respawns as the other colour)"
                                                             if self.kind == "vanish_replace" else "")
-        if self.kind == "poison":
+        if self.kind in ("poison", "neutral"):
             values = [1.0, 1.0]
-            values[g] = float(self.poison_value)
+            values[g] = float(self.poison_value) if self.kind == "poison" else 0.0
             swarm.set_token_rules(token_values=(values[0], values[1]))
-            return f"a {GROUP_NAMES[g]} token is now worth {self.poison_value:g}"
+            return f"a {GROUP_NAMES[g]} token is now worth {values[g]:g}"
         if self.kind == "relocate":
             swarm.set_token_rules(token_min_radius=float(self.min_radius))
             n = swarm.respawn_tokens()

@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from edqd._io import atomic_write_bytes
+from edqd._rng import experiment_stream
 from edqd.config import RunConfig
 from edqd.maps import EMPTY, flat_cells
 from edqd.record import RUN_FILE, RunRecord, read_run
@@ -41,7 +42,13 @@ ADAPTATION_FILE = "adaptation.csv"
 LIBRARY_FILE = "library.csv"
 EXPERIMENT_FILE = "experiment.json"
 GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red (authors-code §1, Q22)
-ADAPTATION_COLUMNS = ("generation", "since_change", *(c for c in HISTORY_COLUMNS if c != "generation"))
+LEVEL_COLUMNS = ("best_fitness", "top10_fitness")
+"""Per lifetime, beside the history's swarm mean: the best robot and the top 10 % (``swarm_levels``, issue 34)."""
+ADAPTATION_COLUMNS = ("generation", "since_change", *(c for c in HISTORY_COLUMNS if c != "generation"),
+                      *LEVEL_COLUMNS)
+TOP_SHARE = 0.1
+"""The share of the swarm whose mean is ``top10_fitness`` (the paper: "a subset of the swarm can continue to
+function")."""
 LIBRARY_COLUMNS = ("genome", "source", "cell", "fitness_before", "fitness", "tokens_group0", "tokens_group1")
 
 
@@ -56,6 +63,23 @@ def check_group(group: object) -> int:
     if isinstance(group, bool) or not isinstance(group, int | np.integer) or group not in (0, 1):
         raise ValueError(f"vanish: got {group!r}, allowed: 0, 1, {GROUP_NAMES[0]!r} or {GROUP_NAMES[1]!r}")
     return int(group)
+
+
+def swarm_levels(fitness: np.ndarray, active: np.ndarray, top_share: float = TOP_SHARE) -> dict[str, float]:
+    """The swarm's mean, best robot and top ``top_share`` of one lifetime, every robot of the swarm counted.
+
+    ``mean_fitness`` is the history's (over active robots; NaN when none is active). ``best_fitness`` and
+    ``top10_fitness`` count an inactive robot as 0, so a lifetime with no active robot is 0, not NaN (such a
+    run is kept, not dropped), and the top share is ceil(top_share x n_robots) robots in every treatment, the
+    same subset size whatever the number active: like with like.
+    """
+    f = np.where(np.asarray(active, bool), np.asarray(fitness, np.float64), 0.0)
+    n_act = int(np.count_nonzero(active))
+    k = max(1, math.ceil(top_share * f.size - 1e-9))
+    top = np.sort(f)[::-1][:k]
+    return {"mean_fitness": float(f[np.asarray(active, bool)].mean()) if n_act else float("nan"),
+            "best_fitness": float(top[0]) if f.size else 0.0, "top10_fitness": float(top.mean()) if f.size else 0.0,
+            "active": n_act}
 
 
 def _check_generations(k: object) -> int:
@@ -98,6 +122,12 @@ def adapt_after(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
 
     One implementation for the robustness experiment and the battery (edqd.battery.adapt), so that a vanish
     there is this experiment's, byte for byte. Returns the ADAPTATION_COLUMNS rows; raises as ``adapt``.
+    The rows' ``attrs["before"]`` holds ``swarm_levels`` of the replayed final lifetime (the run's own level
+    before the change, for the relative metrics of the best robot and the top 10 %).
+
+    The best robot and the top 10 % of each lifetime come from every robot's fitness, which the run's history
+    does not keep: this Run's ``collect_and_insert`` is wrapped to read each lifetime's behaviours as it
+    returns them (edqd.run is unchanged, so a run's own files keep their bytes).
     """
     generations = _check_generations(generations)
     run_dir = Path(run_dir)
@@ -105,6 +135,15 @@ def adapt_after(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
     load_state(r, run_dir / FINAL_STATE_FILE)
     g_last = r.generation  # index of the run's final lifetime
     r.step_generation()
+    levels: list[dict[str, float]] = []  # from the replayed final lifetime on
+    collect = r.collect_and_insert
+
+    def collect_and_record():
+        b = collect()
+        levels.append(swarm_levels(b.fitness, b.active))
+        return b
+
+    r.collect_and_insert = collect_and_record  # type: ignore[method-assign]
     r.collect_and_insert()
     _check_replay(r.history[-1], run_dir / HISTORY_FILE, g_last)
     what = change(r.swarm)
@@ -123,7 +162,12 @@ def adapt_after(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
     rows = pd.DataFrame(r.history[g_last + 1:], columns=list(HISTORY_COLUMNS))
     rows.insert(1, "since_change", np.arange(len(rows)))
     assert len(rows) == generations
-    return rows[list(ADAPTATION_COLUMNS)]
+    assert len(levels) == generations + 1
+    for c in LEVEL_COLUMNS:
+        rows[c] = [lv[c] for lv in levels[1:]]
+    rows = rows[list(ADAPTATION_COLUMNS)]
+    rows.attrs["before"] = levels[0]
+    return rows
 
 
 def _check_replay(row: dict[str, float], history_path: Path, generation: int) -> None:
@@ -168,28 +212,48 @@ def _batch_seed(seed: int, group: int, batch: int) -> int:
 
 
 def evaluate_genomes(config: RunConfig, treatment: str, genomes: np.ndarray, batch_seed: Callable[[int], int],
-                     change: Callable[[Swarm], object]) -> np.ndarray:
+                     change: Callable[[Swarm], object], first_batch: int = 0) -> np.ndarray:
     """Fitness, tokens per group and behaviour (p0, p1) of each genome over one lifetime in a changed world, (L, 5).
 
     Fitness as the run defines it (``Evolution.behaviours``). Batches of ``n_robots`` genomes, batch b on a
-    fresh arena from ``batch_seed(b)``, changed by ``change(swarm)`` before its first iteration; the last batch
-    is filled up with genomes from the start of the library, whose results are dropped. One loop for the
-    robustness experiment's library and the battery's (edqd.battery.evaluate_library).
+    fresh arena from ``batch_seed(b)`` (b counts from ``first_batch``: a re-evaluation's batches continue the
+    numbering, so every arena is new), changed by ``change(swarm)`` before its first iteration. The genomes fill
+    the batches in an order drawn from the stream ``library_order`` of the first batch's seed, and the last
+    batch is filled up with the first genomes of that order, whose results are dropped: in library order the
+    last batch's few genomes (the highest ratio bins of a swarm-map) would run among copies of the lowest bins,
+    so a genome's competition would depend on its cell (issue 34). One loop for the robustness experiment's
+    library and the battery's (edqd.battery.evaluate_library).
     """
     n, n_lib = config.sim.n_robots, len(genomes)
     out = np.zeros((n_lib, 5))
+    if n_lib == 0:
+        return out
+    order = experiment_stream(batch_seed(first_batch), "library_order").permutation(n_lib)
     for b, lo in enumerate(range(0, n_lib, n)):
-        idx = np.arange(lo, lo + n) % n_lib
-        r = Run(config, treatment, batch_seed(b))
+        idx = order[np.arange(lo, lo + n) % n_lib]
+        r = Run(config, treatment, batch_seed(first_batch + b))
         r.swarm.state.genome[:] = genomes[idx]
         change(r.swarm)
         r.swarm.step(config.lifetime)
         beh = r.collect_and_insert()
         k = min(n, n_lib - lo)
-        out[lo:lo + k, 0] = beh.fitness[:k]
-        out[lo:lo + k, 1:3] = beh.tokens[:k]
-        out[lo:lo + k, 3:] = beh.position[:k]
+        out[idx[:k], 0] = beh.fitness[:k]
+        out[idx[:k], 1:3] = beh.tokens[:k]
+        out[idx[:k], 3:] = beh.position[:k]
     return out
+
+
+def reevaluate_genomes(config: RunConfig, treatment: str, genomes: np.ndarray, batch_seed: Callable[[int], int],
+                       change: Callable[[Swarm], object], lifetimes: int) -> np.ndarray:
+    """Each genome's fitness in ``lifetimes`` more lifetimes after ``evaluate_genomes``'s, (lifetimes, L).
+
+    Every round is ``evaluate_genomes`` on new arenas (the batch numbers go on) and in a new order, so a genome
+    meets other neighbours each time. Why: the library's winner is the maximum of L noisy single lifetimes, so
+    its own first lifetime overstates it (the winner's curse); these lifetimes, which did not choose it, do not.
+    """
+    n_batches = -(-len(genomes) // config.sim.n_robots)
+    return np.stack([evaluate_genomes(config, treatment, genomes, batch_seed, change, (1 + k) * n_batches)[:, 0]
+                     for k in range(int(lifetimes))]) if len(genomes) else np.zeros((int(lifetimes), 0))
 
 
 def evaluate_library(config: RunConfig, treatment: str, seed: int, genomes: np.ndarray, group: int,
@@ -231,12 +295,13 @@ def robustness_run(config: RunConfig, treatment: str, seed: int, run_dir: Path |
     atomic_write_bytes(paths[1], lib.to_csv(index=False, float_format="%.6g").encode())
     atomic_write_bytes(paths[0], ada.to_csv(index=False, float_format="%.6g").encode())
     meta = {"treatment": treatment, "seed": int(seed), "change": GROUP_NAMES[group], "run_dir": str(run_dir),
-            "generations": generations, "move_to_other": bool(move_to_other)}
+            "generations": generations, "move_to_other": bool(move_to_other), "before_change": ada.attrs["before"]}
     atomic_write_bytes(paths[2], (json.dumps(meta, indent=1) + "\n").encode())
     log.info("done in %.1fs: %s, %s, %s", time.perf_counter() - t0, *paths)
     return paths
 
 
-__all__ = ["adapt", "adapt_after", "library", "evaluate_library", "library_rows", "robustness_run", "check_group",
+__all__ = ["adapt", "adapt_after", "swarm_levels", "reevaluate_genomes", "evaluate_genomes", "LEVEL_COLUMNS",
+           "TOP_SHARE", "library", "evaluate_library", "library_rows", "robustness_run", "check_group",
            "ReplayError", "GROUP_NAMES", "ADAPTATION_COLUMNS", "LIBRARY_COLUMNS", "ADAPTATION_FILE", "LIBRARY_FILE",
            "EXPERIMENT_FILE"]

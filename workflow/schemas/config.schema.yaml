@@ -151,11 +151,13 @@ properties:
       changes:
         type: array
         items:
-          enum: [vanish, vanish_replace, poison, relocate, scarcity]
+          enum: [vanish, vanish_replace, poison, relocate, scarcity, neutral]
         uniqueItems: true
         minItems: 1
-        default: [vanish, vanish_replace, poison, relocate, scarcity]
-        description: The named changes; vanish, vanish_replace and poison run once per colour of `colours`.
+        default: [vanish, vanish_replace, poison, relocate, scarcity, neutral]
+        description: >-
+          The named changes; vanish, vanish_replace, poison and neutral (a token of the colour is worth 0, the
+          other 1) run once per colour of `colours`.
       colours:
         type: array
         items:
@@ -163,7 +165,8 @@ properties:
         uniqueItems: true
         minItems: 1
         default: [green, red]
-        description: The colour that vanishes or is poisoned, each in turn (green is token group 0, red group 1).
+        description: >-
+          The colour that vanishes, is poisoned or made neutral, each in turn (green is token group 0, red group 1).
       poison_value:
         type: number
         exclusiveMaximum: 0
