@@ -108,8 +108,8 @@ def test_the_output_names_are_those_of_the_modules_that_write_them():
                           "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
     assert wf.TABLES == ["uniqB", "numBehaviours", "precisionLM", "swarmP"]
     assert wf.STATS == ["n_occ", "localmap_precision", "swarm_map_precision", "omnibus"]
-    assert wf.ROBUSTNESS_METRICS == ["fitness_after_change", "recovery_generations", "fitness_auc",
-                                     "library_best_fitness"]
+    assert wf.ROBUSTNESS_METRICS == ["top10_relative_auc", "relative_fitness_after_change", "recovery_generations",
+                                     "fitness_auc", "best_relative_auc", "library_best_relative"]
     assert wf.ROBUSTNESS_FIGURES == ["fitness_around_change", "recovery_survival", "library_best_violin"]
 
 
@@ -130,11 +130,11 @@ def test_the_battery_is_resolved_apart_with_its_preset_and_its_changes():
     assert r.battery["scarcity_counts"] == [5, 5]
     assert wf.battery_changes(r.battery) == ["vanish-green", "vanish-red", "vanish_replace-green",
                                              "vanish_replace-red", "poison-green", "poison-red", "relocate",
-                                             "scarcity"]
+                                             "scarcity", "neutral-green", "neutral-red"]
     assert wf.battery_job_settings(r.battery) == {"poison_value": -1.0, "relocate_min_radius": 0.7,
                                                   "scarcity_counts": [5, 5], "deploy_maps": "library"}
     a = wf.battery_analysis_settings(r.config, r.battery)
-    assert a["changes"][-1] == "scarcity"
+    assert a["changes"][-1] == "neutral-red"
     assert (a["reference_window"], a["generations"], a["seeds"]) == (2, 8, 2)
     assert wf.resolve(_config(preset="quick"), {"preset": "quick"}, _validate).battery["generations"] == 20
     assert wf.BATTERY_TABLES == ["metrics", "curves", "references", "stats", "deploy", "cells"]

@@ -33,34 +33,72 @@ import pandas as pd
 from edqd.analysis._aggregate import _sort_runs
 from edqd.analysis._names import is_edqd
 from edqd.analysis._robustness_results import baseline_comparisons as _robustness_comparisons
-from edqd.analysis._robustness_results import baseline_fitness, recovery_generations, stats_per_change, verdict
+from edqd.analysis._robustness_results import (
+    baseline_fitness,
+    primary_table_html,
+    primary_tests,
+    recovery_generations,
+    relative_level,
+    stats_per_change,
+    verdict,
+)
 
 log = logging.getLogger("edqd.analysis")
 
 METRICS: dict[str, tuple[str, str, bool]] = {
-    "fraction_after_change": ("fitness just after the change", "first lifetime's mean fitness / the new-world "
-                              "reference", True),
+    "top10_relative_auc": ("top 10 % over the K lifetimes, relative (primary)", "mean over the K lifetimes of the "
+                           "best 10 % of the swarm's fitness / the same in the final lifetime before the change",
+                           True),
+    "relative_auc": ("mean over the K lifetimes, relative", "mean fitness over the K lifetimes / the run's mean "
+                     "over its last baseline_window generations", True),
+    "best_relative_auc": ("best robot over the K lifetimes, relative", "the best robot's fitness over the K "
+                          "lifetimes / the same over the last baseline_window generations", True),
+    "relative_fitness_after_change": ("fitness just after the change, relative", "first lifetime's mean fitness / "
+                                      "the run's own level before", True),
+    "auc": ("area under the fitness curve", "mean fitness over the K lifetimes / the new-world reference", True),
+    "top10_auc": ("top 10 % over the K lifetimes / reference", "mean of the top 10 % over the K lifetimes / the "
+                  "change's top-10 % reference", True),
     "recovery_generations": ("generations to recover", "lifetimes until the mean fitness reaches the recovery "
                              "fraction of the reference (censored at K)", False),
-    "auc": ("area under the fitness curve", "mean fitness over the K lifetimes after the change / the reference",
-            True),
-    "library_best_fraction": ("library's best genome", "best fitness of any library genome in one lifetime of the "
-                              "changed world / the reference", True),
-    "deployed_auc": ("area under the curve, library deployed", "as auc, every robot starting from the library's "
-                     "best genome", True),
-    "deploy_gain_auc": ("gain of deploying the library", "deployed auc - online auc of the same run", True),
+    "deployed_top10_relative_auc": ("top 10 %, library deployed, relative", "as top10_relative_auc, every robot "
+                                    "starting from the library's winner", True),
+    "deploy_gain_relative": ("gain of deploying the library, relative", "(deployed - online mean fitness over the "
+                             "K lifetimes) / the run's own level before", True),
+    "deploy_gain_did": ("gain of deploying beyond the control's", "deploy_gain_relative under this change - the "
+                        "same run's under scarcity (difference in differences)", True),
+    "library_coverage_after": ("library's coverage in the changed world", "distinct cells of the library's "
+                               "genomes by their behaviour in the changed world", True),
+    "library_qd_retained": ("library's QD-score kept", "QD-score of the library in the changed world / its "
+                            "QD-score before (each cell's best fitness, summed)", True),
+    "winner_vs_best": ("library's winner vs the swarm's best robot", "the winner's mean fitness over the "
+                       "re-evaluations / the online swarm's best robot in the first lifetime after the change",
+                       True),
 }
-"""Metrics with a pairwise test per change: name -> (label, what it is, higher is better)."""
+"""Metrics with a pairwise test per change: name -> (label, what it is, higher is better). The first is the
+primary metric (``PRIMARY``), the only one a verdict reads; the others are described with A12 and its interval."""
+
+PRIMARY: dict[str, str] = {k: "top10_relative_auc" for k in
+                           ("vanish", "vanish_replace", "poison", "relocate", "scarcity", "neutral")}
+"""The pre-registered primary metric per change kind (docs/metrics.md, "The battery"): the same for every change."""
+
+CONTROL = "scarcity"
+"""The change whose deploy gain every other change's is compared with (``deploy_gain_did``)."""
 
 RUN_COLUMNS = ("treatment", "seed", "change", "kind", "reference", "baseline_fitness", "fitness_after_change",
                "relative_fitness_after_change", "fraction_after_change", "recovery_generations", "recovered", "auc",
-               "final_fraction", "library_size", "library_best_fitness", "library_best_fraction",
-               "deployed_fraction_after_change", "deployed_recovery_generations", "deployed_recovered",
-               "deployed_auc", "deploy_gain_auc", "winner_cell", "winner_ratio_bin", "winner_distance_bin",
-               "winner_expected", "library_expected_share", "library_best_expected", "library_best_other",
-               "horizon")
-CURVE_COLUMNS = ("treatment", "seed", "change", "arm", "since_change", "mean_fitness")
+               "final_fraction", "relative_auc", "baseline_best", "best_relative_auc", "baseline_top10",
+               "top10_relative_auc", "top10_reference", "top10_auc", "collapsed_lifetimes", "library_size",
+               "library_best_fitness", "library_best_fraction", "library_coverage_before", "library_coverage_after",
+               "library_qd_before", "library_qd_after", "library_qd_retained", "winner_fitness",
+               "winner_fitness_reevaluated", "best_after_change", "winner_vs_best", "deployed_fraction_after_change",
+               "deployed_recovery_generations", "deployed_recovered", "deployed_auc", "deployed_relative_auc",
+               "deployed_top10_relative_auc", "deploy_gain_auc", "deploy_gain_relative", "deploy_gain_did",
+               "winner_cell", "winner_ratio_bin", "winner_distance_bin", "winner_ties", "winner_expected",
+               "library_expected_share", "library_best_expected", "library_best_other", "horizon")
+CURVE_COLUMNS = ("treatment", "seed", "change", "arm", "since_change", "mean_fitness", "best_fitness",
+                 "top10_fitness")
 ARMS = ("online", "deployed")
+LEVELS = ("mean_fitness", "best_fitness", "top10_fitness")
 
 
 # ----------------------------------------------------------------------------------------------- metrics
@@ -85,15 +123,53 @@ def _ratio(x: float, ref: float) -> float:
 
 
 def curve_metrics(curve: np.ndarray, ref: float, recovery_fraction: float, window: int) -> dict[str, object]:
-    """fraction_after_change, recovery_generations, recovered, auc and final_fraction of one curve."""
+    """fraction_after_change, recovery_generations, recovered, auc and final_fraction of one curve.
+
+    A lifetime with no active robot (NaN) counts 0 in every one (so a collapsed run is kept and counted, not
+    dropped by a NaN) and never counts as recovered.
+    """
     if not 0 < recovery_fraction <= 1:
         raise ValueError(f"recovery_fraction: got {recovery_fraction!r}, allowed: a number in (0, 1]")
-    c = np.asarray(curve, np.float64)
-    k, hit = recovery_generations(c, recovery_fraction * ref) if ref > 0 else (int(c.size), False)
+    raw = np.asarray(curve, np.float64)
+    c = np.nan_to_num(raw, nan=0.0)
+    k, hit = recovery_generations(raw, recovery_fraction * ref) if ref > 0 else (int(c.size), False)
     w = max(1, min(window, c.size))
     return {"fraction_after_change": _ratio(float(c[0]), ref), "recovery_generations": k, "recovered": hit,
-            "auc": _ratio(float(np.nan_to_num(c, nan=0.0).mean()), ref),
-            "final_fraction": _ratio(float(np.nan_to_num(c[-w:], nan=0.0).mean()), ref)}
+            "auc": _ratio(float(c.mean()), ref), "final_fraction": _ratio(float(c[-w:].mean()), ref)}
+
+
+def library_coverage_qd(cells: np.ndarray, fitness: np.ndarray) -> tuple[int, float]:
+    """(coverage, QD-score) of a library as a map: its distinct cells, the sum of each cell's best fitness.
+
+    Why: the library is the swarm's memory; in the changed world (cells and fitness of its evaluation there)
+    these say whether it still spans behaviours and how good they are, the "future-proof library" question.
+    """
+    c, f = np.asarray(cells, np.int64), np.asarray(fitness, np.float64)
+    if c.size == 0:
+        return 0, 0.0
+    best = pd.Series(f).groupby(c).max()
+    return int(best.size), float(best.sum())
+
+
+def winner_credit(fitness: np.ndarray, cells: np.ndarray, mask: np.ndarray | None) -> tuple[float | None, int]:
+    """(the share of the library's tied-best genomes that lie in ``mask``, how many tie): credit split over ties.
+
+    With integer fitness several genomes often tie at the best; counting only one of them (argmax: the lowest
+    flat cell) would lean to the low ratio bins (issue 34). Each tied genome gets an equal share of the credit.
+    None where there is no mask (scarcity) or no genome.
+    """
+    f = np.asarray(fitness, np.float64)
+    if f.size == 0:
+        return None, 0
+    tied = np.flatnonzero(f == f.max())
+    if mask is None:
+        return None, int(tied.size)
+    return float(mask.reshape(-1)[np.asarray(cells, np.int64)[tied]].mean()), int(tied.size)
+
+
+def _levels(table: pd.DataFrame) -> dict[str, np.ndarray]:
+    t = table.sort_values("since_change")
+    return {c: (t[c].to_numpy(np.float64) if c in t else np.full(len(t), np.nan)) for c in LEVELS}
 
 
 def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction: float, reference_window: int,
@@ -102,7 +178,7 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
 
     ``jobs`` rows: (treatment, seed, experiment.json's content, the run's directory, the experiment's
     directory). Curves are long (CURVE_COLUMNS); negative ``since_change`` is before the change (the last
-    ``plot_before`` generations of the run, arm "online").
+    ``plot_before`` generations of the run, arm "online"; the history has no top 10 %, NaN there).
     """
     from edqd.analysis._aggregate import load_history
     from edqd.changes import change_named
@@ -118,62 +194,116 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
         arms = {"online": pd.read_csv(exp_dir / "adaptation.csv")}
         if meta.get("deployed"):
             arms["deployed"] = pd.read_csv(exp_dir / "deployed.csv")
-        curves = {a: t.sort_values("since_change")["mean_fitness"].to_numpy(np.float64) for a, t in arms.items()}
+        curves = {a: _levels(t) for a, t in arms.items()}
         loaded.append((treatment, seed, meta, run_dir, exp_dir, curves, pd.read_csv(exp_dir / "library.csv")))
-    refs = {}
+    refs, refs_top = {}, {}
     for change in dict.fromkeys(m["change"] for _, _, m, *_ in loaded):
-        refs[change] = reference([c for _, _, m, _, _, cs, _ in loaded if m["change"] == change
-                                  for c in cs.values()], reference_window)
+        mine = [cs for _, _, m, _, _, cs, _ in loaded if m["change"] == change]
+        refs[change] = reference([c["mean_fitness"] for cs in mine for c in cs.values()], reference_window)
+        refs_top[change] = reference([c["top10_fitness"] for cs in mine for c in cs.values()
+                                      if np.isfinite(c["top10_fitness"]).any()], reference_window)
     rows, curve_rows = [], []
     n_bins_of: dict[Path, int] = {}
     for treatment, seed, meta, run_dir, _, curves, lib in loaded:
         change = change_named(meta["change"], {k: meta[k] for k in ("poison_value",) if k in meta})
-        ref = refs[meta["change"]]
+        ref, ref_top = refs[meta["change"]], refs_top[meta["change"]]
         hist = histories[run_dir]
+        before = dict(meta.get("before_change") or {})
         base = baseline_fitness(hist, baseline_window)
-        on = curve_metrics(curves["online"], ref, recovery_fraction, reference_window)
-        dep = (curve_metrics(curves["deployed"], ref, recovery_fraction, reference_window) if "deployed" in curves
+        base_best = baseline_fitness(hist, baseline_window, "max_fitness")
+        base_top = float(before.get("top10_fitness", np.nan))
+        on_c = curves["online"]
+        on = curve_metrics(on_c["mean_fitness"], ref, recovery_fraction, reference_window)
+        dep_c = curves.get("deployed")
+        dep = (curve_metrics(dep_c["mean_fitness"], ref, recovery_fraction, reference_window) if dep_c is not None
                else dict.fromkeys(("fraction_after_change", "recovery_generations", "recovered", "auc"), np.nan))
         if run_dir not in n_bins_of:
             n_bins_of[run_dir] = int(read_run(run_dir / RUN_FILE).n_bins)
         n_bins = n_bins_of[run_dir]
         fit = lib["fitness"].to_numpy(np.float64)
-        best = int(np.argmax(fit)) if fit.size else -1
+        cells = lib["cell"].to_numpy(np.int64)
+        g = meta.get("deployed_genome")
+        best = int(g) if g is not None else (int(np.argmax(fit)) if fit.size else -1)
         mask = change.expected_cells(n_bins)
-        cell = int(lib["cell"].iloc[best]) if best >= 0 else -1
+        cell = int(cells[best]) if best >= 0 else -1
         ri, di = cells_of_flat(cell, n_bins)
-        in_mask = None if mask is None or best < 0 else bool(mask.reshape(-1)[cell])
-        inside = (mask.reshape(-1)[lib["cell"].to_numpy(np.int64)] if mask is not None and fit.size
-                  else np.zeros(fit.size, bool))
+        credit, ties = winner_credit(fit, cells, mask)
+        inside = mask.reshape(-1)[cells] if mask is not None and fit.size else np.zeros(fit.size, bool)
         share = float(inside.mean()) if mask is not None and fit.size else float("nan")
         best_in = float(fit[inside].max()) if inside.any() else float("nan")
         best_out = float(fit[~inside].max()) if mask is not None and (~inside).any() else float("nan")
-        first = float(curves["online"][0])
+        cov_b, qd_b = library_coverage_qd(cells, lib["fitness_before"].to_numpy(np.float64))
+        if "cell_after" in lib:
+            cov_a, qd_a = library_coverage_qd(lib["cell_after"].to_numpy(np.int64), fit)
+        else:
+            cov_a, qd_a = np.nan, np.nan
+        reeval = (float(lib["fitness_reevaluated"].iloc[best]) if best >= 0 and "fitness_reevaluated" in lib
+                  else float("nan"))
+        first_best = float(np.nan_to_num(on_c["best_fitness"][0], nan=0.0))
+        mean_on = float(np.nan_to_num(on_c["mean_fitness"], nan=0.0).mean())
+        mean_dep = float(np.nan_to_num(dep_c["mean_fitness"], nan=0.0).mean()) if dep_c is not None else np.nan
+        first = float(np.nan_to_num(on_c["mean_fitness"][0], nan=0.0))
         rows.append({
             "treatment": treatment, "seed": seed, "change": meta["change"], "kind": change.kind, "reference": ref,
             "baseline_fitness": base, "fitness_after_change": first,
             "relative_fitness_after_change": _ratio(first, base), **on,
+            "relative_auc": relative_level(on_c["mean_fitness"], base), "baseline_best": base_best,
+            "best_relative_auc": relative_level(on_c["best_fitness"], base_best), "baseline_top10": base_top,
+            "top10_relative_auc": relative_level(on_c["top10_fitness"], base_top), "top10_reference": ref_top,
+            "top10_auc": relative_level(on_c["top10_fitness"], ref_top),
+            "collapsed_lifetimes": int(np.isnan(on_c["mean_fitness"]).sum()),
             "library_size": int(fit.size), "library_best_fitness": float(fit.max()) if fit.size else np.nan,
             "library_best_fraction": _ratio(float(fit.max()), ref) if fit.size else np.nan,
+            "library_coverage_before": cov_b, "library_coverage_after": cov_a, "library_qd_before": qd_b,
+            "library_qd_after": qd_a, "library_qd_retained": _ratio(qd_a, qd_b),
+            "winner_fitness": float(fit[best]) if best >= 0 else np.nan, "winner_fitness_reevaluated": reeval,
+            "best_after_change": first_best, "winner_vs_best": _ratio(reeval, first_best),
             "deployed_fraction_after_change": dep["fraction_after_change"],
             "deployed_recovery_generations": dep["recovery_generations"], "deployed_recovered": dep["recovered"],
-            "deployed_auc": dep["auc"], "deploy_gain_auc": dep["auc"] - on["auc"],
+            "deployed_auc": dep["auc"],
+            "deployed_relative_auc": relative_level(dep_c["mean_fitness"], base) if dep_c is not None else np.nan,
+            "deployed_top10_relative_auc": (relative_level(dep_c["top10_fitness"], base_top) if dep_c is not None
+                                            else np.nan),
+            "deploy_gain_auc": dep["auc"] - on["auc"], "deploy_gain_relative": _ratio(mean_dep - mean_on, base),
+            "deploy_gain_did": np.nan,
             "winner_cell": cell, "winner_ratio_bin": int(ri) if best >= 0 else -1,
-            "winner_distance_bin": int(di) if best >= 0 else -1,
-            "winner_expected": in_mask, "library_expected_share": share, "library_best_expected": best_in,
-            "library_best_other": best_out, "horizon": int(curves["online"].size)})
-        before = hist.tail(plot_before)
+            "winner_distance_bin": int(di) if best >= 0 else -1, "winner_ties": ties,
+            "winner_expected": credit, "library_expected_share": share, "library_best_expected": best_in,
+            "library_best_other": best_out, "horizon": int(on_c["mean_fitness"].size)})
+        before_t = hist.tail(plot_before)
         curve_rows.append(pd.DataFrame({"treatment": treatment, "seed": seed, "change": meta["change"],
-                                        "arm": "online", "since_change": before["generation"].to_numpy() - len(hist),
-                                        "mean_fitness": before["mean_fitness"].to_numpy()}))
+                                        "arm": "online", "since_change": before_t["generation"].to_numpy() - len(hist),
+                                        "mean_fitness": before_t["mean_fitness"].to_numpy(),
+                                        "best_fitness": before_t["max_fitness"].to_numpy(),
+                                        "top10_fitness": np.nan}))
         for arm, c in curves.items():
             curve_rows.append(pd.DataFrame({"treatment": treatment, "seed": seed, "change": meta["change"],
-                                            "arm": arm, "since_change": np.arange(c.size), "mean_fitness": c}))
-    metrics = _sort_runs(pd.DataFrame(rows, columns=list(RUN_COLUMNS)), ("change",))
+                                            "arm": arm, "since_change": np.arange(c["mean_fitness"].size), **c}))
+    metrics = pd.DataFrame(rows, columns=list(RUN_COLUMNS))
+    metrics["deploy_gain_did"] = difference_in_differences(metrics)
+    metrics = _sort_runs(metrics, ("change",))
     curves_t = (pd.concat(curve_rows, ignore_index=True) if curve_rows
                 else pd.DataFrame(columns=list(CURVE_COLUMNS)))
-    refs_t = pd.DataFrame({"change": list(refs), "reference": list(refs.values())})
+    refs_t = pd.DataFrame({"change": list(refs), "reference": list(refs.values()),
+                           "top10_reference": [refs_top[c] for c in refs]})
     return metrics, curves_t, refs_t
+
+
+def difference_in_differences(metrics: pd.DataFrame, column: str = "deploy_gain_relative",
+                              control: str = CONTROL) -> pd.Series:
+    """Each row's ``column`` minus the same run's (treatment, seed) under ``control``; NaN for the control itself.
+
+    Why: deploying a library helps any swarm whose mean lies below its best genome, a diverse one most, under
+    any change (the scarcity control too: issue 34). The gain beyond the control's, in the same run and the
+    same units (the run's own level before), is the part that the change itself causes.
+    """
+    ctl = metrics.loc[metrics["change"] == control].set_index(["treatment", "seed"])[column]
+    ctl = ctl[~ctl.index.duplicated()]
+    keys = pd.MultiIndex.from_frame(metrics[["treatment", "seed"]])
+    other = ctl.reindex(keys).to_numpy(np.float64)
+    out = metrics[column].to_numpy(np.float64) - other
+    out[(metrics["change"] == control).to_numpy()] = np.nan
+    return pd.Series(out, index=metrics.index)
 
 
 def changes_in(metrics: pd.DataFrame, order: Sequence[str] | None = None) -> list[str]:
@@ -194,13 +324,17 @@ def battery_stats(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float
 
 def deploy_tests(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float,
                  changes: Sequence[str] | None = None) -> pd.DataFrame:
-    """Deployed against online adaptation of the same runs.
+    """Deployed against online adaptation of the same runs, and that gain against the scarcity control's.
 
-    Wilcoxon's signed-rank test of the paired AUCs, per change and treatment, Holm-adjusted over the treatments
-    of each change.
+    Per change and treatment, Wilcoxon's signed-rank test of the paired AUCs (``p``) and of the difference in
+    differences ``deploy_gain_did`` (``p_did``: is the gain larger than under scarcity, in the same run?), each
+    Holm-adjusted over the treatments of the change.
     """
     from scipy import stats
     from statsmodels.stats.multitest import multipletests
+
+    def signed_rank(d: np.ndarray) -> float:
+        return float(stats.wilcoxon(d).pvalue) if d.size >= 2 and np.any(d != 0) else 1.0
 
     rows = []
     for change in changes_in(metrics, changes):
@@ -210,37 +344,59 @@ def deploy_tests(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float,
             d = (sub["deployed_auc"] - sub["auc"]).dropna().to_numpy(np.float64)
             if d.size == 0:
                 continue
-            p = float(stats.wilcoxon(d).pvalue) if d.size >= 2 and np.any(d != 0) else 1.0
+            did = sub["deploy_gain_did"].dropna().to_numpy(np.float64)
             part.append({"change": change, "treatment": t, "n": int(d.size), "median_online_auc":
                          float(sub["auc"].median()), "median_deployed_auc": float(sub["deployed_auc"].median()),
-                         "median_gain": float(np.median(d)), "p": p})
+                         "median_gain": float(np.median(d)), "p": signed_rank(d),
+                         "n_did": int(did.size), "median_did": float(np.median(did)) if did.size else np.nan,
+                         "p_did": signed_rank(did) if did.size else np.nan})
         if part:
             reject, p_holm, _, _ = multipletests([r["p"] for r in part], alpha=alpha, method="holm")
             for r, rej, ph in zip(part, reject, p_holm, strict=True):
                 r["p_holm"] = float(ph)
                 r["significant_holm"] = bool(rej)
+                r["p_did_holm"], r["significant_did_holm"] = np.nan, False
+            with_did = [r for r in part if np.isfinite(r["p_did"])]
+            if with_did:
+                rej_d, p_d, _, _ = multipletests([r["p_did"] for r in with_did], alpha=alpha, method="holm")
+                for r, rej, ph in zip(with_did, rej_d, p_d, strict=True):
+                    r["p_did_holm"] = float(ph)
+                    r["significant_did_holm"] = bool(rej)
             rows += part
     cols = ["change", "treatment", "n", "median_online_auc", "median_deployed_auc", "median_gain", "p", "p_holm",
-            "significant_holm"]
+            "significant_holm", "n_did", "median_did", "p_did", "p_did_holm", "significant_did_holm"]
     return pd.DataFrame(rows, columns=cols)
+
+
+def primary_family(metrics: pd.DataFrame, treatments: Sequence[str], alpha: float,
+                   changes: Sequence[str] | None = None) -> pd.DataFrame:
+    """Every comparison a verdict reads: per change, each EDQD variant vs mEDEA-fps on the change's PRIMARY metric.
+
+    Holm over all rows, every change together (docs/metrics.md, "The battery": the family is the battery's
+    verdicts), A12 with its BCa 95 % interval; edqd.analysis._robustness_results.primary_tests.
+    """
+    from edqd.changes import change_named
+
+    order = changes_in(metrics, changes)
+    primary = {c: PRIMARY[change_named(c, {}).kind] for c in order}
+    better = {m: METRICS[m][2] for m in set(primary.values())}
+    return primary_tests(metrics, order, primary, treatments, alpha, "battery", higher_is_better=better)
 
 
 def baseline_comparisons(stats: pd.DataFrame, baseline: str = "mEDEA-fps") -> pd.DataFrame:
     """The rows of ``stats`` that compare an EDQD variant with ``baseline``, with the side each favours after Holm.
 
-    The robustness experiment's rule (edqd.analysis._robustness_results) on the battery's metrics and its
-    Holm-adjusted columns.
+    Descriptive (each table's own Holm); the verdicts read ``primary_family`` only.
     """
     return _robustness_comparisons(stats, baseline, metrics=METRICS, significant="significant_holm", p="p_holm")
 
 
-def verdicts(stats: pd.DataFrame, changes: Sequence[str]) -> dict[str, str]:
-    """Each change's verdict by the rule of docs/metrics.md ("The battery"), fixed before any run.
+def verdicts(primary: pd.DataFrame, changes: Sequence[str]) -> dict[str, str]:
+    """Each change's verdict by the rule of docs/metrics.md ("The battery"), fixed before any paper-size run.
 
-    The robustness experiment's rule (``verdict``), over that change's EDQD vs mEDEA-fps comparisons.
+    The robustness experiment's rule (``verdict``) over that change's rows of ``primary_family``.
     """
-    comp = baseline_comparisons(stats)
-    return {c: verdict(comp.loc[comp["change"] == c]) for c in changes}
+    return {c: verdict(primary.loc[primary["change"] == c]) for c in changes}
 
 
 def _fmt(x: object, digits: int = 2) -> str:
@@ -252,14 +408,17 @@ def _fmt(x: object, digits: int = 2) -> str:
 
 
 def cell_table(metrics: pd.DataFrame, changes: Sequence[str] | None = None) -> pd.DataFrame:
-    """Per change and EDQD variant: how often the library's winning genome lies in the expected cells."""
+    """Per change and EDQD variant: how often the library's winning genome lies in the expected cells.
+
+    ``winner_expected`` sums each run's credit (the share of its tied-best genomes in those cells, ``winner_credit``).
+    """
     rows = []
     for change in changes_in(metrics, changes):
         sub = metrics.loc[(metrics["change"] == change) & metrics["treatment"].map(is_edqd)
                           & metrics["winner_expected"].notna()]
         for t, g in sub.groupby("treatment", sort=False):
-            won = g["winner_expected"].astype(bool)
-            rows.append({"change": change, "treatment": t, "runs": len(g), "winner_expected": int(won.sum()),
+            won = g["winner_expected"].astype(np.float64)  # a share of the credit where genomes tie at the best
+            rows.append({"change": change, "treatment": t, "runs": len(g), "winner_expected": float(won.sum()),
                          "share_expected": float(won.mean()),
                          "library_expected_share": float(g["library_expected_share"].median()),
                          "median_best_expected": float(g["library_best_expected"].median()),
@@ -268,44 +427,53 @@ def cell_table(metrics: pd.DataFrame, changes: Sequence[str] | None = None) -> p
                                        "library_expected_share", "median_best_expected", "median_best_other"])
 
 
+def _primary_of(metrics: pd.DataFrame, settings: Mapping[str, object], order: Sequence[str]) -> pd.DataFrame:
+    ts = list(settings.get("treatments") or dict.fromkeys(metrics["treatment"]))
+    return primary_family(metrics, ts, float(settings["alpha"]), order)
+
+
 def summary_paragraph(metrics: pd.DataFrame, stats: pd.DataFrame, deploy: pd.DataFrame,
                       settings: Mapping[str, object], changes: Sequence[str] | None = None) -> str:
-    """The result in plain text, one sentence group per change, every number computed from the tables."""
+    """The result in plain text, one sentence group per change, every number computed from the tables.
+
+    The verdicts read ``primary_family`` (from ``settings``' treatments and alpha) only; ``stats`` is for the
+    tables of every metric.
+    """
     from edqd.changes import change_named
 
     order = changes_in(metrics, changes)
-    comp = baseline_comparisons(stats)
+    primary = _primary_of(metrics, settings, order)
     cells = cell_table(metrics, order)
     parts = []
     for change in order:
         sub = metrics.loc[metrics["change"] == change]
         g = sub.groupby("treatment", sort=False)
         ts = list(g.groups)
-        frac, auc, dep = g["fraction_after_change"].median(), g["auc"].median(), g["deployed_auc"].median()
-        rec = g["recovered"].agg(lambda s: f"{int(s.sum())}/{len(s)}")
-        c = comp.loc[comp["change"] == change]
-        n_e, n_b = int((c["favours"] == "EDQD").sum()), int((c["favours"] == "mEDEA-fps").sum())
-        text = (f"{change} (reference {_fmt(sub['reference'].iloc[0], 1)}): just after the change the swarms reach "
-                + ", ".join(f"{_fmt(100 * frac[t], 0)}% ({t})" for t in ts)
-                + " of the reference (medians); the area under the curve is "
-                + ", ".join(f"{_fmt(auc[t])} ({t})" for t in ts)
-                + f", they reach {_fmt(100 * float(settings['recovery_fraction']), 0)}% of it in "
-                + ", ".join(f"{rec[t]} runs ({t})" for t in ts))
-        if dep.notna().any():
-            d = deploy.loc[deploy["change"] == change].set_index("treatment")
-            text += ("; with the library deployed the area is " + ", ".join(
-                f"{_fmt(dep[t])} ({t}{', Holm p = ' + _fmt(d.loc[t, 'p_holm'], 3) if t in d.index else ''})"
-                for t in ts))
+        top, rel = g["top10_relative_auc"].median(), g["relative_auc"].median()
+        collapsed = g["collapsed_lifetimes"].agg(lambda x: int((x > 0).sum()))
+        text = (f"{change}: over the K lifetimes after the change the top 10 % of the swarm keeps "
+                + ", ".join(f"{_fmt(100 * top[t], 0)}% ({t})" for t in ts)
+                + " of its level before (medians; the primary metric), the swarm's mean "
+                + ", ".join(f"{_fmt(100 * rel[t], 0)}% ({t})" for t in ts)
+                + "; runs with a lifetime of no active robot (kept, counted as 0): "
+                + ", ".join(f"{collapsed[t]} ({t})" for t in ts))
+        d = deploy.loc[deploy["change"] == change].set_index("treatment")
+        if len(d) and d["n_did"].sum() > 0:
+            text += ("; deploying the library gains, beyond the same run's gain under scarcity (in units of the "
+                     "run's own level), a median of " + ", ".join(
+                         f"{_fmt(d.loc[t, 'median_did'])} ({t}, Holm p = {_fmt(d.loc[t, 'p_did_holm'], 3)})"
+                         for t in ts if t in d.index))
         cl = cells.loc[cells["change"] == change]
         expect = change_named(change, {}).expectation()
         if len(cl):
             text += (f". The library's best genome lies in the expected cells ({expect}) in "
-                     + ", ".join(f"{r['winner_expected']}/{r['runs']} runs of {r['treatment']} (library share "
-                                 f"{_fmt(100 * r['library_expected_share'], 0)}%; best fitness there "
-                                 f"{_fmt(r['median_best_expected'], 1)}, elsewhere {_fmt(r['median_best_other'], 1)}, "
-                                 "medians)" for r in cl.to_dict("records")))
-        text += (f". Of {len(c)} comparisons of an EDQD variant with mEDEA-fps, {n_e} favour EDQD and {n_b} "
-                 f"mEDEA-fps after Holm: {verdict(c)}.")
+                     + ", ".join(f"{_fmt(r['winner_expected'], 1)}/{r['runs']} runs of {r['treatment']} (ties "
+                                 f"share the credit; library share {_fmt(100 * r['library_expected_share'], 0)}%)"
+                                 for r in cl.to_dict("records")))
+        c = primary.loc[primary["change"] == change]
+        n_e, n_b = int((c["favours"] == "EDQD").sum()), int((c["favours"] == "mEDEA-fps").sum())
+        text += (f". Of its {len(c)} primary comparisons of an EDQD variant with mEDEA-fps, {n_e} favour EDQD "
+                 f"and {n_b} mEDEA-fps after Holm over all {len(primary)} of the battery: {verdict(c)}.")
         parts.append(text)
     return " ".join(parts)
 
@@ -344,32 +512,48 @@ def summary_html(metrics: pd.DataFrame, stats: pd.DataFrame, deploy: pd.DataFram
               "time, at the robustness experiment's point: " + "; ".join(
                   f"<b>{html.escape(k)}</b>" for k in order) + f". Online adaptation: K = {s['battery_generations']} "
               "generations of evolution from the run's final state. Library reuse: every genome of the final "
-              "swarm-map (EDQD) or every expressed genome (mEDEA-fps) for one lifetime in the changed world. "
+              "swarm-map (EDQD) or every expressed genome (mEDEA-fps) for one lifetime in the changed world, in "
+              "batches filled in an order drawn from a named stream, then again in 3 more lifetimes (new arenas, "
+              "new orders) that measure the winner without the winner's curse; ties at the best are broken from "
+              "a named stream. "
               "Library deployed: after the first selection in the changed world every robot runs the library's best "
               f"genome{_deploy_maps_words(s.get('deploy_maps'))}, then evolution goes on for K generations. "
               "Reference per change: the best "
               f"{s['reference_window']}-generation mean fitness of any run of any treatment (online or deployed); "
-              f"recovered: the mean fitness reaches {s['recovery_fraction']} of it. Verdict per change, fixed before "
-              "the runs: over that change's EDQD vs mEDEA-fps comparisons of the metrics below, significant after "
-              "Holm, <i>supported</i> if some favours EDQD and none mEDEA-fps, <i>contradicted</i> for the reverse, "
-              "<i>mixed</i> if both, <i>not supported</i> if none.")
-    v = verdicts(stats, order)
-    cols = ["relative_fitness_after_change", "fraction_after_change", "auc", "recovered", "library_best_fraction",
-            "deployed_auc", "deploy_gain_auc"]
+              f"recovered: the mean fitness reaches {s['recovery_fraction']} of it. Primary metric of every change, "
+              "fixed before the paper-size runs: the mean fitness of the best 10 % of the swarm over the K "
+              "lifetimes, relative to the same in the final lifetime before the change. Verdict per change: over "
+              "its primary comparisons of an EDQD variant with mEDEA-fps, significant after Holm over the "
+              "primary comparisons of every change, <i>supported</i> if some favours EDQD and none mEDEA-fps, "
+              "<i>contradicted</i> for the reverse, <i>mixed</i> if both, <i>not supported</i> if none. The other "
+              "metrics are described with A12 and its interval, not counted.")
+    primary = _primary_of(metrics, settings, order)
+    v = verdicts(primary, order)
+    cols = ["top10_relative_auc", "relative_auc", "best_relative_auc", "auc", "recovered", "winner_vs_best",
+            "library_coverage_after", "library_qd_retained", "deploy_gain_relative", "deploy_gain_did"]
     med = (metrics.groupby(["change", "treatment"], sort=False)[cols]
            .agg({c: ("mean" if c == "recovered" else "median") for c in cols}).reset_index())
+    collapsed = metrics.groupby(["change", "treatment"], sort=False)["collapsed_lifetimes"].agg(
+        lambda x: int((x > 0).sum()))
     head = "".join(f"<th>{html.escape(h)}</th>" for h in (
-        "change", "verdict", "treatment", "after / before", "after / reference", "area (online)", "runs recovered",
-        "library best / reference", "area (deployed)", "gain of deploying"))
+        "change", "verdict", "treatment", "top 10 % after / before (primary)", "mean after / before",
+        "best robot after / before", "area / reference", "runs recovered", "library winner / best robot",
+        "library coverage after", "library QD-score kept", "gain of deploying / before",
+        "gain beyond scarcity's", "runs with a collapsed lifetime"))
     body = "".join(
         "<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
-            r["change"], v.get(r["change"], ""), r["treatment"], _fmt(r["relative_fitness_after_change"]),
-            _fmt(r["fraction_after_change"]), _fmt(r["auc"]), f"{100 * r['recovered']:.0f}%",
-            _fmt(r["library_best_fraction"]), _fmt(r["deployed_auc"]), _fmt(r["deploy_gain_auc"]))) + "</tr>"
+            r["change"], v.get(r["change"], ""), r["treatment"], _fmt(r["top10_relative_auc"]),
+            _fmt(r["relative_auc"]), _fmt(r["best_relative_auc"]), _fmt(r["auc"]), f"{100 * r['recovered']:.0f}%",
+            _fmt(r["winner_vs_best"]), _fmt(r["library_coverage_after"], 0), _fmt(r["library_qd_retained"]),
+            _fmt(r["deploy_gain_relative"]), _fmt(r["deploy_gain_did"]),
+            collapsed[(r["change"], r["treatment"])])) + "</tr>"
         for r in med.to_dict("records"))
     table = (f"<table><caption>Change x treatment, medians over runs (runs recovered: share of runs). Per-run "
-             f"values: battery/metrics.csv; tests: battery/stats.csv.</caption><thead><tr>{head}</tr></thead>"
-             f"<tbody>{body}</tbody></table>")
+             f"values: battery/metrics.csv; tests of every metric with A12 and its 95% interval: "
+             f"battery/stats.csv.</caption><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+    table = primary_table_html(primary, "The verdicts' family: per change, each EDQD variant against mEDEA-fps on "
+                               "the primary metric (top 10 % after / before), Holm over every row of the battery; "
+                               "A12 = P(variant > mEDEA-fps).") + table
     text = html.escape(summary_paragraph(metrics, stats, deploy, settings, order))
     return page("The battery: changes along each axis of the map",
                 f"<h4>Hypothesis</h4><p>{hyp}</p><h4>Design</h4><p>{design}</p><h4>Result</h4><p>{text}</p>{table}")
@@ -423,6 +607,8 @@ def write_figures(curves: pd.DataFrame, references: pd.DataFrame, treatments: Se
     save_figures(paths, lambda stem: fig_change(curves, references, stem, list(treatments)), dpi, STYLE)
 
 
-__all__ = ["METRICS", "RUN_COLUMNS", "CURVE_COLUMNS", "ARMS", "best_window_mean", "reference", "curve_metrics",
-           "collect", "battery_stats", "deploy_tests", "baseline_comparisons", "verdict", "verdicts", "cell_table",
+__all__ = ["METRICS", "PRIMARY", "CONTROL", "RUN_COLUMNS", "CURVE_COLUMNS", "ARMS", "LEVELS", "best_window_mean",
+           "reference", "curve_metrics", "library_coverage_qd", "winner_credit", "difference_in_differences",
+           "primary_family", "collect", "battery_stats", "deploy_tests", "baseline_comparisons", "verdict",
+           "verdicts", "cell_table",
            "summary_paragraph", "summary_html", "stats_html", "write_figures"]

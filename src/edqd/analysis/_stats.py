@@ -327,3 +327,60 @@ def pairwise_table(
     table.insert(table.columns.get_loc("p_holm") + 1, "significant_holm", reject.astype(bool))
     table["equal_var"] = table["equal_var"].astype("boolean")
     return table
+
+
+# --------------------------------------------------------------------------------------------------------
+# A12 with a bootstrap interval (issue 34, the battery and the robustness experiment).
+# BEGIN a12_interval -- the worktree `compare` adds the same two functions, with these signatures, in
+# edqd.analysis._compare (a12_interval, bootstrap_stream); when both are merged, keep theirs and import them
+# here (or in _battery / _robustness_results) in place of this block.
+# --------------------------------------------------------------------------------------------------------
+
+BOOTSTRAP_SEED = 20180715
+"""Entropy of the A12 bootstrap's streams (fixed: the intervals are part of tables whose bytes are compared)."""
+BOOTSTRAP_KEY = 0xB007
+"""First spawn key of the bootstrap's streams: apart from the run purposes of ``edqd._rng.PURPOSES``."""
+
+
+def bootstrap_stream(comparison: str, a: str, b: str) -> np.random.Generator:
+    """The named, seeded stream of one pair's bootstrap: a spawn key from a hash of what it compares.
+
+    A key from the names, not a position, so that adding a pair or a table never reshuffles another's resamples.
+    """
+    import hashlib
+
+    digest = hashlib.sha256(f"{comparison}\0{a}\0{b}".encode()).digest()
+    key = tuple(int.from_bytes(digest[i:i + 4], "little") for i in range(0, 16, 4))
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(BOOTSTRAP_SEED,
+                                                                      spawn_key=(BOOTSTRAP_KEY, *key))))
+
+
+def _a12_batch(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:
+    """A12 of every pair of resamples along ``axis``: P(x > y) + P(x = y) / 2, by counting."""
+    x, y = np.moveaxis(x, axis, -1), np.moveaxis(y, axis, -1)
+    gt = (x[..., :, None] > y[..., None, :]).sum(axis=(-2, -1))
+    eq = (x[..., :, None] == y[..., None, :]).sum(axis=(-2, -1))
+    return (gt + 0.5 * eq) / (x.shape[-1] * y.shape[-1])
+
+
+def a12_interval(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, rng: np.random.Generator,
+                 n_resamples: int = 9999, level: float = 0.95) -> tuple[float, float, float]:
+    """(A12, low, high): Vargha-Delaney A12 of ``a`` against ``b`` and its BCa bootstrap interval.
+
+    Each sample resampled on its own (independent runs), ``scipy.stats.bootstrap(method="BCa")``: A12 is bounded
+    and skewed near its bounds, where BCa corrects the percentile interval's bias. Where every resample gives
+    the same A12 (complete separation, or both samples constant) the interval is that point. NaN for a sample
+    with fewer than 2 values.
+    """
+    x, y = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if x.size < 2 or y.size < 2:
+        return float("nan"), float("nan"), float("nan")
+    point = float(_a12_batch(x, y))
+    if np.min(x) > np.max(y) or np.max(x) < np.min(y) or (np.all(x == x[0]) and np.all(y == y[0])):
+        return point, point, point
+    res = stats.bootstrap((x, y), _a12_batch, n_resamples=n_resamples, confidence_level=level, method="BCa",
+                          vectorized=True, paired=False, rng=rng, batch=1000)
+    ci = res.confidence_interval
+    return point, float(ci.low), float(ci.high)
+
+# END a12_interval

@@ -161,8 +161,9 @@ def pairwise_table_html(stats: pd.DataFrame, caption: str, alpha: float) -> str:
                 continue
             p = format_p(c["p"])
             main = f"{html.escape(c['direction'])} " + (f"<span class=\"sig\">{p}</span>" if _significant(c) else p)
+            ci = (f" [{_fmt(c['a12_low'], 2)}, {_fmt(c['a12_high'], 2)}]" if "a12_low" in c else "")  # issue 34
             detail = (f"{_TEST_NAMES.get(c['test'], c['test'])}; Holm {format_p(c['p_holm'])}; "
-                      f"A12 {_fmt(c['a12'], 2)}; n {c['n_a']}/{c['n_b']}")
+                      f"A12 {_fmt(c['a12'], 2)}{ci}; n {c['n_a']}/{c['n_b']}")
             tds.append(f"<td>{main}<br><span class=\"detail\">{html.escape(detail)}</span></td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
     caption = (f"{caption} Direction reads row &lt;direction&gt; column; bold: significant at "
