@@ -76,13 +76,15 @@ robustness:
 # point: vanish (today's robustness change), vanish_replace (its count respawns as the other colour), poison
 # (collecting a colour costs fitness: the optimum moves along the ratio axis), relocate (tokens respawn only in an
 # outer ring: along the distance axis), scarcity (fewer tokens of both colours: a control), neutral (one colour is
-# worth 0, the other 1: the other colour's specialists are optimal, issue 34). Per change: online adaptation for
-# `generations`, library reuse, and the library deployed (every robot starts from its best genome).
+# worth 0, the other 1: the other colour's specialists are optimal, issue 34), relocate_distance (relocate, and the
+# fitness also pays for the distance travelled: the far travellers are optimal, issue 34). Per change: online
+# adaptation for `generations`, library reuse, and the library deployed (every robot starts from its best genome).
 battery:
-  changes: [vanish, vanish_replace, poison, relocate, scarcity, neutral]
+  changes: [vanish, vanish_replace, poison, relocate, scarcity, neutral, relocate_distance]
   colours: [green, red]  # vanish, vanish_replace, poison and neutral act on each colour in turn
   poison_value: -1.0     # fitness per token of the poisoned colour (the other earns +1; the fitness is floored at 0)
-  relocate_min_radius: 0.7   # tokens only beyond 70 % of the arena's radius
+  relocate_min_radius: 0.7   # tokens only beyond 70 % of the arena's radius (relocate, relocate_distance)
+  relocate_distance_value: 10.0  # relocate_distance: fitness per arena radius of the maximum distance travelled
   scarcity_counts: [30, 30]  # tokens kept per colour
   generations: 50        # K: generations after the change, online and deployed (docs/metrics.md: why 50)
   deploy: true           # also the library deployed

@@ -36,8 +36,9 @@ SIM = SimConfig(n_robots=20, token_counts=(15, 15), arena_radius=110.0, robot_in
                 token_init_size=(220, 220))  # the smoke preset's world
 GENS, K = 4, 3
 NAMES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green", "poison-red",
-         "relocate", "scarcity", "neutral-green", "neutral-red"]
-SETTINGS = {"poison_value": -1.0, "relocate_min_radius": 0.7, "scarcity_counts": [5, 5]}
+         "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
+SETTINGS = {"poison_value": -1.0, "relocate_min_radius": 0.7, "scarcity_counts": [5, 5],
+            "relocate_distance_value": 10.0}
 KEEP_SHA256 = "cc68be49ff691ebe1f5842c36df83d446228e34e837caf667fea22a2d9caca3d"  # see the test using it
 
 
@@ -122,6 +123,34 @@ def test_the_library_is_re_evaluated_in_new_arenas(runs):
     _, none, _ = library_rows(cfg, "EDQD-M2", 1, runs["EDQD-M2"], change_named("relocate", SETTINGS), 0)
     assert none["fitness_reevaluated"].isna().all()
     pd.testing.assert_series_equal(none["fitness"], lib["fitness"])  # the first evaluation does not depend on them
+
+
+def test_relocate_distance_pays_for_the_distance_travelled_in_the_simulator_and_the_maps(runs):
+    """The fitness is tokens + 10 per arena radius of the lifetime's maximum distance, in the kernel (what a robot
+    broadcasts, what mEDEA-fps selects on) and in what the maps insert; relocate's tokens as relocate's."""
+    from edqd.run import Run
+
+    cfg = tiny()
+    change = change_named("relocate_distance", SETTINGS)
+    assert change.params() == {"kind": "relocate_distance", "min_radius": 0.7, "distance_value": 10.0}
+    r = Run(cfg, "EDQD-M2", 3)
+    change.apply(r.swarm)
+    r.swarm.step(cfg.lifetime)
+    st = r.swarm.state
+    b = r.collect_and_insert()
+    earned = st.tokens.sum(axis=1) + 10.0 * st.max_dist / SIM.arena_radius
+    moved = b.active & (st.max_dist > 0)
+    assert moved.any()
+    np.testing.assert_allclose(b.fitness[b.active], earned[b.active], rtol=1e-6)  # lagged by one step: Q31
+    assert (b.fitness[moved] > st.tokens.sum(axis=1)[moved]).all()
+    genomes = np.random.default_rng(0).normal(size=(7, SIM.n_weights))
+    far = evaluate_library(cfg, "EDQD-M2", 1, genomes, change)  # the library's world pays for distance too
+    assert (far[:, 0] >= far[:, 1] + far[:, 2]).all()
+    assert (far[:, 0] > far[:, 1] + far[:, 2]).any()
+    lag_off = RunConfig(sim=SIM, evo=EvoConfig(dist_norm_radius=110.0, insert_fitness_lag=False), lifetime=200,
+                        generations=GENS)
+    with pytest.raises(ValueError, match=re.escape("relocate_distance needs evo.insert_fitness_lag")):
+        battery_run(lag_off, "EDQD-M2", 1, runs["EDQD-M2"], "/nonexistent", change, K)
 
 
 def test_neutral_pays_only_the_other_colour(runs):

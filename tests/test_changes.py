@@ -12,7 +12,7 @@ import pytest
 from edqd.changes import Change, battery_changes, change_named
 
 NAMES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green", "poison-red",
-         "relocate", "scarcity", "neutral-green", "neutral-red"]
+         "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
 TOKEN_COUNTS = (15, 15)  # the smoke preset's world (test_battery.py's SIM.token_counts)
 
 
@@ -25,7 +25,9 @@ def test_the_battery_names_each_change_in_both_colour_directions():
 
 @pytest.mark.parametrize(("settings", "message"), [
     ({"changes": ["poison", "flood"]}, "battery.changes: got 'flood', allowed: ['vanish', 'vanish_replace', "
-                                       "'poison', 'relocate', 'scarcity', 'neutral']"),
+                                       "'poison', 'relocate', 'scarcity', 'neutral', "
+                                       "'relocate_distance']"),
+    ({"relocate_distance_value": 0}, "battery.relocate_distance_value: got 0, allowed: a number in (0, 1e6]"),
     ({"colours": ["blue"]}, "battery.colours: got ['blue'], allowed: distinct names of ['green', 'red']"),
     ({"poison_value": 0.5}, "battery.poison_value: got 0.5, allowed: a finite number < 0"),
     ({"relocate_min_radius": 1.2}, "battery.relocate_min_radius: got 1.2, allowed: a fraction"),
@@ -58,3 +60,4 @@ def test_expected_cells_lie_on_the_axis_each_change_moves():
     assert Change("scarcity").expected_cells(n) is None
     np.testing.assert_array_equal(Change("neutral", 0).expected_cells(n), green_bad)  # green worth 0: the red end
     assert Change("neutral", 1).expectation() == "cells that collected mostly green tokens"
+    np.testing.assert_array_equal(Change("relocate_distance").expected_cells(n), far)

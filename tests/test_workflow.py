@@ -130,11 +130,12 @@ def test_the_battery_is_resolved_apart_with_its_preset_and_its_changes():
     assert r.battery["scarcity_counts"] == [5, 5]
     assert wf.battery_changes(r.battery) == ["vanish-green", "vanish-red", "vanish_replace-green",
                                              "vanish_replace-red", "poison-green", "poison-red", "relocate",
-                                             "scarcity", "neutral-green", "neutral-red"]
+                                             "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
     assert wf.battery_job_settings(r.battery) == {"poison_value": -1.0, "relocate_min_radius": 0.7,
-                                                  "scarcity_counts": [5, 5], "deploy_maps": "library"}
+                                                  "scarcity_counts": [5, 5], "relocate_distance_value": 10.0,
+                                                  "deploy_maps": "library"}
     a = wf.battery_analysis_settings(r.config, r.battery)
-    assert a["changes"][-1] == "neutral-red"
+    assert a["changes"][-1] == "relocate_distance"
     assert (a["reference_window"], a["generations"], a["seeds"]) == (2, 8, 2)
     assert wf.resolve(_config(preset="quick"), {"preset": "quick"}, _validate).battery["generations"] == 20
     assert wf.BATTERY_TABLES == ["metrics", "curves", "references", "stats", "deploy", "cells"]

@@ -13,7 +13,10 @@ robustness experiment's point (after the final generation's collection and inser
   (``sim.token_min_radius``): the optimum moves along the distance axis;
 - ``scarcity``: only the first few tokens of each colour stay (a control that favours no axis);
 - ``neutral``: a token of one colour is now worth 0, the other still 1 (issue 34): the one-colour specialists
-  of the other colour are optimal with no floor at 0 in play, a change that can favour diversity.
+  of the other colour are optimal with no floor at 0 in play, a change that can favour diversity;
+- ``relocate_distance``: relocate, and the fitness also pays for the distance travelled (``sim.distance_value``
+  per arena radius of the lifetime's maximum distance from its start, issue 34): the far travellers are
+  optimal by the fitness itself.
 
 Per run and change three responses: online adaptation (evolution goes on for K generations, as in the
 robustness experiment), library reuse (every library genome for one lifetime in the changed world, as there),
@@ -228,6 +231,9 @@ def battery_run(config: RunConfig, treatment: str, seed: int, run_dir: Path | st
     generations = _check_generations(generations)
     deploy_maps = check_deploy_maps(deploy_maps)
     change.check(config.sim.token_counts)
+    if change.kind == "relocate_distance" and not config.evo.insert_fitness_lag:
+        raise ValueError("battery: relocate_distance needs evo.insert_fitness_lag (the default): without it the "
+                         "inserted fitness is counted from the tokens alone (edqd.run passes only sim.token_values)")
     out = Path(out)
     t0 = time.perf_counter()
     genomes, lib, lib_map = library_rows(config, treatment, seed, run_dir, change, reevaluations)

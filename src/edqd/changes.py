@@ -21,16 +21,17 @@ class Swarm(Protocol):
 
     def remove_token_group(self, group: int, move_to_other: bool = False) -> int: ...
     def set_token_rules(self, token_values: tuple[float, float] | None = None,
-                        token_min_radius: float | None = None) -> None: ...
+                        token_min_radius: float | None = None, distance_value: float | None = None) -> None: ...
     def respawn_tokens(self) -> int: ...
     def retire_tokens(self, keep: tuple[int, int]) -> int: ...
 
 GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red (as edqd.robustness)
-KINDS = ("vanish", "vanish_replace", "poison", "relocate", "scarcity", "neutral")
+KINDS = ("vanish", "vanish_replace", "poison", "relocate", "scarcity", "neutral", "relocate_distance")
 """The named changes, in report order."""
 COLOURED = ("vanish", "vanish_replace", "poison", "neutral")
 """The changes that act on one colour: each is run in both directions (``poison-green``, ``poison-red``)."""
-DEFAULTS = {"poison_value": -1.0, "relocate_min_radius": 0.7, "scarcity_counts": [30, 30]}
+DEFAULTS = {"poison_value": -1.0, "relocate_min_radius": 0.7, "scarcity_counts": [30, 30],
+            "relocate_distance_value": 10.0}
 """The changes' parameters when the battery's settings leave them out (config.yaml's values)."""
 
 
@@ -43,6 +44,7 @@ class Change:
     poison_value: float = -1.0  # fitness per token of ``group`` after ``poison``
     min_radius: float = 0.7  # ``relocate``: tokens only beyond this fraction of the arena's radius
     counts: tuple[int, int] = (30, 30)  # ``scarcity``: tokens kept per colour
+    distance_value: float = 10.0  # ``relocate_distance``: fitness per arena radius of the maximum distance
 
     def __post_init__(self) -> None:
         """Refuse a change that cannot be made, naming the config field, the value and what is allowed."""
@@ -58,6 +60,10 @@ class Change:
         if isinstance(r, bool) or not isinstance(r, int | float) or not 0 < r < 1:
             raise ValueError(f"battery.relocate_min_radius: got {r!r}, allowed: a fraction of the arena's radius "
                              "in (0, 1)")
+        d = self.distance_value
+        if isinstance(d, bool) or not isinstance(d, int | float) or not math.isfinite(d) or not 0 < d <= 1e6:
+            raise ValueError(f"battery.relocate_distance_value: got {d!r}, allowed: a number in (0, 1e6] (fitness "
+                             "per arena radius of the maximum distance from the start)")
         c = self.counts
         if (not isinstance(c, list | tuple) or len(c) != 2
                 or any(isinstance(k, bool) or not isinstance(k, int) or k < 0 for k in c)):
@@ -76,8 +82,10 @@ class Change:
             p["colour"] = GROUP_NAMES[self.group]
         if self.kind == "poison":
             p["poison_value"] = self.poison_value
-        elif self.kind == "relocate":
+        elif self.kind in ("relocate", "relocate_distance"):
             p["min_radius"] = self.min_radius
+            if self.kind == "relocate_distance":
+                p["distance_value"] = self.distance_value
         elif self.kind == "scarcity":
             p["counts"] = list(self.counts)
         elif self.kind == "neutral":
@@ -102,10 +110,13 @@ class Change:
             values[g] = float(self.poison_value) if self.kind == "poison" else 0.0
             swarm.set_token_rules(token_values=(values[0], values[1]))
             return f"a {GROUP_NAMES[g]} token is now worth {values[g]:g}"
-        if self.kind == "relocate":
-            swarm.set_token_rules(token_min_radius=float(self.min_radius))
+        if self.kind in ("relocate", "relocate_distance"):
+            far = self.kind == "relocate_distance"
+            swarm.set_token_rules(token_min_radius=float(self.min_radius),
+                                  distance_value=float(self.distance_value) if far else None)
             n = swarm.respawn_tokens()
-            return f"{n} tokens respawn beyond {self.min_radius:g} of the arena's radius, as every later one"
+            return (f"{n} tokens respawn beyond {self.min_radius:g} of the arena's radius, as every later one"
+                    + (f"; an arena radius travelled is worth {self.distance_value:g}" if far else ""))
         self.check(swarm.config.token_counts)
         n = swarm.retire_tokens(self.counts)
         return f"{n} tokens vanish: {self.counts[0]} + {self.counts[1]} stay"
@@ -133,7 +144,7 @@ class Change:
             else:
                 mask[mid + 1:, :] = True
             return mask
-        if self.kind == "relocate":
+        if self.kind in ("relocate", "relocate_distance"):
             mask[:, mid + 1:] = True
             return mask
         return None
@@ -143,7 +154,7 @@ class Change:
         if self.kind in COLOURED:
             good = GROUP_NAMES[1 - int(self.group)]
             return f"cells that collected mostly {good} tokens"
-        if self.kind == "relocate":
+        if self.kind in ("relocate", "relocate_distance"):
             return "cells of the far half of the distance axis"
         return "none (a control)"
 
@@ -169,7 +180,7 @@ def battery_changes(settings: Mapping[str, object]) -> list[Change]:
         groups = [GROUP_NAMES.index(c) for c in colours] if kind in COLOURED else [None]
         for g in groups:
             out.append(Change(kind, g, poison_value=params["poison_value"], min_radius=params["relocate_min_radius"],
-                              counts=counts))
+                              counts=counts, distance_value=params["relocate_distance_value"]))
     return out
 
 

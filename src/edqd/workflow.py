@@ -291,7 +291,8 @@ def check_battery(cfg: dict[str, Any], what: str = "config") -> None:
 
 def battery_job_settings(b: dict[str, Any]) -> dict[str, Any]:
     """What `edqd battery` reads besides the run config: the changes' parameters and the maps at deployment."""
-    return {k: b[k] for k in ("poison_value", "relocate_min_radius", "scarcity_counts", "deploy_maps")}
+    return {k: b[k] for k in ("poison_value", "relocate_min_radius", "scarcity_counts", "relocate_distance_value",
+                              "deploy_maps")}
 
 
 def battery_analysis_settings(cfg: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:

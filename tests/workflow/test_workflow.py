@@ -186,7 +186,8 @@ def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tm
     ("robustness:\n  generations: 0\n", "robustness.generations: 0 is less than the minimum of 1"),
     ("robustness:\n  recovery_fraction: 1.5\n", "robustness.recovery_fraction: 1.5 is greater than the maximum of 1"),
     ("battery:\n  changes: [flood]\n", "battery.changes.0: 'flood' is not one of ['vanish', 'vanish_replace', "
-                                       "'poison', 'relocate', 'scarcity', 'neutral']"),
+                                       "'poison', 'relocate', 'scarcity', 'neutral', "
+                                       "'relocate_distance']"),
     ("battery:\n  poison_value: 1\n", "battery.poison_value: 1 is greater than or equal to the maximum of 0"),
     ("battery:\n  scarcity_counts: [30, 300]\n", "battery.scarcity_counts: got [30, 300], allowed: at most "
                                                  "sim.token_counts ([150, 150]) per colour"),

@@ -151,10 +151,10 @@ properties:
       changes:
         type: array
         items:
-          enum: [vanish, vanish_replace, poison, relocate, scarcity, neutral]
+          enum: [vanish, vanish_replace, poison, relocate, scarcity, neutral, relocate_distance]
         uniqueItems: true
         minItems: 1
-        default: [vanish, vanish_replace, poison, relocate, scarcity, neutral]
+        default: [vanish, vanish_replace, poison, relocate, scarcity, neutral, relocate_distance]
         description: >-
           The named changes; vanish, vanish_replace, poison and neutral (a token of the colour is worth 0, the
           other 1) run once per colour of `colours`.
@@ -178,6 +178,14 @@ properties:
         exclusiveMaximum: 1
         default: 0.7
         description: "relocate: every token respawns at once, and from then on, beyond this fraction of the arena's radius."
+      relocate_distance_value:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000000
+        default: 10.0
+        description: >-
+          relocate_distance: the fitness per arena radius of a lifetime's maximum distance from its start (beside
+          the tokens, which respawn as for relocate).
       scarcity_counts:
         type: array
         items: {type: integer, minimum: 0}
@@ -341,6 +349,11 @@ properties:
         minimum: 0
         exclusiveMaximum: 1
         description: "Tokens are placed only beyond this fraction of the arena's radius (the battery's relocate; 0: anywhere)."
+      distance_value:
+        type: number
+        minimum: -1000000
+        maximum: 1000000
+        description: "Fitness per arena radius of a lifetime's maximum distance from its start (the battery's relocate_distance; 0: none)."
       sensor_range: {type: number, exclusiveMinimum: 0, description: "Ray length (px)."}
       max_speed: {type: number, exclusiveMinimum: 0, description: "px per iteration."}
       max_speed_delta: {type: number, exclusiveMinimum: 0, description: "Largest change of speed per iteration."}

@@ -78,7 +78,8 @@ METRICS: dict[str, tuple[str, str, bool]] = {
 primary metric (``PRIMARY``), the only one a verdict reads; the others are described with A12 and its interval."""
 
 PRIMARY: dict[str, str] = {k: "top10_relative_auc" for k in
-                           ("vanish", "vanish_replace", "poison", "relocate", "scarcity", "neutral")}
+                           ("vanish", "vanish_replace", "poison", "relocate", "scarcity", "neutral",
+                            "relocate_distance")}
 """The pre-registered primary metric per change kind (docs/metrics.md, "The battery"): the same for every change."""
 
 CONTROL = "scarcity"

@@ -68,6 +68,7 @@ class SimConfig:
     # Beyond the paper (the battery of changed worlds, edqd.battery); the defaults are the paper's world.
     token_values: tuple[float, float] = (1.0, 1.0)  # fitness per collected token of group 0, 1 (poison: < 0)
     token_min_radius: float = 0.0  # tokens are placed only beyond this fraction of arena_radius from its centre
+    distance_value: float = 0.0  # fitness per arena radius of the lifetime's maximum distance from its start
     sensor_range: float = 16.0
     max_speed: float = 2.0  # px / iteration
     max_speed_delta: float = 2.0  # largest change of speed per iteration
@@ -179,6 +180,9 @@ class SimConfig:
         need(len(self.token_values) == 2 and all(abs(v) <= MAX_TOKEN_VALUE for v in self.token_values),
              "token_values", f"two numbers in [-{MAX_TOKEN_VALUE:g}, {MAX_TOKEN_VALUE:g}] (fitness per token of "
              "each group)")
+        need(isinstance(self.distance_value, int | float) and abs(self.distance_value) <= MAX_TOKEN_VALUE,
+             "distance_value", f"a number in [-{MAX_TOKEN_VALUE:g}, {MAX_TOKEN_VALUE:g}] (fitness per arena radius "
+             "of the maximum distance from the start)")
         ring = self.token_min_radius * self.arena_radius
         need(0 <= self.token_min_radius < 1 and ring < self.arena_radius - self.token_footprint_radius,
              "token_min_radius", f"a fraction in [0, 1) whose ring leaves room for a footprint (radius "
@@ -246,6 +250,6 @@ class SimConfig:
         return t
 
 
-BEYOND_THE_PAPER = ("token_values", "token_min_radius")
+BEYOND_THE_PAPER = ("token_values", "token_min_radius", "distance_value")
 """Fields of the battery's changed worlds (edqd.battery): left out of ``to_dict`` at their defaults."""
 _DEFAULTS = {f.name: f.default for f in fields(SimConfig)}

@@ -69,6 +69,7 @@ class Params(NamedTuple):
     reach: float  # farthest a ray reaches from the robot centre
     value0: float  # fitness per token of group 0 and 1 (the battery's poison: negative)
     value1: float
+    value_dist: float  # fitness per pixel of the maximum distance from the start (the battery's relocate_distance)
     ring2: float  # squared inner radius of the token ring (the battery's relocate; 0: anywhere)
     double_rot: bool  # Q17: a collision at full speed re-runs the move, rotating twice
     skip_refresh: bool  # Q18: no sensor refresh after a collision below full speed
@@ -908,7 +909,10 @@ def controller_step(boundary, opos, ctl, motion, sensors, tgroup, contacts, grid
         des_v[i] = v
         des_rot[i] = rot
         if not boundary:
-            fitness[i] = max(tokens[i, 0] * prm.value0 + tokens[i, 1] * prm.value1, 0.0)  # values 1, 1: t0 + t1
+            earned = tokens[i, 0] * prm.value0 + tokens[i, 1] * prm.value1  # values 1, 1: t0 + t1
+            if prm.value_dist != 0.0:  # off in the paper's world: the same arithmetic as before
+                earned += prm.value_dist * max_dist[i]
+            fitness[i] = max(earned, 0.0)
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)

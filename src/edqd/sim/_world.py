@@ -331,7 +331,7 @@ class Swarm:
         return len(gone)
 
     def set_token_rules(self, token_values: tuple[float, float] | None = None,
-                        token_min_radius: float | None = None) -> None:
+                        token_min_radius: float | None = None, distance_value: float | None = None) -> None:
         """Change the token rules of this arena from now on (the battery's ``poison`` and ``relocate``).
 
         Only rules that leave the state's shapes alone; the config is checked as any other (ConfigError).
@@ -343,6 +343,8 @@ class Swarm:
             kw["token_values"] = tuple(token_values)
         if token_min_radius is not None:
             kw["token_min_radius"] = token_min_radius
+        if distance_value is not None:  # the battery's relocate_distance
+            kw["distance_value"] = float(distance_value)
         self.config = dataclasses.replace(self.config, **kw)
         self.prm = kernel_params(self.config)
 
@@ -471,6 +473,7 @@ def kernel_params(c: SimConfig) -> K.Params:
         gather_r2=float((c.ray_reach + max(c.token_body_radius, c.robot_radius)) ** 2),
         radio_r=float(c.radio_radius), tinit_x=float(tix), tinit_y=float(tiy), tinit_w=float(tiw),
         tinit_h=float(tih), reach=float(c.ray_reach), value0=float(v0), value1=float(v1),
+        value_dist=float(c.distance_value) / float(c.arena_radius),
         ring2=float((c.token_min_radius * c.arena_radius) ** 2),
         double_rot=bool(c.collision_double_rotation), skip_refresh=bool(c.collision_skip_sensor_refresh),
         radio_disc=c.radio_mode == "disc", floor_display=c.floor_input == "display_colour",
