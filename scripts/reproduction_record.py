@@ -21,6 +21,8 @@ FIGURES = ["n_occ_violin", "n_occ_generations", "expressed_map_occupancy", "expr
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
 ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_survival", "library_best_violin"]
 BATTERY = "results/battery"
+ALPHA = 0.05
+"""config.yaml's analysis.alpha: the level of the battery's verdicts (their family's Holm adjustment)."""
 
 
 def md_table(df: pd.DataFrame) -> str:
@@ -94,11 +96,12 @@ def battery(root: Path) -> str:
 
     d = root / BATTERY
     m = pd.read_csv(d / "metrics.csv")
-    stats = pd.read_csv(d / "stats.csv")
     refs = pd.read_csv(d / "references.csv").set_index("change")["reference"]
     order = list(dict.fromkeys(m["change"]))
-    v = br.verdicts(stats, order)
-    cols = {"relative_fitness_after_change": "after / before", "fraction_after_change": "after / reference",
+    # the verdicts read the primary family only (issue 34), by the report's rule
+    v = br.verdicts(br.primary_family(m, list(dict.fromkeys(m["treatment"])), ALPHA, order), order)
+    cols = {"top10_relative_auc": "top 10 % after / before (primary)",
+            "relative_fitness_after_change": "after / before", "fraction_after_change": "after / reference",
             "auc": "area (online)", "library_best_fraction": "library best / reference",
             "deployed_auc": "area (deployed)", "deploy_gain_auc": "gain of deploying"}
     g = m.groupby(["change", "treatment"], sort=False)

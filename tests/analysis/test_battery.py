@@ -180,7 +180,8 @@ def test_the_a12_interval_is_drawn_from_a_named_stream_and_holds_the_point():
     assert one[0] == pytest.approx(21 / 36)
     assert one[1] < one[0] < one[2]
     assert a12_interval([5.0, 6.0], [1.0, 2.0], bootstrap_stream("x", "A", "B")) == (1.0, 1.0, 1.0)  # separated
-    assert all(np.isnan(a12_interval([1.0], [1.0, 2.0], bootstrap_stream("x", "A", "B"))))
+    with pytest.raises(ValueError, match="n >= 2"):
+        a12_interval([1.0], [1.0, 2.0], bootstrap_stream("x", "A", "B"))
 
 
 # ------------------------------------------------------------------------------------------------- end to end

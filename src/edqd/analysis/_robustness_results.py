@@ -250,6 +250,14 @@ def stats_per_change(metrics: pd.DataFrame, changes: Sequence[str], metric_names
     return pd.concat(out, ignore_index=True) if out else pd.DataFrame(columns=["change", "metric"])
 
 
+def _interval(x: np.ndarray, y: np.ndarray, rng: np.random.Generator,
+              n_resamples: int = N_RESAMPLES) -> tuple[float, float, float]:
+    """``a12_interval``, NaN where a sample has fewer than 2 values (a pairwise table accepts n = 1)."""
+    if x.size < 2 or y.size < 2:
+        return float("nan"), float("nan"), float("nan")
+    return a12_interval(x, y, rng, n_resamples)
+
+
 def add_a12_intervals(table: pd.DataFrame, values: pd.DataFrame, comparison: str,
                       n_resamples: int = N_RESAMPLES) -> None:
     """Columns a12_low and a12_high (BCa 95 %) after a12 in a pairwise table, in place, each pair from its stream.
@@ -259,7 +267,7 @@ def add_a12_intervals(table: pd.DataFrame, values: pd.DataFrame, comparison: str
     groups = {str(t): g.to_numpy(np.float64) for t, g in values.groupby("treatment", sort=False)["value"]}
     lo, hi = [], []
     for a, b in zip(table["treatment_a"], table["treatment_b"], strict=True):
-        _, low, high = a12_interval(groups[a], groups[b], bootstrap_stream(comparison, a, b), n_resamples)
+        _, low, high = _interval(groups[a], groups[b], bootstrap_stream(comparison, a, b), n_resamples)
         lo.append(low)
         hi.append(high)
     at = table.columns.get_loc("a12") + 1
@@ -294,11 +302,15 @@ def primary_tests(metrics: pd.DataFrame, changes: Sequence[str], primary: Mappin
         base = sub.loc[sub["treatment"] == baseline, metric].dropna().to_numpy(np.float64)
         for v in [t for t in treatments if is_edqd(t)]:
             x = sub.loc[sub["treatment"] == v, metric].dropna().to_numpy(np.float64)
+            missing = int(sub.loc[sub["treatment"].isin([v, baseline]), metric].isna().sum())
+            if missing:  # only a run whose level before was 0 or unknown has none (a collapse counts 0)
+                log.warning("%s %s, %s: %d runs of %s or %s without a value left out", label, change, metric,
+                            missing, v, baseline)
             if x.size == 0 or base.size == 0:
                 continue
             r = compare_pair(x, base, alpha)
-            a12, low, high = a12_interval(x, base, bootstrap_stream(f"{label}/primary/{change}/{metric}", v,
-                                                                    baseline))
+            _, low, high = _interval(x, base, bootstrap_stream(f"{label}/primary/{change}/{metric}", v, baseline))
+            a12 = r.a12
             rows.append({"change": change, "metric": metric, "variant": v, "baseline": baseline,
                          "n_variant": int(x.size), "n_baseline": int(base.size), "median_variant": r.median_a,
                          "median_baseline": r.median_b, "test": r.test, "p": r.p, "a12": a12, "a12_low": low,

@@ -369,12 +369,14 @@ def a12_interval(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarra
 
     Each sample resampled on its own (independent runs), ``scipy.stats.bootstrap(method="BCa")``: A12 is bounded
     and skewed near its bounds, where BCa corrects the percentile interval's bias. Where every resample gives
-    the same A12 (complete separation, or both samples constant) the interval is that point. NaN for a sample
-    with fewer than 2 values.
+    the same A12 (complete separation, or both samples constant) the interval is that point.
+
+    Raises:
+        ValueError: a sample has fewer than 2 values (as the compare worktree's).
     """
     x, y = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if x.size < 2 or y.size < 2:
-        return float("nan"), float("nan"), float("nan")
+        raise ValueError(f"a12_interval: samples need n >= 2 each, got {x.size} and {y.size}")
     point = float(_a12_batch(x, y))
     if np.min(x) > np.max(y) or np.max(x) < np.min(y) or (np.all(x == x[0]) and np.all(y == y[0])):
         return point, point, point
