@@ -417,11 +417,17 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
         for f in ("adaptation.csv", "deployed.csv", "library.csv", "experiment.json"):
             assert (smoke / "results/battery" / c / "EDQD-M3/1" / f).is_file(), (c, f)
     # vanish is the robustness experiment's change: the same online adaptation and library, byte for byte
-    for f in ("adaptation.csv", "library.csv"):
-        assert ((smoke / "results/battery/vanish-green/mEDEA-fps/0" / f).read_bytes()
-                == (smoke / "results/robustness/green/mEDEA-fps/0" / f).read_bytes()), f
+    assert ((smoke / "results/battery/vanish-green/mEDEA-fps/0/adaptation.csv").read_bytes()
+            == (smoke / "results/robustness/green/mEDEA-fps/0/adaptation.csv").read_bytes())
+    import pandas as pd
+
+    from edqd.robustness import LIBRARY_COLUMNS
+
+    lib = pd.read_csv(smoke / "results/battery/vanish-green/mEDEA-fps/0/library.csv")[list(LIBRARY_COLUMNS)]
+    assert (lib.to_csv(index=False, float_format="%.6g").encode()  # the battery adds columns after these
+            == (smoke / "results/robustness/green/mEDEA-fps/0/library.csv").read_bytes())
     summary = (smoke / "results/battery/summary.html").read_text()
-    assert "Verdict per change, fixed before" in summary
+    assert "Primary metric of every change, fixed before" in summary
     _check_record_script(smoke, summary)
     assert _dry(smoke) == {}  # the default target is untouched
     (tmp_path / "b.yaml").write_text("battery:\n  reference_window: 3\n")
@@ -451,12 +457,12 @@ def _check_record_script(wd: Path, battery_summary: str) -> None:
                      "The battery", "Job times (benchmarks/)"]
     battery = r.stdout.split("## The battery")[1].split("## Job times")[0]
     rows = [line.split(" | ") for line in battery.splitlines() if line.startswith("| ") and " | mEDEA-fps | " in line
-            and line.count("|") == 12]
+            and line.count("|") == 13]
     verdict = {row[0].lstrip("| "): row[2] for row in rows}
     assert sorted(verdict) == sorted(BATTERY_CHANGES)
     text = re.sub(r"<[^>]+>", " ", battery_summary)
     for change, v in verdict.items():  # the summary's paragraph ends each change with its verdict
-        stated = re.search(re.escape(change) + r" \(reference .*?after Holm: ([a-z ]+)\.", text)
+        stated = re.search(re.escape(change) + r": over the K lifetimes .*?of the battery: ([a-z ]+)\.", text)
         assert stated, change
         assert stated.group(1) == v, (change, v)
     times = r.stdout.split("## Job times")[1]
