@@ -171,7 +171,7 @@ def test_only_the_primary_metric_of_edqd_against_medea_enters_a_verdict_holm_ove
 
 
 def test_the_a12_interval_is_drawn_from_a_named_stream_and_holds_the_point():
-    from edqd.analysis._stats import a12_interval, bootstrap_stream
+    from edqd.analysis._compare import a12_interval, bootstrap_stream
 
     a, b = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], [2.5, 3.5, 4.5, 0.5, 1.5, 5.5]
     one = a12_interval(a, b, bootstrap_stream("x", "A", "B"), n_resamples=999)

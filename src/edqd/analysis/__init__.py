@@ -29,10 +29,16 @@ The workflow's steps (``edqd metrics``, ``stats``, ``tables``, ``figures``, ``ab
                                 the paper's tables and the comparison with the paper (``_tables``)
     UNIQ_B, NUM_BEHAVIOURS, PRECISION_LM, SWARM_P, PAIRWISE_TABLES
                                 the paper's published numbers (``_paper``)
+    z_comparison, Z_COLUMNS, kw_floor, kw_floor_of, z_of_p, a12_interval, bootstrap_stream, PAPER_RUNS,
+    paper_z_summary             the paper's p and ours on one z scale, the test floors, A12 with its interval
+                                (``_compare``; the table ``paper_z``)
     FIGURES, FigureData, write_figures, figure_name, TREATMENT_COLOURS, colour, bin_edges, fitness_scale
                                 the paper's figures (``_figures``)
     ablation_comparison, ablation_summary, write_comparison, ABLATION_COLUMNS
                                 the fidelity ablation's comparison (``_ablation``; its ``COLUMNS``)
+
+The paper's measurements as the authors' code makes them (``_authors``; docs/metrics.md), beside today's:
+    elite_swarm_map, elite_optimum, eog_n_occ, authors_metrics, authors_run_metrics, AUTHORS_METRIC_COLUMNS
 
 The experiments beyond the paper, one namespace each (their names are parallel: collect, METRICS, ...):
     robustness_results          the robustness experiment's metrics, tests, summary and figures
@@ -64,10 +70,16 @@ _HOME: dict[str, tuple[str, str | None]] = {
         "run_metrics", "metrics_tables", "load_history", "optimum_of_runs", "swarm_map_of_run", "drop_missing",
         "pairwise_columns", "pairwise_stats", "omnibus_stats", "METRIC_COLUMNS")},
     "is_edqd": ("_names", "is_edqd"),
+    **{n: ("_authors", n) for n in ("elite_swarm_map", "elite_optimum", "eog_n_occ", "authors_metrics",
+                                    "authors_run_metrics", "AUTHORS_METRIC_COLUMNS")},
     **{n: ("_tables", n) for n in (
         "TABLES", "table_name", "write_table", "num_behaviours", "pairwise_layout", "pairwise_csv", "pairwise_html",
         "pairwise_latex", "paper_comparison", "format_p")},
     **{n: ("_paper", n) for n in ("UNIQ_B", "NUM_BEHAVIOURS", "PRECISION_LM", "SWARM_P", "PAIRWISE_TABLES")},
+    **{n: ("_compare", n) for n in (
+        "z_comparison", "Z_COLUMNS", "kw_floor", "kw_floor_of", "z_of_p", "a12_interval", "bootstrap_stream",
+        "PAPER_RUNS")},
+    "paper_z_summary": ("_tables", "paper_z_summary"),
     **{n: ("_figures", n) for n in (
         "FIGURES", "FigureData", "write_figures", "figure_name", "TREATMENT_COLOURS", "colour", "bin_edges",
         "fitness_scale")},
@@ -89,6 +101,13 @@ __all__ = [
     "median_localmap_precision",
     "coverage",
     "qd_score",
+    # the authors' measurements (authors.npz, authors_history.csv), beside today's
+    "elite_swarm_map",
+    "elite_optimum",
+    "eog_n_occ",
+    "authors_metrics",
+    "authors_run_metrics",
+    "AUTHORS_METRIC_COLUMNS",
     # statistics
     "TREATMENTS",
     "TEST_KRUSKAL",
@@ -126,6 +145,16 @@ __all__ = [
     "PRECISION_LM",
     "SWARM_P",
     "PAIRWISE_TABLES",
+    # the paper on one z scale
+    "z_comparison",
+    "Z_COLUMNS",
+    "kw_floor",
+    "kw_floor_of",
+    "z_of_p",
+    "a12_interval",
+    "bootstrap_stream",
+    "PAPER_RUNS",
+    "paper_z_summary",
     # the paper's figures
     "FIGURES",
     "FigureData",

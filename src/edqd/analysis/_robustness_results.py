@@ -30,8 +30,9 @@ import numpy as np
 import pandas as pd
 
 from edqd.analysis._aggregate import _sort_runs
+from edqd.analysis._compare import a12_interval, bootstrap_stream
 from edqd.analysis._names import is_edqd
-from edqd.analysis._stats import a12_interval, bootstrap_stream, compare_pair, pairwise_table
+from edqd.analysis._stats import compare_pair, pairwise_table
 
 log = logging.getLogger("edqd.analysis")
 
