@@ -14,8 +14,8 @@ from edqd.steps._config import ConfigSource, run_config
 class Settings(ConfigSource):
     """The run's config is the settings file, ``--battery-json`` the changes'; K generations after the change.
 
-    The keys of ``--battery-json`` (poison_value, relocate_min_radius, scarcity_counts, deploy_maps) are checked,
-    with their defaults, where they are used (edqd.changes, edqd.battery).
+    The keys of ``--battery-json`` (poison_value, relocate_min_radius, relocate_distance_value, scarcity_counts,
+    deploy_maps) are checked, with their defaults, where they are used (edqd.changes, edqd.battery).
     """
 
     generations: int = setting(None, kind=int, lo=1)  # required
