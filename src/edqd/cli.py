@@ -86,7 +86,7 @@ def _run_args(p: argparse.ArgumentParser, command: str, out: str | None = None) 
 def _final_state_args(p: argparse.ArgumentParser, command: str) -> None:
     """The flags of a job that goes on from a finished run's final state in a changed world (robustness, battery)."""
     _run_args(p, command)
-    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.pkl, run.npz, ...)")
+    p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.npz, run.npz, ...)")
     _flag(p, command, "--generations", "K: generations of evolution after the change", required=True)
 
 
@@ -129,11 +129,11 @@ def build_parser() -> argparse.ArgumentParser:
     _flag(p, "animate", "--out", ".gif, or .mp4 if ffmpeg is installed", type=OUT_FILE)
     _flag(p, "animate", "--generations", "generations to run before the animated lifetime (default: run.generations, "
           "or the checkpoint's with --state; 0: the first lifetime)")
-    p.add_argument("--state", type=Path,
-                   help="start from this checkpoint.pkl of `edqd run` (same config, treatment and seed)")
+    p.add_argument("--state", type=Path, help="start from this final_state.npz or checkpoint.npz of `edqd run` (same "
+                   "config, treatment and seed)")
     _flag(p, "animate", "--every", "iterations between frames")
     _flag(p, "animate", "--fps", "frames per second")
-    _flag(p, "animate", "--dpi", "resolution: 100 gives 880 x 700 px")
+    _flag(p, "animate", "--dpi", "resolution: 100 gives 880 x 704 px")
     p.add_argument("--svg", type=OUT_FILE,
                    help="also write an SVG with the GIF inside (it plays in Snakemake's report and any browser)")
 
