@@ -364,12 +364,18 @@ def check_state(r: Run, d: dict[str, Any], path: Path, max_generation: int | Non
         if m["index"].ndim != 1 or len(m["index"]) != filled:
             raise bad(f"{name}/index", f"{len(m['index'])} entries for {filled} filled cells")
         _check_range(f"{name}/index", m["index"], 0, len(m["entries"]), bad)
-    a = d["authors"]  # the authors' measurements (edqd.authors_record): generations, cells
-    if not -1 <= a["eog_generation"] <= g:
-        raise bad("authors/eog_generation", f"got {a['eog_generation']}, allowed: -1 to {g}")
+    a = d["authors"]  # the authors' measurements (edqd.authors_record): generations, counts, cells
+    if a["eog_generation"] != g - 1:  # each lifetime records its eog cells; -1 before the first
+        raise bad("authors/eog_generation", f"got {a['eog_generation']}, allowed: {g - 1} at generation {g}")
     if not 0 <= a["recorded_from"] <= g:
         raise bad("authors/recorded_from", f"got {a['recorded_from']}, allowed: 0 to {g}")
     _check_range("authors/eog_cell", a["eog_cell"], -1, r.config.evo.n_bins, bad)
+    cells = r.config.evo.n_bins ** 2
+    for name, hi in (("n_occ_eog", cells + 1), ("elite_update_iteration", 2**62), ("elite_changed", 2**62),
+                     ("elite_filled_cells", cells + 1)):  # -1: nothing in that generation
+        if len(a[name]) > g + 1:
+            raise bad(f"authors/{name}", f"{len(a[name])} values at generation {g}, allowed: at most {g + 1}")
+        _check_range(f"authors/{name}", a[name], -1, hi, bad)
     for name, obj, attr in r._streams():
         scratch = type(getattr(obj, attr).bit_generator)()
         try:

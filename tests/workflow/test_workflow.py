@@ -58,7 +58,7 @@ PAPER_ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures"
 ROBUSTNESS_ANALYSIS = {"robustness_analyse": 1, "robustness_figures": 1, "all": 1}
 BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery`, not part of `all`
 BATTERY_CHANGES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green",
-                   "poison-red", "relocate", "scarcity"]
+                   "poison-red", "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
 
 
 def jobs(n_sim: int) -> dict[str, int]:
@@ -75,8 +75,9 @@ OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
               "results/metrics/maps.npz", "results/metrics/localmaps.csv"] + [f"results/stats/{s}.csv" for s in
                                              ("n_occ", "localmap_precision", "swarm_map_precision", "omnibus")]
            + [f"results/robustness/{f}" for f in ("metrics.csv", "curves.csv", "stats.csv", "summary.html",
-                                                  "fitness_after_change.html", "recovery_generations.html",
-                                                  "fitness_auc.html", "library_best_fitness.html")]
+                                                  "top10_relative_auc.html", "relative_fitness_after_change.html",
+                                                  "recovery_generations.html", "fitness_auc.html",
+                                                  "best_relative_auc.html", "library_best_relative.html")]
            + [f"results/robustness/{f}.{x}" for f in ("fitness_around_change", "recovery_survival",
                                                      "library_best_violin") for x in ("png", "pdf")]
            + [f"results/animations/{t}.{x}" for t in ("EDQD-M3", "mEDEA-fps") for x in ("gif", "svg")]
@@ -146,7 +147,7 @@ def test_dry_run_job_counts(workflow_copy, args, n_sim):
 @pytest.mark.parametrize(("args", "n_sim"), [(("--config", "preset=smoke"), 10), (("--config", "preset=quick"), 25),
                                              ((), 150)], ids=["smoke", "quick", "paper"])
 def test_the_battery_is_its_own_target_one_job_per_run(workflow_copy, args, n_sim):
-    r = snakemake(workflow_copy, "-n", "battery", *args)
+    r = snakemake(workflow_copy, "-n", "-p", "battery", *args)  # -p: the target's inputs are not echoed
     assert r.returncode == 0, r.stdout[-3000:]
     assert job_counts(r.stdout) == {"simulate": n_sim, "battery_run": n_sim, "battery_analyse": 1,
                                     "battery_figures": 1, "battery": 1}
@@ -196,7 +197,8 @@ def test_a_planted_pickle_stops_the_simulate_job_unread(tmp_path):
     (d / "checkpoint.pkl").unlink()
     r = snakemake(wd, target, "--cores", "1", "--config", "preset=smoke")
     assert r.returncode == 0, r.stdout[-3000:]
-    assert sorted(p.name for p in d.iterdir()) == ["final_state.npz", "history.csv", "run.json", "run.npz"]
+    assert sorted(p.name for p in d.iterdir()) == ["authors.npz", "authors_history.csv", "final_state.npz",
+                                                   "history.csv", "run.json", "run.npz"]
 
 
 @pytest.mark.parametrize(("override", "message"), [
@@ -266,7 +268,7 @@ def test_smoke_produces_every_table_figure_and_the_report(smoke):
                  "recovery_survival", "library_best_violin", "EDQD-M3.svg", "mEDEA-fps.svg"]:
         assert name in report, name
     summary = (smoke / "results/robustness/summary.html").read_text()
-    for text in ("the hypothesis is", "green tokens vanish", "red tokens vanish"):
+    for text in ("Verdict: ", "green tokens vanish", "red tokens vanish", "The verdicts&#x27; family"):
         assert text in summary
     assert b"data:image/gif;base64," in (smoke / "results/animations/EDQD-M3.svg").read_bytes()
     assert (smoke / "results/animations/EDQD-M3.gif").read_bytes().startswith(b"GIF8")
