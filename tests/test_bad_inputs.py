@@ -450,3 +450,14 @@ def test_an_unforeseen_error_is_one_line_with_status_1(tmp_path, capsys, monkeyp
 @pytest.mark.parametrize("seed", ["1_000", " 12", "\u0661\u0662", "12.0", "0x10"])
 def test_a_seed_is_ascii_digits_only(tmp_path, refuses, seed):
     refuses(["run", *RUN, "--seed", seed, "--out", tmp_path / "out"], r"argument --seed: got .*, allowed: an integer")
+
+
+@pytest.mark.parametrize(("command", "out", "pattern"), [
+    ("run", "", r"--out: got '', allowed: a path \(an empty one would write into the current directory"),
+    ("run", "a" * 300, r"--out: a path component of 300 bytes .*allowed: at most 255"),
+    ("snapshot", "b" * 300 + ".png", r"--out: a path component of 304 bytes"),
+])
+def test_an_empty_or_overlong_output_path_is_refused_in_one_line(tmp_path, refuses, monkeypatch, command, out, pattern):
+    monkeypatch.chdir(tmp_path)  # an empty --out must not write here
+    args = ["run", *RUN] if command == "run" else ["snapshot"]
+    refuses([*args, "--out", out], pattern, simulates=command == "run")

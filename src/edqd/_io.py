@@ -29,12 +29,28 @@ def _nearest_existing(path: Path) -> Path:
     return path
 
 
+NAME_MAX = 255
+"""The longest file name (one path component) Linux file systems take, in bytes."""
+
+
+def _check_path_text(path: Path | str, name: str) -> Path:
+    """Refuse an empty path (``Path("")`` is the current directory) and a component the system cannot hold."""
+    if str(path).strip() == "":
+        raise ValueError(f"{name}: got {str(path)!r}, allowed: a path (an empty one would write into the current "
+                         "directory; write . for that)")
+    for part in Path(path).parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise ValueError(f"{name}: a path component of {len(os.fsencode(part))} bytes ({part[:40]!r}...), "
+                             f"allowed: at most {NAME_MAX}")
+    return Path(path)
+
+
 def check_out_dir(path: Path | str, name: str = "--out") -> Path:
     """``path`` as a directory that can be created or written to, else a ValueError naming ``name``.
 
     Checked before any work: a run that fails at its first checkpoint has lost that time.
     """
-    path = Path(path)
+    path = _check_path_text(path, name)
     if path.exists() and not path.is_dir():
         raise ValueError(f"{name}: got {str(path)!r}, allowed: a directory (that is a file)")
     return _check_writable(path, name, "a directory")
@@ -42,7 +58,7 @@ def check_out_dir(path: Path | str, name: str = "--out") -> Path:
 
 def check_out_file(path: Path | str, name: str = "--out") -> Path:
     """``path`` as a file that can be written (not a directory, in a writable one), else a ValueError."""
-    path = Path(path)
+    path = _check_path_text(path, name)
     if path.is_dir():
         raise ValueError(f"{name}: got {str(path)!r}, allowed: a file name (that is a directory)")
     return _check_writable(path.parent if str(path.parent) else Path("."), name, "a file", shown=path)
