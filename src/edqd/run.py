@@ -254,11 +254,73 @@ def upgrade_grid(d: dict[str, Any]) -> None:
         sim.update(grid_from_lists(sim.pop("head"), sim.pop("nxt"), sim.pop("ocell"), sim["opos"]))
 
 
+class ForeignStateError(ValueError):
+    """A run state of another config (its arrays do not fit this one's), said in the config's own fields.
+
+    ``there`` is the config it was written under where run.npz beside it records it (a finished run's
+    final_state.npz), else None; ``digest`` is the state's config digest. A step that knows the config file
+    names the preset whose digest or fields these are (edqd.steps._config.naming_the_preset).
+    """
+
+    def __init__(self, path: Path, d: dict[str, Any], here: RunConfig) -> None:
+        """The error of state ``d`` read from ``path`` against this run's config ``here``."""
+        self.path, self.digest, self.here = Path(path), str(d["digest"]), here
+        self.there = _config_beside(self.path, self.digest)
+        self.differences = _differences(self.there, d, here)
+        super().__init__(self.message())
+
+    def message(self, preset: str | None = None, config: str | None = None) -> str:
+        """The one-line error; with ``preset`` (of the config file ``config``) it names the flags to pass."""
+        where = f" (preset {preset} of {config})" if preset else ""
+        todo = (f"pass --preset {preset}" + (f" --config {config}" if config else "") if preset else
+                "pass the --config and --preset it was run with")
+        return (f"{self.path}: written under another config{where} than this one: {'; '.join(self.differences)} "
+                f"(config digest {self.digest} there, {self.here.digest()} here): {todo}")
+
+
+def _config_beside(state: Path, digest: str) -> dict[str, Any] | None:
+    """The config of run.npz beside ``state`` if it is the state's (its digest the same), else None."""
+    try:
+        text = read_run(state.parent / RUN_FILE).config_json
+        there = json.loads(text)
+    except (OSError, ValueError, RunFileError):  # no run.npz, or not a sound one: the arrays say less
+        return None
+    return there if isinstance(there, dict) and hashlib.sha256(text.encode()).hexdigest()[:16] == digest else None
+
+
+def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """{"sim": {"n_robots": 20}} -> {"sim.n_robots": 20}: the names a config file's fields have."""
+    out: dict[str, Any] = {}
+    for key, v in d.items():
+        out.update(_flat(v, f"{prefix}{key}.") if isinstance(v, dict) else {f"{prefix}{key}": v})
+    return out
+
+
+def _differences(there: dict[str, Any] | None, d: dict[str, Any], here: RunConfig, most: int = 4) -> list[str]:
+    """'sim.n_robots 20 there, 200 here' per config field that differs: from run.npz's config, else the arrays."""
+    mine = _flat(json.loads(json.dumps(here.simulation_dict())))
+    if there is not None:
+        theirs = _flat(there)
+        shapes = ("sim.n_robots", "sim.token_counts")  # the fields that give the arrays their shapes, first
+        keys = [k for k in sorted(set(theirs) | set(mine), key=lambda k: (k not in shapes, k))
+                if theirs.get(k) != mine.get(k)]
+        out = [f"{k} {json.dumps(theirs.get(k))} there, {json.dumps(mine.get(k))} here" for k in keys[:most]]
+        return out + ([f"and {len(keys) - most} more"] if len(keys) > most else []) or ["the same fields"]
+    sim = d["sim"] if isinstance(d["sim"], dict) else {}
+    n = int(np.shape(sim.get("heading", ()))[0]) if np.ndim(sim.get("heading", ())) == 1 else -1
+    t = int(np.shape(sim["opos"])[0]) - n if n >= 0 and np.ndim(sim.get("opos")) == 2 else -1
+    out = [f"sim.n_robots {n} there, {here.sim.n_robots} here"] if n >= 0 and n != here.sim.n_robots else []
+    tokens = sum(here.sim.token_counts)
+    out += [f"{t} tokens there (sim.token_counts), {tokens} here"] if t >= 0 and t != tokens else []
+    return out or ["its arrays have other shapes"]
+
+
 def load_state(r: Run, state: Path | str) -> None:
     """Load a checkpoint.npz or final_state.npz of the run driver into ``r``, every part of it checked first.
 
-    It must be of the same treatment and seed, with arrays of the same shapes (else ValueError;
-    RunFileError for a file that is not a readable or sound run state: see ``check_state``).
+    It must be of the same treatment and seed, with arrays of the same shapes (else ValueError; ForeignStateError,
+    naming the config fields that differ, for a state of another config; RunFileError for a file that is not a
+    readable or sound run state: see ``check_state``).
 
     A checkpoint whose config digest differs is loaded with a warning rather than refused: the digest
     also covers ``run.generations``, so a checkpoint of ``edqd run --generations N`` differs in it
@@ -278,8 +340,7 @@ def load_state(r: Run, state: Path | str) -> None:
     for name, value in d["sim"].items() if isinstance(d["sim"], dict) else ():
         want = getattr(st, name) if name in sim_fields else None
         if want is None or np.shape(value) != want.shape:
-            raise ValueError(f"--state: {state}: sim.{name} has shape {np.shape(value)}, this config's "
-                             f"{None if want is None else want.shape}: a checkpoint of another config")
+            raise ForeignStateError(state, d, r.config)
     same = d["digest"] == r.config.digest()
     if not same:
         log.warning("%s was written under config %s, not this config's %s (another run.generations, or "
@@ -699,18 +760,25 @@ def _run_locked(config: RunConfig, treatment_name: str, seed: int, out: Path, th
             h = r.history[-1] if r.history else None
             el = time.perf_counter() - t_start
             eta = el / (g - g_start) * (n_gen - g) if g > g_start else float("nan")
-            line = f"{g}/{n_gen} generations run"
-            if h is not None:  # a lifetime is evaluated at the boundary that ends it
-                line += (f"; generation {h['generation']}: active {h['active']}, n_occ {h['n_occ']}, "
-                         f"mean fitness {h['mean_fitness']:.2f}")
+            line = f"{g}/{n_gen} generations run ({'0' if g == 1 else f'0-{g - 1}'})"  # `edqd progress` reads it
+            if h is not None:  # a lifetime is evaluated at the boundary that ends it: here the one before the last
+                line += f"; {_evaluated(h)}"
             log.info("%s; elapsed %.1fs, eta %.1fs", line, el, eta)
     b = r.collect_and_insert()
     write_outputs(r, b, out)
+    log.info("%s, the last of generations 0-%d (history.csv's last row; run.npz holds its behaviours)",
+             _evaluated(r.history[-1]), n_gen - 1)
     ckpt.unlink(missing_ok=True)
     if signals.pending:
         log.info("signal %d arrived as the run finished: its outputs are whole", signals.pending[0])
     log.info("done in %.1fs: %s", time.perf_counter() - t0, out / RUN_FILE)
     return out / RUN_FILE
+
+
+def _evaluated(h: dict[str, float]) -> str:
+    """A history row in the log: its generation by history.csv's number (0 to G-1, docs/metrics.md)."""
+    return (f"generation {h['generation']} evaluated: active {h['active']}, n_occ {h['n_occ']}, "
+            f"mean fitness {h['mean_fitness']:.2f}")
 
 
 def history_csv(rows: list[dict[str, float]]) -> str:
@@ -763,7 +831,7 @@ def write_outputs(r: Run, b: Behaviours, out: Path) -> None:
     ).write(out / RUN_FILE)
 
 
-__all__ = ["Run", "RunConfig", "RunFileError", "OutputDirError", "RunLockedError", "check_out", "check_state",
-           "OUTPUT_FILES", "run", "history_csv", "load_state", "load_checked", "locked", "write_outputs",
+__all__ = ["Run", "RunConfig", "RunFileError", "ForeignStateError", "OutputDirError", "RunLockedError", "check_out",
+           "check_state", "OUTPUT_FILES", "run", "history_csv", "load_state", "load_checked", "locked", "write_outputs",
            "CHECKPOINT_FILE", "FINAL_STATE_FILE", "LOCK_FILE", "OLD_STATE_FILES", "RECORD_FILE", "HISTORY_COLUMNS",
            "RUN_FILE", "RUN_KEYS", "RunRecord", "read_run"]

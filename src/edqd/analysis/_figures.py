@@ -235,8 +235,14 @@ def fig_n_occ_violin(data: FigureData) -> Figure:
     fig, ax = plt.subplots(figsize=(4.6, 2.8))
     _violins(ax, data, data.treatments, "n_occ", np.random.default_rng(0))
     ax.set_ylabel(LABELS["n_occ"])
-    ax.set_xlabel("treatment")
+    ax.set_xlabel("treatment" + _final_generation(data))
     return fig
+
+
+def _final_generation(data: FigureData) -> str:
+    """'; n_occ at generation G-1, the last of 0-G-1': history.csv's and Fig. 5's number (docs/metrics.md)."""
+    gens = sorted({int(g) for g in data.metrics.get("generations", pd.Series(dtype=int)).dropna()})
+    return f"; n_occ at generation {gens[0] - 1}, the last of 0\u2013{gens[0] - 1}" if len(gens) == 1 else ""
 
 
 def _map_row(data: FigureData, treatments: Sequence[str], key: str, *, fitness: bool, title: Callable) -> Figure:

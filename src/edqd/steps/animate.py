@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from edqd._validate import ConfigFileError
 from edqd.steps._common import setting
-from edqd.steps._config import ConfigSource, run_config
+from edqd.steps._config import ConfigSource, naming_the_preset, run_config
 
 
 @dataclass(frozen=True)
@@ -15,8 +15,8 @@ class Settings(ConfigSource):
     """The run config is the settings file; the flags pick the run, the lifetime and the frames."""
 
     seed: int = 0
-    out: str = "anim.gif"
-    generations: int | None = setting(None, kind=int, lo=0)  # None: run.generations, or the checkpoint's
+    out: str = "figures/anim.gif"  # a named folder (made if missing), not the current directory
+    generations: int | None = setting(None, kind=int, lo=0)  # None: the last, run.generations - 1, or the state's
     every: int = setting(4, kind=int, lo=1)
     fps: float = setting(20.0, kind=float, lo=0)
     dpi: int = setting(100, kind=int, lo=10)
@@ -29,8 +29,9 @@ def main(args: argparse.Namespace) -> int:
     if args.svg is not None and args.out.suffix.lower() != ".gif":
         raise ConfigFileError(f"--svg: needs --out to be a .gif, got {args.out.name}")
     cfg = run_config(args)
-    path = animate_run(cfg, args.treatment, args.seed, args.out, generations=args.generations, state=args.state,
-                       every=args.every, fps=args.fps, dpi=args.dpi)
+    with naming_the_preset(args):  # a state of another preset: said with that preset
+        path = animate_run(cfg, args.treatment, args.seed, args.out, generations=args.generations, state=args.state,
+                           every=args.every, fps=args.fps, dpi=args.dpi)
     if args.svg is not None:
         from edqd._io import atomic_write_bytes
         from edqd.viz.pages import gif_svg

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from edqd._validate import ConfigFileError
 from edqd.steps._common import config_json, setting
-from edqd.steps._config import ConfigSource, run_config
+from edqd.steps._config import ConfigSource, naming_the_preset, run_config
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,8 @@ def main(args: argparse.Namespace) -> int:
     cfg = run_config(args)
     for change in changes:  # every check before the first simulation
         change.check(cfg.sim.token_counts)
-    for change, out in zip(changes, args.out, strict=True):
-        battery_run(cfg, args.treatment, args.seed, args.run_dir, out, change, args.generations,
-                    deploy=not args.no_deploy, deploy_maps=deploy_maps)
+    with naming_the_preset(args):  # a run of another preset's final state: said with that preset
+        for change, out in zip(changes, args.out, strict=True):
+            battery_run(cfg, args.treatment, args.seed, args.run_dir, out, change, args.generations,
+                        deploy=not args.no_deploy, deploy_maps=deploy_maps)
     return 0

@@ -6,7 +6,7 @@ import argparse
 from dataclasses import dataclass
 
 from edqd.steps._common import setting
-from edqd.steps._config import ConfigSource, run_config
+from edqd.steps._config import ConfigSource, naming_the_preset, run_config
 
 
 @dataclass(frozen=True)
@@ -21,6 +21,7 @@ def main(args: argparse.Namespace) -> int:
     from edqd.robustness import check_group, robustness_run
 
     cfg = run_config(args)
-    robustness_run(cfg, args.treatment, args.seed, args.run_dir, args.out, check_group(args.vanish),
-                   args.generations, args.move_to_other)
+    with naming_the_preset(args):  # a run of another preset's final state: said with that preset
+        robustness_run(cfg, args.treatment, args.seed, args.run_dir, args.out, check_group(args.vanish),
+                       args.generations, args.move_to_other)
     return 0

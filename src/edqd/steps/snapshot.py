@@ -15,7 +15,7 @@ class Settings(ConfigSource):
 
     seed: int = 1
     iterations: int = setting(300, kind=int, lo=0)
-    out: str = "arena.png"
+    out: str = "figures/arena.png"  # a named folder (made if missing), not the current directory
 
 
 def main(args: argparse.Namespace) -> int:

@@ -161,7 +161,7 @@ def _writer(path: Path, fps: float, colours: np.ndarray) -> _GifWriter | _Mp4Wri
 # ---------------------------------------------------------------------- the animation
 def animate(swarm: Swarm, path: str | Path, *, iterations: int = 800, every: int = 4, fps: float = 20,
             cell_of: Callable[[Swarm], np.ndarray] | None = None, title: str | None = None, dpi: int = 100,
-            n_bins: int = N_BINS) -> Path:
+            n_bins: int = N_BINS, lifetime: tuple[int, int] | None = None) -> Path:
     """Step ``swarm`` ``iterations`` times and write the animation of it to ``path`` (.gif, or .mp4 with ffmpeg).
 
     Frames: the state as given, then one after every ``every`` iterations, and the final state
@@ -180,6 +180,12 @@ def animate(swarm: Swarm, path: str | Path, *, iterations: int = 800, every: int
         title: text above the arena.
         dpi: 100 gives 880 x 704 px frames (880 x 670 without a title).
         n_bins: bins per feature of the cells ``cell_of`` returns (the key's size).
+        lifetime: (iterations of the lifetime already run before the first frame, the lifetime's length): the
+            counter "lifetime" then shows k / L, 1 / 800 after a boundary to 800 / 800. None: "animated" shows
+            the iterations animated so far of ``iterations``.
+
+    Frames say "iteration": the number of the last iteration run, counted from 0 as docs/metrics.md's
+    "Generation numbers" (generation g is iterations g L to g L + L - 1); "-" before the first.
 
     Returns:
         The path written.
@@ -194,7 +200,9 @@ def animate(swarm: Swarm, path: str | Path, *, iterations: int = 800, every: int
             raise ValueError(f"animate: {name}: got {v!r}, allowed: an integer >= {lo}")
     if isinstance(fps, bool) or not isinstance(fps, int | float) or not fps > 0:
         raise ValueError(f"animate: fps: got {fps!r}, allowed: a number > 0")
-    frame = _Frame(swarm, cell_of, title, dpi, n_bins)
+    if lifetime is not None and not (0 <= lifetime[0] and lifetime[0] + iterations == lifetime[1]):
+        raise ValueError(f"animate: lifetime: got {lifetime!r}, allowed: (k, k + iterations) with k >= 0")
+    frame = _Frame(swarm, cell_of, title, dpi, n_bins, lifetime)
     writer = _writer(path, fps, frame.key_colours)
     writer.source = frame.rgba
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -236,8 +244,8 @@ class _Frame:
     """The figure of one animation and the artists it updates each frame."""
 
     def __init__(self, swarm: Swarm, cell_of: Callable[[Swarm], np.ndarray] | None, title: str | None, dpi: int,
-                 n_bins: int) -> None:
-        self.swarm, self.cell_of, self.n_bins = swarm, cell_of, n_bins
+                 n_bins: int, lifetime: tuple[int, int] | None = None) -> None:
+        self.swarm, self.cell_of, self.n_bins, self.lifetime = swarm, cell_of, n_bins, lifetime
         self.cells: np.ndarray | None = None
         c, st = swarm.config, swarm.state
         self.head = _TITLE if title else 0.0  # inches above the arena for the title
@@ -333,7 +341,8 @@ class _Frame:
                    frameon=False, handlelength=1.2, borderaxespad=0.0, labelspacing=0.5)
         # the counters: labels drawn once, the numbers (right-aligned beside them) every frame
         g0, g1 = (f"{name} tokens" for name in names)
-        labels = ["iteration", "animated", "active", "collected this lifetime:", g0, g1]
+        labels = ["iteration", "animated" if self.lifetime is None else "lifetime", "active",
+                  "collected this lifetime:", g0, g1]
         if self.occupied is not None:
             labels.append("cells now")
         text = {"ha": "left", "va": "top", "fontsize": 8.5, "linespacing": 1.55, "family": "DejaVu Sans Mono"}
@@ -370,8 +379,11 @@ class _Frame:
         self.robots.update(st.opos[:n], st.heading, faces, edges)
         act = st.active.astype(bool)
         got = st.tokens.sum(axis=0)
-        lines = [f"{sw.iteration}", f"{done} / {iterations}", f"{int(act.sum())} / {n}", " ", f"{int(got[0])}",
-                 f"{int(got[1])}"]
+        # the last iteration run, numbered from 0 as the title's range; k of the lifetime's L, boundary included
+        done_of = f"{done} / {iterations}" if self.lifetime is None else \
+            f"{self.lifetime[0] + done} / {self.lifetime[1]}"
+        lines = [f"{sw.iteration - 1}" if sw.iteration else "-", done_of, f"{int(act.sum())} / {n}", " ",
+                 f"{int(got[0])}", f"{int(got[1])}"]
         if self.cells is not None:
             occ = np.unique(self.cells[act], axis=0) if act.any() else np.zeros((0, 2), int)
             self.occupied.set_offsets(occ.astype(float))
@@ -397,15 +409,16 @@ def behaviour_cells(evolution: Evolution) -> Callable[[Swarm], np.ndarray]:
 def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, *, generations: int | None = None,
                 state: Path | str | None = None, every: int = 4, fps: float = 20, dpi: int = 100,
                 title: str | None = None) -> Path:
-    """Animate the lifetime after ``generations`` generations of a run (treatment, seed) into ``path``.
+    """Animate the lifetime of generation ``generations`` (after that many) of a run (treatment, seed) into ``path``.
 
     Args:
         config: the run's configuration.
         treatment: EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps.
         seed: the run's seed.
         path: .gif, or .mp4 where ffmpeg is found.
-        generations: generations run before the animated lifetime (0: the first lifetime). Default:
-            ``config.generations``, or the checkpoint's generation when ``state`` is given; with a
+        generations: the generation whose lifetime is animated, numbered from 0 as history.csv's (that many
+            generations are run first; 0: the first lifetime). Default: the run's last, ``config.generations - 1``
+            (the lifetime final_state.npz replays), or the checkpoint's next when ``state`` is given; with a
             state, generations beyond the checkpoint's are run on from it.
         state: a checkpoint.npz or final_state.npz of ``edqd run`` (same config, treatment and seed) to start from.
         every: draw every ``every``-th iteration, as :func:`animate`.
@@ -433,7 +446,8 @@ def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, 
     if state is not None:
         load_state(r, state)
         log.info("loaded %s at generation %d", state, r.generation)
-    target = generations if generations is not None else (r.generation if state is not None else config.generations)
+    last = max(config.generations - 1, 0)  # the run's last generation, the one its final_state.npz replays
+    target = generations if generations is not None else (r.generation if state is not None else last)
     if target < r.generation:
         raise ValueError(f"generations: got {target}, but the checkpoint {state} is already at generation "
                          f"{r.generation}")
@@ -444,12 +458,13 @@ def animate_run(config: RunConfig, treatment: str, seed: int, path: Path | str, 
     g, lifetime = r.generation, config.lifetime
     first = g * lifetime
     if title is None:
-        title = (f"{r.treatment.name}, seed {r.seed}: the lifetime of generation {g} "
-                 f"(iterations {first}\u2013{first + lifetime - 1})")
+        title = (f"{r.treatment.name}, seed {r.seed}: the lifetime of generation {g} of 0\u2013{config.generations - 1}"
+                 f" (iterations {first}\u2013{first + lifetime - 1})")
     left = r.boundary()  # the animated lifetime's boundary; the iterations left in it
-    log.info("animating generation %d: %d iterations, a frame every %d -> %s", g, left, every, path)
+    log.info("animating generation %d (iterations %d-%d): %d iterations after its boundary, a frame every %d -> %s",
+             g, first, first + lifetime - 1, left, every, path)
     return animate(r.swarm, path, iterations=left, every=every, fps=fps, cell_of=behaviour_cells(r.evolution),
-                   title=title, dpi=dpi, n_bins=config.evo.n_bins)
+                   title=title, dpi=dpi, n_bins=config.evo.n_bins, lifetime=(lifetime - left, lifetime))
 
 
 __all__ = ["animate", "animate_run", "behaviour_cells", "check_path", "frame_count"]
