@@ -450,3 +450,51 @@ def test_an_unforeseen_error_is_one_line_with_status_1(tmp_path, capsys, monkeyp
 @pytest.mark.parametrize("seed", ["1_000", " 12", "\u0661\u0662", "12.0", "0x10"])
 def test_a_seed_is_ascii_digits_only(tmp_path, refuses, seed):
     refuses(["run", *RUN, "--seed", seed, "--out", tmp_path / "out"], r"argument --seed: got .*, allowed: an integer")
+
+
+# --------------------------------------------------------------------------------------------------
+# a run state of another preset (issue 35 item 7): said in the config's fields, with the preset to pass
+# --------------------------------------------------------------------------------------------------
+
+
+def _presets_yaml(tmp_path: Path) -> Path:
+    return write_config(tmp_path, {**TINY, "presets": {"eight": {"sim": {"n_robots": 8}}}}, "presets.yaml")
+
+
+@pytest.fixture(scope="module")
+def finished_eight(tmp_path_factory) -> Path:
+    """A finished tiny run of EDQD-R seed 0 under the preset "eight" (8 robots instead of TINY's 6)."""
+    d = tmp_path_factory.mktemp("eight")
+    cfg = copy.deepcopy(TINY)
+    cfg["sim"]["n_robots"] = 8
+    run_module.run(RunConfig.from_dict(cfg), "EDQD-R", 0, d / "run")
+    return d / "run"
+
+
+@pytest.mark.parametrize("case", ["paper state, smoke-like preset", "preset state, no preset"])
+def test_a_state_of_another_preset_names_the_preset_and_the_fields(tmp_path, refuses, finished, finished_eight,
+                                                                    case):
+    cfg = _presets_yaml(tmp_path)
+    if case.startswith("paper"):
+        state, preset, flags, diff = finished / "final_state.npz", "paper", ["--preset", "eight"], "6 there, 8 here"
+    else:
+        state, preset, flags, diff = finished_eight / "final_state.npz", "eight", [], "8 there, 6 here"
+    err = refuses(["animate", "--config", cfg, *flags, *RUN, "--state", state, "--out", tmp_path / "a.gif"],
+                  rf"{re.escape(str(state))}: written under another config \(preset {preset} of "
+                  rf"{re.escape(str(cfg))}\) than this one: sim\.n_robots {diff}", simulates=False)
+    assert err.rstrip().endswith(f"pass --preset {preset} --config {cfg}"), err
+    assert "shape" not in err, err  # the user's words, not the arrays'
+
+
+def test_a_checkpoint_of_another_config_without_run_npz_names_the_fields_from_its_arrays(tmp_path, refuses,
+                                                                                      finished):
+    """A checkpoint mid-run has no run.npz beside it: the robot and token counts come from its arrays."""
+    (tmp_path / "run").mkdir()
+    shutil.copy2(finished / "final_state.npz", tmp_path / "run" / "checkpoint.npz")
+    cfg = copy.deepcopy(TINY)
+    cfg["sim"].update(n_robots=8, token_counts=[5, 5])
+    err = refuses(["animate", "--config", write_config(tmp_path, cfg), *RUN, "--state",
+                   tmp_path / "run" / "checkpoint.npz", "--out", tmp_path / "a.gif"],
+                  r"checkpoint\.npz: written under another config than this one: sim\.n_robots 6 there, 8 here; "
+                  r"8 tokens there \(sim\.token_counts\), 10 here", simulates=False)
+    assert err.rstrip().endswith("pass the --config and --preset it was run with"), err

@@ -134,3 +134,55 @@ def test_cli_string_for_a_number_returns_2(tmp_path, capsys, no_simulation):
                       "--treatment", "EDQD-R", "--seed", 0, "--out", tmp_path / "out")
     assert rc == 2
     assert "sim.arena_radius" in err
+
+
+# --------------------------------------------------------------------------------------------------
+# help a person can use (issue 35 item 7)
+# --------------------------------------------------------------------------------------------------
+
+
+def _help(capsys, monkeypatch, *args: str) -> str:
+    monkeypatch.setenv("COLUMNS", "80")  # a plain terminal
+    assert cli.main([*args, "--help"]) == 0
+    return capsys.readouterr().out
+
+
+def test_edqd_help_lists_every_subcommand_on_one_line(capsys, monkeypatch):
+    out = _help(capsys, monkeypatch)
+    commands = out[out.index("\ncommands:"):]
+    for name in cli.STEPS:
+        line = re.search(rf"^    {re.escape(name)}(.*)$", commands, re.M)
+        assert line is not None, f"{name} is not listed in:\n{commands}"
+        assert line.group(1).strip(), f"{name}'s help is not on its line in:\n{commands}"
+    assert "{run,snapshot" not in out  # not the list of every name in braces
+
+
+@pytest.mark.parametrize("name", list(cli.STEPS))
+def test_every_subcommand_has_a_description_above_its_flags(capsys, monkeypatch, name):
+    from edqd._help import description
+
+    out = _help(capsys, monkeypatch, name)
+    head = out[:out.index("\noptions:")]
+    first = " ".join(description(name).split())[:60]
+    assert first in " ".join(head.split()), head  # the description, before the flags
+
+
+def test_the_picture_commands_write_into_a_named_folder_by_default(tmp_path, capsys, monkeypatch):
+    for name, default in (("snapshot", "figures/arena.png"), ("animate", "figures/anim.gif")):
+        assert f"(default: {default})" in " ".join(_help(capsys, monkeypatch, name).split())
+    monkeypatch.chdir(tmp_path)
+    cfg = write_yaml(tmp_path, TINY)
+    assert cli.main(["snapshot", "--config", str(cfg), "--iterations", "2"]) == 0
+    assert capsys.readouterr().out.strip() == "figures/arena.png"
+    assert (tmp_path / "figures" / "arena.png").stat().st_size > 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["config.yaml", "figures"]  # nothing else in the cwd
+
+
+def test_the_help_texts_say_what_the_flags_do(capsys, monkeypatch):
+    animate = " ".join(_help(capsys, monkeypatch, "animate").split())
+    assert "880 x 704" in animate
+    assert "final_state.npz" in animate
+    assert "0 to run.generations - 1" in animate  # the numbering of history.csv (docs/metrics.md)
+    snapshot = " ".join(_help(capsys, monkeypatch, "snapshot").split())
+    assert "(default: 300)" in snapshot
+    assert "half-width" in snapshot

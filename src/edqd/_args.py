@@ -23,6 +23,24 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+class Help(argparse.RawDescriptionHelpFormatter):
+    """The description as written; each subcommand's help beside its name, one line each in 80 columns.
+
+    argparse measures the subcommands' names without their extra indent, so the longest ones (robustness-analyse)
+    would have their help start on the next line: counted here with it.
+    """
+
+    def __init__(self, prog: str) -> None:
+        super().__init__(prog, max_help_position=26)
+
+    def add_argument(self, action: argparse.Action) -> None:
+        super().add_argument(action)
+        if action.help is not argparse.SUPPRESS and hasattr(action, "_get_subactions"):
+            self._action_max_length = max(self._action_max_length,
+                                          max((len(a.metavar or a.dest) for a in action._get_subactions()), default=0)
+                                          + self._current_indent + 2 * self._indent_increment)
+
+
 def _arg(check, allowed: str):
     """An argparse type: ``check(text)`` gives the value or raises ValueError; the message says what is allowed."""
 

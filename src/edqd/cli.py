@@ -45,7 +45,8 @@ from dataclasses import fields
 from pathlib import Path
 from types import ModuleType
 
-from edqd._args import OUT_DIR, OUT_FILE, SEED, Parser, finite, flag, settings_help
+from edqd._args import OUT_DIR, OUT_FILE, SEED, Help, Parser, finite, flag, settings_help
+from edqd._help import description
 from edqd._io import RunFileError
 from edqd._usage import usage_line
 from edqd.changes import DEFAULTS as CHANGES
@@ -106,29 +107,34 @@ METRICS_CSV = "runs.csv from `edqd metrics`"
 
 def build_parser() -> argparse.ArgumentParser:
     """The `edqd` command line: every subcommand with its arguments (the workflow's rules call them)."""
-    ap = Parser(prog="edqd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(prog="edqd", description=__doc__, formatter_class=Help)  # one line per subcommand
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser, title="commands", metavar="COMMAND")
 
-    p = sub.add_parser("run", help="one run of one treatment and seed: run.npz and history.csv")
+    def add(name: str, help: str) -> argparse.ArgumentParser:  # its --help: the description, then the flags
+        return sub.add_parser(name, help=help, description=f"{help}.\n\n{description(name)}",
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    p = add("run", help="one run: run.npz, history.csv, final_state.npz")
     _run_args(p, "run", out="output directory of the run")
     _flag(p, "run", "--generations", "override run.generations")
 
-    p = sub.add_parser("snapshot", help="PNG of the arena after some iterations with random controllers")
+    p = add("snapshot", help="PNG of the arena with random controllers")
     _config_args(p, "snapshot")
     _flag(p, "snapshot", "--seed", "integer >= 0: the random controllers' and the arena's", type=SEED)
     _flag(p, "snapshot", "--iterations", "iterations before the picture")
     p.add_argument("--rays", action="store_true", help="draw the 12 sensor rays of every robot")
-    p.add_argument("--zoom", type=finite(), nargs=3, metavar=("X", "Y", "HALF_WIDTH"), help="zoom on a square")
-    _flag(p, "snapshot", "--out", "the PNG to write", type=OUT_FILE)
+    p.add_argument("--zoom", type=finite(), nargs=3, metavar=("X", "Y", "HALF_WIDTH"),
+                   help="draw only the square of this centre and half-width, in world px (default: the whole arena)")
+    _flag(p, "snapshot", "--out", "the PNG to write, its folder made if missing", type=OUT_FILE)
 
-    p = sub.add_parser("animate", help="GIF (or MP4) of one lifetime of a run, robots coloured by behaviour cell")
+    p = add("animate", help="GIF of one generation's lifetime of a run")
     _config_args(p, "animate")
     p.add_argument("--treatment", required=True, help=TREATMENT)
     _flag(p, "animate", "--seed", "integer >= 0", type=SEED)
-    _flag(p, "animate", "--out", ".gif, or .mp4 if ffmpeg is installed", type=OUT_FILE)
-    _flag(p, "animate", "--generations", "generations to run before the animated lifetime (default: run.generations, "
-          "or the checkpoint's with --state; 0: the first lifetime)")
+    _flag(p, "animate", "--out", ".gif, or .mp4 if ffmpeg is installed; its folder made if missing", type=OUT_FILE)
+    _flag(p, "animate", "--generations", "the generation to animate, 0 to run.generations - 1 as in history.csv "
+          "(default: the last, or the state's with --state)")
     p.add_argument("--state", type=Path, help="start from this final_state.npz or checkpoint.npz of `edqd run` (same "
                    "config, treatment and seed)")
     _flag(p, "animate", "--every", "iterations between frames")
@@ -137,60 +143,59 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--svg", type=OUT_FILE,
                    help="also write an SVG with the GIF inside (it plays in Snakemake's report and any browser)")
 
-    p = sub.add_parser("optimum", help="best fitness per cell over every run of every treatment -> optimum.npz")
+    p = add("optimum", help="best fitness per cell over all runs -> optimum.npz")
     p.add_argument("--runs", required=True, nargs="+", type=Path, help="run.npz of every run")
     p.add_argument("--out", required=True, type=OUT_FILE, help="optimum.npz to write")
 
-    p = sub.add_parser("metrics", help="per-run metrics, the n_occ history and the maps of every run")
+    p = add("metrics", help="per-run metrics, n_occ history, maps of all runs")
     _analysis_args(p, "metrics", {"runs": "run.npz of every run...", "optimum": "optimum.npz from `edqd optimum`",
                                   "histories": "history.csv of each run, same order..."},
                    "runs.csv, n_occ_history.csv, maps.npz, localmaps.csv")
 
-    p = sub.add_parser("stats", help="the paper's test chain for every pair of treatments, per metric")
+    p = add("stats", help="the paper's tests for every pair of treatments")
     _analysis_args(p, "stats", {"metrics": METRICS_CSV},
                    "n_occ.csv, localmap_precision.csv, swarm_map_precision.csv, omnibus.csv")
 
-    p = sub.add_parser("tables", help="the paper's tables (CSV, LaTeX, HTML) and the comparison with the paper")
+    p = add("tables", help="the paper's tables and the comparison with them")
     _analysis_args(p, "tables", {"metrics": METRICS_CSV, "stats": "the CSV files of `edqd stats`..."},
                    "{uniqB,numBehaviours,precisionLM,swarmP,paper_comparison}.{csv,tex,html}, pairwise_tests.html")
 
-    p = sub.add_parser("figures", help="the paper's figures (PNG, PDF)")
+    p = add("figures", help="the paper's figures (PNG, PDF)")
     _analysis_args(p, "figures", {"metrics": METRICS_CSV, "history": "n_occ_history.csv from `edqd metrics`",
                                   "maps": "maps.npz from `edqd metrics`",
                                   "runs": "run.npz of every run: the maps' geometry (n_bins, evo.bin_scale) is "
                                           "theirs..."}, "figure files, e.g. n_occ_violin.png")
 
-    p = sub.add_parser("config-report", help="the resolved config as YAML and HTML, for the report")
+    p = add("config-report", help="the resolved config as YAML and HTML")
     _config_args(p, "config-report")
     p.add_argument("--out", required=True, nargs="+", type=OUT_FILE, help="config.yaml and/or config.html")
 
-    p = sub.add_parser("ablation-compare",
-                       help="the fidelity ablation: the paper's conclusions under the authors' code and its text")
+    p = add("ablation-compare", help="the paper's conclusions: authors' code vs its text")
     _analysis_args(p, "ablation-compare",
                    {"authors": "runs.csv and the pairwise stats CSVs of the authors' reading...",
                     "paper": "runs.csv and the pairwise stats CSVs of the paper's reading..."},
                    "comparison.csv, .html and/or .tex", after=', and for the captions "preset", "seeds", '
                    '"generations", "paper_reading", "authors_reading"')
 
-    p = sub.add_parser("progress", help="where the latest workflow run stands: jobs done, runs going, time left")
+    p = add("progress", help="where the latest workflow run stands, time left")
     _flag(p, "progress", "--dir", "the workflow's directory", type=Path)
     _flag(p, "progress", "--watch", "print again every SECONDS until the run is done", type=float, metavar="SECONDS")
 
-    p = sub.add_parser("robustness", help="a run's final swarm in a world where one token colour vanished")
+    p = add("robustness", help="a run's final swarm after a token colour vanished")
     _final_state_args(p, "robustness")
     p.add_argument("--vanish", required=True, help="the colour that vanishes: green (group 0) or red (group 1)")
     p.add_argument("--move-to-other", action="store_true", help="the vanished count moves to the other colour")
     p.add_argument("--out", required=True, type=OUT_DIR, help="output directory of the experiment")
 
-    p = sub.add_parser("robustness-analyse", help="metrics, statistics and summary of the robustness experiment")
+    p = add("robustness-analyse", help="metrics, stats and summary of the robustness runs")
     _analysis_args(p, "robustness-analyse", {"experiments": "directories of `edqd robustness`..."},
                    "metrics.csv, curves.csv, stats.csv, summary.html, {metric}.html", ', "generations": G, "seeds": n')
 
-    p = sub.add_parser("robustness-figures", help="figures of the robustness experiment (PNG, PDF)")
+    p = add("robustness-figures", help="figures of the robustness experiment (PNG, PDF)")
     _analysis_args(p, "robustness-figures", {t: f"{t}.csv of `edqd robustness-analyse`" for t in
                                              ("metrics", "curves")}, "e.g. fitness_around_change.png")
 
-    p = sub.add_parser("battery", help="a run's final swarm after one named change of the battery (issue 12)")
+    p = add("battery", help="a run's final swarm after named changes (issue 12)")
     _final_state_args(p, "battery")
     p.add_argument("--change", required=True, nargs="+",
                    help="one or more of vanish-{green,red}, vanish_replace-{green,red}, poison-{green,red}, "
@@ -201,12 +206,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, nargs="+", type=OUT_DIR,
                    help="output directory of each change's experiment, in the order of --change")
 
-    p = sub.add_parser("battery-analyse", help="metrics, statistics, verdicts and summary of the battery")
+    p = add("battery-analyse", help="metrics, stats, verdicts and summary of the battery")
     _analysis_args(p, "battery-analyse", {"experiments": "directories of `edqd battery`..."},
                    "metrics.csv, curves.csv, references.csv, stats.csv, deploy.csv, cells.csv, summary.html, "
                    "tests.html", ', "changes": [...], "generations": G, "seeds": n')
 
-    p = sub.add_parser("battery-figures", help="one figure per change of the battery (PNG, PDF)")
+    p = add("battery-figures", help="one figure per change of the battery (PNG, PDF)")
     _analysis_args(p, "battery-figures", {t: f"{t}.csv of `edqd battery-analyse`" for t in
                                           ("curves", "references")}, "{change}.png and/or .pdf")
     return ap
