@@ -126,7 +126,7 @@ def test_docstrings_comments_and_help_texts_rerun_nothing_code_reruns_exactly_it
     assert ast.get_docstring(ast.parse(edited), clean=False) == doc + " (edited)"
     assert fn_doc + " Edited." in edited
     kernels.write_text(edited)
-    help_text = "one run of one treatment and seed: run.npz and history.csv"
+    help_text = "one run: run.npz, history.csv, final_state.npz"
     assert help_text in cli_text
     cli.write_text(cli_text.replace(help_text, "one run, said otherwise"))
     assert {step: stage_hash(step, src) for step in STEPS} == before

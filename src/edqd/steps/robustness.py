@@ -6,7 +6,8 @@ import argparse
 from dataclasses import dataclass
 
 from edqd.steps._common import setting
-from edqd.steps._config import ConfigSource, naming_the_preset, run_config
+from edqd.steps._config import ConfigSource, run_config
+from edqd.steps._preset import naming_the_preset
 
 
 @dataclass(frozen=True)
