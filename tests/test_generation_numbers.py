@@ -125,5 +125,5 @@ def test_captions_name_the_final_generation_g_minus_1(caption):
                                                                                           "smoothing_span": 0.1}},
                  "wildcards": {"treatment": "EDQD-M3"}}
     out = jinja2.Environment(undefined=jinja2.StrictUndefined).from_string(text).render(snakemake=snakemake)
-    assert "7 of 0\u20137" in out or "0 to 7" in out, out
+    assert "generation 7, the last of 0 to 7" in out or "0 to 7 as history.csv" in out, out
     assert not re.search(r"generation 8\b", out), out

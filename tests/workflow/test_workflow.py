@@ -280,10 +280,11 @@ def test_smoke_produces_every_table_figure_and_the_report(smoke):
 def test_the_report_labels_the_results_it_shows_not_the_command_line(smoke):
     """The smoke report is made without --config (conftest): its home page and captions are the smoke run's."""
     report = (smoke / "reports/report.html").read_text()
-    for text in ("20 robots, 8\\ngenerations of 200 iterations", "(generation 8)", "(2 runs per treatment)",
+    for text in ("20 robots, 8\\ngenerations of 200 iterations", "(generation 7, the last of 0 to 7 in history.csv)",
+                 "(2 runs per treatment)",
                  "This run used\\n2 seeds and 8 generations"):
         assert text in report, text
-    for text in ("generation 1000)", "30 runs per treatment"):
+    for text in ("generation 999,", "(generation 8)", "30 runs per treatment"):
         assert text not in report, text
     assert (smoke / "results/provenance.json").exists()
 
