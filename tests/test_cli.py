@@ -186,3 +186,17 @@ def test_the_help_texts_say_what_the_flags_do(capsys, monkeypatch):
     snapshot = " ".join(_help(capsys, monkeypatch, "snapshot").split())
     assert "(default: 300)" in snapshot
     assert "half-width" in snapshot
+
+
+def test_every_example_in_the_descriptions_parses(tmp_path):
+    """An example a person copies from --help must at least be a valid command line."""
+    from edqd._help import DESCRIPTIONS
+
+    examples = [line.removeprefix("example: ") for text in DESCRIPTIONS.values() for line in text.splitlines()
+                if line.startswith("example: ")]
+    assert len(examples) >= 5
+    for example in examples:
+        words = example.split()
+        assert words[0] == "edqd", example
+        args = cli.build_parser().parse_args(words[1:])
+        assert args.command in cli.STEPS, example

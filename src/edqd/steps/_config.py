@@ -35,4 +35,3 @@ def run_config(args: argparse.Namespace):
     from edqd.config import RunConfig
 
     return RunConfig.from_dict(read_config(args))
-
