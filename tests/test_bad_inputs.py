@@ -168,14 +168,14 @@ def test_the_largest_seed_is_accepted(tmp_path, capsys):
 @pytest.mark.parametrize(("command", "flag", "value", "allowed"), [
     ("run", "--generations", "0", "an integer >= 1"),
     ("run", "--generations", "1e3", "an integer >= 1"),
-    ("snapshot", "--iterations", "-1", "an integer >= 0"),
-    ("animate", "--every", "0", "an integer >= 1"),
+    ("snapshot", "--iterations", "-1", "an integer in [0, 1000000]"),
+    ("animate", "--every", "0", "an integer in [1, 1000000]"),
     ("animate", "--fps", "inf", "a finite number > 0"),
     ("animate", "--fps", "nan", "a finite number > 0"),
     ("animate", "--fps", "0", "a finite number > 0"),
-    ("animate", "--dpi", "5", "an integer >= 10"),
-    ("animate", "--generations", "-2", "an integer >= 0"),
-    ("robustness", "--generations", "0", "an integer >= 1"),
+    ("animate", "--dpi", "5", "an integer in [10, 1200]"),
+    ("animate", "--generations", "-2", "an integer in [0, 1000000]"),
+    ("robustness", "--generations", "0", "an integer in [1, 1000000]"),
 ])
 def test_a_numeric_flag_out_of_range_is_refused(tmp_path, refuses, command, flag, value, allowed):
     args = [a for a in _seed_commands(tmp_path)[command]]
@@ -509,3 +509,17 @@ def test_a_checkpoint_of_another_config_without_run_npz_names_the_fields_from_it
                   r"checkpoint\.npz: written under another config than this one: sim\.n_robots 6 there, 8 here; "
                   r"8 tokens there \(sim\.token_counts\), 10 here", simulates=False)
     assert err.rstrip().endswith("pass the --config and --preset it was run with"), err
+
+
+@pytest.mark.parametrize(("args", "flag", "allowed"), [
+    (["robustness", *RUN, "--run-dir", "x", "--vanish", "red", "--out", "y", "--generations", str(10**30)],
+     "--generations", r"an integer in \[1, 1000000\]"),
+    (["battery", *RUN, "--run-dir", "x", "--change", "relocate", "--out", "y", "--generations", "1000001"],
+     "--generations", r"an integer in \[1, 1000000\]"),
+    (["snapshot", "--iterations", str(10**12)], "--iterations", r"an integer in \[0, 1000000\]"),
+    (["animate", *RUN, "--generations", str(10**9)], "--generations", r"an integer in \[0, 1000000\]"),
+    (["animate", *RUN, "--fps", "1e300"], "--fps", r"a finite number > 0 and <= 1000"),
+])
+def test_a_count_too_large_to_finish_is_refused_at_the_flag(tmp_path, refuses, monkeypatch, args, flag, allowed):
+    monkeypatch.chdir(tmp_path)
+    refuses(args, rf"argument {flag}: got .*, allowed: {allowed}", simulates=False)

@@ -75,23 +75,26 @@ def _integer(text: str) -> int:
     return int(text)
 
 
-def int_at_least(lo: int):
+def int_at_least(lo: int, hi: int | None = None):
+    """An integer >= ``lo`` (and <= ``hi``: a count of 10**30 would run forever rather than fail)."""
     def check(text: str) -> int:
-        if (v := _integer(text)) < lo:
+        if (v := _integer(text)) < lo or (hi is not None and v > hi):
             raise ValueError(text)
         return v
 
-    return _arg(check, f"an integer >= {lo}")
+    return _arg(check, f"an integer >= {lo}" if hi is None else f"an integer in [{lo}, {hi}]")
 
 
-def finite(lo_exclusive: float | None = None):
+def finite(lo_exclusive: float | None = None, hi: float | None = None):
     def check(text: str) -> float:
         v = float(text)
-        if not math.isfinite(v) or (lo_exclusive is not None and not v > lo_exclusive):
+        if (not math.isfinite(v) or (lo_exclusive is not None and not v > lo_exclusive)
+                or (hi is not None and v > hi)):
             raise ValueError(text)
         return v
 
-    return _arg(check, "a finite number" + ("" if lo_exclusive is None else f" > {lo_exclusive:g}"))
+    return _arg(check, "a finite number" + ("" if lo_exclusive is None else f" > {lo_exclusive:g}")
+                + ("" if hi is None else f" and <= {hi:g}"))
 
 
 def _out(check, allowed: str):
@@ -118,9 +121,9 @@ def flag(p: argparse.ArgumentParser, settings: type, name: str, help: str | None
     kw.setdefault("default", f.default)
     if f.default is not None and f.default is not MISSING and help is not None:
         help += f" (default: {f.default:g})" if isinstance(f.default, float) else f" (default: {f.default})"
-    kind, lo = f.metadata.get("kind"), f.metadata.get("lo")
+    kind, lo, hi = f.metadata.get("kind"), f.metadata.get("lo"), f.metadata.get("hi")
     if kind is not None:
-        kw.setdefault("type", int_at_least(lo) if kind is int else finite(lo))
+        kw.setdefault("type", int_at_least(lo, hi) if kind is int else finite(lo, hi))
     p.add_argument(name, help=help, **kw)
 
 

@@ -17,6 +17,11 @@ from dataclasses import fields
 from typing import Any
 
 _NUMBER = (int, float)
+MAX_LIFETIME = 1_000_000
+"""Iterations per generation (the paper: 800); also the most iterations a picture's run may take."""
+MAX_GENERATIONS = 1_000_000
+"""Generations of one run or of evolution after a change (the paper: 1000; a million full-size generations take
+years on one core). Here, not in edqd.config, so that the command's parser reads it without the simulator."""
 SHORT = 60
 """The most characters of a value an error message quotes (a value may be a list of a million numbers)."""
 

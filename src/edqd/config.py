@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from edqd._validate import ConfigFileError, check_types, short
+from edqd._validate import MAX_GENERATIONS, MAX_LIFETIME, ConfigFileError, check_types, short
 from edqd._yaml import read_config_file
 from edqd.evo import EvoConfig
 from edqd.sim import SimConfig
@@ -106,10 +106,6 @@ def load_config(path: Path | str, preset: str | None = None) -> dict[str, Any]:
     return cfg
 
 
-MAX_LIFETIME = 1_000_000
-"""Iterations per generation (the paper: 800)."""
-MAX_GENERATIONS = 1_000_000
-"""Generations of one run (the paper: 1000; a million full-size generations take years on one core)."""
 
 
 def physical_memory() -> int:

@@ -122,6 +122,7 @@ properties:
       generations:
         type: integer
         minimum: 1
+        maximum: 1000000
         default: 200
         description: "K: generations of evolution after the change (recovery is censored at K)."
       recovery_fraction:
@@ -196,6 +197,7 @@ properties:
       generations:
         type: integer
         minimum: 1
+        maximum: 1000000
         default: 50
         description: "K: generations of evolution after the change, online and deployed (recovery is censored at K)."
       deploy:

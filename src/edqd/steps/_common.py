@@ -11,15 +11,15 @@ from edqd._validate import ConfigFileError
 
 
 def setting(default: Any = None, allowed: str = "", ok: Any = None, factory: Any = None, convert: Any = None,
-            lo: float | None = None, kind: type | None = None) -> Any:
+            lo: float | None = None, kind: type | None = None, hi: float | None = None) -> Any:
     """A field of a settings dataclass: its default, what is allowed (said in an error) and the check of it.
 
     ``ok(value) -> bool`` checks a value read from a settings file; ``convert`` turns a checked value into the
-    field's (e.g. an int into a float). For a flag, ``kind`` (int or float) and ``lo`` say what the parser takes
-    (edqd.cli): an int >= ``lo``, or a finite float > ``lo``. ``factory`` gives a default that is computed (and
-    may import) only when it is needed.
+    field's (e.g. an int into a float). For a flag, ``kind`` (int or float), ``lo`` and ``hi`` say what the
+    parser takes (edqd.cli): an int >= ``lo``, or a finite float > ``lo``, either at most ``hi``. ``factory``
+    gives a default that is computed (and may import) only when it is needed.
     """
-    meta = {"allowed": allowed, "ok": ok, "convert": convert, "lo": lo, "kind": kind}
+    meta = {"allowed": allowed, "ok": ok, "convert": convert, "lo": lo, "kind": kind, "hi": hi}
     if factory is not None:
         return field(default_factory=factory, metadata=meta)
     return field(default=default, metadata=meta)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 
-from edqd._validate import ConfigFileError
+from edqd._validate import MAX_GENERATIONS, MAX_LIFETIME, ConfigFileError
 from edqd.steps._common import setting
 from edqd.steps._config import ConfigSource, run_config
 from edqd.steps._preset import naming_the_preset
@@ -17,10 +17,11 @@ class Settings(ConfigSource):
 
     seed: int = 0
     out: str = "figures/anim.gif"  # a named folder (made if missing), not the current directory
-    generations: int | None = setting(None, kind=int, lo=0)  # None: the last, run.generations - 1, or the state's
-    every: int = setting(4, kind=int, lo=1)
-    fps: float = setting(20.0, kind=float, lo=0)
-    dpi: int = setting(100, kind=int, lo=10)
+    # None: the last, run.generations - 1, or the state's
+    generations: int | None = setting(None, kind=int, lo=0, hi=MAX_GENERATIONS)
+    every: int = setting(4, kind=int, lo=1, hi=MAX_LIFETIME)
+    fps: float = setting(20.0, kind=float, lo=0, hi=1000)
+    dpi: int = setting(100, kind=int, lo=10, hi=1200)
 
 
 def main(args: argparse.Namespace) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 
-from edqd._validate import ConfigFileError
+from edqd._validate import MAX_GENERATIONS, ConfigFileError
 from edqd.steps._common import config_json, setting
 from edqd.steps._config import ConfigSource, run_config
 from edqd.steps._preset import naming_the_preset
@@ -19,7 +19,7 @@ class Settings(ConfigSource):
     deploy_maps) are checked, with their defaults, where they are used (edqd.changes, edqd.battery).
     """
 
-    generations: int = setting(None, kind=int, lo=1)  # required
+    generations: int = setting(None, kind=int, lo=1, hi=MAX_GENERATIONS)  # required
     battery_json: str | None = None
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 
+from edqd._validate import MAX_GENERATIONS
 from edqd.steps._common import setting
 from edqd.steps._config import ConfigSource, run_config
 from edqd.steps._preset import naming_the_preset
@@ -14,7 +15,7 @@ from edqd.steps._preset import naming_the_preset
 class Settings(ConfigSource):
     """The run's config is the settings file; ``generations`` (K) is how long evolution goes on after the change."""
 
-    generations: int = setting(None, kind=int, lo=1)  # required
+    generations: int = setting(None, kind=int, lo=1, hi=MAX_GENERATIONS)  # required
 
 
 def main(args: argparse.Namespace) -> int:

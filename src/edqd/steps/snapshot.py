@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 
+from edqd._validate import MAX_LIFETIME
 from edqd.steps._common import setting
 from edqd.steps._config import ConfigSource, run_config
 
@@ -14,7 +15,7 @@ class Settings(ConfigSource):
     """The run config is the settings file; the flags pick the controllers' seed, the moment and the view."""
 
     seed: int = 1
-    iterations: int = setting(300, kind=int, lo=0)
+    iterations: int = setting(300, kind=int, lo=0, hi=MAX_LIFETIME)
     out: str = "figures/arena.png"  # a named folder (made if missing), not the current directory
 
 
