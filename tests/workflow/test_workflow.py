@@ -352,7 +352,7 @@ def test_nothing_reruns_after_a_touch_a_docstring_a_comment_or_a_help_text(smoke
     kernels, cli = src / "sim/_kernels.py", src / "cli.py"
     texts = {f: f.read_text() for f in (kernels, cli)}
     doc = ast.get_docstring(ast.parse(texts[kernels]), clean=False)
-    help_text = "one run of one treatment and seed: run.npz and history.csv"
+    help_text = "one run: run.npz, history.csv, final_state.npz"
     edited = texts[kernels].replace(doc, doc + " Said otherwise.", 1) + "\n# a comment\n"
     assert ast.get_docstring(ast.parse(edited), clean=False) == doc + " Said otherwise."
     assert help_text in texts[cli]
