@@ -236,7 +236,10 @@ fi
 # every job through SLURM, each exit 0
 # ---------------------------------------------------------------------------------------------------------
 mapfile -t ids < <(sed -n 's/.*has been submitted with SLURM jobid \([0-9]*\).*/\1/p' "$WORK/cluster.log")
-mapfile -t local_rules < <(sed -n 's/^localrule \([A-Za-z_0-9]*\):.*/\1/p' "$WORK/cluster.log" | sort -u)
+# A job Snakemake runs itself prints "localrule NAME:", or, for a rule with a message, only "Job N: MESSAGE";
+# the target `all` has one ("all: the default target is complete ..."), so it is found by that line.
+mapfile -t local_rules < <({ sed -n 's/^localrule \([A-Za-z_0-9]*\):.*/\1/p' "$WORK/cluster.log"
+                             sed -n 's/^Job [0-9]*: \(all\): .*/\1/p' "$WORK/cluster.log"; } | sort -u)
 check "${#ids[@]} SLURM jobs submitted" test "${#ids[@]}" -gt 0
 check "no job ran outside SLURM but the target rule (local rules: ${local_rules[*]:-none})" \
   test "${local_rules[*]:-}" = all
