@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from edqd._validate import short
 from edqd.analysis._aggregate import PAIRWISE
 from edqd.analysis._figures import FIGURES as _FIGURES
 from edqd.analysis._robustness_results import FIGURES as _ROBUSTNESS_FIGURES
@@ -158,7 +159,7 @@ def preset_overrides(config: Mapping[str, Any], configfiles: Mapping[str, Mappin
         changed = {k: (ours[k], theirs[k]) for k in ours if k in theirs and theirs[k] != ours[k]}
         if not changed:
             continue
-        listed = ", ".join(f"{k} {_short(a)} -> {_short(b)}" for k, (a, b) in list(changed.items())[:6])
+        listed = ", ".join(f"{k} {short(a, 30)} -> {short(b, 30)}" for k, (a, b) in list(changed.items())[:6])
         more = f" and {len(changed) - 6} more" if len(changed) > 6 else ""
         if effect and all(k in theirs and theirs[k] == base_leaves[k] for k in effect):
             raise WorkflowConfigError(
@@ -168,11 +169,6 @@ def preset_overrides(config: Mapping[str, Any], configfiles: Mapping[str, Mappin
         notes.append(f"--configfile {path} overrides {len(changed)} of preset {preset!r}'s {len(ours)} values "
                      f"({listed}{more}): a config file's keys win over the preset")
     return notes
-
-
-def _short(v: Any) -> str:
-    r = json.dumps(v) if isinstance(v, list | str | int | float | bool) or v is None else repr(v)
-    return r if len(r) <= 30 else r[:27] + "..."
 
 
 def resolve(config: dict[str, Any], overrides: Mapping[str, Any], validate: Validate,
