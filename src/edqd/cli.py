@@ -10,10 +10,12 @@ Analysis steps (the workflow's rules, in order; each writes exactly the files na
 names say what they hold):
     edqd optimum     run.npz of every run -> optimum.npz (best fitness per cell, docs/metrics.md)
     edqd metrics     runs + histories + optimum -> runs.csv, n_occ_history.csv, maps.npz, localmaps.csv
+    edqd authors-metrics   runs + their authors.npz -> runs.csv under the authors' measurement definition
     edqd stats       runs.csv -> n_occ.csv, localmap_precision.csv, swarm_map_precision.csv, omnibus.csv
     edqd tables      runs.csv + stats -> uniqB, numBehaviours, precisionLM, swarmP, paper_comparison
                      (.csv, .tex, .html) and pairwise_tests.html
     edqd figures     runs.csv + n_occ_history.csv + maps.npz -> the paper's figures (.png, .pdf)
+    edqd definitions     runs.csv + paper_z.csv of every view -> definitions.html (the tables side by side)
     edqd config-report   the resolved config -> config.yaml and config.html for the report
     edqd ablation-compare   runs.csv + stats of both readings of the fidelity ablation -> comparison
                      (.csv, .html, .tex): the paper's conclusions under the authors' code and the paper's text
@@ -54,7 +56,8 @@ from edqd.changes import DEFAULTS as CHANGES
 # The parser and the dispatch only: each subcommand's code, defaults and ranges are its step module's (Settings,
 # main), imported by name: this file is in no workflow step (edqd.stages), a step imports only what it needs.
 STEPS: dict[str, str] = {name: "edqd.steps." + name.replace("-", "_") for name in (
-    "run", "snapshot", "animate", "optimum", "metrics", "stats", "tables", "figures", "config-report",
+    "run", "snapshot", "animate", "optimum", "metrics", "authors-metrics", "stats", "tables", "figures",
+    "definitions", "config-report",
     "ablation-compare", "progress", "robustness", "robustness-analyse", "robustness-figures", "battery",
     "battery-analyse", "battery-figures")}
 TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
@@ -152,6 +155,10 @@ def build_parser() -> argparse.ArgumentParser:
                                   "histories": "history.csv of each run, same order..."},
                    "runs.csv, n_occ_history.csv, maps.npz, localmaps.csv")
 
+    p = add("authors-metrics", help="per-run metrics under the authors' measurement definition")
+    _analysis_args(p, "authors-metrics", {"runs": "run.npz of every run (authors.npz beside each)..."},
+                   "runs.csv (the columns of `edqd metrics`' runs.csv)")
+
     p = add("stats", help="the paper's tests for every pair of treatments")
     _analysis_args(p, "stats", {"metrics": METRICS_CSV},
                    "n_occ.csv, localmap_precision.csv, swarm_map_precision.csv, omnibus.csv")
@@ -165,6 +172,12 @@ def build_parser() -> argparse.ArgumentParser:
                                   "maps": "maps.npz from `edqd metrics`",
                                   "runs": "run.npz of every run: the maps' geometry (n_bins, evo.bin_scale) is "
                                           "theirs..."}, "figure files, e.g. n_occ_violin.png")
+
+    p = add("definitions", help="the paper's tables under every measurement definition, side by side")
+    p.add_argument("--labels", required=True, nargs="+", help="one label per view, e.g. 'ours, N = 30'")
+    _analysis_args(p, "definitions", {"metrics": "runs.csv of each view, in the order of --labels...",
+                                      "paper-z": "paper_z.csv of each view, in the same order..."},
+                   "definitions.html")
 
     p = add("config-report", help="the resolved config as YAML and HTML")
     _config_args(p, "config-report")
