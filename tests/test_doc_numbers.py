@@ -37,7 +37,7 @@ def test_the_readme_marks_the_presets_table_and_the_paper_size():
 
 
 def test_a_stale_number_is_found_and_rewritten(tmp_path):
-    (tmp_path / "config.yaml").write_text((ROOT / "config.yaml").read_text().replace("seeds: 30 ", "seeds: 7 "))
+    (tmp_path / "config.yaml").write_text((ROOT / "config.yaml").read_text().replace("seeds: 31 ", "seeds: 7 "))
     (tmp_path / "README.md").write_text("runs: <!--n:paper.runs-->150<!--/n-->, seeds <!--n:smoke.seeds-->2<!--/n-->\n"
                                         "<!-- doc_numbers: presets -->\nold\n<!-- /doc_numbers -->\n")
     mod = _script()

@@ -66,7 +66,7 @@ def test_dry_run_lists_the_ablation_jobs_only(ablation_copy, configfile, n_sim):
 def test_the_main_target_is_unchanged_by_the_ablation_section(ablation_copy):
     r = snakemake(ablation_copy, "-n", "--configfile", "ablation_smoke.yaml")
     assert r.returncode == 0, r.stdout[-3000:]
-    assert job_counts(r.stdout)["simulate"] == 150
+    assert job_counts(r.stdout)["simulate"] == 155
     assert "results/ablation" not in r.stdout
 
 

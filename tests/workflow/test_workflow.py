@@ -52,24 +52,30 @@ def workflow_copy(tmp_path_factory) -> Path:
     return copy_workflow(tmp_path_factory.mktemp("workflow"))
 
 
-ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1,
-            "config_report": 1, "robustness_analyse": 1, "robustness_figures": 1, "animate": 2, "all": 1}
-PAPER_ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1, "all": 1}
+ANALYSIS = {"optimum": 1, "metrics": 1, "authors_metrics": 1, "stats": 2, "tables": 1, "view_tables": 1,
+            "figures": 1, "paper_comparison": 1, "definitions": 1, "config_report": 1, "robustness_analyse": 1,
+            "robustness_figures": 1, "animate": 2, "all": 1}
+N31 = {"optimum": 2, "metrics": 2, "authors_metrics": 2, "stats": 4, "view_tables": 3}
+"""With 31 seeds or more: every view at N = 30 and at N = 31 (edqd.analysis._definitions)."""
 ROBUSTNESS_ANALYSIS = {"robustness_analyse": 1, "robustness_figures": 1, "all": 1}
 BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery`, not part of `all`
 BATTERY_CHANGES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green",
                    "poison-red", "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
 
 
-def jobs(n_sim: int) -> dict[str, int]:
-    """Every job of the default target with ``n_sim`` runs: each run has two robustness experiments."""
-    return {"simulate": n_sim, "robustness": 2 * n_sim, **ANALYSIS}
+def jobs(n_sim: int, n31: bool = False) -> dict[str, int]:
+    """Every job of the default target with ``n_sim`` runs: each run has two robustness experiments; ``n31``:
+    the views at N = 31 too."""
+    return {"simulate": n_sim, "robustness": 2 * n_sim, **ANALYSIS, **(N31 if n31 else {})}
 
 FIGURES = ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
 TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP", "paper_comparison", "paper_z"]
 OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
-           + [f"results/tables/{t}.{x}" for t in TABLES for x in ("csv", "tex", "html")]
+           + [f"results/{v}tables/{t}.{x}" for v in ("", "authors/") for t in TABLES for x in ("csv", "tex", "html")]
+           + [f"results/{v}stats/{s}.csv" for v in ("", "authors/") for s in ("n_occ", "omnibus")]
+           + ["results/authors/metrics/runs.csv", "results/authors/tables/pairwise_tests.html",
+              "results/tables/definitions.html"]
            + ["results/tables/pairwise_tests.html", "results/config.yaml", "results/config.html",
               "results/optimum.npz", "results/metrics/runs.csv", "results/metrics/n_occ_history.csv",
               "results/metrics/maps.npz", "results/metrics/localmaps.csv"] + [f"results/stats/{s}.csv" for s in
@@ -118,7 +124,7 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     assert prof["slurm-status-command"] == "squeue"  # works with and without SLURM accounting
 
 
-@pytest.mark.parametrize(("args", "n_run_groups"), [(("--config", "preset=smoke"), 2), ((), 30)],
+@pytest.mark.parametrize(("args", "n_run_groups"), [(("--config", "preset=smoke"), 2), ((), 31)],
                          ids=["smoke", "paper"])
 def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(workflow_copy, args, n_run_groups):
     """A dry run with the SLURM profile (no cluster needed): five runs with their robustness jobs per SLURM job,
@@ -134,18 +140,51 @@ def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(workflow
 # ---------------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(("args", "n_sim"), [((), 150), (("--config", "preset=smoke"), 10),
-                                             (("--config", "preset=quick"), 25),
-                                             (("--config", "preset=smoke", "seeds=3"), 15)],
-                         ids=["paper", "smoke", "quick", "command-line-beats-preset"])
-def test_dry_run_job_counts(workflow_copy, args, n_sim):
+@pytest.mark.parametrize(("args", "n_sim", "n31"), [((), 155, True), (("--config", "preset=smoke"), 10, False),
+                                                    (("--config", "preset=quick"), 25, False),
+                                                    (("--config", "preset=smoke", "seeds=3"), 15, False),
+                                                    (("--config", "seeds=30"), 150, False)],
+                         ids=["paper", "smoke", "quick", "command-line-beats-preset", "paper-30-seeds"])
+def test_dry_run_job_counts(workflow_copy, args, n_sim, n31):
     r = snakemake(workflow_copy, "-n", *args)
     assert r.returncode == 0, r.stdout
-    assert job_counts(r.stdout) == jobs(n_sim)
+    assert job_counts(r.stdout) == jobs(n_sim, n31)
+
+
+def _commands(output: str, command: str) -> list[str]:
+    return [line.removeprefix("Shell command: ") for line in output.splitlines()
+            if line.removeprefix("Shell command: ").startswith(f"edqd {command} ")]
+
+
+def _out(command: str) -> str:
+    return command.split(" --out ")[1].split()[0]
+
+
+def test_the_views_at_30_runs_read_seeds_0_to_29_and_those_at_31_all_31(workflow_copy):
+    """With 31 seeds, today's paths (ours, N = 30) and the authors' at N = 30 take exactly seeds 0..29 (their
+    optimum too), so they are what `seeds: 30` gives; results/n31/ takes all 31."""
+    r = snakemake(workflow_copy, "-n", "-p", "paper")
+    assert r.returncode == 0, r.stdout[-3000:]
+    got = {}
+    for c in _commands(r.stdout, "optimum") + _commands(r.stdout, "authors-metrics"):
+        seeds = {int(s) for s in re.findall(r"runs/EDQD-R/(\d+)/run\.npz", c)}
+        got[_out(c)] = (len(re.findall(r"/run\.npz", c)), max(seeds))
+    assert got == {"results/optimum.npz": (150, 29), "results/authors/metrics/runs.csv": (150, 29),
+                   "results/n31/optimum.npz": (155, 30), "results/n31/authors/metrics/runs.csv": (155, 30)}
+    figures = _commands(r.stdout, "figures")
+    assert len(figures) == 1
+    assert "runs/EDQD-R/29/run.npz" in figures[0]
+    assert "runs/EDQD-R/30/" not in figures[0]
+    # seeds: 30 plans today's paths with exactly these commands (the same inputs, settings and outputs)
+    r30 = snakemake(workflow_copy, "-n", "-p", "paper", "--config", "seeds=30")
+    assert r30.returncode == 0, r30.stdout[-3000:]
+    for step in ("optimum", "metrics", "authors-metrics", "stats", "tables", "figures"):
+        ours = sorted(c for c in _commands(r.stdout, step) if not _out(c).startswith("results/n31/"))
+        assert sorted(_commands(r30.stdout, step)) == ours, step
 
 
 @pytest.mark.parametrize(("args", "n_sim"), [(("--config", "preset=smoke"), 10), (("--config", "preset=quick"), 25),
-                                             ((), 150)], ids=["smoke", "quick", "paper"])
+                                             ((), 155)], ids=["smoke", "quick", "paper"])
 def test_the_battery_is_its_own_target_one_job_per_run(workflow_copy, args, n_sim):
     r = snakemake(workflow_copy, "-n", "-p", "battery", *args)  # -p: the target's inputs are not echoed
     assert r.returncode == 0, r.stdout[-3000:]

@@ -18,6 +18,7 @@ from edqd._validate import ConfigFileError
 from edqd._yaml import read_config_file
 from edqd._snakemake import one_reevaluation_timer
 from edqd.stages import stage_hash
+from edqd.analysis._definitions import DEFINITIONS_PAGE, VIEW_PATTERN, parse_view, views
 from edqd.viz import report as report_of_results
 from edqd.workflow import (
     BATTERY_TABLES,
@@ -105,6 +106,7 @@ wildcard_constraints:
     seed=r"\d+",
     change="green|red",
     arm="(ablation/(" + "|".join(READINGS) + ")/)?",
+    view=VIEW_PATTERN,
 
 
 # `edqd` is the package's command; find it beside this interpreter when its bin/ is not on PATH
@@ -137,7 +139,7 @@ def run_dir(wildcards, output):
 
 def arm_config(wildcards):
     """The config of the job's arm: the main workflow's, or one reading's of the ablation."""
-    return ARMS[wildcards.arm]
+    return ARMS[wildcards.get("arm", "")]
 
 
 def run_settings(wildcards):
@@ -200,18 +202,35 @@ def ablation_settings(wildcards=None):
 # ---------------------------------------------------------------------------------------------------
 # inputs and targets
 # ---------------------------------------------------------------------------------------------------
+def view_runs(wildcards):
+    """The runs per treatment of the job's view (edqd.analysis._definitions): seeds 0..N-1.
+
+    A view (wildcard `view`: "", "authors/", "n31/", "n31/authors/") is one measurement definition at one run
+    count; the ablation's arms have only the view "", all their seeds.
+    """
+    if wildcards.get("arm", ""):
+        return arm_config(wildcards)["seeds"]
+    return parse_view(wildcards.get("view", ""), config["seeds"]).n
+
+
 def all_runs(name):
-    """Input function: the file `name` of every run of the job's arm, in config order."""
+    """Input function: the file `name` of every run of the job's arm and view, in config order."""
 
     def runs(wildcards):
         cfg = arm_config(wildcards)
         return expand(
-            f"results/{wildcards.arm}runs/{{treatment}}/{{seed}}/{name}",
+            f"results/{wildcards.get('arm', '')}runs/{{treatment}}/{{seed}}/{name}",
             treatment=cfg["treatments"],
-            seed=range(cfg["seeds"]),
+            seed=range(view_runs(wildcards)),
         )
 
     return runs
+
+
+# Every view but today's ("": ours at min(seeds, 30) runs) and its directory prefix under results/.
+VIEWS = views(config["seeds"])
+OTHER_VIEWS = [v.prefix for v in VIEWS if v.prefix]
+BASE_SEEDS = VIEWS[0].n
 
 
 def robustness_files(name):
@@ -259,6 +278,14 @@ def get_paper_output():
             ext=["csv", "tex", "html"],
         ),
         "results/tables/pairwise_tests.html",
+        *expand(
+            "results/{view}tables/{table}.{ext}",
+            view=OTHER_VIEWS,
+            table=[*TABLES, *COMPARISON_TABLES],
+            ext=["csv", "tex", "html"],
+        ),
+        *expand("results/{view}tables/pairwise_tests.html", view=OTHER_VIEWS),
+        f"results/tables/{DEFINITIONS_PAGE}",
         "results/provenance.json",  # the report's home page: the preset and commit of the comparison
         "results/config.yaml",
         "results/config.html",

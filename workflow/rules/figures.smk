@@ -9,7 +9,7 @@ rule figures:
         runs=expand(
             "results/runs/{treatment}/{seed}/run.npz",
             treatment=TREATMENTS,
-            seed=range(config["seeds"]),
+            seed=range(BASE_SEEDS),  # the runs of results/metrics/ (today's view)
         ),
     output:
         n_occ_violin=report(

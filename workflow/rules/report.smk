@@ -60,6 +60,37 @@ rule paper_comparison:
         " --repo . >> {log} 2>&1"
 
 
+# The paper's tables under every measurement definition and run count, side by side (edqd.analysis._definitions).
+rule definitions:
+    input:
+        metrics=[f"results/{v.prefix}metrics/runs.csv" for v in VIEWS],
+        paper_z=[f"results/{v.prefix}tables/paper_z.csv" for v in VIEWS],
+    output:
+        report(
+            f"results/tables/{DEFINITIONS_PAGE}",
+            caption="../report/definitions.rst",
+            category="Paper comparison",
+            labels={"table": "Tables 2-5: each definition, N = 30 and 31"},
+        ),
+    log:
+        "logs/definitions.log",
+    benchmark:
+        "benchmarks/workflow/definitions.tsv"
+    priority: PRIORITY["paper"]
+    conda:
+        ENV
+    threads: 1
+    params:
+        labels=[v.label for v in VIEWS],
+        config=tables_settings,
+        code=source_hash("definitions"),
+    message:
+        "definitions: the paper's tables under each definition -> results/tables/definitions.html"
+    shell:
+        "edqd definitions --labels {params.labels:q} --metrics {input.metrics} --paper-z {input.paper_z}"
+        " --config-json @{params.config:q} --out {output} > {log} 2>&1"
+
+
 rule config_report:
     output:
         html=report(

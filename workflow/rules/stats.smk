@@ -1,13 +1,14 @@
-# The paper's test chain for every pair of treatments (paper §4; {arm} as in simulate.smk), then the paper's tables.
+# The paper's test chain for every pair of treatments (paper §4; {arm} as in simulate.smk, {view} as in
+# metrics.smk), then the paper's tables: today's view's with the report's captions, every other view's alike.
 rule stats:
     input:
-        metrics="results/{arm}metrics/runs.csv",
+        metrics="results/{arm}{view}metrics/runs.csv",
     output:
-        expand("results/{{arm}}stats/{name}.csv", name=STATS),
+        expand("results/{{arm}}{{view}}stats/{name}.csv", name=STATS),
     log:
-        "logs/{arm}stats.log",
+        "logs/{arm}{view}stats.log",
     benchmark:
-        "benchmarks/workflow/{arm}stats.tsv"
+        "benchmarks/workflow/{arm}{view}stats.tsv"
     priority: PRIORITY["paper"]
     conda:
         ENV
@@ -16,7 +17,7 @@ rule stats:
         config=stats_settings,
         code=source_hash("stats"),
     message:
-        "stats: {wildcards.arm}the paper's test chain for every pair of treatments"
+        "stats: {wildcards.arm}{wildcards.view}the paper's test chain for every pair of treatments"
     shell:
         "edqd stats --metrics {input.metrics} --config-json @{params.config:q}"
         " --out {output} > {log} 2>&1"
@@ -76,6 +77,37 @@ rule tables:
         code=source_hash("tables"),
     message:
         "tables: the paper's Tables 2-5 -> results/tables/"
+    shell:
+        "edqd tables --metrics {input.metrics} --stats {input.stats}"
+        " --config-json @{params.config:q} --out {output} > {log} 2>&1"
+
+
+rule view_tables:
+    input:
+        metrics="results/{view}metrics/runs.csv",
+        stats=expand("results/{{view}}stats/{name}.csv", name=STATS),
+    output:
+        expand(
+            "results/{{view}}tables/{table}.{ext}",
+            table=[*TABLES, *COMPARISON_TABLES],
+            ext=["csv", "tex", "html"],
+        ),
+        "results/{view}tables/pairwise_tests.html",
+    log:
+        "logs/{view}tables.log",
+    benchmark:
+        "benchmarks/workflow/{view}tables.tsv"
+    wildcard_constraints:
+        view="n[0-9]+/(authors/)?|authors/",
+    priority: PRIORITY["paper"]
+    conda:
+        ENV
+    threads: 1
+    params:
+        config=tables_settings,
+        code=source_hash("tables"),
+    message:
+        "view_tables: the paper's Tables 2-5 and paper_z under {wildcards.view} -> results/{wildcards.view}tables/"
     shell:
         "edqd tables --metrics {input.metrics} --stats {input.stats}"
         " --config-json @{params.config:q} --out {output} > {log} 2>&1"

@@ -32,10 +32,10 @@ properties:
       enum: [EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3, mEDEA-fps]
   seeds:
     type: integer
-    default: 30
+    default: 31
     minimum: 1
     maximum: 10000
-    description: "Runs per treatment; seeds 0..seeds-1 (paper, Experiments: 30 independent runs)."
+    description: "Runs per treatment; seeds 0..seeds-1 (paper, Experiments: 30 independent runs; its floors say 31). The tables are made at N = min(seeds, 30) and, where seeds allow, N = 31 (edqd.analysis._definitions)."
   run:
     type: object
     default: {}

@@ -40,6 +40,9 @@ The workflow's steps (``edqd metrics``, ``stats``, ``tables``, ``figures``, ``ab
 The paper's measurements as the authors' code makes them (``_authors``; docs/metrics.md), beside today's:
     elite_swarm_map, elite_optimum, eog_n_occ, authors_metrics, authors_run_metrics, AUTHORS_METRIC_COLUMNS
 
+The measurement definitions (ours, authors) at N = 30 and 31, each a view of its own files (``_definitions``):
+    DEFINITIONS, analysis_ns, views, view_prefix, parse_view, authors_runs_table, definitions_page
+
 The experiments beyond the paper, one namespace each (their names are parallel: collect, METRICS, ...):
     robustness_results          the robustness experiment's metrics, tests, summary and figures
     battery_results             the battery's metrics, tests, verdicts, summary and figures
@@ -72,6 +75,8 @@ _HOME: dict[str, tuple[str, str | None]] = {
     "is_edqd": ("_names", "is_edqd"),
     **{n: ("_authors", n) for n in ("elite_swarm_map", "elite_optimum", "eog_n_occ", "authors_metrics",
                                     "authors_run_metrics", "AUTHORS_METRIC_COLUMNS")},
+    **{n: ("_definitions", n) for n in ("DEFINITIONS", "analysis_ns", "views", "view_prefix", "parse_view",
+                                        "authors_runs_table", "definitions_page")},
     **{n: ("_tables", n) for n in (
         "TABLES", "table_name", "write_table", "num_behaviours", "pairwise_layout", "pairwise_csv", "pairwise_html",
         "pairwise_latex", "paper_comparison", "format_p")},
@@ -108,6 +113,14 @@ __all__ = [
     "authors_metrics",
     "authors_run_metrics",
     "AUTHORS_METRIC_COLUMNS",
+    # the measurement definitions and run counts of the tables
+    "DEFINITIONS",
+    "analysis_ns",
+    "views",
+    "view_prefix",
+    "parse_view",
+    "authors_runs_table",
+    "definitions_page",
     # statistics
     "TREATMENTS",
     "TEST_KRUSKAL",

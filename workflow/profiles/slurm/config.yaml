@@ -27,8 +27,11 @@ groups:
   battery_run: run           # the battery (target `battery`): with its run's simulation
   optimum: analysis          # the paper's metrics, tests, tables and figures
   metrics: analysis
+  authors_metrics: analysis  # the authors' measurement definition (and every view's stats and tables)
   stats: analysis
   tables: analysis
+  view_tables: analysis
+  definitions: analysis
   figures: analysis
   paper_comparison: analysis
   ablation_compare: analysis
@@ -40,7 +43,7 @@ groups:
   config_report: report
 group-components:
   run: 5                     # five runs (each with its robustness experiments) per SLURM job
-  analysis: 10               # everything of the group in one SLURM job
+  analysis: 20               # everything of the group in one SLURM job (17 jobs at 31 seeds: 4 views)
   report: 10
 cores: 1                     # a group job's width: its jobs run one after another on one CPU (this limits
                              #   the width of a group only, not how many jobs run on the cluster at once)
@@ -61,12 +64,21 @@ set-resources:
   metrics:                 # reads all runs and histories once
     runtime: 15
     mem_mb: 2000
+  authors_metrics:         # reads all runs' run.npz and authors.npz once
+    runtime: 15
+    mem_mb: 2000
   stats:                   # 3 pairwise tables of at most 10 pairs
     runtime: 10
     mem_mb: 1000
   tables:
     runtime: 10
     mem_mb: 1000
+  view_tables:             # the tables of one view (another definition or run count)
+    runtime: 10
+    mem_mb: 1000
+  definitions:
+    runtime: 5
+    mem_mb: 500
   figures:                 # 7 figures, PNG and PDF
     runtime: 15
     mem_mb: 2000
