@@ -37,6 +37,13 @@ The best fitness per map cell over every run of every treatment: the reference o
     "metrics": """\
 Per-run metrics (n_occ, precisions, coverage) into runs.csv, the n_occ of every generation into
 n_occ_history.csv, the maps into maps.npz and localmaps.csv.""",
+    "authors-metrics": """\
+runs.csv with the columns of `edqd metrics`' under the authors' measurement definition: n_occ of the eog cells
+(start-position normaliser), the swarm-map as the run-global elite map, every precision against the optimum
+(elite) over exactly --runs (docs/metrics.md, "Measurement definitions"). authors.npz beside each run.npz.""",
+    "definitions": """\
+One HTML page of the paper's Tables 2-5 under every view (measurement definition, run count) side by side, each
+pair with the paper's p and the view's dz/sqrt2 from its paper_z.csv (docs/metrics.md, "Measurement definitions").""",
     "stats": """\
 The paper's test chain for every pair of treatments, one CSV per metric (docs/metrics.md).""",
     "tables": """\
@@ -75,7 +82,7 @@ One figure per change of the battery (PNG, PDF) from its curves.csv and referenc
 }
 """Each subcommand's description (``edqd COMMAND --help``), below its one-line help."""
 
-ANALYSIS_STEPS = frozenset({"optimum", "metrics", "stats", "tables", "figures", "ablation-compare",
+ANALYSIS_STEPS = frozenset({"optimum", "metrics", "authors-metrics", "stats", "definitions", "tables", "figures", "ablation-compare",
                             "robustness-analyse", "robustness-figures", "battery-analyse", "battery-figures"})
 
 

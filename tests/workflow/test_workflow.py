@@ -297,6 +297,75 @@ def test_schema_lists_exactly_the_config_fields():
 # ---------------------------------------------------------------------------------------------------------
 
 
+SMOKE_ANALYSIS_MD5 = {
+    "metrics/localmaps.csv": "65ba2660dc089f2fe5beff828b4b55d5",
+    "metrics/maps.npz": "ccbeac71c4a08da613f7fbbfc6c3e79c",
+    "metrics/n_occ_history.csv": "4c78b2cb59d2d693aac45ec3f3e16e73",
+    "metrics/runs.csv": "d0d0988db3509a969baa2c2bdd174f12",
+    "optimum.npz": "43d4f79c038df6d5c236a65f006ae8ea",
+    "stats/localmap_precision.csv": "3d2101780c247f44fd2a6de716fd4f32",
+    "stats/n_occ.csv": "29528a25d81fd6df4c41ab88ee977978",
+    "stats/omnibus.csv": "33723165ed168c213bda85bfcc8ae546",
+    "stats/swarm_map_precision.csv": "c20b3a21add12668bc9e4c41027b71b2",
+    "tables/numBehaviours.csv": "4beed2348dabea6bcdcc0195fc9b8e46",
+    "tables/numBehaviours.html": "68438191c6a7744e7573a4884a172bb9",
+    "tables/numBehaviours.tex": "07b2035b11edfd7b8eb819acca003808",
+    "tables/pairwise_tests.html": "a33a13314f1b80e53a297d76fbf4424a",
+    "tables/paper_comparison.csv": "95b19228c74740288fac8df22aa0b8a8",
+    "tables/paper_comparison.html": "23ab8351f20da80eb49575cb0c221c77",
+    "tables/paper_comparison.tex": "2d2473417402bc1b611399af34880c45",
+    "tables/paper_z.csv": "e0035667c8e946326e455b3a189990c2",
+    "tables/paper_z.html": "c044a080ea5d023dcec45fe6d96168a0",
+    "tables/paper_z.tex": "90e4b9be52a68c81b60c441f43088f1b",
+    "tables/precisionLM.csv": "e8e0f2f42de6b9ac04928bd4d3a07371",
+    "tables/precisionLM.html": "3ab2ce1867dc7cfabc64c3d6a47b7148",
+    "tables/precisionLM.tex": "4e624eb24ee3d9aa21042ea65212bd5e",
+    "tables/swarmP.csv": "53dfe8c7eb39e26e51cdb0bb0aa57935",
+    "tables/swarmP.html": "db168da971c11b717d9598c5ddd54850",
+    "tables/swarmP.tex": "b97aa8ab06c39fbde99e5bc4d062d850",
+    "tables/uniqB.csv": "a3ad722b0c04db8bab4c8339aeff499d",
+    "tables/uniqB.html": "f51a6637ea4d81bc7be1256b1b667a1d",
+    "tables/uniqB.tex": "d2236c38647d80130d7632488c6385ba",
+}
+"""The smoke preset's metrics, statistics and tables (ours, N = 2: today's paths) as they were before the views of
+issue 33 (measurement definitions, N = 30 and 31) were added beside them: those views must leave these bytes."""
+
+
+@pytest.mark.workflow
+def test_todays_metrics_stats_and_tables_are_the_bytes_they_were_before_the_views(smoke):
+    import hashlib
+
+    got = {rel: hashlib.md5((smoke / "results" / rel).read_bytes()).hexdigest() for rel in SMOKE_ANALYSIS_MD5}
+    assert got == SMOKE_ANALYSIS_MD5
+    assert sorted(p.relative_to(smoke / "results").as_posix() for d in ("metrics", "stats", "tables")
+                  for p in (smoke / "results" / d).iterdir()) == sorted(
+        [*(r for r in SMOKE_ANALYSIS_MD5 if r.split("/")[0] in ("metrics", "stats", "tables")),
+         "tables/definitions.html"])
+
+
+@pytest.mark.workflow
+def test_the_authors_view_runs_the_same_tables_on_the_authors_measurements(smoke):
+    """results/authors/: runs.csv with today's columns, its n_occ the eog n_occ each run logged; its tables and
+    the page of both views side by side."""
+    import pandas as pd
+
+    from edqd.authors_record import read_authors
+
+    ours = pd.read_csv(smoke / "results/metrics/runs.csv")
+    theirs = pd.read_csv(smoke / "results/authors/metrics/runs.csv")
+    assert list(theirs.columns) == list(ours.columns)
+    assert list(zip(theirs["treatment"], theirs["seed"], strict=True)) == list(
+        zip(ours["treatment"], ours["seed"], strict=True))
+    for t, seed, n in theirs[["treatment", "seed", "n_occ"]].itertuples(index=False):
+        assert n == read_authors(smoke / f"results/runs/{t}/{seed}").n_occ_eog[-1], (t, seed)
+    edqd = theirs.loc[theirs["treatment"] != "mEDEA-fps", "swarm_map_precision"]
+    assert ((edqd > 0) & (edqd <= 1)).all()
+    page = (smoke / "results/tables/definitions.html").read_text()
+    for text in ("ours, N = 2", "authors, N = 2", "Table 2 (uniqB)", "Table 5 (swarmP)"):
+        assert text in page, text
+    assert "Tables 2-5: each definition" in (smoke / "reports/report.html").read_text()
+
+
 @pytest.mark.workflow
 def test_smoke_produces_every_table_figure_and_the_report(smoke):
     for rel in OUTPUTS:

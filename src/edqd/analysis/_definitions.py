@@ -203,7 +203,7 @@ def _dz(r: Mapping[str, object]) -> str:
 
 
 def _match(r: Mapping[str, object]) -> bool:
-    """The pair reads as the paper's: the same direction and significance, or a floor/|dz| < 1.96 on a same side."""
+    """Our direction is the paper's ("<", ">" or "=": the same side and the same significance at alpha)."""
     return str(r["our_direction"]) == str(r["paper_direction"])
 
 
