@@ -82,7 +82,8 @@ One figure per change of the battery (PNG, PDF) from its curves.csv and referenc
 }
 """Each subcommand's description (``edqd COMMAND --help``), below its one-line help."""
 
-ANALYSIS_STEPS = frozenset({"optimum", "metrics", "authors-metrics", "stats", "definitions", "tables", "figures", "ablation-compare",
+ANALYSIS_STEPS = frozenset({"optimum", "metrics", "authors-metrics", "stats", "definitions",
+                            "tables", "figures", "ablation-compare",
                             "robustness-analyse", "robustness-figures", "battery-analyse", "battery-figures"})
 
 
