@@ -49,8 +49,8 @@ run:
   log_every: 10          # a progress line every 10 generations
 
 treatments: [EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3, mEDEA-fps]
-seeds: 31                # seeds 0..30: the tables at N = 30 (seeds 0..29, the paper's stated count; today's paths) and
-                         # at N = 31 (results/n31/: the count the paper's Kruskal-Wallis floors reveal), docs/metrics.md
+seeds: 31                # seeds 0..30; tables at N = 30 (seeds 0..29, the paper's stated count; today's paths)
+                         # and N = 31 (results/n31/: what the paper's Kruskal-Wallis floors reveal; docs/metrics.md)
 
 # The analysis (edqd.analysis; definitions in docs/metrics.md).
 analysis:
