@@ -52,24 +52,30 @@ def workflow_copy(tmp_path_factory) -> Path:
     return copy_workflow(tmp_path_factory.mktemp("workflow"))
 
 
-ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1,
-            "config_report": 1, "robustness_analyse": 1, "robustness_figures": 1, "animate": 2, "all": 1}
-PAPER_ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1, "all": 1}
+ANALYSIS = {"optimum": 1, "metrics": 1, "authors_metrics": 1, "stats": 2, "tables": 1, "view_tables": 1,
+            "figures": 1, "paper_comparison": 1, "definitions": 1, "config_report": 1, "robustness_analyse": 1,
+            "robustness_figures": 1, "animate": 2, "all": 1}
+N31 = {"optimum": 2, "metrics": 2, "authors_metrics": 2, "stats": 4, "view_tables": 3}
+"""With 31 seeds or more: every view at N = 30 and at N = 31 (edqd.analysis._definitions)."""
 ROBUSTNESS_ANALYSIS = {"robustness_analyse": 1, "robustness_figures": 1, "all": 1}
 BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery`, not part of `all`
 BATTERY_CHANGES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green",
                    "poison-red", "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
 
 
-def jobs(n_sim: int) -> dict[str, int]:
-    """Every job of the default target with ``n_sim`` runs: each run has two robustness experiments."""
-    return {"simulate": n_sim, "robustness": 2 * n_sim, **ANALYSIS}
+def jobs(n_sim: int, n31: bool = False) -> dict[str, int]:
+    """Every job of the default target with ``n_sim`` runs: each run has two robustness experiments; ``n31``:
+    the views at N = 31 too."""
+    return {"simulate": n_sim, "robustness": 2 * n_sim, **ANALYSIS, **(N31 if n31 else {})}
 
 FIGURES = ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
 TABLES = ["uniqB", "numBehaviours", "precisionLM", "swarmP", "paper_comparison", "paper_z"]
 OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
-           + [f"results/tables/{t}.{x}" for t in TABLES for x in ("csv", "tex", "html")]
+           + [f"results/{v}tables/{t}.{x}" for v in ("", "authors/") for t in TABLES for x in ("csv", "tex", "html")]
+           + [f"results/{v}stats/{s}.csv" for v in ("", "authors/") for s in ("n_occ", "omnibus")]
+           + ["results/authors/metrics/runs.csv", "results/authors/tables/pairwise_tests.html",
+              "results/tables/definitions.html"]
            + ["results/tables/pairwise_tests.html", "results/config.yaml", "results/config.html",
               "results/optimum.npz", "results/metrics/runs.csv", "results/metrics/n_occ_history.csv",
               "results/metrics/maps.npz", "results/metrics/localmaps.csv"] + [f"results/stats/{s}.csv" for s in
@@ -118,7 +124,7 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     assert prof["slurm-status-command"] == "squeue"  # works with and without SLURM accounting
 
 
-@pytest.mark.parametrize(("args", "n_run_groups"), [(("--config", "preset=smoke"), 2), ((), 30)],
+@pytest.mark.parametrize(("args", "n_run_groups"), [(("--config", "preset=smoke"), 2), ((), 31)],
                          ids=["smoke", "paper"])
 def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(workflow_copy, args, n_run_groups):
     """A dry run with the SLURM profile (no cluster needed): five runs with their robustness jobs per SLURM job,
@@ -134,18 +140,51 @@ def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(workflow
 # ---------------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(("args", "n_sim"), [((), 150), (("--config", "preset=smoke"), 10),
-                                             (("--config", "preset=quick"), 25),
-                                             (("--config", "preset=smoke", "seeds=3"), 15)],
-                         ids=["paper", "smoke", "quick", "command-line-beats-preset"])
-def test_dry_run_job_counts(workflow_copy, args, n_sim):
+@pytest.mark.parametrize(("args", "n_sim", "n31"), [((), 155, True), (("--config", "preset=smoke"), 10, False),
+                                                    (("--config", "preset=quick"), 25, False),
+                                                    (("--config", "preset=smoke", "seeds=3"), 15, False),
+                                                    (("--config", "seeds=30"), 150, False)],
+                         ids=["paper", "smoke", "quick", "command-line-beats-preset", "paper-30-seeds"])
+def test_dry_run_job_counts(workflow_copy, args, n_sim, n31):
     r = snakemake(workflow_copy, "-n", *args)
     assert r.returncode == 0, r.stdout
-    assert job_counts(r.stdout) == jobs(n_sim)
+    assert job_counts(r.stdout) == jobs(n_sim, n31)
+
+
+def _commands(output: str, command: str) -> list[str]:
+    return [line.removeprefix("Shell command: ") for line in output.splitlines()
+            if line.removeprefix("Shell command: ").startswith(f"edqd {command} ")]
+
+
+def _out(command: str) -> str:
+    return command.split(" --out ")[1].split()[0]
+
+
+def test_the_views_at_30_runs_read_seeds_0_to_29_and_those_at_31_all_31(workflow_copy):
+    """With 31 seeds, today's paths (ours, N = 30) and the authors' at N = 30 take exactly seeds 0..29 (their
+    optimum too), so they are what `seeds: 30` gives; results/n31/ takes all 31."""
+    r = snakemake(workflow_copy, "-n", "-p", "paper")
+    assert r.returncode == 0, r.stdout[-3000:]
+    got = {}
+    for c in _commands(r.stdout, "optimum") + _commands(r.stdout, "authors-metrics"):
+        seeds = {int(s) for s in re.findall(r"runs/EDQD-R/(\d+)/run\.npz", c)}
+        got[_out(c)] = (len(re.findall(r"/run\.npz", c)), max(seeds))
+    assert got == {"results/optimum.npz": (150, 29), "results/authors/metrics/runs.csv": (150, 29),
+                   "results/n31/optimum.npz": (155, 30), "results/n31/authors/metrics/runs.csv": (155, 30)}
+    figures = _commands(r.stdout, "figures")
+    assert len(figures) == 1
+    assert "runs/EDQD-R/29/run.npz" in figures[0]
+    assert "runs/EDQD-R/30/" not in figures[0]
+    # seeds: 30 plans today's paths with exactly these commands (the same inputs, settings and outputs)
+    r30 = snakemake(workflow_copy, "-n", "-p", "paper", "--config", "seeds=30")
+    assert r30.returncode == 0, r30.stdout[-3000:]
+    for step in ("optimum", "metrics", "authors-metrics", "stats", "tables", "figures"):
+        ours = sorted(c for c in _commands(r.stdout, step) if not _out(c).startswith("results/n31/"))
+        assert sorted(_commands(r30.stdout, step)) == ours, step
 
 
 @pytest.mark.parametrize(("args", "n_sim"), [(("--config", "preset=smoke"), 10), (("--config", "preset=quick"), 25),
-                                             ((), 150)], ids=["smoke", "quick", "paper"])
+                                             ((), 155)], ids=["smoke", "quick", "paper"])
 def test_the_battery_is_its_own_target_one_job_per_run(workflow_copy, args, n_sim):
     r = snakemake(workflow_copy, "-n", "-p", "battery", *args)  # -p: the target's inputs are not echoed
     assert r.returncode == 0, r.stdout[-3000:]
@@ -256,6 +295,75 @@ def test_schema_lists_exactly_the_config_fields():
 # ---------------------------------------------------------------------------------------------------------
 # the smoke preset end to end, its report, and what reruns after an edit
 # ---------------------------------------------------------------------------------------------------------
+
+
+SMOKE_ANALYSIS_MD5 = {
+    "metrics/localmaps.csv": "65ba2660dc089f2fe5beff828b4b55d5",
+    "metrics/maps.npz": "ccbeac71c4a08da613f7fbbfc6c3e79c",
+    "metrics/n_occ_history.csv": "4c78b2cb59d2d693aac45ec3f3e16e73",
+    "metrics/runs.csv": "d0d0988db3509a969baa2c2bdd174f12",
+    "optimum.npz": "43d4f79c038df6d5c236a65f006ae8ea",
+    "stats/localmap_precision.csv": "3d2101780c247f44fd2a6de716fd4f32",
+    "stats/n_occ.csv": "29528a25d81fd6df4c41ab88ee977978",
+    "stats/omnibus.csv": "33723165ed168c213bda85bfcc8ae546",
+    "stats/swarm_map_precision.csv": "c20b3a21add12668bc9e4c41027b71b2",
+    "tables/numBehaviours.csv": "4beed2348dabea6bcdcc0195fc9b8e46",
+    "tables/numBehaviours.html": "68438191c6a7744e7573a4884a172bb9",
+    "tables/numBehaviours.tex": "07b2035b11edfd7b8eb819acca003808",
+    "tables/pairwise_tests.html": "a33a13314f1b80e53a297d76fbf4424a",
+    "tables/paper_comparison.csv": "95b19228c74740288fac8df22aa0b8a8",
+    "tables/paper_comparison.html": "23ab8351f20da80eb49575cb0c221c77",
+    "tables/paper_comparison.tex": "2d2473417402bc1b611399af34880c45",
+    "tables/paper_z.csv": "e0035667c8e946326e455b3a189990c2",
+    "tables/paper_z.html": "c044a080ea5d023dcec45fe6d96168a0",
+    "tables/paper_z.tex": "90e4b9be52a68c81b60c441f43088f1b",
+    "tables/precisionLM.csv": "e8e0f2f42de6b9ac04928bd4d3a07371",
+    "tables/precisionLM.html": "3ab2ce1867dc7cfabc64c3d6a47b7148",
+    "tables/precisionLM.tex": "4e624eb24ee3d9aa21042ea65212bd5e",
+    "tables/swarmP.csv": "53dfe8c7eb39e26e51cdb0bb0aa57935",
+    "tables/swarmP.html": "db168da971c11b717d9598c5ddd54850",
+    "tables/swarmP.tex": "b97aa8ab06c39fbde99e5bc4d062d850",
+    "tables/uniqB.csv": "a3ad722b0c04db8bab4c8339aeff499d",
+    "tables/uniqB.html": "f51a6637ea4d81bc7be1256b1b667a1d",
+    "tables/uniqB.tex": "d2236c38647d80130d7632488c6385ba",
+}
+"""The smoke preset's metrics, statistics and tables (ours, N = 2: today's paths) as they were before the views of
+issue 33 (measurement definitions, N = 30 and 31) were added beside them: those views must leave these bytes."""
+
+
+@pytest.mark.workflow
+def test_todays_metrics_stats_and_tables_are_the_bytes_they_were_before_the_views(smoke):
+    import hashlib
+
+    got = {rel: hashlib.md5((smoke / "results" / rel).read_bytes()).hexdigest() for rel in SMOKE_ANALYSIS_MD5}
+    assert got == SMOKE_ANALYSIS_MD5
+    assert sorted(p.relative_to(smoke / "results").as_posix() for d in ("metrics", "stats", "tables")
+                  for p in (smoke / "results" / d).iterdir()) == sorted(
+        [*(r for r in SMOKE_ANALYSIS_MD5 if r.split("/")[0] in ("metrics", "stats", "tables")),
+         "tables/definitions.html"])
+
+
+@pytest.mark.workflow
+def test_the_authors_view_runs_the_same_tables_on_the_authors_measurements(smoke):
+    """results/authors/: runs.csv with today's columns, its n_occ the eog n_occ each run logged; its tables and
+    the page of both views side by side."""
+    import pandas as pd
+
+    from edqd.authors_record import read_authors
+
+    ours = pd.read_csv(smoke / "results/metrics/runs.csv")
+    theirs = pd.read_csv(smoke / "results/authors/metrics/runs.csv")
+    assert list(theirs.columns) == list(ours.columns)
+    assert list(zip(theirs["treatment"], theirs["seed"], strict=True)) == list(
+        zip(ours["treatment"], ours["seed"], strict=True))
+    for t, seed, n in theirs[["treatment", "seed", "n_occ"]].itertuples(index=False):
+        assert n == read_authors(smoke / f"results/runs/{t}/{seed}").n_occ_eog[-1], (t, seed)
+    edqd = theirs.loc[theirs["treatment"] != "mEDEA-fps", "swarm_map_precision"]
+    assert ((edqd > 0) & (edqd <= 1)).all()
+    page = (smoke / "results/tables/definitions.html").read_text()
+    for text in ("ours, N = 2", "authors, N = 2", "Table 2 (uniqB)", "Table 5 (swarmP)"):
+        assert text in page, text
+    assert "Tables 2-5: each definition" in (smoke / "reports/report.html").read_text()
 
 
 @pytest.mark.workflow
