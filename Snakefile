@@ -4,7 +4,7 @@
 #   snakemake --report reports/report.html   (of the results as they are: it reads their config)
 #   snakemake --cores 2 ablation   (the fidelity ablation, docs/fidelity.md §3)
 #   snakemake --cores 2 battery    (the battery of changed worlds, docs/metrics.md "The battery")
-# The default target includes the robustness experiment (robustness.enabled) and the animations of the report.
+# The default target includes the battery's battery.default_target_changes (vanish) and the animations of the report.
 configfile: "config.yaml"
 
 
@@ -15,7 +15,6 @@ include: "workflow/rules/metrics.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
-include: "workflow/rules/robustness.smk"
 include: "workflow/rules/ablation.smk"
 include: "workflow/rules/battery.smk"
 
@@ -45,7 +44,7 @@ rule ablation:
         "ablation: the fidelity ablation is complete -> results/ablation/comparison.html"
 
 
-# Not part of `all`: the battery of changed worlds after every run (config.yaml, `battery:`).
+# Every change of the battery after every run (config.yaml, `battery:`); `all` has battery.default_target_changes.
 rule battery:
     input:
         get_battery_output(),

@@ -58,27 +58,16 @@ analysis:
   smoothing_span: 0.05   # Fig. 5: centred rolling mean over this fraction of the generations (paper: "smoothed")
   dpi: 200               # resolution of the PNG figures
 
-# The robustness experiment (beyond the paper; docs/metrics.md, "Robustness"): after every run, all tokens of one
-# colour vanish and never respawn, each colour in turn; evolution continues for `generations` (online adaptation)
-# and every genome of the final swarm-map (EDQD) or every expressed genome (mEDEA-fps) is evaluated once in the
-# changed world (library reuse). It reads the runs' final_state.npz and never changes the runs' own outputs.
-robustness:
-  enabled: true          # part of the default target
-  vanish: [green, red]   # the changes, one at a time: the colour that vanishes (green: group 0, red: group 1)
-  move_to_other: false   # true: the vanished count respawns as the other colour (the total stays 300)
-  generations: 200       # K: generations of evolution after the change
-  recovery_fraction: 0.9 # recovered: the mean fitness reaches this fraction of its level before the change
-  baseline_window: 10    # the level before the change: mean over the run's last generations
-  plot_before: 50        # generations before the change in the fitness figure
-
-# The battery of changed worlds (beyond the paper, issue 12; docs/metrics.md, "The battery"), not part of the default
-# target: `snakemake --cores 2 battery`. After every run one named change at a time, at the robustness experiment's
-# point: vanish (today's robustness change), vanish_replace (its count respawns as the other colour), poison
-# (collecting a colour costs fitness: the optimum moves along the ratio axis), relocate (tokens respawn only in an
-# outer ring: along the distance axis), scarcity (fewer tokens of both colours: a control), neutral (one colour is
-# worth 0, the other 1: the other colour's specialists are optimal, issue 34), relocate_distance (relocate, and the
-# fitness also pays for the distance travelled: the far travellers are optimal, issue 34). Per change: online
-# adaptation for `generations`, library reuse, and the library deployed (every robot starts from its best genome).
+# The changed-world experiment, the battery (beyond the paper, issue 12; docs/metrics.md, "The battery"): after every
+# run one named change at a time, from the run's final state: vanish (every token of one colour vanishes for good),
+# vanish_replace (its count respawns as the other colour), poison (collecting a colour costs fitness: the optimum
+# moves along the ratio axis), relocate (tokens respawn only in an outer ring: along the distance axis), scarcity
+# (fewer tokens of both colours: a control), neutral (one colour is worth 0, the other 1: the other colour's
+# specialists are optimal, issue 34), relocate_distance (relocate, and the fitness also pays for the distance
+# travelled: the far travellers are optimal, issue 34). Per run and change: online adaptation for `generations`,
+# library reuse, and the library deployed (every robot starts from its best genome). The target `battery` runs every
+# change; the default target runs those of `default_target_changes` (the schema's default: [vanish], each colour of
+# `colours`; [] for none), from the same per-run files, into results/battery/default_target/.
 battery:
   changes: [vanish, vanish_replace, poison, relocate, scarcity, neutral, relocate_distance]
   colours: [green, red]  # vanish, vanish_replace, poison and neutral act on each colour in turn
@@ -139,10 +128,8 @@ presets:
     evo: {dist_norm_radius: 110.0}
     run: {lifetime: 200, generations: 8, checkpoint_every: 2, log_every: 2}
     seeds: 2
-    robustness: {generations: 3, baseline_window: 2, plot_before: 4}
     battery: {generations: 3, baseline_window: 2, reference_window: 2, plot_before: 4, scarcity_counts: [5, 5]}
   quick:                 # the full swarm, enough to see EDQD above mEDEA-fps in n_occ
     run: {generations: 400}   # at 100 generations mEDEA-fps has not yet lost its diversity
     seeds: 5
-    robustness: {generations: 100}
     battery: {generations: 20}

@@ -18,12 +18,12 @@ done
 profile=(--cores 2 --workflow-profile workflow/profiles/default)
 mkdir -p reports
 # The paper first (its 150 runs, figures, tables and the comparison), with a report of it; then the rest of the
-# default target (the robustness experiment, the animations) and the whole report.
+# default target (the battery's vanish change, battery.default_target_changes; the animations) and the whole report.
 echo "reproduce.sh: the paper's runs and analysis; '.venv/bin/edqd progress --watch 60' in another terminal shows where they stand" >&2
 snakemake "${profile[@]}" paper "$@"
 if [ "$dry" = 0 ]; then
   snakemake "${profile[@]}" --report reports/report.html paper "$@"
-  echo "reproduce.sh: the paper's part is in reports/report.html; now the robustness experiment and animations" >&2
+  echo "reproduce.sh: the paper's part is in reports/report.html; now the changed world (the battery's vanish) and animations" >&2
 fi
 snakemake "${profile[@]}" "$@"
 [ "$dry" = 1 ] && exit 0

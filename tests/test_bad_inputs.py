@@ -146,13 +146,13 @@ def _seed_commands(tmp_path: Path) -> dict[str, list]:
         "run": ["run", "--config", cfg, "--treatment", "EDQD-R", "--out", tmp_path / "out"],
         "snapshot": ["snapshot", "--config", cfg, "--out", tmp_path / "a.png"],
         "animate": ["animate", "--config", cfg, "--treatment", "EDQD-R", "--out", tmp_path / "a.gif"],
-        "robustness": ["robustness", "--config", cfg, "--treatment", "EDQD-R", "--run-dir", tmp_path,
-                       "--vanish", "red", "--generations", "2", "--out", tmp_path / "rob"],
+        "battery": ["battery", "--config", cfg, "--treatment", "EDQD-R", "--run-dir", tmp_path,
+                    "--change", "vanish-red", "--generations", "2", "--out", tmp_path / "rob"],
     }
 
 
 @pytest.mark.parametrize("seed", BAD_SEEDS)
-@pytest.mark.parametrize("command", ["run", "snapshot", "animate", "robustness"])
+@pytest.mark.parametrize("command", ["run", "snapshot", "animate", "battery"])
 def test_a_seed_out_of_range_is_refused_by_every_command(tmp_path, refuses, command, seed):
     args = _seed_commands(tmp_path)[command]
     refuses([*args, f"--seed={seed}"], r"argument --seed: got .*, allowed: an integer >= 0 and < 2\*\*63")
@@ -175,7 +175,7 @@ def test_the_largest_seed_is_accepted(tmp_path, capsys):
     ("animate", "--fps", "0", "a finite number > 0"),
     ("animate", "--dpi", "5", "an integer in [10, 1200]"),
     ("animate", "--generations", "-2", "an integer in [0, 1000000]"),
-    ("robustness", "--generations", "0", "an integer in [1, 1000000]"),
+    ("battery", "--generations", "0", "an integer in [1, 1000000]"),
 ])
 def test_a_numeric_flag_out_of_range_is_refused(tmp_path, refuses, command, flag, value, allowed):
     args = [a for a in _seed_commands(tmp_path)[command]]
@@ -210,7 +210,7 @@ def _read_only(tmp_path: Path, monkeypatch) -> Path:
     return d
 
 
-@pytest.mark.parametrize("command", ["run", "robustness"])
+@pytest.mark.parametrize("command", ["run", "battery"])
 @pytest.mark.parametrize("case", ["a file", "below a file", "read-only", "below read-only"])
 def test_an_output_directory_that_cannot_be_written_is_refused(tmp_path, refuses, monkeypatch, command, case):
     (tmp_path / "file").write_text("mine")
@@ -512,7 +512,7 @@ def test_a_checkpoint_of_another_config_without_run_npz_names_the_fields_from_it
 
 
 @pytest.mark.parametrize(("args", "flag", "allowed"), [
-    (["robustness", *RUN, "--run-dir", "x", "--vanish", "red", "--out", "y", "--generations", str(10**30)],
+    (["battery", *RUN, "--run-dir", "x", "--change", "vanish-red", "--out", "y", "--generations", str(10**30)],
      "--generations", r"an integer in \[1, 1000000\]"),
     (["battery", *RUN, "--run-dir", "x", "--change", "relocate", "--out", "y", "--generations", "1000001"],
      "--generations", r"an integer in \[1, 1000000\]"),

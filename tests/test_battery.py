@@ -1,4 +1,5 @@
-"""The battery of changed worlds (edqd.battery): each change run, the library deployed, the job.
+"""The changed-world experiment, the battery (edqd.battery): the replay, the library, each change run, the library
+deployed, the job.
 
 The changes themselves (edqd.changes): tests/test_changes.py. Its metrics, tests, verdicts and summary:
 tests/analysis/test_battery.py."""
@@ -14,22 +15,29 @@ import pandas as pd
 import pytest
 
 from edqd.battery import (
+    ADAPTATION_COLUMNS,
     ADAPTATION_FILE,
     BATTERY_LIBRARY_COLUMNS,
     DEPLOYED_FILE,
+    EXPERIMENT_FILE,
+    LIBRARY_COLUMNS,
     LIBRARY_FILE,
     REEVALUATIONS,
+    ReplayError,
     adapt,
     battery_run,
     evaluate_library,
+    library,
+    map_based,
     pick_winner,
+    swarm_levels,
 )
 from edqd.changes import change_named
 from edqd.cli import main
 from edqd.config import RunConfig
-from edqd.evo import EvoConfig
-from edqd.robustness import ADAPTATION_COLUMNS, LIBRARY_COLUMNS, robustness_run
-from edqd.run import run
+from edqd.evo import TREATMENTS, EvoConfig
+from edqd.record import RECORD_FILE, RunFileError, history_record, write_record
+from edqd.run import HISTORY_FILE, RUN_FILE, Run, load_state, read_run, run
 from edqd.sim import SimConfig
 
 SIM = SimConfig(n_robots=20, token_counts=(15, 15), arena_radius=110.0, robot_init_area=(420, 420, 160, 160),
@@ -61,19 +69,173 @@ def _digest(d) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(d.iterdir())}
 
 
+# ------------------------------------------------------------------------------------------------- vanish
+@pytest.mark.parametrize("name", ["EDQD-M2", "mEDEA-fps"])
+@pytest.mark.parametrize("group", [0, 1])
+def test_vanished_colour_never_appears_again_and_the_run_is_untouched(tmp_path, runs, name, group):
+    before = _digest(runs[name])
+    change = change_named(f"vanish-{('green', 'red')[group]}", SETTINGS)
+    battery_run(tiny(), name, 1, runs[name], tmp_path, change, K, deploy=False)
+    assert _digest(runs[name]) == before  # the normal outputs stay byte-identical
+    ada = pd.read_csv(tmp_path / ADAPTATION_FILE)
+    assert list(ada.columns) == list(ADAPTATION_COLUMNS)
+    assert ada["generation"].tolist() == list(range(GENS, GENS + K))
+    assert ada["since_change"].tolist() == list(range(K))
+    assert (ada[f"tokens_group{group}"] == 0).all()  # nobody collects a vanished token, in any lifetime
+    assert ada[f"tokens_group{1 - group}"].sum() > 0
+    lib = pd.read_csv(tmp_path / LIBRARY_FILE)
+    assert list(lib.columns)[:len(LIBRARY_COLUMNS)] == list(LIBRARY_COLUMNS)
+    assert (lib[f"tokens_group{group}"] == 0).all()
+    meta = json.loads((tmp_path / EXPERIMENT_FILE).read_text())
+    assert (meta["change"], meta["treatment"], meta["generations"], meta["deployed"]) == (change.name, name, K, False)
+    before_change = meta["before_change"]
+    # the levels before the change are those of the run's final lifetime (the replay), its best robot the history's
+    last = pd.read_csv(runs[name] / HISTORY_FILE).iloc[-1]
+    assert before_change["mean_fitness"] == pytest.approx(last["mean_fitness"], rel=1e-5)
+    assert before_change["best_fitness"] == pytest.approx(last["max_fitness"])
+    assert before_change["active"] == last["active"]
+    assert before_change["best_fitness"] >= before_change["top10_fitness"] > 0
+    # per lifetime after the change: the best robot is the history's max, the top 10 % between it and the mean
+    np.testing.assert_allclose(ada["best_fitness"], ada["max_fitness"].fillna(0.0))
+    assert (ada["top10_fitness"] <= ada["best_fitness"] + 1e-9).all()
+    assert (ada["top10_fitness"] * 1.0 >= ada["mean_fitness"].fillna(0.0) * ada["active"] / SIM.n_robots - 1e-9).all()
+
+
+def test_the_remaining_count_is_as_configured(runs):
+    """Without the move the 15 tokens of the other colour remain; with it all 30 come back in that colour."""
+    for move, expected in ((False, 15), (True, 30)):
+        r = Run(tiny(), "EDQD-M2", 1)
+        load_state(r, runs["EDQD-M2"] / "final_state.npz")
+        r.step_generation()
+        r.collect_and_insert()
+        r.swarm.remove_token_group(0, move)
+        r.swarm.step(r.select_and_vary())
+        st = r.swarm.state
+        assert not (st.tgroup[st.tvis] == 0).any()
+        assert int((st.tvis | st.tpending).sum()) == expected
+        assert int(st.tvis.sum()) <= expected
+
+
+def test_adaptation_is_deterministic_and_continues_the_run(runs):
+    red, green = change_named("vanish-red", SETTINGS), change_named("vanish-green", SETTINGS)
+    a = adapt(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], red, K)
+    b = adapt(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], red, K)
+    pd.testing.assert_frame_equal(a, b)
+    c = adapt(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], green, K)
+    assert not a.equals(c)
+
+
+def test_a_final_state_that_does_not_replay_the_run_is_refused(tmp_path, runs):
+    d = tmp_path / "run"
+    d.mkdir()
+    for f in runs["EDQD-M2"].iterdir():
+        (d / f.name).write_bytes(f.read_bytes())
+    hist = pd.read_csv(d / HISTORY_FILE)
+    hist.loc[hist.index[-1], "mean_fitness"] += 1.0
+    hist.to_csv(d / HISTORY_FILE, index=False)
+    green = change_named("vanish-green", SETTINGS)
+    with pytest.raises(RunFileError, match=r"history\.csv: damaged: .* but run\.json records"):
+        adapt(tiny(), "EDQD-M2", 1, d, green, K)  # its record says it is not the run's history
+    rec = json.loads((d / RECORD_FILE).read_text())
+    write_record(d / RECORD_FILE, history_record((d / HISTORY_FILE).read_bytes(), rec["treatment"], rec["seed"],
+                                                 rec["config_digest"], rec["generations"]))
+    with pytest.raises(ReplayError, match="replaying the final state"):
+        adapt(tiny(), "EDQD-M2", 1, d, green, K)  # recorded: a history of another run, found by the replay
+
+
+def test_a_change_is_the_same_bytes_alone_or_after_the_others(tmp_path, runs):
+    """One job per (run, change) in the workflow, several in one call here: a change's files do not depend on
+    which changes ran before it in the same process (each starts from the run's final state)."""
+    cfg = json.dumps(tiny().to_dict())
+    base = ["battery", "--config-json", cfg, "--treatment", "EDQD-M2", "--seed", "1", "--generations", str(K),
+            "--run-dir", str(runs["EDQD-M2"]), "--battery-json", json.dumps(SETTINGS)]
+    assert main([*base, "--change", "vanish-red", "--out", str(tmp_path / "alone")]) == 0
+    assert main([*base, "--change", "poison-green", "vanish-red",
+                 "--out", str(tmp_path / "p"), str(tmp_path / "after")]) == 0
+    assert _digest(tmp_path / "alone") == _digest(tmp_path / "after")
+
+
+# ------------------------------------------------------------------------------------------------- the library
+def test_map_based_is_read_from_the_treatments_configuration():
+    assert {t: map_based(t) for t in TREATMENTS} == {t: TREATMENTS[t].map_selection for t in TREATMENTS}
+    assert map_based("EDQD-M3")
+    assert not map_based("mEDEA-fps")
+    with pytest.raises(ValueError, match="treatment: got 'EDQD-X'"):
+        map_based("EDQD-X")  # a name that only starts like EDQD is not map-based by its name
+
+
+def test_library_is_the_swarm_map_for_edqd_and_the_expressed_genomes_for_medea(runs):
+    d = read_run(runs["EDQD-M2"] / RUN_FILE)
+    g, meta = library(d)
+    filled = d.swarm_map_fitness.reshape(-1) != -1
+    assert len(g) == len(meta) == int(filled.sum())
+    np.testing.assert_array_equal(meta["fitness_before"], d.swarm_map_fitness.reshape(-1)[filled])
+    m = read_run(runs["mEDEA-fps"] / RUN_FILE)
+    g2, meta2 = library(m)
+    assert len(g2) == int(m.active.sum())
+    np.testing.assert_array_equal(g2, m.genome[m.active])
+    assert (meta2["source"] == "expressed").all()
+
+
+def test_library_batches_evaluate_every_genome_once_in_a_drawn_order_the_padding_is_dropped(monkeypatch):
+    """n + 3 genomes with n robots: two batches, filled in an order from the named stream ``library_order`` (not
+    the library's, where the last batch's few genomes would run among copies of the first); genome k's result is
+    the one of its own robot, and the padding, the first genomes of that order, is dropped."""
+    from edqd._rng import experiment_stream
+
+    n = SIM.n_robots
+    rng = np.random.default_rng(0)
+    genomes = rng.uniform(-1, 1, (n + 3, SIM.n_weights))
+    seen = []
+    real_step = Run.collect_and_insert
+
+    def spy(self):
+        seen.append(self.swarm.state.genome.copy())
+        return real_step(self)
+
+    green = change_named("vanish-green", SETTINGS)
+    monkeypatch.setattr(Run, "collect_and_insert", spy)
+    res = evaluate_library(tiny(), "EDQD-R", 4, genomes, green)
+    assert res.shape == (n + 3, 5)
+    assert len(seen) == 2
+    order = experiment_stream(green.batch_seed(4, 0), "library_order").permutation(n + 3)
+    assert not np.array_equal(order, np.arange(n + 3))
+    np.testing.assert_array_equal(seen[0], genomes[order[:n]])
+    np.testing.assert_array_equal(seen[1][:3], genomes[order[n:]])  # then padding from the order's start
+    np.testing.assert_array_equal(seen[1][3:], genomes[order[:n - 3]])
+    assert sorted(map(tuple, np.concatenate([seen[0], seen[1][:3]]))) == sorted(map(tuple, genomes))  # each once
+    assert (res[:, 1] == 0).all()  # group 0 vanished: none collected
+    np.testing.assert_array_equal(res[:, 0], res[:, 1] + res[:, 2])
+    monkeypatch.undo()
+    np.testing.assert_array_equal(evaluate_library(tiny(), "EDQD-R", 4, genomes, green), res)
+
+
+def test_vanish_keeps_the_arenas_of_the_former_robustness_experiment():
+    """vanish's library arenas are those of the robustness experiment it replaces (its seeds, so its bytes);
+    every other change has arenas of its own."""
+    for group, name in enumerate(("vanish-green", "vanish-red")):
+        for b in (0, 3):
+            seed = int(np.random.SeedSequence((7, 0x11B, group, b)).generate_state(1)[0])
+            assert change_named(name, SETTINGS).batch_seed(7, b) == seed
+            assert change_named(name.replace("vanish", "vanish_replace"), SETTINGS).batch_seed(7, b) == seed
+    assert change_named("poison-green", SETTINGS).batch_seed(7, 0) != change_named("vanish-green", {}).batch_seed(7, 0)
+
+
+def test_swarm_levels_count_every_robot_and_a_lifetime_with_none_active_is_zero():
+    fit = np.arange(20, dtype=float)  # robots 0..19, fitness = index
+    act = np.ones(20, bool)
+    act[19] = False  # the best robot is inactive: it counts 0
+    lv = swarm_levels(fit, act)
+    assert lv["best_fitness"] == 18.0
+    assert lv["top10_fitness"] == pytest.approx((18 + 17) / 2)  # ceil(0.1 x 20) = 2 robots
+    assert lv["mean_fitness"] == pytest.approx(np.mean(np.arange(19)))
+    none = swarm_levels(fit, np.zeros(20, bool))
+    assert (none["best_fitness"], none["top10_fitness"], none["active"]) == (0.0, 0.0, 0)
+    assert np.isnan(none["mean_fitness"])
+    assert swarm_levels(np.arange(21.0), np.ones(21, bool))["top10_fitness"] == pytest.approx(19.0)  # 3 robots
+
+
 # ------------------------------------------------------------------------------------------------- the job
-@pytest.mark.parametrize(("name", "group", "move"), [("vanish-green", 0, False), ("vanish_replace-red", 1, True)])
-def test_vanish_is_the_robustness_experiment_byte_for_byte(tmp_path, runs, name, group, move):
-    a, b = tmp_path / "robustness", tmp_path / "battery"
-    robustness_run(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], a, group, K, move)
-    battery_run(tiny(), "EDQD-M2", 1, runs["EDQD-M2"], b, change_named(name, SETTINGS), K, deploy=False)
-    assert (a / ADAPTATION_FILE).read_bytes() == (b / ADAPTATION_FILE).read_bytes()
-    # the battery's library.csv adds columns after the robustness experiment's, whose bytes it keeps
-    lib = pd.read_csv(b / LIBRARY_FILE)[list(LIBRARY_COLUMNS)]
-    assert lib.to_csv(index=False, float_format="%.6g").encode() == (a / LIBRARY_FILE).read_bytes()
-    assert not (b / DEPLOYED_FILE).exists()
-
-
 @pytest.mark.parametrize("name", NAMES)
 def test_every_change_runs_and_leaves_the_run_as_it_was(tmp_path, runs, name):
     before = _digest(runs["mEDEA-fps"])

@@ -12,7 +12,7 @@ Provided cores: 2
 Job stats:
 job           count
 ----------  -------
-robustness        2
+battery_run       2
 simulate          4
 all               1
 paper             1
@@ -39,7 +39,7 @@ Finished jobid: 4 (Rule: simulate)
 
 def test_parse_log_counts_jobs_per_rule_and_their_times():
     p = parse_log(LOG)
-    assert p.planned == {"robustness": 2, "simulate": 4}
+    assert p.planned == {"battery_run": 2, "simulate": 4}
     assert p.cores == 2
     assert p.done("simulate") == 2
     assert [j.log for j in p.running()] == ["logs/simulate/EDQD-M3/2.log"]  # from the rule block
@@ -56,14 +56,14 @@ def test_report_shows_the_running_run_and_estimates_the_time_left(tmp_path):
     assert lines[0] == "2 of 6 jobs done, 1 running (2 cores)"
     assert "simulate: 2/4 done, 1 running, 1 waiting (median 70 s a job)" in lines[1]
     assert "logs/simulate/EDQD-M3/2.log: 100/1000 generations, eta 45 s, started 30 s ago" in lines[2]
-    assert "not started: robustness 2" in text
+    assert "not started: battery_run 2" in text
     # one waiting run at the median 70 s over 2 cores, plus the running run's 45 s
-    assert lines[-1] == "time left: about 80 s, plus robustness (not timed yet)"
+    assert lines[-1] == "time left: about 80 s, plus battery_run (not timed yet)"
 
 
-def test_generation_progress_of_a_robustness_log_extrapolates_its_eta(tmp_path):
+def test_generation_progress_of_a_battery_log_extrapolates_its_eta(tmp_path):
     log = tmp_path / "r.log"
-    log.write_text("x INFO edqd.robustness: adaptation 50/200: generation 1050 mean fitness 1.4, active 200, "
+    log.write_text("x INFO edqd.battery: adaptation 50/200: generation 1050 mean fitness 1.4, active 200, "
                    "n_occ 13; elapsed 10.0s\n")
     assert generation_progress(log) == (50, 200, 30.0)
     assert generation_progress(tmp_path / "missing.log") is None
@@ -89,6 +89,6 @@ def test_cli_progress_prints_the_report_and_names_a_directory_without_a_run(tmp_
 
 
 def test_a_job_known_only_by_its_end_still_counts():
-    p = parse_log(LOG + "[Thu Dec 17 10:02:00 2026]\nFinished jobid: 9 (Rule: robustness)\n")
-    assert p.done("robustness") == 1
+    p = parse_log(LOG + "[Thu Dec 17 10:02:00 2026]\nFinished jobid: 9 (Rule: battery_run)\n")
+    assert p.done("battery_run") == 1
     assert p.jobs[9].seconds is None  # its start is not in the log

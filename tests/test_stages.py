@@ -22,9 +22,8 @@ from edqd.stages import module_closure, stage_files, stage_hash, stage_modules, 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "edqd"
 # the subcommands that the workflow's rules run (workflow/rules/*.smk)
-STEPS = ("run", "optimum", "metrics", "stats", "tables", "figures", "config-report", "robustness",
-         "robustness-analyse", "robustness-figures", "animate", "ablation-compare", "battery", "battery-analyse",
-         "battery-figures")
+STEPS = ("run", "optimum", "metrics", "stats", "tables", "figures", "config-report", "animate", "ablation-compare",
+         "battery", "battery-analyse", "battery-figures")
 
 
 def _package(tmp_path: Path, files: dict[str, str]) -> Path:
@@ -133,7 +132,7 @@ def test_docstrings_comments_and_help_texts_rerun_nothing_code_reruns_exactly_it
     kernels.write_text(edited + "_AN_EDIT = 1\n")
     changed = {step for step in STEPS if stage_hash(step, src) != before[step]}
     assert changed == {step for step in STEPS if src / "sim/_kernels.py" in stage_files(step, src)}
-    assert changed == {"run", "robustness", "animate", "battery", "config-report"}  # the config checks import sim
+    assert changed == {"run", "animate", "battery", "config-report"}  # the config checks import sim
 
 
 def test_every_subcommand_dispatches_to_its_step_module():
@@ -186,22 +185,21 @@ def test_what_the_review_found_each_file_belongs_to_exactly_its_steps():
         assert steps_of(rel) == set(STEPS), rel
     for rel in ("_validate.py", "steps/_common.py"):  # `edqd optimum` reads no settings
         assert steps_of(rel) == set(STEPS) - {"optimum"}, rel
-    assert steps_of("steps/_config.py") == {"run", "animate", "config-report", "robustness", "battery"}
+    assert steps_of("steps/_config.py") == {"run", "animate", "config-report", "battery"}
     assert steps_of("cli.py") == set()
     assert steps_of("_args.py") == set()  # the parser's argument types
     assert steps_of("progress.py") == set()
     assert steps_of("steps/progress.py") == set()  # `edqd progress` is no rule's
-    assert steps_of("steps/_analysis.py") == {"stats", "tables", "figures", "robustness-analyse", "robustness-figures",
-                                              "ablation-compare", "battery-analyse", "battery-figures"}
+    assert steps_of("steps/_analysis.py") == {"stats", "tables", "figures", "ablation-compare", "battery-analyse",
+                                              "battery-figures"}
     assert steps_of("stages.py") == set()
-    assert steps_of("robustness.py") == {"robustness", "battery"}
     assert steps_of("battery.py") == {"battery"}
     assert steps_of("changes.py") == {"battery", "battery-analyse", "battery-figures"}  # names, expected cells
     assert steps_of("analysis/_battery.py") == {"battery-analyse", "battery-figures"}
-    assert steps_of("run.py") == {"run", "robustness", "animate", "battery"}
+    assert steps_of("run.py") == {"run", "animate", "battery"}
     # the analysis does not import the simulator
-    for step in ("optimum", "metrics", "stats", "tables", "figures", "robustness-analyse", "robustness-figures",
-                 "ablation-compare", "battery-analyse", "battery-figures"):
+    for step in ("optimum", "metrics", "stats", "tables", "figures", "ablation-compare", "battery-analyse",
+                 "battery-figures"):
         assert not any(f.startswith("sim/") for f in files[step]), step
 
 

@@ -3,7 +3,7 @@ truncated histories and a full disk, each through the real `edqd` command.
 
 1. No code from data: a pickle that would run a command is planted at every place the project reads a run
    state from (``--out``'s checkpoint and final state under the old and the new names, ``animate --state``,
-   ``robustness``'s and ``battery``'s ``--run-dir``; the workflow's simulate job runs `edqd run --out`); the
+   ``battery``'s ``--run-dir``; the workflow's simulate job runs `edqd run --out`); the
    command never unpickles it, and says what to do in one line.
 2. One writer per directory: a second `edqd run` into a directory another one holds fails at once naming the
    holder; two started together leave one run's files, whole.
@@ -147,14 +147,13 @@ def test_an_npz_state_with_a_pickled_member_is_refused_unread(tmp_path, capsys, 
     assert not marker.exists()
 
 
-@pytest.mark.parametrize("command", ["animate", "robustness", "battery"])
+@pytest.mark.parametrize("command", ["animate", "battery"])
 def test_a_hostile_pickle_as_a_final_state_is_refused_unread(tmp_path, capsys, setup, command):
     cfg, finished, _ = setup
     marker = tmp_path / "pwned"
     run_dir = copy_run(finished, tmp_path / "run")
     (run_dir / FINAL_STATE_FILE).write_bytes(hostile_pickle(marker))
     args = {"animate": ["--state", run_dir / FINAL_STATE_FILE, "--out", tmp_path / "a.gif"],
-            "robustness": ["--run-dir", run_dir, "--generations", "2", "--vanish", "green", "--out", tmp_path / "x"],
             "battery": ["--run-dir", run_dir, "--generations", "2", "--change", "vanish-green",
                         "--out", tmp_path / "x"]}
     t0 = time.perf_counter()
@@ -314,8 +313,8 @@ def test_a_damaged_final_state_is_refused_naming_file_and_field(tmp_path, capsys
     _damage(d, "NaN genomes")
     save_state(run_dir / FINAL_STATE_FILE, d)
     for command, args in (("animate", ["--state", run_dir / FINAL_STATE_FILE, "--out", tmp_path / "a.gif"]),
-                          ("robustness", ["--run-dir", run_dir, "--generations", "2", "--vanish", "red", "--out",
-                                          tmp_path / "x"])):
+                          ("battery", ["--run-dir", run_dir, "--generations", "2", "--change", "vanish-red",
+                                       "--out", tmp_path / "x"])):
         rc, err = edqd(capsys, command, "--config", cfg, *RUN, *args)
         assert rc == 2, err
         assert err.count("\n") == 1, err
@@ -325,15 +324,15 @@ def test_a_damaged_final_state_is_refused_naming_file_and_field(tmp_path, capsys
 
 @pytest.mark.parametrize("how", ["truncated", "garbage", "a row less"])
 def test_a_damaged_history_is_found_by_every_reader(tmp_path, capsys, caplog, setup, how):
-    """`edqd run` makes the run again (the same bytes); robustness and metrics refuse it in one line."""
+    """`edqd run` makes the run again (the same bytes); battery and metrics refuse it in one line."""
     cfg, finished, reference = setup
     out = copy_run(finished, tmp_path / "out")
     data = (out / HISTORY_FILE).read_bytes()
     damaged = {"truncated": data[: len(data) // 2], "garbage": b"generation,active\n\x00\x01garbage\n",
                "a row less": data[: data.rstrip(b"\n").rindex(b"\n") + 1]}[how]
     (out / HISTORY_FILE).write_bytes(damaged)
-    rc, err = edqd(capsys, "robustness", "--config", cfg, *RUN, "--run-dir", out, "--generations", "2",
-                   "--vanish", "red", "--out", tmp_path / "x")
+    rc, err = edqd(capsys, "battery", "--config", cfg, *RUN, "--run-dir", out, "--generations", "2",
+                   "--change", "vanish-red", "--out", tmp_path / "x")
     assert rc == 2, err
     assert f"{out / HISTORY_FILE}: damaged: " in err
     assert "but run.json records 5 rows" in err

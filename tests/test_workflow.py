@@ -83,8 +83,11 @@ def test_each_step_reads_only_its_settings():
     assert wf.figures_settings(c) == {"treatments": c["treatments"], "drawn_seed": 0, "smoothing_span": 0.05,
                                       "dpi": 200}  # the map geometry: the runs'
 
-    assert wf.robustness_figures_settings(c) == {"treatments": c["treatments"], "dpi": 200}
-    assert wf.robustness_analysis_settings(c)["generations"] == 8
+    b = r.battery
+    assert wf.battery_figures_settings(c) == {"treatments": c["treatments"], "dpi": 200}
+    assert wf.battery_analysis_settings(c, b)["generations"] == 8
+    assert wf.battery_analysis_settings(c, b)["changes"] == wf.battery_changes(b)
+    assert wf.battery_analysis_settings(c, b, ["vanish-red"])["changes"] == ["vanish-red"]
     a = wf.ablation_settings(r)
     assert a["paper_reading"]["evo"]["bin_scale"] == 15.0
     assert a["authors_reading"]["evo"]["bin_scale"] == 14.5
@@ -109,9 +112,10 @@ def test_the_output_names_are_those_of_the_modules_that_write_them():
     assert wf.TABLES == ["uniqB", "numBehaviours", "precisionLM", "swarmP"]
     assert wf.COMPARISON_TABLES == ["paper_comparison", "paper_z"]
     assert wf.STATS == ["n_occ", "localmap_precision", "swarm_map_precision", "omnibus"]
-    assert wf.ROBUSTNESS_METRICS == ["top10_relative_auc", "relative_fitness_after_change", "recovery_generations",
-                                     "fitness_auc", "best_relative_auc", "library_best_relative"]
-    assert wf.ROBUSTNESS_FIGURES == ["fitness_around_change", "recovery_survival", "library_best_violin"]
+    from edqd import battery
+
+    assert wf.BATTERY_FILES == (battery.ADAPTATION_FILE, battery.LIBRARY_FILE, battery.DEPLOYED_FILE,
+                                battery.EXPERIMENT_FILE)
 
 
 def test_the_command_and_the_schema_agree_on_the_figures_resolution_and_the_bins_scale():
@@ -140,6 +144,42 @@ def test_the_battery_is_resolved_apart_with_its_preset_and_its_changes():
     assert (a["reference_window"], a["generations"], a["seeds"]) == (2, 8, 2)
     assert wf.resolve(_config(preset="quick"), {"preset": "quick"}, _validate).battery["generations"] == 20
     assert wf.BATTERY_TABLES == ["metrics", "curves", "references", "stats", "deploy", "cells"]
+
+
+def test_the_default_target_has_the_battery_restricted_to_its_changes():
+    """battery.default_target_changes: the default target's analysis from the same per-(run, change) files."""
+    r = wf.resolve(_config(preset="smoke"), {"preset": "smoke"}, _validate)
+    b = r.battery
+    assert b["default_target_changes"] == ["vanish"]  # the schema's default
+    assert wf.battery_changes(b, default_target=True) == ["vanish-green", "vanish-red"]
+    assert wf.battery_scopes(b) == {wf.BATTERY_DIR: wf.battery_changes(b),
+                                    wf.DEFAULT_TARGET_DIR: ["vanish-green", "vanish-red"]}
+    assert wf.battery_scopes({**b, "default_target_changes": []}) == {wf.BATTERY_DIR: wf.battery_changes(b)}
+    every = {**b, "default_target_changes": b["changes"]}  # the battery's all: one analysis for both targets
+    assert wf.battery_scopes(every) == {wf.BATTERY_DIR: wf.battery_changes(b)}
+    one = {**b, "colours": ["red"], "default_target_changes": ["vanish", "poison"]}
+    assert wf.battery_changes(one, default_target=True) == ["vanish-red", "poison-red"]
+    assert wf.BATTERY_FILES == ("adaptation.csv", "library.csv", "deployed.csv", "experiment.json")
+
+
+@pytest.mark.parametrize(("where", "field"), [
+    ("top", "robustness"), ("preset", "presets.smoke.robustness"), ("override", "robustness")])
+def test_a_robustness_section_is_refused_in_one_line_naming_the_batterys_keys(where, field):
+    cfg, overrides = _config(preset="smoke"), {"preset": "smoke"}
+    section = {"enabled": True, "generations": 200}
+    if where == "top":
+        cfg["robustness"] = section
+    elif where == "preset":
+        cfg["presets"]["smoke"]["robustness"] = section
+    else:
+        overrides["robustness"] = section
+    with pytest.raises(wf.WorkflowConfigError) as e:
+        wf.resolve(cfg, overrides, _validate)
+    msg = str(e.value)
+    assert f": {field}: the robustness experiment is now the battery's `vanish` change" in msg
+    for key in ("battery.default_target_changes", "battery.generations", "battery.colours"):
+        assert key in msg
+    assert "\n" not in msg
 
 
 @pytest.mark.parametrize(("battery", "message"), [

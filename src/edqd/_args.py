@@ -26,7 +26,7 @@ class Parser(argparse.ArgumentParser):
 class Help(argparse.RawDescriptionHelpFormatter):
     """The description as written; each subcommand's help beside its name, one line each in 80 columns.
 
-    argparse measures the subcommands' names without their extra indent, so the longest ones (robustness-analyse)
+    argparse measures the subcommands' names without their extra indent, so the longest ones (ablation-compare)
     would have their help start on the next line: counted here with it.
     """
 

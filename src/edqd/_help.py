@@ -14,7 +14,7 @@ DESCRIPTIONS: dict[str, str] = {
     "run": """\
 One run of one treatment and seed, into the directory --out: run.npz (final maps, swarm-map, genomes),
 history.csv (one row per generation, 0 to G-1), run.json, authors.npz, authors_history.csv and final_state.npz
-(the state before the last generation, which animate, robustness and battery replay). The same config and seed
+(the state before the last generation, which animate and battery replay). The same config and seed
 give the same bytes; a killed run resumes from its checkpoint.npz.
 
 example: edqd run --preset smoke --treatment EDQD-M3 --seed 7 --out /tmp/smoke-run""",
@@ -56,14 +56,6 @@ Where the latest workflow run in --dir stands: jobs done per rule, the simulatio
 generation and ETA, and the time left. Reads the workflow's logs only; run it in a second terminal.
 
 example: edqd progress --watch 30""",
-    "robustness": """\
-A run's final swarm (final_state.npz in --run-dir) in a world where one token colour vanished, evolved on for
---generations generations into --out: adaptation.csv, library.csv and experiment.json (docs/metrics.md,
-"Robustness"). The config must be the run's (the same --config and --preset).""",
-    "robustness-analyse": """\
-The robustness experiment's metrics, curves, statistics, one table per metric and summary.html.""",
-    "robustness-figures": """\
-The robustness experiment's figures (PNG, PDF) from its metrics.csv and curves.csv.""",
     "battery": """\
 A run's final swarm (final_state.npz in --run-dir) after each named --change, online and with its library
 deployed, into one --out directory per change: library.csv, adaptation.csv, deployed.csv, experiment.json
@@ -76,7 +68,7 @@ One figure per change of the battery (PNG, PDF) from its curves.csv and referenc
 """Each subcommand's description (``edqd COMMAND --help``), below its one-line help."""
 
 ANALYSIS_STEPS = frozenset({"optimum", "metrics", "stats", "tables", "figures", "ablation-compare",
-                            "robustness-analyse", "robustness-figures", "battery-analyse", "battery-figures"})
+                            "battery-analyse", "battery-figures"})
 
 
 def description(name: str) -> str:

@@ -25,7 +25,7 @@ class Swarm(Protocol):
     def respawn_tokens(self) -> int: ...
     def retire_tokens(self, keep: tuple[int, int]) -> int: ...
 
-GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red (as edqd.robustness)
+GROUP_NAMES = ("green", "red")  # token group 0 is displayed green, group 1 red
 KINDS = ("vanish", "vanish_replace", "poison", "relocate", "scarcity", "neutral", "relocate_distance")
 """The named changes, in report order."""
 COLOURED = ("vanish", "vanish_replace", "poison", "neutral")
@@ -122,8 +122,8 @@ class Change:
         return f"{n} tokens vanish: {self.counts[0]} + {self.counts[1]} stay"
 
     def batch_seed(self, seed: int, batch: int) -> int:
-        """The arena of one library batch: the robustness experiment's for vanish (the same bytes), else its own."""
-        if self.kind in ("vanish", "vanish_replace"):  # edqd.robustness._batch_seed (a test checks the bytes)
+        """The arena of one library batch: for vanish the former robustness experiment's (same bytes), else its own."""
+        if self.kind in ("vanish", "vanish_replace"):  # tests/test_battery.py pins these seeds
             return int(np.random.SeedSequence((seed, 0x11B, int(self.group), batch)).generate_state(1)[0])
         key = (seed, 0x11B, 0xBA7, KINDS.index(self.kind), -1 if self.group is None else self.group, batch)
         return int(np.random.SeedSequence([k % 2**32 for k in key]).generate_state(1)[0])

@@ -18,14 +18,7 @@ names say what they hold):
     edqd ablation-compare   runs.csv + stats of both readings of the fidelity ablation -> comparison
                      (.csv, .html, .tex): the paper's conclusions under the authors' code and the paper's text
 
-The robustness experiment (a token colour vanishes after the run; docs/metrics.md, "Robustness"):
-    edqd robustness          a run's final state -> adaptation.csv, library.csv, experiment.json
-    edqd robustness-analyse  every experiment -> metrics.csv, curves.csv, stats.csv, a table per metric
-                             (.html) and summary.html (hypothesis, design and the result, from the data)
-    edqd robustness-figures  metrics.csv + curves.csv -> fitness_around_change, recovery_survival,
-                             library_best_violin (.png, .pdf)
-
-The battery of changed worlds (beyond the paper, issue 12; docs/metrics.md, "The battery"):
+The changed-world experiment, the battery (beyond the paper; docs/metrics.md, "The battery"):
     edqd battery             a run's final state and one named change -> library.csv, adaptation.csv,
                              deployed.csv, experiment.json
     edqd battery-analyse     every experiment -> metrics.csv, curves.csv, references.csv, stats.csv,
@@ -55,7 +48,7 @@ from edqd.changes import DEFAULTS as CHANGES
 # main), imported by name: this file is in no workflow step (edqd.stages), a step imports only what it needs.
 STEPS: dict[str, str] = {name: "edqd.steps." + name.replace("-", "_") for name in (
     "run", "snapshot", "animate", "optimum", "metrics", "stats", "tables", "figures", "config-report",
-    "ablation-compare", "progress", "robustness", "robustness-analyse", "robustness-figures", "battery",
+    "ablation-compare", "progress", "battery",
     "battery-analyse", "battery-figures")}
 TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
 
@@ -85,7 +78,7 @@ def _run_args(p: argparse.ArgumentParser, command: str, out: str | None = None) 
 
 
 def _final_state_args(p: argparse.ArgumentParser, command: str) -> None:
-    """The flags of a job that goes on from a finished run's final state in a changed world (robustness, battery)."""
+    """The flags of a job that goes on from a finished run's final state in a changed world (battery)."""
     _run_args(p, command)
     p.add_argument("--run-dir", required=True, type=Path, help="the run's directory (final_state.npz, run.npz, ...)")
     _flag(p, command, "--generations", "K: generations of evolution after the change", required=True)
@@ -181,25 +174,12 @@ def build_parser() -> argparse.ArgumentParser:
     _flag(p, "progress", "--dir", "the workflow's directory", type=Path)
     _flag(p, "progress", "--watch", "print again every SECONDS until the run is done", type=float, metavar="SECONDS")
 
-    p = add("robustness", help="a run's final swarm after a token colour vanished")
-    _final_state_args(p, "robustness")
-    p.add_argument("--vanish", required=True, help="the colour that vanishes: green (group 0) or red (group 1)")
-    p.add_argument("--move-to-other", action="store_true", help="the vanished count moves to the other colour")
-    p.add_argument("--out", required=True, type=OUT_DIR, help="output directory of the experiment")
-
-    p = add("robustness-analyse", help="metrics, stats and summary of the robustness runs")
-    _analysis_args(p, "robustness-analyse", {"experiments": "directories of `edqd robustness`..."},
-                   "metrics.csv, curves.csv, stats.csv, summary.html, {metric}.html", ', "generations": G, "seeds": n')
-
-    p = add("robustness-figures", help="figures of the robustness experiment (PNG, PDF)")
-    _analysis_args(p, "robustness-figures", {t: f"{t}.csv of `edqd robustness-analyse`" for t in
-                                             ("metrics", "curves")}, "e.g. fitness_around_change.png")
-
     p = add("battery", help="a run's final swarm after named changes (issue 12)")
     _final_state_args(p, "battery")
     p.add_argument("--change", required=True, nargs="+",
                    help="one or more of vanish-{green,red}, vanish_replace-{green,red}, poison-{green,red}, "
-                        "relocate, scarcity (one after the other, each from the run's final state)")
+                        "relocate, scarcity, neutral-{green,red}, relocate_distance (one after the other, each "
+                        "from the run's final state)")
     p.add_argument("--no-deploy", action="store_true", help="skip the library deployed (no deployed.csv)")
     p.add_argument("--battery-json", help="the changes' parameters (their defaults: edqd.changes) and the maps at "
                    f'deployment, or @FILE: {json.dumps(CHANGES)[:-1]}, "deploy_maps": "library"}}')

@@ -108,9 +108,9 @@ def latest_log(workdir: Path | str = ".") -> Path | None:
 
 
 def generation_progress(log: Path) -> tuple[int, int, float] | None:
-    """(generations run, generations, ETA in seconds) from a simulation's or robustness job's own log.
+    """(generations run, generations, ETA in seconds) from a simulation's or battery job's own log.
 
-    The simulation logs "120/1000 generations run; ... elapsed 20.1s, eta 48.3s"; the robustness experiment
+    The simulation logs "120/1000 generations run; ... elapsed 20.1s, eta 48.3s"; a battery job
     "adaptation 12/200: ...; elapsed 3.1s" (its ETA is extrapolated from the time so far).
     """
     try:
@@ -123,7 +123,7 @@ def generation_progress(log: Path) -> tuple[int, int, float] | None:
             if m.group(6) is not None:
                 eta = float(m.group(6))
             elif m.group(5) is not None and k > 0:
-                eta = float(m.group(5)) * (n - k) / k  # the robustness log says the time so far, not the ETA
+                eta = float(m.group(5)) * (n - k) / k  # a battery log says the time so far, not the ETA
             else:
                 eta = 0.0
             return k, n, eta

@@ -24,9 +24,11 @@ from typing import Any
 from edqd._validate import short
 from edqd.analysis._aggregate import PAIRWISE
 from edqd.analysis._figures import FIGURES as _FIGURES
-from edqd.analysis._robustness_results import FIGURES as _ROBUSTNESS_FIGURES
-from edqd.analysis._robustness_results import METRICS as _ROBUSTNESS_METRICS
 from edqd.analysis._tables import TABLES as _TABLES
+from edqd.battery import ADAPTATION_FILE as _ADAPTATION_FILE
+from edqd.battery import DEPLOYED_FILE as _DEPLOYED_FILE
+from edqd.battery import EXPERIMENT_FILE as _EXPERIMENT_FILE
+from edqd.battery import LIBRARY_FILE as _LIBRARY_FILE
 from edqd.changes import battery_changes as _battery_changes
 from edqd.config import ConfigFileError, RunConfig, apply_preset, deep_merge
 
@@ -42,13 +44,16 @@ TABLES: list[str] = [t for t in _TABLES if t not in (*COMPARISON_TABLES, "pairwi
 PAIRWISE_STATS: list[str] = list(PAIRWISE)
 """The metrics with a pairwise test chain (edqd.analysis._aggregate), one CSV of `edqd stats` each."""
 STATS: list[str] = [*PAIRWISE_STATS, "omnibus"]
-ROBUSTNESS_METRICS: list[str] = list(_ROBUSTNESS_METRICS)
-"""The robustness metrics with a pairwise table (edqd.analysis._robustness_results), one HTML each."""
-ROBUSTNESS_FIGURES: list[str] = list(_ROBUSTNESS_FIGURES)
-"""The robustness experiment's figures (edqd.analysis._robustness_results), each as .png and .pdf."""
 BATTERY_TABLES: list[str] = ["metrics", "curves", "references", "stats", "deploy", "cells"]
 """The battery's CSV tables (`edqd battery-analyse`); its pages are summary.html and tests.html, its figures one
 per change (``battery_changes``)."""
+BATTERY_FILES: tuple[str, ...] = (_ADAPTATION_FILE, _LIBRARY_FILE, _DEPLOYED_FILE, _EXPERIMENT_FILE)
+"""What one battery job writes per (run, change) (edqd.battery); deployed.csv only with ``battery.deploy``."""
+BATTERY_DIR = "results/battery"
+"""The target `battery`'s directory: a directory per (change, treatment, seed), then its analysis and figures."""
+DEFAULT_TARGET_DIR = "results/battery/default_target"
+"""The analysis of the default target's changes (``battery.default_target_changes``), when they are not the
+battery's all: from the same per-(run, change) files, so `snakemake battery` afterwards only adds the others."""
 
 READINGS: tuple[str, ...] = ("authors", "paper")
 """The fidelity ablation's readings of the quirks: the authors' code (sim and evo as configured), the paper's text."""
@@ -180,6 +185,8 @@ def resolve(config: dict[str, Any], overrides: Mapping[str, Any], validate: Vali
     ``configfiles``: the content of each ``--configfile`` by its path, to announce (``Resolved.notes``) or refuse
     what they change of the preset (``preset_overrides``, against ``base``, the workflow's own config.yaml).
     """
+    check_removed(config, "config.yaml and --config")
+    check_removed(overrides or {}, "--config")
     checked(config, "config.yaml and --config", validate, run_config=False)
     notes = tuple(preset_overrides(config, configfiles or {}, base))
     given = copy.deepcopy(config)
@@ -249,23 +256,49 @@ def figures_settings(cfg: dict[str, Any]) -> dict[str, Any]:
             "smoothing_span": a["smoothing_span"], "dpi": a["dpi"]}
 
 
-def robustness_analysis_settings(cfg: dict[str, Any]) -> dict[str, Any]:
-    """What the robustness analysis reads: the analysis settings, its own, and for the summary the design."""
-    r = cfg["robustness"]
-    return {"treatments": list(cfg["treatments"]), "alpha": cfg["analysis"]["alpha"],
-            "recovery_fraction": r["recovery_fraction"], "baseline_window": r["baseline_window"],
-            "plot_before": r["plot_before"], "move_to_other": r["move_to_other"],
-            "generations": cfg["run"]["generations"], "seeds": cfg["seeds"]}
+def battery_changes(battery: dict[str, Any], default_target: bool = False) -> list[str]:
+    """The names of the battery's changes (edqd.changes), in order: a wildcard value and a figure each.
 
-
-def robustness_figures_settings(cfg: dict[str, Any]) -> dict[str, Any]:
-    """What the robustness figures read: the treatments (order, colours) and the resolution."""
-    return {"treatments": list(cfg["treatments"]), "dpi": cfg["analysis"]["dpi"]}
-
-
-def battery_changes(battery: dict[str, Any]) -> list[str]:
-    """The names of the battery's changes (edqd.changes), in order: a wildcard value and a figure each."""
+    ``default_target``: those of ``battery.default_target_changes`` instead (the same colours and parameters),
+    the changed-world part of the target `all`.
+    """
+    if default_target:
+        battery = {**battery, "changes": battery["default_target_changes"]}
+        if not battery["changes"]:
+            return []
     return [c.name for c in _battery_changes(battery)]
+
+
+def battery_scopes(battery: dict[str, Any]) -> dict[str, list[str]]:
+    """Each analysis of the battery: its directory -> its changes (target `battery`, then the default target's).
+
+    The default target's is its own directory (DEFAULT_TARGET_DIR) unless its changes are the battery's all
+    (then both targets share one analysis) or none (no changed world in `all`).
+    """
+    every, default = battery_changes(battery), battery_changes(battery, default_target=True)
+    scopes = {BATTERY_DIR: every}
+    if default and default != every:
+        scopes[DEFAULT_TARGET_DIR] = default
+    return scopes
+
+
+REMOVED_SECTIONS: dict[str, str] = {
+    "robustness": "the robustness experiment is now the battery's `vanish` change: remove the section and use "
+                  "battery.default_target_changes ([vanish] puts it in the default target, [] for enabled: false), "
+                  "battery.colours (for vanish), battery.changes [vanish_replace] (for move_to_other), "
+                  "battery.generations, battery.recovery_fraction, battery.baseline_window, battery.plot_before",
+}
+"""Sections a config may no longer hold, and what to use instead (refused before the schema, in one line)."""
+
+
+def check_removed(cfg: Mapping[str, Any], what: str = "config") -> None:
+    """Refuse a removed section (REMOVED_SECTIONS) at the top level or in a preset, naming what replaces it."""
+    presets = cfg.get("presets") if isinstance(cfg.get("presets"), Mapping) else {}
+    places = [("", cfg), *((f"presets.{n}.", p) for n, p in presets.items() if isinstance(p, Mapping))]
+    for prefix, section in places:
+        for name, instead in REMOVED_SECTIONS.items():
+            if name in section:
+                raise WorkflowConfigError(f"invalid config ({what}): {prefix}{name}: {instead}")
 
 
 def check_battery(cfg: dict[str, Any], what: str = "config") -> None:
@@ -293,12 +326,17 @@ def battery_job_settings(b: dict[str, Any]) -> dict[str, Any]:
                               "deploy_maps")}
 
 
-def battery_analysis_settings(cfg: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
-    """What the battery's analysis reads: the analysis settings, its own, and for the summary the design."""
+def battery_analysis_settings(cfg: dict[str, Any], b: dict[str, Any],
+                              changes: list[str] | None = None) -> dict[str, Any]:
+    """What the battery's analysis reads: the analysis settings, its own, and for the summary the design.
+
+    ``changes``: the analysis' changes (``battery_scopes``), the battery's all by default.
+    """
     return {"treatments": list(cfg["treatments"]), "alpha": cfg["analysis"]["alpha"],
             "recovery_fraction": b["recovery_fraction"], "reference_window": b["reference_window"],
             "baseline_window": b["baseline_window"], "plot_before": b["plot_before"],
-            "changes": battery_changes(b), "generations": cfg["run"]["generations"], "seeds": cfg["seeds"]}
+            "changes": battery_changes(b) if changes is None else list(changes),
+            "generations": cfg["run"]["generations"], "seeds": cfg["seeds"]}
 
 
 def battery_figures_settings(cfg: dict[str, Any]) -> dict[str, Any]:

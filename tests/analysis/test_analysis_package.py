@@ -11,7 +11,7 @@ def test_importing_the_package_loads_no_plotting_library_and_no_other_steps_modu
     """Each step imports only its own modules (edqd.stages); the package's public names must not undo that."""
     assert modules_loaded_by("edqd.analysis", "lambda m: m.split('.')[0] == 'matplotlib' or m.startswith("
                              "('edqd.analysis._aggregate', 'edqd.analysis._tables', 'edqd.analysis._figures', "
-                             "'edqd.analysis._ablation', 'edqd.analysis._robustness_results', "
+                             "'edqd.analysis._ablation', "
                              "'edqd.analysis._battery'))") == []
 
 

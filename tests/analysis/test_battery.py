@@ -16,6 +16,32 @@ TWO = ["EDQD-M3", "mEDEA-fps"]
 
 
 # ------------------------------------------------------------------------------------------------- metrics
+@pytest.mark.parametrize(("curve", "target", "expected"), [
+    ([1.0, 2.0, 3.0], 5.0, (3, False)),  # never reached: censored at K
+    ([6.0, 2.0, 3.0], 5.0, (0, True)),  # reached at once
+    ([1.0, 4.0, 5.0, 9.0], 5.0, (2, True)),  # exactly the target counts
+    ([np.nan, 1.0, 7.0], 5.0, (2, True)),  # no active robot is not a recovery
+    ([np.nan, np.nan], 0.0, (2, False)),
+])
+def test_recovery_generations_on_hand_made_curves(curve, target, expected):
+    assert battery_results.recovery_generations(curve, target) == expected
+
+
+def test_relative_level_counts_a_collapsed_lifetime_as_zero_and_needs_a_level_before():
+    assert battery_results.relative_level([np.nan, 5.0, 10.0], 5.0) == pytest.approx(1.0)
+    assert np.isnan(battery_results.relative_level([1.0], 0.0))
+    with pytest.raises(ValueError, match="non-empty 1-D"):
+        battery_results.relative_level([], 1.0)
+
+
+@pytest.mark.parametrize(("favours", "expected"), [
+    (["EDQD", ""], "supported"), (["mEDEA-fps", ""], "contradicted"), (["EDQD", "mEDEA-fps"], "mixed"),
+    (["", ""], "not supported"),
+])
+def test_the_verdict_rule(favours, expected):
+    assert battery_results.verdict(pd.DataFrame({"favours": favours})) == expected
+
+
 def test_the_reference_is_the_best_window_mean_of_any_curve():
     assert battery_results.best_window_mean([1.0, 5.0, 3.0, 9.0, 1.0], 2) == 6.0
     assert battery_results.best_window_mean([1.0, 5.0], 10) == 3.0  # a window longer than the curve: all of it

@@ -20,13 +20,12 @@ from edqd._snakemake import one_reevaluation_timer
 from edqd.stages import stage_hash
 from edqd.viz import report as report_of_results
 from edqd.workflow import (
+    BATTERY_FILES,
     BATTERY_TABLES,
     COMPARISON_TABLES,
     FIGURES,
     PAIRWISE_STATS,
     READINGS,
-    ROBUSTNESS_FIGURES,
-    ROBUSTNESS_METRICS,
     STATS,
     TABLES,
 )
@@ -95,6 +94,9 @@ ARMS = RESOLVED.arms
 TREATMENTS = RESOLVED.treatments
 BATTERY = RESOLVED.battery
 BATTERY_CHANGES = wf.battery_changes(BATTERY)
+# each analysis of the battery: its directory -> its changes (the target `battery`'s, the default target's)
+BATTERY_SCOPES = wf.battery_scopes(BATTERY)
+BATTERY_JOB_CHANGES = list(dict.fromkeys(c for cs in BATTERY_SCOPES.values() for c in cs))
 
 
 wildcard_constraints:
@@ -103,7 +105,7 @@ wildcard_constraints:
         for t in dict.fromkeys(t for c in ARMS.values() for t in c["treatments"])
     ),
     seed=r"\d+",
-    change="green|red",
+    change="|".join(re.escape(c) for c in BATTERY_JOB_CHANGES) or "(?!)",
     arm="(ablation/(" + "|".join(READINGS) + ")/)?",
 
 
@@ -146,7 +148,7 @@ def run_settings(wildcards):
 
 
 def main_run_settings(wildcards=None):
-    """The run config of the main workflow (the robustness experiment and animations continue its runs)."""
+    """The run config of the main workflow (the battery and the animations continue its runs)."""
     return wf.settings_file("run", wf.run_settings(config))
 
 
@@ -167,25 +169,14 @@ def full_config_settings(wildcards=None):
     return wf.settings_file("config", config, sort_keys=False)
 
 
-def robustness_analysis_settings(wildcards=None):
-    return wf.settings_file(
-        "robustness_analysis", wf.robustness_analysis_settings(config)
-    )
-
-
-def robustness_figures_settings(wildcards=None):
-    return wf.settings_file(
-        "robustness_figures", wf.robustness_figures_settings(config)
-    )
-
-
 def battery_job_settings(wildcards=None):
     return wf.settings_file("battery", wf.battery_job_settings(BATTERY))
 
 
-def battery_analysis_settings(wildcards=None):
-    return wf.settings_file(
-        "battery_analysis", wf.battery_analysis_settings(config, BATTERY)
+def battery_analysis_settings(changes):
+    """The settings of one analysis of the battery (``BATTERY_SCOPES``): its changes, in order."""
+    return lambda wildcards=None: wf.settings_file(
+        "battery_analysis", wf.battery_analysis_settings(config, BATTERY, changes)
     )
 
 
@@ -214,28 +205,6 @@ def all_runs(name):
     return runs
 
 
-def robustness_files(name):
-    """The file `name` of every robustness job: per change, treatment and seed, in config order."""
-    return expand(
-        f"results/robustness/{{change}}/{{treatment}}/{{seed}}/{name}",
-        change=config["robustness"]["vanish"],
-        treatment=TREATMENTS,
-        seed=range(config["seeds"]),
-    )
-
-
-def get_robustness_output():
-    if not config["robustness"]["enabled"]:
-        return []
-    return [
-        "results/robustness/summary.html",
-        *expand("results/robustness/{m}.html", m=ROBUSTNESS_METRICS),
-        *expand(
-            "results/robustness/{f}.{ext}", f=ROBUSTNESS_FIGURES, ext=["png", "pdf"]
-        ),
-    ]
-
-
 def get_animation_output():
     return expand(
         "results/animations/{treatment}.{ext}",
@@ -244,7 +213,7 @@ def get_animation_output():
     )
 
 
-# The order of work (`priority:` of each rule): the simulations before the robustness jobs they make ready, and
+# The order of work (`priority:` of each rule): the simulations before the battery jobs they make ready, and
 # the paper's analysis as soon as the last simulation ends, so that the paper's figures and tables come first.
 PRIORITY = {"paper": 100, "simulate": 50}
 
@@ -266,7 +235,7 @@ def get_paper_output():
 
 
 def get_final_output():
-    return [*get_paper_output(), *get_robustness_output(), *get_animation_output()]
+    return [*get_paper_output(), *get_default_battery_output(), *get_animation_output()]
 
 
 def ablation_inputs(reading):
@@ -277,41 +246,40 @@ def ablation_inputs(reading):
     ]
 
 
-def battery_files(name):
-    """The file `name` of every change of every run (the battery's jobs), in config order."""
+def battery_files(name, changes=None):
+    """The file `name` of each of `changes` (the battery's all by default) of every run, in config order."""
     return expand(
-        f"results/battery/{{change}}/{{treatment}}/{{seed}}/{name}",
-        change=BATTERY_CHANGES,
+        f"{wf.BATTERY_DIR}/{{change}}/{{treatment}}/{{seed}}/{name}",
+        change=BATTERY_CHANGES if changes is None else changes,
         treatment=TREATMENTS,
         seed=range(config["seeds"]),
     )
 
 
-def battery_outputs(name):
-    """The file `name` of each change of one run: the outputs of its battery job."""
-    return expand(
-        f"results/battery/{{change}}/{{{{treatment}}}}/{{{{seed}}}}/{name}",
-        change=BATTERY_CHANGES,
-    )
+def battery_outputs(wildcards):
+    """The directory of one battery job: one (change, run)."""
+    return f"{wf.BATTERY_DIR}/{wildcards.change}/{wildcards.treatment}/{wildcards.seed}"
 
 
-def battery_out_dirs(wildcards):
+def battery_analysis_output(scope):
+    """What one analysis of the battery writes under `scope`: summary, tests, tables, a figure per change."""
     return [
-        f"results/battery/{c}/{wildcards.treatment}/{wildcards.seed}"
-        for c in BATTERY_CHANGES
+        f"{scope}/summary.html",
+        f"{scope}/tests.html",
+        *expand(f"{scope}/{{t}}.csv", t=BATTERY_TABLES),
+        *expand(f"{scope}/figures/{{c}}.{{ext}}", c=BATTERY_SCOPES[scope], ext=["png", "pdf"]),
     ]
 
 
 def get_battery_output():
-    """The target `battery` (not part of the default target): summary, tests, tables, a figure per change."""
-    return [
-        "results/battery/summary.html",
-        "results/battery/tests.html",
-        *expand("results/battery/{t}.csv", t=BATTERY_TABLES),
-        *expand(
-            "results/battery/figures/{c}.{ext}", c=BATTERY_CHANGES, ext=["png", "pdf"]
-        ),
-    ]
+    """The target `battery`: the analysis of every change."""
+    return battery_analysis_output(wf.BATTERY_DIR)
+
+
+def get_default_battery_output():
+    """The default target's changed world (battery.default_target_changes): its analysis, or none."""
+    scope = wf.DEFAULT_TARGET_DIR if wf.DEFAULT_TARGET_DIR in BATTERY_SCOPES else wf.BATTERY_DIR
+    return battery_analysis_output(scope) if wf.battery_changes(BATTERY, default_target=True) else []
 
 
 def get_ablation_output():

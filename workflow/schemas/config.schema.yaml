@@ -97,15 +97,14 @@ properties:
         description: Resolution of the PNG figures (the PDFs are vector graphics).
   robustness:
     type: object
-    default: {}
     additionalProperties: false
     description: >-
-      The robustness experiment (docs/metrics.md, "Robustness"): a token colour vanishes after each run; online
-      adaptation for `generations` and library reuse.
+      Removed: the robustness experiment is now the battery's `vanish` change (battery.default_target_changes).
+      The workflow refuses the section, naming the keys to use instead (edqd.workflow.REMOVED_SECTIONS); its keys
+      stay listed here only as edqd.config still lists them.
     properties:
       enabled:
         type: boolean
-        default: true
         description: Part of the default target.
       vanish:
         type: array
@@ -113,41 +112,36 @@ properties:
           enum: [green, red]
         uniqueItems: true
         minItems: 1
-        default: [green, red]
         description: The changes, one at a time; the colour that vanishes (green is token group 0, red group 1).
       move_to_other:
         type: boolean
-        default: false
         description: The vanished count respawns as the other colour (the total stays the same).
       generations:
         type: integer
         minimum: 1
         maximum: 1000000
-        default: 200
         description: "K: generations of evolution after the change (recovery is censored at K)."
       recovery_fraction:
         type: number
         exclusiveMinimum: 0
         maximum: 1
-        default: 0.9
         description: Recovered when the mean fitness reaches this fraction of its level before the change.
       baseline_window:
         type: integer
         minimum: 1
-        default: 10
         description: The level before the change is the mean fitness averaged over the run's last generations.
       plot_before:
         type: integer
         minimum: 0
-        default: 50
         description: Generations before the change shown in the fitness figure.
   battery:
     type: object
     default: {}
     additionalProperties: false
     description: >-
-      The battery of changed worlds (target `battery`, not part of the default target; docs/metrics.md, "The
-      battery"): after each run one named change at a time, online adaptation, library reuse and the library deployed.
+      The battery of changed worlds (target `battery`; docs/metrics.md, "The battery"): after each run one named
+      change at a time, online adaptation, library reuse and the library deployed. The default target runs the
+      changes of `default_target_changes`.
     properties:
       changes:
         type: array
@@ -159,6 +153,15 @@ properties:
         description: >-
           The named changes; vanish, vanish_replace, poison and neutral (a token of the colour is worth 0, the
           other 1) run once per colour of `colours`.
+      default_target_changes:
+        type: array
+        items:
+          enum: [vanish, vanish_replace, poison, relocate, scarcity, neutral, relocate_distance]
+        uniqueItems: true
+        default: [vanish]
+        description: >-
+          The changes of the default target (`all`), each colour of `colours` where it has one ([]: no changed world
+          in `all`); their per-run files are the target `battery`'s, which then adds only the other changes.
       colours:
         type: array
         items:

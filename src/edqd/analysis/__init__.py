@@ -41,7 +41,6 @@ The paper's measurements as the authors' code makes them (``_authors``; docs/met
     elite_swarm_map, elite_optimum, eog_n_occ, authors_metrics, authors_run_metrics, AUTHORS_METRIC_COLUMNS
 
 The experiments beyond the paper, one namespace each (their names are parallel: collect, METRICS, ...):
-    robustness_results          the robustness experiment's metrics, tests, summary and figures
     battery_results             the battery's metrics, tests, verdicts, summary and figures
 """
 
@@ -85,7 +84,6 @@ _HOME: dict[str, tuple[str, str | None]] = {
         "fitness_scale")},
     **{n: ("_ablation", n) for n in ("ablation_comparison", "ablation_summary", "write_comparison")},
     "ABLATION_COLUMNS": ("_ablation", "COLUMNS"),
-    "robustness_results": ("_robustness_results", None),
     "battery_results": ("_battery", None),
 }
 """Name imported on first use -> (its module, its name there; None: the module itself)."""
@@ -170,7 +168,6 @@ __all__ = [
     "write_comparison",
     "ABLATION_COLUMNS",
     # the experiments beyond the paper
-    "robustness_results",
     "battery_results",
 ]
 

@@ -7,7 +7,7 @@ any run of any treatment, online or deployed, under that change (the best-in-any
 precision). Per run and change (docs/metrics.md, "The battery"):
 
 - ``relative_fitness_after_change``: first lifetime after the change / the mean of the last
-  ``baseline_window`` generations before it (as the robustness experiment);
+  ``baseline_window`` generations before it;
 - ``fraction_after_change``: the first lifetime after the change / the reference;
 - ``recovery_generations``: lifetimes until the mean fitness first reaches ``recovery_fraction`` x the
   reference (0: at once), censored at K (``recovered`` False);
@@ -31,17 +31,9 @@ import numpy as np
 import pandas as pd
 
 from edqd.analysis._aggregate import _sort_runs
+from edqd.analysis._compare import a12_interval, bootstrap_stream
 from edqd.analysis._names import is_edqd
-from edqd.analysis._robustness_results import baseline_comparisons as _robustness_comparisons
-from edqd.analysis._robustness_results import (
-    baseline_fitness,
-    primary_table_html,
-    primary_tests,
-    recovery_generations,
-    relative_level,
-    stats_per_change,
-    verdict,
-)
+from edqd.analysis._stats import compare_pair, pairwise_table
 
 log = logging.getLogger("edqd.analysis")
 
@@ -96,10 +88,208 @@ RUN_COLUMNS = ("treatment", "seed", "change", "kind", "reference", "baseline_fit
                "deployed_top10_relative_auc", "deploy_gain_auc", "deploy_gain_relative", "deploy_gain_did",
                "winner_cell", "winner_ratio_bin", "winner_distance_bin", "winner_ties", "winner_expected",
                "library_expected_share", "library_best_expected", "library_best_other", "horizon")
+N_RESAMPLES = 9999
+"""Bootstrap resamples of every A12 interval."""
+
+PRIMARY_COLUMNS = ("change", "metric", "variant", "baseline", "n_variant", "n_baseline", "median_variant",
+                   "median_baseline", "test", "p", "p_holm", "significant_holm", "a12", "a12_low", "a12_high",
+                   "favours")
+
 CURVE_COLUMNS = ("treatment", "seed", "change", "arm", "since_change", "mean_fitness", "best_fitness",
                  "top10_fitness")
 ARMS = ("online", "deployed")
 LEVELS = ("mean_fitness", "best_fitness", "top10_fitness")
+
+
+# ----------------------------------------------------------------------------------------------- shared measures
+def _curve(curve: Sequence[float] | np.ndarray) -> np.ndarray:
+    c = np.asarray(curve, dtype=np.float64)
+    if c.ndim != 1 or c.size == 0:
+        raise ValueError(f"curve: need a non-empty 1-D sequence of mean fitness values, got shape {c.shape}")
+    return c
+
+
+def recovery_generations(curve: Sequence[float] | np.ndarray, target: float) -> tuple[int, bool]:
+    """Lifetimes after the change until ``curve`` first reaches ``target``: (k, True), or (K, False).
+
+    ``curve[k]`` is the mean fitness of the k-th lifetime after the change (k = 0 is the first), so 0
+    means recovered at once; a curve that never reaches the target is censored at its length K. NaN
+    (no active robot) never counts as reached.
+    """
+    c = _curve(curve)
+    hit = np.flatnonzero(c >= target)
+    return (int(hit[0]), True) if hit.size else (int(c.size), False)
+
+
+def baseline_fitness(history: pd.DataFrame, window: int, column: str = "mean_fitness") -> float:
+    """Mean of one history column (the swarm's mean fitness) over the last ``window`` generations of a run."""
+    if window < 1:
+        raise ValueError(f"baseline_window: got {window!r}, allowed: an integer >= 1")
+    return float(np.nanmean(history[column].to_numpy(dtype=np.float64)[-window:]))
+
+
+def relative_level(curve: Sequence[float] | np.ndarray, before: float) -> float:
+    """mean(curve) / before, a lifetime with no active robot counting 0 (kept, not dropped); NaN if before <= 0."""
+    c = np.nan_to_num(_curve(curve), nan=0.0)
+    return float(c.mean() / before) if before is not None and np.isfinite(before) and before > 0 else float("nan")
+
+
+def stats_per_change(metrics: pd.DataFrame, changes: Sequence[str], metric_names: Sequence[str],
+                     treatments: Sequence[str], alpha: float, label: str) -> pd.DataFrame:
+    """The pairwise test chain for each of ``changes`` and ``metric_names``, one long table.
+
+    Runs without a value are left out; a metric with fewer than two treatments with values has no rows
+    (logged, under ``label``).
+    """
+    out = []
+    for change in changes:
+        sub = metrics.loc[metrics["change"] == change]
+        for metric in metric_names:
+            vals = sub.loc[sub["treatment"].isin(treatments), ["treatment", metric]].rename(columns={metric: "value"})
+            vals = vals.loc[vals["value"].notna()].astype({"value": np.float64})
+            present = [t for t in treatments if t in set(vals["treatment"])]
+            if len(present) < 2:
+                log.warning("%s %s, %s: fewer than two treatments with values", label, change, metric)
+                continue
+            dropped = int(sub.loc[sub["treatment"].isin(treatments), metric].isna().sum())
+            if dropped:
+                log.warning("%s %s, %s: %d runs without a value left out", label, change, metric, dropped)
+            t = pairwise_table(vals, alpha=alpha, order=present)
+            t.insert(0, "metric", metric)
+            t.insert(0, "change", change)
+            add_a12_intervals(t, vals, f"{label}/{change}/{metric}")
+            out.append(t)
+    return pd.concat(out, ignore_index=True) if out else pd.DataFrame(columns=["change", "metric"])
+
+
+def _interval(x: np.ndarray, y: np.ndarray, rng: np.random.Generator,
+              n_resamples: int = N_RESAMPLES) -> tuple[float, float, float]:
+    """``a12_interval``, NaN where a sample has fewer than 2 values (a pairwise table accepts n = 1)."""
+    if x.size < 2 or y.size < 2:
+        return float("nan"), float("nan"), float("nan")
+    return a12_interval(x, y, rng, n_resamples)
+
+
+def add_a12_intervals(table: pd.DataFrame, values: pd.DataFrame, comparison: str,
+                      n_resamples: int = N_RESAMPLES) -> None:
+    """Columns a12_low and a12_high (BCa 95 %) after a12 in a pairwise table, in place, each pair from its stream.
+
+    Every comparison shown gets its interval (issue 34); the stream is named by ``comparison`` and the pair.
+    """
+    groups = {str(t): g.to_numpy(np.float64) for t, g in values.groupby("treatment", sort=False)["value"]}
+    lo, hi = [], []
+    for a, b in zip(table["treatment_a"], table["treatment_b"], strict=True):
+        _, low, high = _interval(groups[a], groups[b], bootstrap_stream(comparison, a, b), n_resamples)
+        lo.append(low)
+        hi.append(high)
+    at = table.columns.get_loc("a12") + 1
+    table.insert(at, "a12_low", lo)
+    table.insert(at + 1, "a12_high", hi)
+
+
+def primary_tests(metrics: pd.DataFrame, changes: Sequence[str], primary: Mapping[str, str],
+                  treatments: Sequence[str], alpha: float, label: str, baseline: str = "mEDEA-fps",
+                  higher_is_better: Mapping[str, bool] | None = None) -> pd.DataFrame:
+    """The comparisons that enter the verdicts: per change, each EDQD variant against ``baseline``, primary metric only.
+
+    ``primary`` maps each change to its one pre-registered metric (docs/metrics.md). p is the paper's chain
+    (``compare_pair``); Holm's adjustment runs over every row of this table, all changes together: the family
+    is exactly the comparisons that some verdict reads, so no verdict of the experiment is wrong with
+    probability above ``alpha`` when EDQD and mEDEA-fps do not differ. A12 (variant against baseline) with its
+    BCa 95 % interval. ``favours`` names the side a significant row favours (higher is better unless
+    ``higher_is_better`` says otherwise).
+    """
+    from statsmodels.stats.multitest import multipletests
+
+    better = dict(higher_is_better or {})
+    rows = []
+    for change in changes:
+        metric = primary[change]
+        sub = metrics.loc[metrics["change"] == change]
+        base = sub.loc[sub["treatment"] == baseline, metric].dropna().to_numpy(np.float64)
+        for v in [t for t in treatments if is_edqd(t)]:
+            x = sub.loc[sub["treatment"] == v, metric].dropna().to_numpy(np.float64)
+            missing = int(sub.loc[sub["treatment"].isin([v, baseline]), metric].isna().sum())
+            if missing:  # only a run whose level before was 0 or unknown has none (a collapse counts 0)
+                log.warning("%s %s, %s: %d runs of %s or %s without a value left out", label, change, metric,
+                            missing, v, baseline)
+            if x.size == 0 or base.size == 0:
+                continue
+            r = compare_pair(x, base, alpha)
+            _, low, high = _interval(x, base, bootstrap_stream(f"{label}/primary/{change}/{metric}", v, baseline))
+            a12 = r.a12
+            rows.append({"change": change, "metric": metric, "variant": v, "baseline": baseline,
+                         "n_variant": int(x.size), "n_baseline": int(base.size), "median_variant": r.median_a,
+                         "median_baseline": r.median_b, "test": r.test, "p": r.p, "a12": a12, "a12_low": low,
+                         "a12_high": high, "direction": r.direction, "higher": better.get(metric, True)})
+    table = pd.DataFrame(rows)
+    if table.empty:
+        return pd.DataFrame(columns=list(PRIMARY_COLUMNS))
+    reject, p_holm, _, _ = multipletests(table["p"].to_numpy(np.float64), alpha=alpha, method="holm")
+    table["p_holm"] = p_holm
+    table["significant_holm"] = reject.astype(bool)
+    # the side of a significant row: the chain's direction (variant vs baseline), read with higher-is-better
+    up = table["direction"] == ">"
+    table["favours"] = np.where(~table["significant_holm"], "",
+                                np.where(up == table["higher"], "EDQD", baseline))
+    return table[list(PRIMARY_COLUMNS)]
+
+
+def _favours(row: Mapping[str, object], edqd_first: bool, metrics: Mapping[str, tuple[str, str, bool]],
+             significant: str) -> str:
+    """Which side a significant pair favours: 'EDQD', 'mEDEA-fps' or '' (not significant)."""
+    if str(row[significant]).lower() != "true":
+        return ""
+    higher_better = metrics[str(row["metric"])][2]
+    a_higher = row["direction"] == ">"
+    edqd_higher = a_higher if edqd_first else not a_higher
+    return "EDQD" if edqd_higher == higher_better else "mEDEA-fps"
+
+
+def _against_baseline(stats: pd.DataFrame, baseline: str = "mEDEA-fps", *,
+                         metrics: Mapping[str, tuple[str, str, bool]], significant: str = "significant",
+                         p: str = "p") -> pd.DataFrame:
+    """The rows of ``stats`` that compare an EDQD variant with ``baseline``, with the side each favours.
+
+    ``metrics`` says for each metric whether higher is better; ``significant`` and ``p`` name the columns
+    of ``stats`` to read (here the Holm-adjusted ones) and ``p`` the output's p column.
+    """
+    rows = []
+    for r in stats.to_dict("records"):
+        a, b = r["treatment_a"], r["treatment_b"]
+        if baseline not in (a, b) or not (is_edqd(a) or is_edqd(b)):
+            continue
+        rows.append({"change": r["change"], "metric": r["metric"], "variant": a if b == baseline else b,
+                     "favours": _favours(r, b == baseline, metrics, significant), p: r[p]})
+    return pd.DataFrame(rows, columns=["change", "metric", "variant", "favours", p])
+
+
+def verdict(comparisons: pd.DataFrame) -> str:
+    """The hypothesis against the data, by a fixed rule over the EDQD vs mEDEA-fps comparisons.
+
+    supported: some significant comparison favours EDQD and none favours mEDEA-fps; contradicted: the
+    reverse; mixed: both occur; not supported: none is significant.
+    """
+    n_edqd = int((comparisons["favours"] == "EDQD").sum())
+    n_base = int((comparisons["favours"] == "mEDEA-fps").sum())
+    if n_edqd and not n_base:
+        return "supported"
+    if n_base and not n_edqd:
+        return "contradicted"
+    return "mixed" if n_edqd else "not supported"
+
+
+def primary_table_html(primary: pd.DataFrame, caption: str) -> str:
+    """The verdicts' family as an HTML table: medians, p, Holm p, A12 and its 95 % interval, the side favoured."""
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in (
+        "change", "variant", "median (variant)", "median (mEDEA-fps)", "test", "p", "Holm p", "A12 [95% CI]",
+        "favours"))
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
+        r["change"], r["variant"], _fmt(r["median_variant"]), _fmt(r["median_baseline"]), r["test"],
+        f"{r['p']:.3g}", f"{r['p_holm']:.3g}", f"{_fmt(r['a12'])} [{_fmt(r['a12_low'])}, {_fmt(r['a12_high'])}]",
+        r["favours"] or "neither")) + "</tr>" for r in primary.to_dict("records"))
+    return (f"<table><caption>{html.escape(caption)}</caption><thead><tr>{head}</tr></thead>"
+            f"<tbody>{body}</tbody></table>")
 
 
 # ----------------------------------------------------------------------------------------------- metrics
@@ -374,7 +564,7 @@ def primary_family(metrics: pd.DataFrame, treatments: Sequence[str], alpha: floa
     """Every comparison a verdict reads: per change, each EDQD variant vs mEDEA-fps on the change's PRIMARY metric.
 
     Holm over all rows, every change together (docs/metrics.md, "The battery": the family is the battery's
-    verdicts), A12 with its BCa 95 % interval; edqd.analysis._robustness_results.primary_tests.
+    verdicts), A12 with its BCa 95 % interval; ``primary_tests``.
     """
     from edqd.changes import change_named
 
@@ -389,13 +579,13 @@ def baseline_comparisons(stats: pd.DataFrame, baseline: str = "mEDEA-fps") -> pd
 
     Descriptive (each table's own Holm); the verdicts read ``primary_family`` only.
     """
-    return _robustness_comparisons(stats, baseline, metrics=METRICS, significant="significant_holm", p="p_holm")
+    return _against_baseline(stats, baseline, metrics=METRICS, significant="significant_holm", p="p_holm")
 
 
 def verdicts(primary: pd.DataFrame, changes: Sequence[str]) -> dict[str, str]:
     """Each change's verdict by the rule of docs/metrics.md ("The battery"), fixed before any paper-size run.
 
-    The robustness experiment's rule (``verdict``) over that change's rows of ``primary_family``.
+    The rule of ``verdict`` over that change's rows of ``primary_family``.
     """
     return {c: verdict(primary.loc[primary["change"] == c]) for c in changes}
 
@@ -510,7 +700,7 @@ def summary_html(metrics: pd.DataFrame, stats: pd.DataFrame, deploy: pd.DataFram
            "by EDQD should then recover better than one evolved by mEDEA-fps, and its library should hold the "
            "genome that wins, in the cells the change favours.")
     design = (f"After each run ({s['generations']} generations, {s['seeds']} seeds per treatment) one change at a "
-              "time, at the robustness experiment's point: " + "; ".join(
+              "time, after its final generation's collection and inserts: " + "; ".join(
                   f"<b>{html.escape(k)}</b>" for k in order) + f". Online adaptation: K = {s['battery_generations']} "
               "generations of evolution from the run's final state. Library reuse: every genome of the final "
               "swarm-map (EDQD) or every expressed genome (mEDEA-fps) for one lifetime in the changed world, in "

@@ -427,7 +427,7 @@ def write_figures(data: FigureData, paths: Sequence[Path | str], dpi: int = 200)
 
 
 # --------------------------------------------------------------------------------------------------------
-# figures around a change: the parts the robustness experiment's and the battery's figures share
+# figures around a change: the parts of the battery's figures
 # --------------------------------------------------------------------------------------------------------
 
 

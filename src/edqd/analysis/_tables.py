@@ -152,7 +152,7 @@ def pairwise_html(stats: pd.DataFrame, stem: str, alpha: float) -> str:
 
 
 def pairwise_table_html(stats: pd.DataFrame, caption: str, alpha: float) -> str:
-    """The ``<table>`` of :func:`pairwise_html` under any caption (also the robustness experiment's)."""
+    """The ``<table>`` of :func:`pairwise_html` under any caption (also the battery's)."""
     rows, cols, cells = pairwise_layout(stats)
     head = "<tr><th></th>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>"
     body = []

@@ -74,21 +74,14 @@ class FigureSettings(AnalysisSettings):
 
 
 @dataclass(frozen=True)
-class ExperimentSettings(AnalysisSettings):
-    """The robustness experiment's analysis and figures: the PNGs' resolution and the recovery's measures."""
+class BatterySettings(AnalysisSettings):
+    """The battery's analysis and figures: the PNGs' resolution, the recovery's measures and the reference's window."""
 
     dpi: int = setting(200, f"an integer in [{DPI[0]}, {DPI[1]}]", _dpi_ok)
     baseline_window: int = setting(10, "an integer >= 1", lambda v: is_int(v) and v >= 1)
     plot_before: int = setting(50, "an integer >= 0", lambda v: is_int(v) and v >= 0)
     recovery_fraction: float = setting(0.9, "a number in (0, 1]", lambda v: is_number(v) and 0 < v <= 1,
                                        convert=float)
-    move_to_other: bool = setting(False, "true or false", lambda v: isinstance(v, bool))
-
-
-@dataclass(frozen=True)
-class BatterySettings(ExperimentSettings):
-    """The battery's analysis and figures: the robustness settings and the reference's window."""
-
     reference_window: int = setting(10, "an integer >= 1", lambda v: is_int(v) and v >= 1)
 
 
@@ -118,7 +111,7 @@ def read_stats(path: Path):
 def read_experiments(dirs: list[Path], command: str) -> list[tuple[dict, Path]]:
     """(experiment.json's content, its directory) of each directory that `edqd {command}` wrote.
 
-    One reading for both analyses (robustness, battery), so that a missing or broken file is refused alike.
+    One reading for every analysis of the battery, so that a missing or broken file is refused alike.
     """
     out = []
     for d in dirs:
@@ -132,7 +125,7 @@ def read_experiments(dirs: list[Path], command: str) -> list[tuple[dict, Path]]:
     return out
 
 
-def experiment_figures(args: argparse.Namespace, settings: ExperimentSettings, tables: dict[str, str],
+def experiment_figures(args: argparse.Namespace, settings: BatterySettings, tables: dict[str, str],
                        write: Callable[..., None]) -> int:
     """``write`` on the tables ``tables`` names (flag -> what it is, in ``write``'s order), the figures' settings.
 

@@ -1,7 +1,7 @@
 """A run state of another config, said with the preset of ``--config`` it was run with (issue 35).
 
 Apart from ``_config``: this reads the run driver's error (edqd.run), which only the steps that load a run state
-(animate, robustness, battery) import; config-report, which reads a config only, does not (edqd.stages).
+(animate, battery) import; config-report, which reads a config only, does not (edqd.stages).
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ TABLES = ("metrics", "curves", "references", "stats", "deploy", "cells")
 
 @dataclass(frozen=True)
 class Settings(BatterySettings):
-    """The robustness settings and the reference's window; ``changes`` (their order) is read as given."""
+    """The recovery's measures and the reference's window; ``changes`` (their order) is read as given."""
 
 
 def main(args: argparse.Namespace) -> int:

@@ -36,7 +36,7 @@ def save_figures(paths: Iterable[Path | str], draw: Callable[[str], Figure], dpi
                  style: Mapping[str, object] | None = None) -> None:
     """Save ``draw(stem)`` to each path, under ``style`` (rcParams), a fresh figure per file, closed after.
 
-    The robustness experiment's and the battery's figures are written here. A figure drawn afresh for each
+    The battery's figures are written here. A figure drawn afresh for each
     file keeps a file's bytes independent of the other formats asked for: saving one figure as PNG and then
     as PDF gives another PDF than saving it as PDF alone (the first save runs the layout at the PNG's dpi).
     The caller checks the names first.

@@ -1,7 +1,7 @@
 """The one kit of the pages the workflow writes: HTML documents and the SVG that carries a GIF.
 
 Every hand-built page of the package is made here, so their look and their escaping are in one place:
-:func:`page` (the tables, the robustness summary, the fidelity ablation: one title, one stylesheet),
+:func:`page` (the tables, the battery's summary, the fidelity ablation: one title, one stylesheet),
 :func:`config_page` (the resolved config for the report) and :func:`gif_svg` (an animation as an image
 that Snakemake's report shows). The content of a page (its tables, its paragraphs) is its module's.
 """

@@ -18,13 +18,12 @@ latency-wait: 60           # seconds to wait for outputs on the cluster's shared
 # least; below that the plugin falls back to sacct by itself where sacct works (docs/cluster.md).
 slurm-status-command: squeue
 # Grouping: every SLURM job starts Snakemake twice (about 10 s) and waits for the scheduler, which would be
-# most of the time of a robustness job (about 20 s in the paper's setup) or of any job of the smoke preset.
-# So one run's simulation and its robustness experiments form one component, five such runs one SLURM job
+# most of the time of a short job (a battery job is minutes in the paper's setup) or of any job of the smoke preset.
+# So one run's simulation and its battery jobs form one component, five such runs one SLURM job
 # (the paper: 30 jobs of about 8 minutes instead of 450 of 10-60 s), and the analysis steps two more.
 groups:
   simulate: run
-  robustness: run
-  battery_run: run           # the battery (target `battery`): with its run's simulation
+  battery_run: run           # the battery, one job per change: with its run's simulation
   optimum: analysis          # the paper's metrics, tests, tables and figures
   metrics: analysis
   stats: analysis
@@ -32,11 +31,11 @@ groups:
   figures: analysis
   paper_comparison: analysis
   ablation_compare: analysis
-  robustness_analyse: report # the robustness analysis, the animations and the config page: independent of
-  robustness_figures: report #   the analysis group, so the two SLURM jobs run side by side
-  animate: report
-  battery_analyse: report
+  animate: report            # the battery's analyses, the animations and the config page: independent of
+  battery_analyse: report    #   the analysis group, so the two SLURM jobs run side by side
   battery_figures: report
+  battery_analyse_default_target: report
+  battery_figures_default_target: report
   config_report: report
 group-components:
   run: 5                     # five runs (each with its robustness experiments) per SLURM job
@@ -79,22 +78,19 @@ set-resources:
   ablation_compare:        # the fidelity ablation's comparison (target `ablation`): two sets of stats CSVs
     runtime: 5
     mem_mb: 500
-  robustness:              # one run's final swarm after a change: 200 generations (a fifth of a run) and the library
-    runtime: 5
+  battery_run:             # one run's final swarm after one change: 2 x K generations and the library (about
+    runtime: 5             #   100 generations at K = 50)
     mem_mb: 1024
-  robustness_analyse:      # reads the 300 experiments and the 150 runs
-    runtime: 10
-    mem_mb: 2000
-  robustness_figures:
-    runtime: 10
-    mem_mb: 1000
-  battery_run:             # one run's final swarm after each of the battery's 8 changes: 2 x K generations and
-    runtime: 30            #   the library each (about 8 x 100 generations at K = 50)
-    mem_mb: 1024
-  battery_analyse:         # reads 8 changes x 150 experiments and the 150 runs
+  battery_analyse:         # reads 11 changes x 150 experiments and the 150 runs
     runtime: 15
     mem_mb: 3000
   battery_figures:
+    runtime: 10
+    mem_mb: 1000
+  battery_analyse_default_target:  # the default target's changes (vanish: 2 x 150 experiments) and the 150 runs
+    runtime: 10
+    mem_mb: 2000
+  battery_figures_default_target:
     runtime: 10
     mem_mb: 1000
   animate:                 # one lifetime drawn frame by frame
