@@ -1,9 +1,9 @@
 """The generated parts of docs/reproduction.md, from a finished workflow's results/ and benchmarks/.
 
 Prints Markdown: the paper's Table 3 beside ours, every pairwise conclusion of Tables 2, 4 and 5 beside ours,
-the robustness medians and verdict, the battery's table and verdict per change (when it has run), and the job
-times from Snakemake's benchmark files. With --figures DIR it also writes small copies (half size) of the
-paper's figures, the robustness figures and the battery's figures into DIR.
+the battery's table and verdict per change (the target `battery`'s, else the default target's changes), and
+the job times from Snakemake's benchmark files. With --figures DIR it also writes small copies (half size) of the
+paper's figures and the battery's figures into DIR.
 
     python scripts/reproduction_record.py [--root .] [--figures docs/figures] > /tmp/record.md
 """
@@ -21,8 +21,9 @@ from edqd._usage import parse_usage
 
 FIGURES = ["n_occ_violin", "n_occ_generations", "expressed_map_occupancy", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
-ROBUSTNESS_FIGURES = ["fitness_around_change", "recovery_survival", "library_best_violin"]
 BATTERY = "results/battery"
+DEFAULT_TARGET = "results/battery/default_target"
+"""The default target's analysis of the battery (edqd.workflow.DEFAULT_TARGET_DIR)."""
 ALPHA = 0.05
 """config.yaml's analysis.alpha: the level of the battery's verdicts (their family's Holm adjustment)."""
 
@@ -64,31 +65,13 @@ def pairs(comp: pd.DataFrame) -> str:
     return "\n\n".join(parts)
 
 
-def robustness(root: Path) -> str:
-    """The robustness medians per vanished colour and treatment, then the result paragraph of its summary."""
-    m = pd.read_csv(root / "results/robustness/metrics.csv")
-    cols = {"relative_fitness_after_change": "fitness after / before", "recovery_generations": "generations to recover",
-            "recovered": "runs recovered", "fitness_auc": "area under curve (1 = no loss)",
-            "library_best_fitness": "library best fitness", "library_above_median": "library genomes above median"}
-    g = m.groupby(["change", "treatment"], sort=False)
-    out = g[list(cols)].median().reset_index()
-    out["recovered"] = g["recovered"].sum().to_numpy().astype(int)
-    out["recovered"] = [f"{r}/{n}" for r, n in zip(out["recovered"], g.size().to_numpy(), strict=True)]
-    for c in ("relative_fitness_after_change", "fitness_auc"):
-        out[c] = out[c].map(lambda x: f"{x:.2f}")
-    for c in ("recovery_generations", "library_best_fitness", "library_above_median"):
-        out[c] = out[c].map(lambda x: f"{x:g}")
-    return (md_table(out.rename(columns={"change": "vanished", **cols})) + "\n\n> "
-            + result_paragraph(root / "results/robustness/summary.html"))
-
-
 def result_paragraph(summary: Path) -> str:
     """The "Result" paragraph of an experiment's summary page, as plain text ("" if it has none)."""
     para = re.search(r"<h4>Result</h4><p>(.*?)</p>", summary.read_text(), re.S)
     return html.unescape(para.group(1)) if para else ""
 
 
-def battery(root: Path) -> str:
+def battery(root: Path, folder: str = BATTERY) -> str:
     """The battery: medians per change and treatment with the verdicts, deployed vs online, the winning cells.
 
     Then the result paragraph of its summary. The verdicts and the cell table come from
@@ -96,7 +79,7 @@ def battery(root: Path) -> str:
     """
     from edqd.analysis import battery_results as br
 
-    d = root / BATTERY
+    d = root / folder
     m = pd.read_csv(d / "metrics.csv")
     refs = pd.read_csv(d / "references.csv").set_index("change")["reference"]
     order = list(dict.fromkeys(m["change"]))
@@ -174,15 +157,15 @@ def timings(root: Path) -> str:
 
 
 def small_figures(root: Path, dest: Path) -> list[Path]:
-    """Half-size copies of the paper's and the robustness figures in ``dest``; the files written."""
+    """Half-size copies of the paper's and the battery's figures in ``dest``; the files written."""
     from PIL import Image
 
     dest.mkdir(parents=True, exist_ok=True)
     written = []
-    battery_figures = sorted(p.stem for p in (root / BATTERY / "figures").glob("*.png"))
+    shown = BATTERY if (root / BATTERY / "metrics.csv").exists() else DEFAULT_TARGET
+    battery_figures = sorted(p.stem for p in (root / shown / "figures").glob("*.png"))
     for folder, names, prefix in (("results/figures", FIGURES, "full_"),
-                                  ("results/robustness", ROBUSTNESS_FIGURES, "full_robustness_"),
-                                  (f"{BATTERY}/figures", battery_figures, "full_battery_")):
+                                  (f"{shown}/figures", battery_figures, "full_battery_")):
         for name in names:
             src = root / folder / f"{name}.png"
             if not src.exists():
@@ -206,10 +189,10 @@ def main() -> None:
         comp = pd.read_csv(comparison)
         print("## Table 3 (numBehaviours): n_occ\n\n" + table3(comp) + "\n")
         print("## The pairwise conclusions (Tables 2, 4, 5)\n\n" + pairs(comp) + "\n")
-    if (args.root / "results/robustness/metrics.csv").exists():
-        print("## Robustness\n\n" + robustness(args.root) + "\n")
-    if (args.root / BATTERY / "metrics.csv").exists():
+    if (args.root / BATTERY / "metrics.csv").exists():  # the target `battery`: every change
         print("## The battery\n\n" + battery(args.root) + "\n")
+    elif (args.root / DEFAULT_TARGET / "metrics.csv").exists():  # the default target's changes (vanish)
+        print("## The battery (the default target's changes)\n\n" + battery(args.root, DEFAULT_TARGET) + "\n")
     print("## Job times (benchmarks/)\n\n" + timings(args.root) + "\n")
     if args.figures:
         for p in small_figures(args.root, args.figures):

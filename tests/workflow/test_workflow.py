@@ -53,17 +53,18 @@ def workflow_copy(tmp_path_factory) -> Path:
 
 
 ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1,
-            "config_report": 1, "robustness_analyse": 1, "robustness_figures": 1, "animate": 2, "all": 1}
+            "config_report": 1, "battery_analyse_default_target": 1, "battery_figures_default_target": 1,
+            "animate": 2, "all": 1}
 PAPER_ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1, "all": 1}
-ROBUSTNESS_ANALYSIS = {"robustness_analyse": 1, "robustness_figures": 1, "all": 1}
-BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery`, not part of `all`
+DEFAULT_BATTERY_ANALYSIS = {"battery_analyse_default_target": 1, "battery_figures_default_target": 1, "all": 1}
+BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery` (battery_run: `all` too)
 BATTERY_CHANGES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green",
                    "poison-red", "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
 
 
 def jobs(n_sim: int) -> dict[str, int]:
-    """Every job of the default target with ``n_sim`` runs: each run has two robustness experiments."""
-    return {"simulate": n_sim, "robustness": 2 * n_sim, **ANALYSIS}
+    """Every job of the default target with ``n_sim`` runs: each run has two battery jobs (vanish green, red)."""
+    return {"simulate": n_sim, "battery_run": 2 * n_sim, **ANALYSIS}
 
 FIGURES = ["n_occ_violin", "expressed_map_occupancy", "n_occ_generations", "expressed_map_fitness",
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
@@ -74,17 +75,16 @@ OUTPUTS = ([f"results/figures/{f}.{x}" for f in FIGURES for x in ("png", "pdf")]
               "results/optimum.npz", "results/metrics/runs.csv", "results/metrics/n_occ_history.csv",
               "results/metrics/maps.npz", "results/metrics/localmaps.csv"] + [f"results/stats/{s}.csv" for s in
                                              ("n_occ", "localmap_precision", "swarm_map_precision", "omnibus")]
-           + [f"results/robustness/{f}" for f in ("metrics.csv", "curves.csv", "stats.csv", "summary.html",
-                                                  "top10_relative_auc.html", "relative_fitness_after_change.html",
-                                                  "recovery_generations.html", "fitness_auc.html",
-                                                  "best_relative_auc.html", "library_best_relative.html")]
-           + [f"results/robustness/{f}.{x}" for f in ("fitness_around_change", "recovery_survival",
-                                                     "library_best_violin") for x in ("png", "pdf")]
+           + [f"results/battery/default_target/{f}" for f in ("metrics.csv", "curves.csv", "references.csv",
+                                                              "stats.csv", "deploy.csv", "cells.csv", "summary.html",
+                                                              "tests.html")]
+           + [f"results/battery/default_target/figures/vanish-{c}.{x}" for c in ("green", "red")
+              for x in ("png", "pdf")]
            + [f"results/animations/{t}.{x}" for t in ("EDQD-M3", "mEDEA-fps") for x in ("gif", "svg")]
            + [f"results/runs/{t}/{s}/{f}" for t in TREATMENTS for s in (0, 1)
               for f in ("final_state.npz", "authors.npz", "authors_history.csv")]
-           + [f"results/robustness/{c}/{t}/{s}/{f}" for c in ("green", "red") for t in TREATMENTS for s in (0, 1)
-              for f in ("adaptation.csv", "library.csv", "experiment.json")])
+           + [f"results/battery/vanish-{c}/{t}/{s}/{f}" for c in ("green", "red") for t in TREATMENTS for s in (0, 1)
+              for f in ("adaptation.csv", "library.csv", "deployed.csv", "experiment.json")])
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -111,7 +111,7 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     r = snakemake(workflow_copy, "--list-rules")
     rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()}
     rules -= {"all", "paper", "ablation", "battery"}  # targets
-    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"} | BATTERY_RULES, r.stdout
+    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "ablation_compare"} | BATTERY_RULES, r.stdout
     for rule in rules:
         assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
     assert set(prof["groups"]) == rules, "every rule's jobs go to the cluster in a group (docs/cluster.md)"
@@ -121,7 +121,7 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
 @pytest.mark.parametrize(("args", "n_run_groups"), [(("--config", "preset=smoke"), 2), ((), 30)],
                          ids=["smoke", "paper"])
 def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(workflow_copy, args, n_run_groups):
-    """A dry run with the SLURM profile (no cluster needed): five runs with their robustness jobs per SLURM job,
+    """A dry run with the SLURM profile (no cluster needed): five runs with their battery jobs per SLURM job,
     and the analysis steps in two more (docs/cluster.md)."""
     r = snakemake(workflow_copy, "-n", "--workflow-profile", "workflow/profiles/slurm", *args)
     assert r.returncode == 0, r.stdout
@@ -146,25 +146,26 @@ def test_dry_run_job_counts(workflow_copy, args, n_sim):
 
 @pytest.mark.parametrize(("args", "n_sim"), [(("--config", "preset=smoke"), 10), (("--config", "preset=quick"), 25),
                                              ((), 150)], ids=["smoke", "quick", "paper"])
-def test_the_battery_is_its_own_target_one_job_per_run(workflow_copy, args, n_sim):
+def test_the_battery_is_its_own_target_one_job_per_run_and_change(workflow_copy, args, n_sim):
     r = snakemake(workflow_copy, "-n", "-p", "battery", *args)  # -p: the target's inputs are not echoed
     assert r.returncode == 0, r.stdout[-3000:]
-    assert job_counts(r.stdout) == {"simulate": n_sim, "battery_run": n_sim, "battery_analyse": 1,
-                                    "battery_figures": 1, "battery": 1}
+    assert job_counts(r.stdout) == {"simulate": n_sim, "battery_run": len(BATTERY_CHANGES) * n_sim,
+                                    "battery_analyse": 1, "battery_figures": 1, "battery": 1}
     for c in BATTERY_CHANGES:
         assert f"results/battery/figures/{c}.png" in r.stdout
 
 
-def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tmp_path):
-    """Switched off, the target has no robustness job, and every simulate command is the same as with it on."""
-    (tmp_path / "off.yaml").write_text("robustness:\n  enabled: false\n")
+def test_the_changed_world_leaves_the_runs_as_they_are(workflow_copy, tmp_path):
+    """Switched off (no default-target change), the target has no battery job, and every simulate command is the
+    same as with it on."""
+    (tmp_path / "off.yaml").write_text("battery:\n  default_target_changes: []\n")
     on = snakemake(workflow_copy, "-n", "-p", "--config", "preset=smoke")
     off = snakemake(workflow_copy, "-n", "-p", "--config", "preset=smoke", "--configfile", str(tmp_path / "off.yaml"))
     assert on.returncode == 0, on.stdout[-2000:]
     assert off.returncode == 0, off.stdout[-2000:]
     counts = job_counts(off.stdout)
-    assert "robustness" not in counts
-    assert "robustness_analyse" not in counts
+    assert "battery_run" not in counts
+    assert "battery_analyse_default_target" not in counts
     assert counts["simulate"] == 10
 
     def commands(out: str) -> list[str]:
@@ -211,9 +212,9 @@ def test_a_planted_pickle_stops_the_simulate_job_unread(tmp_path):
     ("analysis:\n  alpha: 1.5\n", "analysis.alpha: 1.5 is greater than or equal to the maximum of 1"),
     ("evo:\n  tie_break: middle\n", "evo.tie_break: 'middle' is not one of ['misscaled', 'cell_centre']"),
     ("seeds: 2\nanalysis:\n  drawn_seed: 2\n", "analysis.drawn_seed: got 2, allowed: an integer below seeds (2)"),
-    ("robustness:\n  vanish: [blue]\n", "robustness.vanish.0: 'blue' is not one of ['green', 'red']"),
-    ("robustness:\n  generations: 0\n", "robustness.generations: 0 is less than the minimum of 1"),
-    ("robustness:\n  recovery_fraction: 1.5\n", "robustness.recovery_fraction: 1.5 is greater than the maximum of 1"),
+    ("robustness:\n  generations: 200\n", "robustness: the robustness experiment is now the battery's `vanish` "
+                                            "change: remove the section and use battery.default_target_changes"),
+    ("battery:\n  default_target_changes: [flood]\n", "battery.default_target_changes.0: 'flood' is not one of"),
     ("battery:\n  changes: [flood]\n", "battery.changes.0: 'flood' is not one of ['vanish', 'vanish_replace', "
                                        "'poison', 'relocate', 'scarcity', 'neutral', "
                                        "'relocate_distance']"),
@@ -221,8 +222,8 @@ def test_a_planted_pickle_stops_the_simulate_job_unread(tmp_path):
     ("battery:\n  scarcity_counts: [30, 300]\n", "battery.scarcity_counts: got [30, 300], allowed: at most "
                                                  "sim.token_counts ([150, 150]) per colour"),
 ], ids=["range", "unknown-treatment", "unknown-key", "unknown-preset", "unknown-nested-key", "nested-range",
-        "exclusive-maximum", "enum", "drawn-seed", "robustness-colour", "robustness-generations",
-        "robustness-fraction", "battery-change", "battery-poison", "battery-scarcity"])
+        "exclusive-maximum", "enum", "drawn-seed", "robustness-removed", "battery-default-target",
+        "battery-change", "battery-poison", "battery-scarcity"])
 def test_config_errors_stop_the_workflow_naming_the_field(workflow_copy, tmp_path, override, message):
     if isinstance(override, str):  # nested values need a file (--config passes them as strings)
         (tmp_path / "bad.yaml").write_text(override)
@@ -248,9 +249,10 @@ def test_schema_lists_exactly_the_config_fields():
     assert set(props["evo"]["properties"]) == {f.name for f in fields(EvoConfig)}
     run = {f.name: f.default for f in fields(RunConfig) if f.name not in ("sim", "evo")}
     assert {k: v["default"] for k, v in props["run"]["properties"].items()} == run
-    for section in ("sim", "evo", "run", "analysis", "robustness", "animation", "battery"):
+    for section in ("sim", "evo", "run", "analysis", "animation", "battery"):
         assert props[section]["default"] == {}
         assert props[section]["additionalProperties"] is False
+    assert "default" not in props["robustness"]  # removed: present only when a config names it, then refused
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -264,15 +266,16 @@ def test_smoke_produces_every_table_figure_and_the_report(smoke):
         assert (smoke / rel).stat().st_size > 0, rel
     assert (smoke / "results/figures/n_occ_violin.png").read_bytes().startswith(b"\x89PNG")
     report = (smoke / "reports/report.html").read_text()
-    for name in [*FIGURES, *TABLES, "pairwise_tests", "config.html", "summary.html", "fitness_around_change",
-                 "recovery_survival", "library_best_violin", "EDQD-M3.svg", "mEDEA-fps.svg"]:
+    for name in [*FIGURES, *TABLES, "pairwise_tests", "config.html", "summary.html", "vanish-green.png",
+                 "vanish-red.png", "EDQD-M3.svg", "mEDEA-fps.svg"]:
         assert name in report, name
-    summary = (smoke / "results/robustness/summary.html").read_text()
-    for text in ("Verdict: ", "green tokens vanish", "red tokens vanish", "The verdicts&#x27; family"):
-        assert text in summary
+    summary = (smoke / "results/battery/default_target/summary.html").read_text()
+    for text in ("Verdict", "vanish-green", "vanish-red"):
+        assert text in summary, text
+    assert "poison-green" not in summary  # the default target's changes only
     assert b"data:image/gif;base64," in (smoke / "results/animations/EDQD-M3.svg").read_bytes()
     assert (smoke / "results/animations/EDQD-M3.gif").read_bytes().startswith(b"GIF8")
-    for text in ("Swarm diversity", "Paper comparison", "Configuration", "Robustness", "Animations",
+    for text in ("Swarm diversity", "Paper comparison", "Configuration", "Battery (default target)", "Animations",
                  "These results:",
                  "preset <tt class=\\\"docutils literal\\\">smoke</tt>"):
         assert text in report, text
@@ -301,16 +304,16 @@ def test_a_report_whose_config_disagrees_with_the_results_stops_naming_both(smok
 
 @pytest.mark.workflow
 def test_the_paper_comes_first_and_each_job_is_one_short_line(smoke):
-    """Simulations before the robustness jobs they make ready, then the paper's analysis before the rest."""
+    """Simulations before the battery jobs they make ready, then the paper's analysis before the rest."""
     out = (smoke / "snakemake-run.txt").read_text()
     started = re.findall(r"^Job \d+: (\w+): (.*)$", out, re.M)
     assert len(started) == sum(jobs(10).values()), out[-3000:]  # every job, the target `all` by its message
     order = [rule for rule, _ in started]
     last = {rule: max(i for i, r in enumerate(order) if r == rule) for rule in order}
     first = {rule: min(i for i, r in enumerate(order) if r == rule) for rule in order}
-    assert last["simulate"] < first["robustness"]
+    assert last["simulate"] < first["battery_run"]
     for paper in ("optimum", "metrics", "stats", "tables", "figures", "paper_comparison"):
-        assert first[paper] < last["robustness"], paper
+        assert first[paper] < last["battery_run"], paper
     assert "(progress: logs/simulate/EDQD-M3/0.log)" in out
     assert '{"evo"' not in out  # no settings JSON on the terminal
     assert "Shell command" not in out  # nor the commands, by default
@@ -407,13 +410,20 @@ def dry_runs(wd: Path, runs: dict[str, tuple[str | None, list[str]]]) -> dict[st
 
 
 def rule_commands(wd: Path) -> dict[str, str]:
-    """{rule: the subcommand of its `edqd SUBCOMMAND` shell command}, from the workflow's rule files."""
+    """{rule: the subcommand of its `edqd SUBCOMMAND` shell command}, from the workflow's rule files.
+
+    A rule made in the battery's loop over its analyses (``name: f"battery_analyse{_suffix}"``) is both the target
+    `battery`'s and the default target's (suffix ``_default_target``).
+    """
     out = {}
     for f in sorted((wd / "workflow/rules").glob("*.smk")):
-        for m in re.finditer(r"^rule (\w+):\n(.*?)(?=^rule |\Z)", f.read_text(), re.M | re.S):
-            cmd = re.search(r'shell:\s*\n\s*"edqd ([\w-]+)', m.group(2))
-            assert cmd, m.group(1)
-            out[m.group(1)] = cmd.group(1)
+        for m in re.finditer(r"^( *)rule( \w+)?:\n(.*?)(?=^ *rule[ :]|\Z)", f.read_text(), re.M | re.S):
+            named = re.search(r'name:\s*\n\s*f"(\w+)(\{_suffix\})?"', m.group(3))
+            names = ([m.group(2).strip()] if m.group(2) else
+                     [named.group(1), *([named.group(1) + "_default_target"] if named.group(2) else [])])
+            cmd = re.search(r'shell:\s*\n\s*"edqd ([\w-]+)', m.group(3))
+            assert cmd, names
+            out |= dict.fromkeys(names, cmd.group(1))
     return out
 
 
@@ -426,7 +436,7 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
 
     src = smoke / "src" / "edqd"
     rules = rule_commands(smoke)
-    assert set(rules) == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"} | BATTERY_RULES
+    assert set(rules) == set(ANALYSIS) - {"all"} | {"simulate", "ablation_compare"} | BATTERY_RULES
     modules = {sub: {m.removeprefix("edqd").replace(".", "/").strip("/") for m in stage_modules(sub, src)}
                for sub in set(rules.values())}
 
@@ -434,9 +444,10 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
         return rel.removesuffix(".py").removesuffix("__init__").rstrip("/")
 
     files = sorted(p.relative_to(src).as_posix() for p in src.rglob("*.py") if "__pycache__" not in p.parts)
-    # ablation_compare and the battery are not part of the default target (forcing them would add their jobs)
+    # ablation_compare and the target `battery`'s analysis are not part of the default target (forcing them would
+    # add their jobs); battery_run is (the default target's changes)
     importers = {rel: sorted(r for r, sub in rules.items() if rel_module(rel) in modules[sub]
-                             and r != "ablation_compare" and r not in BATTERY_RULES) for rel in files}
+                             and r not in ("ablation_compare", "battery_analyse", "battery_figures")) for rel in files}
     forced = {tuple(rs) for rs in importers.values() if rs}
     runs = {f"edit {rel}": (rel, []) for rel in files}
     runs |= {f"force {' '.join(rs)}": (None, ["--forcerun", *rs]) for rs in forced}
@@ -451,52 +462,61 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
     assert counts["edit steps/run.py"] == {k: n for k, n in jobs(10).items() if k != "config_report"}
     for rel in ("cli.py", "progress.py", "steps/progress.py", "stages.py"):  # the parser is no step's (issue 36)
         assert counts[f"edit {rel}"] == {}, rel
-    assert counts["edit robustness.py"] == {"robustness": 20, **ROBUSTNESS_ANALYSIS}
     assert counts["edit analysis/_ablation.py"] == {}  # the ablation's comparison is not part of the default target
-    for rel in ("battery.py", "changes.py", "analysis/_battery.py"):  # nor the battery
-        assert counts[f"edit {rel}"] == {}, rel
+    # the default target's changed world is the battery's vanish: its jobs and analysis, nothing of the other changes
+    for rel in ("battery.py", "changes.py"):
+        assert counts[f"edit {rel}"] == {"battery_run": 20, **DEFAULT_BATTERY_ANALYSIS}, rel
+    assert counts["edit analysis/_battery.py"] == DEFAULT_BATTERY_ANALYSIS
     assert _dry(smoke) == {}  # every file restored: nothing is left to do
 
 
 @pytest.mark.workflow
 def test_a_figure_setting_reruns_only_the_figures(smoke, tmp_path):
     (tmp_path / "dpi.yaml").write_text("analysis:\n  dpi: 100\n")
-    assert _dry(smoke, "--configfile", str(tmp_path / "dpi.yaml")) == {"figures": 1, "robustness_figures": 1,
+    assert _dry(smoke, "--configfile", str(tmp_path / "dpi.yaml")) == {"figures": 1,
+                                                                         "battery_figures_default_target": 1,
                                                                          "config_report": 1, "all": 1}
 
 
 @pytest.mark.workflow
-def test_robustness_settings_rerun_only_the_robustness_steps(smoke, tmp_path):
-    (tmp_path / "r.yaml").write_text("robustness:\n  recovery_fraction: 0.5\n")
-    assert _dry(smoke, "--configfile", str(tmp_path / "r.yaml")) == {**ROBUSTNESS_ANALYSIS, "config_report": 1}
-    (tmp_path / "k.yaml").write_text("robustness:\n  generations: 2\n")
-    assert _dry(smoke, "--configfile", str(tmp_path / "k.yaml")) == {"robustness": 20, **ROBUSTNESS_ANALYSIS,
-                                                                     "config_report": 1}
+def test_battery_settings_rerun_only_the_default_targets_battery_steps(smoke, tmp_path):
+    """The battery's section is not in results/config.yaml (config_report does not rerun); its analysis settings
+    rerun the analysis, its K every job of the default target's changes."""
+    (tmp_path / "r.yaml").write_text("battery:\n  recovery_fraction: 0.5\n")
+    assert _dry(smoke, "--configfile", str(tmp_path / "r.yaml")) == DEFAULT_BATTERY_ANALYSIS
+    (tmp_path / "k.yaml").write_text("battery:\n  generations: 2\n")
+    assert _dry(smoke, "--configfile", str(tmp_path / "k.yaml")) == {"battery_run": 20, **DEFAULT_BATTERY_ANALYSIS}
 
 
 @pytest.mark.workflow
 def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tmp_path):
-    """The target `battery` on the finished smoke run: its outputs; then the default target has nothing to do, a
-    battery setting reruns only the battery's steps, and an edit of the battery's code only the steps importing it."""
+    """The target `battery` on the finished smoke run: its outputs; a (run, change)'s files the same whichever
+    target made them; then the default target has nothing to do, a battery setting reruns only the battery's
+    steps, and an edit of the battery's code only the steps importing it."""
+    import shutil
+
+    # the vanish jobs as the default target made them alone; removed, the target `battery` makes them again with
+    # every other change, and their bytes must not depend on which target asked for them
+    vanish = sorted(p.relative_to(smoke) for c in ("vanish-green", "vanish-red")
+                    for p in (smoke / "results/battery" / c).rglob("*") if p.is_file())
+    assert len(vanish) == 2 * 10 * 4  # adaptation, library, deployed, experiment per run
+    by_all = {p: (smoke / p).read_bytes() for p in vanish}
+    for c in ("vanish-green", "vanish-red"):
+        shutil.rmtree(smoke / "results/battery" / c)
     r = snakemake(smoke, "--cores", "2", "battery", "--config", "preset=smoke", timeout=1800)
     assert r.returncode == 0, r.stdout[-5000:]
-    assert job_counts(r.stdout) == {"battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
+    assert job_counts(r.stdout) == {"battery_run": 10 * len(BATTERY_CHANGES), "battery_analyse": 1,
+                                    "battery_figures": 1, "battery": 1}
+    assert {p: (smoke / p).read_bytes() for p in vanish} == by_all
+    # newer inputs: the default target's analysis of them reruns (the same files), then nothing is left to do
+    r = snakemake(smoke, "--cores", "2", "--config", "preset=smoke")
+    assert job_counts(r.stdout) == DEFAULT_BATTERY_ANALYSIS, r.stdout[-3000:]
     for rel in ("summary.html", "tests.html", "metrics.csv", "references.csv", "deploy.csv", "cells.csv",
                 *(f"figures/{c}.{x}" for c in BATTERY_CHANGES for x in ("png", "pdf"))):
         assert (smoke / "results/battery" / rel).stat().st_size > 0, rel
     for c in BATTERY_CHANGES:
         for f in ("adaptation.csv", "deployed.csv", "library.csv", "experiment.json"):
             assert (smoke / "results/battery" / c / "EDQD-M3/1" / f).is_file(), (c, f)
-    # vanish is the robustness experiment's change: the same online adaptation and library, byte for byte
-    assert ((smoke / "results/battery/vanish-green/mEDEA-fps/0/adaptation.csv").read_bytes()
-            == (smoke / "results/robustness/green/mEDEA-fps/0/adaptation.csv").read_bytes())
-    import pandas as pd
-
-    from edqd.robustness import LIBRARY_COLUMNS
-
-    lib = pd.read_csv(smoke / "results/battery/vanish-green/mEDEA-fps/0/library.csv")[list(LIBRARY_COLUMNS)]
-    assert (lib.to_csv(index=False, float_format="%.6g").encode()  # the battery adds columns after these
-            == (smoke / "results/robustness/green/mEDEA-fps/0/library.csv").read_bytes())
     summary = (smoke / "results/battery/summary.html").read_text()
     assert "Primary metric of every change, fixed before" in summary
     _check_record_script(smoke, summary)
@@ -508,12 +528,11 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
     (tmp_path / "d.yaml").write_text("battery:\n  deploy_maps: keep\n")  # read by the battery's jobs alone
     assert _dry(smoke, "--configfile", str(tmp_path / "d.yaml")) == {}
     assert _dry(smoke, "battery", "--configfile", str(tmp_path / "d.yaml")) == {
-        "battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
+        "battery_run": 10 * len(BATTERY_CHANGES), "battery_analyse": 1, "battery_figures": 1, "battery": 1}
     counts = dry_runs(smoke, {"battery.py": ("battery.py", ["battery"]),
-                              "_battery.py": ("analysis/_battery.py", ["battery"]),
-                              "robustness.py": ("robustness.py", ["battery"])})
-    assert counts["battery.py"] == {"battery_run": 10, "battery_analyse": 1, "battery_figures": 1, "battery": 1}
-    assert counts["robustness.py"] == counts["battery.py"]  # the battery imports the robustness experiment's code
+                              "_battery.py": ("analysis/_battery.py", ["battery"])})
+    assert counts["battery.py"] == {"battery_run": 10 * len(BATTERY_CHANGES), "battery_analyse": 1,
+                                    "battery_figures": 1, "battery": 1}
     assert counts["_battery.py"] == {"battery_analyse": 1, "battery_figures": 1, "battery": 1}
 
 
@@ -524,8 +543,8 @@ def _check_record_script(wd: Path, battery_summary: str) -> None:
                         "--figures", str(wd / "record-figures")], capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr[-3000:]
     heads = re.findall(r"^## (.+)$", r.stdout, re.M)
-    assert heads == ["Table 3 (numBehaviours): n_occ", "The pairwise conclusions (Tables 2, 4, 5)", "Robustness",
-                     "The battery", "Job times (benchmarks/)"]
+    assert heads == ["Table 3 (numBehaviours): n_occ", "The pairwise conclusions (Tables 2, 4, 5)", "The battery",
+                     "Job times (benchmarks/)"]
     battery = r.stdout.split("## The battery")[1].split("## Job times")[0]
     rows = [line.split(" | ") for line in battery.splitlines() if line.startswith("| ") and " | mEDEA-fps | " in line
             and line.count("|") == 13]
@@ -539,7 +558,7 @@ def _check_record_script(wd: Path, battery_summary: str) -> None:
     times = r.stdout.split("## Job times")[1]
     assert ("| rule | jobs | resumed | total_s | median_s | max_s | cpu_total_s | median_cpu_s | max_rss_mb | "
             "mean_load |") in times
-    for rule, n in (("simulate", 10), ("battery", 10), ("robustness", 20)):  # robustness: a job per colour
+    for rule, n in (("simulate", 10), ("battery", 10 * len(BATTERY_CHANGES))):  # battery: a job per change
         assert re.search(rf"^\| {rule} \| {n} \| 0 \|", times, re.M), rule  # nothing was stopped
     names = {f.name for f in (wd / "record-figures").iterdir()}
     assert {f"full_battery_{c}.png" for c in BATTERY_CHANGES} <= names

@@ -10,11 +10,7 @@ rule battery_run:
         history="results/runs/{treatment}/{seed}/history.csv",
         record="results/runs/{treatment}/{seed}/run.json",
     output:
-        **{
-            Path(name).stem: f"{wf.BATTERY_DIR}/{{change}}/{{treatment}}/{{seed}}/{name}"
-            for name in BATTERY_FILES
-            if BATTERY["deploy"] or name != "deployed.csv"
-        },
+        **battery_job_outputs(),
     log:
         "logs/battery/{change}/{treatment}/{seed}.log",
     benchmark:

@@ -96,7 +96,9 @@ BATTERY = RESOLVED.battery
 BATTERY_CHANGES = wf.battery_changes(BATTERY)
 # each analysis of the battery: its directory -> its changes (the target `battery`'s, the default target's)
 BATTERY_SCOPES = wf.battery_scopes(BATTERY)
-BATTERY_JOB_CHANGES = list(dict.fromkeys(c for cs in BATTERY_SCOPES.values() for c in cs))
+BATTERY_JOB_CHANGES = list(
+    dict.fromkeys(c for cs in BATTERY_SCOPES.values() for c in cs)
+)
 
 
 wildcard_constraints:
@@ -256,6 +258,15 @@ def battery_files(name, changes=None):
     )
 
 
+def battery_job_outputs():
+    """What one battery job writes, by name (edqd.workflow.BATTERY_FILES; deployed.csv only with battery.deploy)."""
+    return {
+        Path(name).stem: f"{wf.BATTERY_DIR}/{{change}}/{{treatment}}/{{seed}}/{name}"
+        for name in BATTERY_FILES
+        if BATTERY["deploy"] or name != "deployed.csv"
+    }
+
+
 def battery_outputs(wildcards):
     """The directory of one battery job: one (change, run)."""
     return f"{wf.BATTERY_DIR}/{wildcards.change}/{wildcards.treatment}/{wildcards.seed}"
@@ -267,7 +278,11 @@ def battery_analysis_output(scope):
         f"{scope}/summary.html",
         f"{scope}/tests.html",
         *expand(f"{scope}/{{t}}.csv", t=BATTERY_TABLES),
-        *expand(f"{scope}/figures/{{c}}.{{ext}}", c=BATTERY_SCOPES[scope], ext=["png", "pdf"]),
+        *expand(
+            f"{scope}/figures/{{c}}.{{ext}}",
+            c=BATTERY_SCOPES[scope],
+            ext=["png", "pdf"],
+        ),
     ]
 
 
@@ -278,8 +293,16 @@ def get_battery_output():
 
 def get_default_battery_output():
     """The default target's changed world (battery.default_target_changes): its analysis, or none."""
-    scope = wf.DEFAULT_TARGET_DIR if wf.DEFAULT_TARGET_DIR in BATTERY_SCOPES else wf.BATTERY_DIR
-    return battery_analysis_output(scope) if wf.battery_changes(BATTERY, default_target=True) else []
+    scope = (
+        wf.DEFAULT_TARGET_DIR
+        if wf.DEFAULT_TARGET_DIR in BATTERY_SCOPES
+        else wf.BATTERY_DIR
+    )
+    return (
+        battery_analysis_output(scope)
+        if wf.battery_changes(BATTERY, default_target=True)
+        else []
+    )
 
 
 def get_ablation_output():
