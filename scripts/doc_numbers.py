@@ -54,7 +54,6 @@ def fields(c: dict[str, Any]) -> dict[str, str]:
         "tokens": " + ".join(str(t) for t in sim["token_counts"]),
         "generations": str(run["generations"]),
         "lifetime": str(run["lifetime"]),
-        "robustness_generations": str(c["robustness"]["generations"]),
         "battery_generations": str(c["battery"]["generations"]),
     }
 
@@ -65,12 +64,12 @@ FIELDS = list(fields(preset_config(yaml.safe_load((ROOT / "config.yaml").read_te
 def presets_table(values: dict[str, dict[str, str]]) -> str:
     """The README's table of the presets (block ``presets``)."""
     lines = ["| preset | runs (treatments x seeds) | robots | tokens | generations x iterations "
-             "| robustness: generations |",
+             "| battery: generations |",
              "|---|---|---|---|---|---|"]
     for p in PRESETS:
         v = values[p]
         lines.append(f"| `{p}` | {v['runs']} ({v['treatments']} x {v['seeds']}) | {v['robots']} | {v['tokens']} | "
-                     f"{v['generations']} x {v['lifetime']} | {v['robustness_generations']} |")
+                     f"{v['generations']} x {v['lifetime']} | {v['battery_generations']} |")
     return "\n".join(lines) + "\n"
 
 

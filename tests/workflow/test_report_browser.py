@@ -101,7 +101,7 @@ def report(browser, smoke):
 
 def test_the_landing_page_names_every_section(report):
     text = report.page.inner_text("body")
-    for section in ("Figures", "Tables", "Paper comparison", "Robustness", "Animations", "Configuration"):
+    for section in ("Figures", "Tables", "Paper comparison", "Battery (default target)", "Animations", "Configuration"):
         assert section in report.categories, section
         assert f"{section}:" in text or f"{section} (" in text, f"the landing page does not describe {section}"
     assert report.errors == []
