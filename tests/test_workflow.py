@@ -160,6 +160,9 @@ def test_the_default_target_has_the_battery_restricted_to_its_changes():
     one = {**b, "colours": ["red"], "default_target_changes": ["vanish", "poison"]}
     assert wf.battery_changes(one, default_target=True) == ["vanish-red", "poison-red"]
     assert wf.BATTERY_FILES == ("adaptation.csv", "library.csv", "deployed.csv", "experiment.json")
+    assert wf.battery_scope_names(wf.BATTERY_DIR) == ("", "Battery", "battery")
+    assert wf.battery_scope_names(wf.DEFAULT_TARGET_DIR) == ("_default_target", "Battery (default target)",
+                                                             "battery_default_target")
 
 
 @pytest.mark.parametrize(("where", "field"), [

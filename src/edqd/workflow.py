@@ -282,6 +282,18 @@ def battery_scopes(battery: dict[str, Any]) -> dict[str, list[str]]:
     return scopes
 
 
+def battery_scope_names(scope: str) -> tuple[str, str, str]:
+    """(rule suffix, report category, log and benchmark stem) of one analysis of the battery (``battery_scopes``).
+
+    The target `battery`'s keeps its names (battery_analyse, category Battery, logs/battery_analyse.log); the
+    default target's adds ``_default_target``.
+    """
+    if scope == BATTERY_DIR:
+        return "", "Battery", "battery"
+    tail = scope.removeprefix(BATTERY_DIR).strip("/").replace("/", "_")
+    return f"_{tail}", "Battery (default target)", f"battery_{tail}"
+
+
 REMOVED_SECTIONS: dict[str, str] = {
     "robustness": "the robustness experiment is now the battery's `vanish` change: remove the section and use "
                   "battery.default_target_changes ([vanish] puts it in the default target, [] for enabled: false), "

@@ -38,9 +38,7 @@ rule battery_run:
 # One analysis and one set of figures per scope: `battery_analyse` and `battery_figures` for the target `battery`,
 # `battery_analyse_default_target` and `battery_figures_default_target` for the default target's changes.
 for _scope, _changes in BATTERY_SCOPES.items():
-    _suffix = "" if _scope == wf.BATTERY_DIR else "_" + Path(_scope).name
-    _category = "Battery" if _scope == wf.BATTERY_DIR else "Battery (default target)"
-    _name = _scope.removeprefix("results/").replace("/", "_")
+    _suffix, _category, _name = wf.battery_scope_names(_scope)
 
     rule:
         name:

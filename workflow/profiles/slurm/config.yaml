@@ -38,7 +38,7 @@ groups:
   battery_figures_default_target: report
   config_report: report
 group-components:
-  run: 5                     # five runs (each with its robustness experiments) per SLURM job
+  run: 5                     # five runs (each with its battery jobs) per SLURM job
   analysis: 10               # everything of the group in one SLURM job
   report: 10
 cores: 1                     # a group job's width: its jobs run one after another on one CPU (this limits
