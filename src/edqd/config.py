@@ -35,17 +35,15 @@ CONFIG_KEYS: dict[str, tuple[str, ...] | None] = {
     "seeds": None,
     "run": None,
     "analysis": ("alpha", "drawn_seed", "smoothing_span", "dpi"),
-    "robustness": ("enabled", "vanish", "move_to_other", "generations", "recovery_fraction", "baseline_window",
-                   "plot_before"),
     "animation": ("treatments", "every", "fps", "dpi"),
     "battery": ("changes", "colours", "poison_value", "relocate_min_radius", "relocate_distance_value",
                 "scarcity_counts", "generations", "deploy", "deploy_maps", "recovery_fraction", "reference_window",
-                "baseline_window", "plot_before"),
+                "baseline_window", "plot_before", "default_target_changes"),
     "ablation": ("preset", "paper_reading"),
     "sim": None,
     "evo": None,
 }
-PRESET_KEYS = ("sim", "evo", "run", "treatments", "seeds", "analysis", "robustness", "animation", "battery")
+PRESET_KEYS = ("sim", "evo", "run", "treatments", "seeds", "analysis", "animation", "battery")
 
 
 def _unknown(keys: object, allowed: tuple[str, ...] | list[str], where: str) -> None:

@@ -44,7 +44,6 @@ The measurement definitions (ours, authors) at N = 30 and 31, each a view of its
     DEFINITIONS, analysis_ns, views, view_prefix, parse_view, authors_runs_table, definitions_page
 
 The experiments beyond the paper, one namespace each (their names are parallel: collect, METRICS, ...):
-    robustness_results          the robustness experiment's metrics, tests, summary and figures
     battery_results             the battery's metrics, tests, verdicts, summary and figures
 """
 
@@ -90,7 +89,6 @@ _HOME: dict[str, tuple[str, str | None]] = {
         "fitness_scale")},
     **{n: ("_ablation", n) for n in ("ablation_comparison", "ablation_summary", "write_comparison")},
     "ABLATION_COLUMNS": ("_ablation", "COLUMNS"),
-    "robustness_results": ("_robustness_results", None),
     "battery_results": ("_battery", None),
 }
 """Name imported on first use -> (its module, its name there; None: the module itself)."""
@@ -183,7 +181,6 @@ __all__ = [
     "write_comparison",
     "ABLATION_COLUMNS",
     # the experiments beyond the paper
-    "robustness_results",
     "battery_results",
 ]
 
