@@ -4,6 +4,7 @@
 #   snakemake --report reports/report.html   (of the results as they are: it reads their config)
 #   snakemake --cores 2 ablation   (the fidelity ablation, docs/fidelity.md §3)
 #   snakemake --cores 2 battery    (the battery of changed worlds, docs/metrics.md "The battery")
+#   snakemake --cores 2 authors --config authors_code=PATH   (the authors' own code, docs/authors-arm.md)
 # The default target includes the robustness experiment (robustness.enabled) and the animations of the report.
 configfile: "config.yaml"
 
@@ -18,6 +19,7 @@ include: "workflow/rules/report.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/ablation.smk"
 include: "workflow/rules/battery.smk"
+include: "workflow/rules/authors.smk"
 
 
 # Each target has a message: Snakemake prints it in place of the target's whole input list (hundreds of paths).
@@ -51,3 +53,11 @@ rule battery:
         get_battery_output(),
     message:
         "battery: the battery of changed worlds is complete -> results/battery/summary.html"
+
+
+# Not part of `all`: the authors' code (a checkout named with --config authors_code=PATH) through our analysis.
+rule authors:
+    input:
+        get_authors_output(),
+    message:
+        "authors: the authors' code's runs are converted -> results/metrics/authors_code_runs.csv"

@@ -72,6 +72,22 @@ deployed, into one --out directory per change: library.csv, adaptation.csv, depl
 The battery's metrics, curves, references, statistics, verdict per change, tests.html and summary.html.""",
     "battery-figures": """\
 One figure per change of the battery (PNG, PDF) from its curves.csv and references.csv.""",
+    "authors-build": """\
+Runs the Makefile of the user's checkout of the authors' code (asteyven/EDQD-GECCO2018, a modified roborobo3
+with prj/EDQD) in that checkout; the Debian packages it needs: scripts/setup-authors.sh (docs/authors-arm.md).""",
+    "authors-run": """\
+One run of the authors' binary, headless (SDL's dummy video driver), with the treatment's GECCO properties file
+and only gRandomSeed changed, its logs into --out/logs and its times into --out/authors_run.json. A full run is
+1005 generations (docs/authors-arm.md).
+
+example: edqd authors-run --code ../EDQD-GECCO2018 --treatment EDQD-M1 --seed 3 --out /tmp/authors-m1-3""",
+    "authors-convert": """\
+Reads one authors' run (eog_*.csv, bestmap_*_<G>.csv, properties_*.txt) strictly and writes what our analysis
+reads of a run's authors' measurements: authors.npz, authors_history.csv (edqd.authors_record's format) and
+authors_eog.npz (docs/authors-arm.md).""",
+    "authors-metrics": """\
+One row per converted authors' run: n_occ of the eog cells and the elite map's coverage, QD-score and
+precision (the columns of edqd.analysis.AUTHORS_METRIC_COLUMNS; docs/authors-arm.md).""",
 }
 """Each subcommand's description (``edqd COMMAND --help``), below its one-line help."""
 

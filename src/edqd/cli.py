@@ -31,6 +31,12 @@ The battery of changed worlds (beyond the paper, issue 12; docs/metrics.md, "The
     edqd battery-analyse     every experiment -> metrics.csv, curves.csv, references.csv, stats.csv,
                              deploy.csv, cells.csv, tests.html and summary.html (with the verdict per change)
     edqd battery-figures     curves.csv + references.csv -> one figure per change (.png, .pdf)
+
+The authors' arm (their code through our analysis; docs/authors-arm.md):
+    edqd authors-build       make in the user's checkout of the authors' code
+    edqd authors-run         one headless run of it for a treatment and seed -> logs/, authors_run.json
+    edqd authors-convert     its logs -> authors.npz, authors_history.csv, authors_eog.npz
+    edqd authors-metrics     every converted run -> the per-run table of the authors' measurements
 """
 
 from __future__ import annotations
@@ -56,7 +62,7 @@ from edqd.changes import DEFAULTS as CHANGES
 STEPS: dict[str, str] = {name: "edqd.steps." + name.replace("-", "_") for name in (
     "run", "snapshot", "animate", "optimum", "metrics", "stats", "tables", "figures", "config-report",
     "ablation-compare", "progress", "robustness", "robustness-analyse", "robustness-figures", "battery",
-    "battery-analyse", "battery-figures")}
+    "battery-analyse", "battery-figures", "authors-build", "authors-run", "authors-convert", "authors-metrics")}
 TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
 
 
@@ -214,7 +220,35 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("battery-figures", help="one figure per change of the battery (PNG, PDF)")
     _analysis_args(p, "battery-figures", {t: f"{t}.csv of `edqd battery-analyse`" for t in
                                           ("curves", "references")}, "{change}.png and/or .pdf")
+
+    _authors_args(sub, add)
     return ap
+
+
+def _authors_args(sub: argparse._SubParsersAction, add) -> None:
+    """The authors' arm's subcommands (docs/authors-arm.md)."""
+    code = "a checkout of the authors' repository asteyven/EDQD-GECCO2018 (with prj/EDQD)"
+    p = add("authors-build", help="build the authors' code in the user's checkout")
+    p.add_argument("--code", required=True, type=Path, help=code)
+    p.add_argument("--setup", type=Path, help="a script to run first with bash (scripts/setup-authors.sh: the "
+                   "Debian packages the build needs)")
+    p.add_argument("--out", required=True, type=OUT_FILE, help="a JSON stamp naming the binary")
+    p = add("authors-run", help="one headless run of the authors' code for a treatment and seed")
+    p.add_argument("--code", required=True, type=Path, help=code + ", built")
+    p.add_argument("--treatment", required=True, help=TREATMENT)
+    p.add_argument("--seed", required=True, type=SEED, help="integer in [0, 2**31 - 1]: gRandomSeed")
+    p.add_argument("--out", required=True, type=OUT_DIR, help="output directory (the authors' logs go to logs/)")
+    p.add_argument("--max-it", type=int, help="a shortened trial: gMaxIt (default: the authors' 804000)")
+    p = add("authors-convert", help="an authors' run's logs -> authors.npz, authors_history.csv")
+    p.add_argument("--run-dir", required=True, type=Path, help="the run's log directory (eog_*, bestmap_*, "
+                   "properties_*)")
+    p.add_argument("--treatment", required=True, help=TREATMENT)
+    p.add_argument("--seed", type=SEED, help="the seed the run must have (its properties file's gRandomSeed)")
+    p.add_argument("--generations", type=int, help="generations to read (default: all the log holds)")
+    p.add_argument("--out", required=True, type=OUT_DIR, help="output directory")
+    p = add("authors-metrics", help="every converted authors' run -> one table of the authors' measurements")
+    p.add_argument("--runs", required=True, nargs="+", type=Path, help="directories of `edqd authors-convert`")
+    p.add_argument("--out", required=True, type=OUT_FILE, help="the CSV to write")
 
 
 def main(argv: list[str] | None = None) -> int:

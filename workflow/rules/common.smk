@@ -13,6 +13,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.logging import logger
 from snakemake.utils import validate
 
+from edqd import authors_code
 from edqd import workflow as wf
 from edqd._validate import ConfigFileError
 from edqd._yaml import read_config_file
@@ -64,6 +65,13 @@ def schema_validated(cfg, what):
 # `snakemake --report` shows the results under results/, so it takes their config (results/config.yaml), not the
 # command line's alone; a --config that disagrees with them stops it, naming both (edqd.viz.report).
 OVERRIDES = workflow.config_settings.overwrite_config or {}
+# The authors' arm's keys (authors_*; target `authors`, docs/authors-arm.md) are not the main workflow's: taken
+# out of the config here, so that nothing else sees them and results/config.yaml is as before.
+OVERRIDES = dict(OVERRIDES)
+try:
+    AUTHORS = authors_code.arm_settings(config, OVERRIDES)
+except authors_code.AuthorsCodeError as e:
+    raise WorkflowError(f"invalid config: {e}") from None
 try:
     CLI_FILES = {str(f) for f in workflow.config_settings.configfiles}
     FILES = {str(f): read_config_file(f) for f in workflow.configfiles}
@@ -316,3 +324,35 @@ def get_battery_output():
 
 def get_ablation_output():
     return expand("results/ablation/comparison.{ext}", ext=["csv", "tex", "html"])
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the authors' arm (target `authors`, not part of `all`; docs/authors-arm.md): its settings (AUTHORS, above), the
+# user's checkout checked only when a job of the target is planned
+# ---------------------------------------------------------------------------------------------------------------
+AUTHORS_TREATMENTS = "|".join(re.escape(t) for t in AUTHORS["authors_treatments"])
+
+
+def authors_checkout(wildcards=None):
+    """The user's checkout of the authors' code (authors_code), or a one-line error before any job runs."""
+    try:
+        return str(authors_code.check_checkout(AUTHORS["authors_code"]))
+    except authors_code.AuthorsCodeError as e:
+        raise WorkflowError(str(e)) from None
+
+
+def authors_makefile(wildcards=None):
+    return str(Path(authors_checkout()) / "Makefile")
+
+
+def authors_files(name):
+    """The file `name` of every converted authors' run, in config order."""
+    return expand(
+        f"results/authors_code/{{treatment}}/{{seed}}/{name}",
+        treatment=AUTHORS["authors_treatments"],
+        seed=range(AUTHORS["authors_seeds"]),
+    )
+
+
+def get_authors_output():
+    return ["results/metrics/authors_code_runs.csv"]
