@@ -57,6 +57,7 @@ ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "
 PAPER_ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1, "all": 1}
 ROBUSTNESS_ANALYSIS = {"robustness_analyse": 1, "robustness_figures": 1, "all": 1}
 BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery`, not part of `all`
+AUTHORS_RULES = {"authors_build", "authors_run", "authors_convert", "authors_metrics"}  # target `authors`, likewise
 BATTERY_CHANGES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green",
                    "poison-red", "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
 
@@ -110,8 +111,9 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     assert prof["executor"] == "slurm"
     r = snakemake(workflow_copy, "--list-rules")
     rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()}
-    rules -= {"all", "paper", "ablation", "battery"}  # targets
-    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"} | BATTERY_RULES, r.stdout
+    rules -= {"all", "paper", "ablation", "battery", "authors"}  # targets
+    assert rules == (set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"} | BATTERY_RULES
+                     | AUTHORS_RULES), r.stdout
     for rule in rules:
         assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
     assert set(prof["groups"]) == rules, "every rule's jobs go to the cluster in a group (docs/cluster.md)"
@@ -426,7 +428,8 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
 
     src = smoke / "src" / "edqd"
     rules = rule_commands(smoke)
-    assert set(rules) == set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"} | BATTERY_RULES
+    assert set(rules) == (set(ANALYSIS) - {"all"} | {"simulate", "robustness", "ablation_compare"} | BATTERY_RULES
+                          | AUTHORS_RULES)
     modules = {sub: {m.removeprefix("edqd").replace(".", "/").strip("/") for m in stage_modules(sub, src)}
                for sub in set(rules.values())}
 
@@ -436,7 +439,8 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
     files = sorted(p.relative_to(src).as_posix() for p in src.rglob("*.py") if "__pycache__" not in p.parts)
     # ablation_compare and the battery are not part of the default target (forcing them would add their jobs)
     importers = {rel: sorted(r for r, sub in rules.items() if rel_module(rel) in modules[sub]
-                             and r != "ablation_compare" and r not in BATTERY_RULES) for rel in files}
+                             and r != "ablation_compare" and r not in BATTERY_RULES | AUTHORS_RULES)
+                 for rel in files}
     forced = {tuple(rs) for rs in importers.values() if rs}
     runs = {f"edit {rel}": (rel, []) for rel in files}
     runs |= {f"force {' '.join(rs)}": (None, ["--forcerun", *rs]) for rs in forced}

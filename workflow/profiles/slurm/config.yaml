@@ -38,10 +38,15 @@ groups:
   battery_analyse: report
   battery_figures: report
   config_report: report
+  authors_build: authors     # the authors' arm (target `authors`): its build, runs and conversions
+  authors_run: authors
+  authors_convert: authors
+  authors_metrics: report
 group-components:
   run: 5                     # five runs (each with its robustness experiments) per SLURM job
   analysis: 10               # everything of the group in one SLURM job
   report: 10
+  authors: 1                 # one run of the authors' code (about 5-10 min of one core) per SLURM job
 cores: 1                     # a group job's width: its jobs run one after another on one CPU (this limits
                              #   the width of a group only, not how many jobs run on the cluster at once)
 rerun-triggers: [mtime, params, input, software-env, code]
@@ -99,4 +104,16 @@ set-resources:
     mem_mb: 1000
   animate:                 # one lifetime drawn frame by frame
     runtime: 15
+    mem_mb: 1000
+  authors_build:           # make in the user's checkout: about a minute
+    runtime: 15
+    mem_mb: 2000
+  authors_run:             # one full run of the authors' code: 1005 generations, about 5-10 min of one core
+    runtime: 30
+    mem_mb: 1000
+  authors_convert:         # reads one eog file of about 30 MB
+    runtime: 5
+    mem_mb: 1000
+  authors_metrics:
+    runtime: 5
     mem_mb: 1000
