@@ -20,20 +20,36 @@ from edqd.authors_code import (
 from edqd.authors_logs import read_properties
 
 
-def test_properties_import_the_treatments_files_and_set_only_the_seed(tmp_path):
-    text = properties_text("EDQD-M2", 17)
-    lines = [ln for ln in text.splitlines() if ln and not ln.startswith("#")]
-    assert lines == ["import(config/GECCO2018-EXP_EDQD-M2.properties)",
-                     "import(config/GECCO2018-EDQD-general.properties)",
-                     "import(config/GECCO2018-EDQD-objects.properties)", "gRandomSeed = 17"]
+def fake_config(root):
+    """The authors' four properties files of one treatment, hand-made and tiny, in their layout."""
+    (root / "config").mkdir(parents=True, exist_ok=True)
+    (root / "config/GECCO2018-EXP_EDQD-M2.properties").write_text(
+        "# M2\ngSelectionMethod = 1\n\nimport(config/GECCO2018-EDQD-general.properties)\n"
+        "import(config/GECCO2018-EDQD-objects.properties)\n")
+    (root / "config/GECCO2018-EDQD-general.properties").write_text(
+        "gEvaluationTime = 800\ngRandomSeed = -1\ngMaxIt = 804000 #-1\n")
+    (root / "config/GECCO2018-EDQD-objects.properties").write_text("gNbOfPhysicalObjectGroups = 2\n")
+    return root
+
+
+def test_properties_are_the_treatments_files_with_only_the_seed_changed(tmp_path):
+    code = fake_config(tmp_path)
     p = tmp_path / "run.properties"
-    p.write_text(properties_text("mEDEA-fps", 0, max_it=8000))
-    assert read_properties(p) == {"gRandomSeed": "0", "gMaxIt": "8000"}
+    p.write_text(properties_text(code, "EDQD-M2", 17))
+    assert "import(" not in p.read_text()  # roborobo stops on a key defined twice: one file, no imports
+    assert read_properties(p) == {"gSelectionMethod": "1", "gEvaluationTime": "800", "gRandomSeed": "17",
+                                  "gMaxIt": "804000", "gNbOfPhysicalObjectGroups": "2"}
+    p.write_text(properties_text(code, "EDQD-M2", 0, max_it=8000))
+    assert read_properties(p)["gMaxIt"] == "8000"
     for bad, msg in (({"treatment": "EDQD"}, "treatment: got 'EDQD'"), ({"seed": -1}, "seed: got -1"),
-                     ({"seed": 2**31}, "seed: got 2147483648"), ({"max_it": 100}, "max_it: got 100")):
-        kw = {"treatment": "EDQD-R", "seed": 1, **bad}
+                     ({"seed": 2**31}, "seed: got 2147483648"), ({"max_it": 100}, "max_it: got 100"),
+                     ({"treatment": "EDQD-R"}, r"EXP_EDQD-R\.properties: cannot read")):
+        kw = {"treatment": "EDQD-M2", "seed": 1, **bad}
         with pytest.raises(AuthorsCodeError, match=msg):
-            properties_text(**kw)
+            properties_text(code, **kw)
+    (code / "config/GECCO2018-EDQD-general.properties").write_text("gRandomSeed = -1\ngRandomSeed = 3\n")
+    with pytest.raises(AuthorsCodeError, match="2 lines define gRandomSeed, need exactly one"):
+        properties_text(code, "EDQD-M2", 1)
 
 
 def test_check_checkout_names_what_is_missing(tmp_path):

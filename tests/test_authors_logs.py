@@ -36,7 +36,7 @@ def bestmap_text(filled: dict[tuple[int, int], float]) -> str:
                    for i in range(15) for j in range(15))
 
 
-PROPS = "# written by roborobo\ngEvaluationTime = 10\ngInitialNumberOfRobots = 3\ngRandomSeed = 1234 # the seed\n"
+PROPS = "# written by roborobo\n\n=\t\t\t \ngEvaluationTime = 10\ngInitialNumberOfRobots = 3\ngRandomSeed = 1234 # the seed\n"
 
 
 def make_run(d: Path, maps: dict[int, dict[tuple[int, int], float]] | None = None, eog: str | None = None) -> Path:
@@ -154,7 +154,7 @@ def test_malformed_bestmaps_and_properties(tmp_path):
     with pytest.raises(AuthorsLogError, match=r"gRandomSeed = '12x', not an integer"):
         convert(d, "EDQD-M1")
     (d / f"properties_{STEM}.txt").write_text(PROPS + "this line is not a property\n")
-    with pytest.raises(AuthorsLogError, match=r"line 5: not 'key = value'"):
+    with pytest.raises(AuthorsLogError, match=r"line 7: not 'key = value'"):
         convert(d, "EDQD-M1")
     (d / f"properties_{STEM}.txt").unlink()
     with pytest.raises(AuthorsLogError, match=r"need exactly one properties_\*.txt, found 0"):

@@ -5,8 +5,8 @@ with the project ``prj/EDQD``); nothing of it is copied into this repository. Bu
 the checkout (the binary ``roborobo`` lands there); a run writes only into its output directory.
 
 One run is the authors' GECCO properties file of the treatment (authors-code §13) with only the seed changed:
-a small properties file that imports the treatment's file and the two shared files (roborobo follows one level
-of ``import(...)``, and the main file's own lines win) and sets ``gRandomSeed``. It runs as the authors'
+the treatment's file and the two shared files it imports written out into one (roborobo stops on a key defined
+twice, so an override cannot follow an import), with the ``gRandomSeed`` line replaced. It runs as the authors'
 ``replicate.py`` runs it (authors-code §16.2): in the checkout (the imports and the images are relative to it),
 SDL's video driver "dummy", ``-l <properties> -o <output directory>``.
 """
@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import resource
 import subprocess
 import time
@@ -117,19 +118,43 @@ def check_seed(seed: int) -> int:
     return seed
 
 
-def properties_text(treatment: str, seed: int, max_it: int | None = None) -> str:
-    """The run's properties file: the treatment's GECCO files imported, the seed (and for a trial, gMaxIt) set."""
+def _set_key(lines: list[str], key: str, value: int, where: str) -> list[str]:
+    """``lines`` with the one line defining ``key`` replaced by ``key = value``; an error unless exactly one."""
+    pat = re.compile(rf"\s*{re.escape(key)}\s*=")
+    hits = [k for k, ln in enumerate(lines) if pat.match(ln)]
+    if len(hits) != 1:
+        raise AuthorsCodeError(f"{where}: {len(hits)} lines define {key}, need exactly one to change")
+    out = list(lines)
+    out[hits[0]] = f"{key} = {value}  # edqd authors-run; the authors' line: {lines[hits[0]].strip()}"
+    return out
+
+
+def properties_text(code: Path | str, treatment: str, seed: int, max_it: int | None = None) -> str:
+    """The run's properties: the treatment's GECCO files of the checkout, only the seed (and for a trial, gMaxIt) set.
+
+    roborobo refuses a key defined twice (an override cannot simply follow an ``import(...)``), so the three files
+    are written out into one: the treatment's own lines (its imports left out), the general file with its
+    ``gRandomSeed`` line replaced, the objects file.
+    """
     check_treatment(treatment)
     check_seed(seed)
-    lines = [f"# edqd authors-run: the authors' {TREATMENT_FILES[treatment]} with only the seed changed "
-             "(docs/authors-arm.md)",
-             *(f"import(config/{f})" for f in (TREATMENT_FILES[treatment], *SHARED_FILES)),
-             f"gRandomSeed = {seed}"]
-    if max_it is not None:
-        if isinstance(max_it, bool) or not isinstance(max_it, int) or max_it < 1600:
-            raise AuthorsCodeError(f"max_it: got {max_it!r}, allowed: an integer >= 1600 (two generations of 800)")
-        lines.append(f"gMaxIt = {max_it}  # a shortened trial run, not the authors' length")
-    return "\n".join(lines) + "\n"
+    if max_it is not None and (isinstance(max_it, bool) or not isinstance(max_it, int) or max_it < 1600):
+        raise AuthorsCodeError(f"max_it: got {max_it!r}, allowed: an integer >= 1600 (two generations of 800)")
+    config = Path(code) / "config"
+    parts = []
+    for name in (TREATMENT_FILES[treatment], *SHARED_FILES):
+        path = config / name
+        try:
+            lines = path.read_text(encoding="ascii").splitlines()
+        except (OSError, UnicodeDecodeError) as e:
+            raise AuthorsCodeError(f"authors_code: {path}: cannot read ({e})") from None
+        lines = [ln for ln in lines if not ln.startswith("import(")]
+        if name == SHARED_FILES[0]:
+            lines = _set_key(lines, "gRandomSeed", seed, str(path))
+            if max_it is not None:
+                lines = _set_key(lines, "gMaxIt", max_it, str(path))
+        parts += [f"# ==== edqd authors-run: {name} of the authors' checkout", *lines]
+    return "\n".join(parts) + "\n"
 
 
 def build(code: Path) -> Path:
@@ -156,7 +181,7 @@ def run(code: Path, treatment: str, seed: int, out: Path, max_it: int | None = N
         raise AuthorsCodeError(f"--out: {logs} is not empty; a run needs an empty output directory")
     logs.mkdir(parents=True, exist_ok=True)
     props = out / PROPERTIES_FILE
-    props.write_text(properties_text(treatment, seed, max_it))
+    props.write_text(properties_text(code, treatment, seed, max_it))
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()

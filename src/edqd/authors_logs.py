@@ -120,6 +120,8 @@ def read_properties(path: Path | str) -> dict[str, str]:
         if not line or line.startswith("import("):
             continue
         key, sep, value = line.partition("=")
+        if sep and not key.strip():
+            continue  # roborobo's dump holds an empty key (a line of tabs in the authors' M1 file): not a parameter
         if not sep or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.\[\]]*", key.strip()):
             raise AuthorsLogError(f"{path}, line {n}: not 'key = value': {raw[:80]!r}")
         out[key.strip()] = value.strip()
