@@ -9,6 +9,8 @@ rule authors_build:
         "results/authors_code/build.json",
     log:
         "logs/authors_code/build.log",
+    conda:
+        ENV
     threads: 1
     params:
         code=authors_checkout,
@@ -25,10 +27,12 @@ rule authors_run:
     output:
         run="results/authors_code/{treatment}/{seed}/authors_run.json",
         logs=directory("results/authors_code/{treatment}/{seed}/logs"),
-    wildcard_constraints:
-        treatment=AUTHORS_TREATMENTS,
     log:
         "logs/authors_code/{treatment}/{seed}/run.log",
+    wildcard_constraints:
+        treatment=AUTHORS_TREATMENTS,
+    conda:
+        ENV
     threads: 1
     params:
         code=authors_checkout,
@@ -48,10 +52,12 @@ rule authors_convert:
         record="results/authors_code/{treatment}/{seed}/authors.npz",
         history="results/authors_code/{treatment}/{seed}/authors_history.csv",
         eog="results/authors_code/{treatment}/{seed}/authors_eog.npz",
-    wildcard_constraints:
-        treatment=AUTHORS_TREATMENTS,
     log:
         "logs/authors_code/{treatment}/{seed}/convert.log",
+    wildcard_constraints:
+        treatment=AUTHORS_TREATMENTS,
+    conda:
+        ENV
     threads: 1
     params:
         generations=AUTHORS["authors_generations"],
@@ -73,6 +79,8 @@ rule authors_metrics:
         "results/metrics/authors_code_runs.csv",
     log:
         "logs/authors_code/metrics.log",
+    conda:
+        ENV
     threads: 1
     params:
         runs=lambda wildcards, input: [str(Path(p).parent) for p in input.records],
