@@ -1,9 +1,10 @@
-# EDQD (Hart, Steyven & Paechter, GECCO 2018): 5 treatments x 30 seeds, the paper's metrics, statistics,
+# EDQD (Hart, Steyven & Paechter, GECCO 2018): 5 treatments x 31 seeds, the paper's metrics, statistics,
 # figures and tables. Usage (README; profiles/default is loaded by itself):
 #   snakemake --cores 2 --config preset=smoke
 #   snakemake --report reports/report.html   (of the results as they are: it reads their config)
 #   snakemake --cores 2 ablation   (the fidelity ablation, docs/fidelity.md §3)
 #   snakemake --cores 2 battery    (the battery of changed worlds, docs/metrics.md "The battery")
+#   snakemake --cores 2 authors --config authors_code=PATH   (the authors' own code, docs/authors-arm.md)
 # The default target includes the battery's battery.default_target_changes (vanish) and the animations of the report.
 configfile: "config.yaml"
 
@@ -17,6 +18,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/ablation.smk"
 include: "workflow/rules/battery.smk"
+include: "workflow/rules/authors.smk"
 
 
 # Each target has a message: Snakemake prints it in place of the target's whole input list (hundreds of paths).
@@ -50,3 +52,11 @@ rule battery:
         get_battery_output(),
     message:
         "battery: the battery of changed worlds is complete -> results/battery/summary.html"
+
+
+# Not part of `all`: the authors' code (a checkout named with --config authors_code=PATH) through our analysis.
+rule authors:
+    input:
+        get_authors_output(),
+    message:
+        "authors: the authors' code's runs are converted -> results/metrics/authors_code_runs.csv"

@@ -59,6 +59,7 @@ N31 = {"optimum": 2, "metrics": 2, "authors_metrics": 2, "stats": 4, "view_table
 """With 31 seeds or more: every view at N = 30 and at N = 31 (edqd.analysis._definitions)."""
 DEFAULT_BATTERY_ANALYSIS = {"battery_analyse_default_target": 1, "battery_figures_default_target": 1, "all": 1}
 BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery` (battery_run: `all` too)
+AUTHORS_RULES = {"authors_build", "authors_run", "authors_convert", "authors_code_metrics"}  # target `authors`
 BATTERY_CHANGES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green",
                    "poison-red", "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
 
@@ -115,8 +116,9 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     assert prof["executor"] == "slurm"
     r = snakemake(workflow_copy, "--list-rules")
     rules = {line.strip() for line in r.stdout.splitlines() if line.strip() and " " not in line.strip()}
-    rules -= {"all", "paper", "ablation", "battery"}  # targets
-    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "ablation_compare"} | BATTERY_RULES, r.stdout
+    rules -= {"all", "paper", "ablation", "battery", "authors"}  # targets
+    assert rules == set(ANALYSIS) - {"all"} | {"simulate", "ablation_compare"} | BATTERY_RULES | AUTHORS_RULES, \
+        r.stdout
     for rule in rules:
         assert {"runtime", "mem_mb"} <= set(prof["set-resources"][rule]), rule
     assert set(prof["groups"]) == rules, "every rule's jobs go to the cluster in a group (docs/cluster.md)"
@@ -543,7 +545,7 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
 
     src = smoke / "src" / "edqd"
     rules = rule_commands(smoke)
-    assert set(rules) == set(ANALYSIS) - {"all"} | {"simulate", "ablation_compare"} | BATTERY_RULES
+    assert set(rules) == set(ANALYSIS) - {"all"} | {"simulate", "ablation_compare"} | BATTERY_RULES | AUTHORS_RULES
     modules = {sub: {m.removeprefix("edqd").replace(".", "/").strip("/") for m in stage_modules(sub, src)}
                for sub in set(rules.values())}
 
@@ -554,7 +556,8 @@ def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smok
     # ablation_compare and the target `battery`'s analysis are not part of the default target (forcing them would
     # add their jobs); battery_run is (the default target's changes)
     importers = {rel: sorted(r for r, sub in rules.items() if rel_module(rel) in modules[sub]
-                             and r not in ("ablation_compare", "battery_analyse", "battery_figures")) for rel in files}
+                             and r not in ("ablation_compare", "battery_analyse", "battery_figures")
+                             and r not in AUTHORS_RULES) for rel in files}
     forced = {tuple(rs) for rs in importers.values() if rs}
     runs = {f"edit {rel}": (rel, []) for rel in files}
     runs |= {f"force {' '.join(rs)}": (None, ["--forcerun", *rs]) for rs in forced}
