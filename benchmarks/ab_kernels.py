@@ -1,4 +1,4 @@
-"""A/B of the simulator's kernels in one process: a base ref's ``sim/_kernels.py`` (A) against this tree's (B).
+"""A/B of the simulator's kernels in one process: a base ref's kernels (A) against this tree's (B).
 
 Run: ``python benchmarks/ab_kernels.py --base main [--workload evolved-m3 evolved-medea random] [--rounds 30]
 [--iterations 800]``; ``--control`` runs this tree's kernels against a copy of themselves (the harness's own
@@ -9,9 +9,12 @@ lifetimes each read ratios from 0.6 to 1.6 for one pair of trees. Here both kern
 process and run the same lifetime from the same saved state, A and B alternating every lifetime (A B, B A,
 ...), so each pair of timings sees nearly the same machine; the median of 30 pairs resolves 1-2 %.
 
-How: the base's ``src/edqd/sim/_kernels.py`` (``git show``) and a copy of this tree's are loaded as modules of
-their own, compiled alike into one temporary Numba cache (so each call compiles both, under a minute). The
-swarm, its state and the world (``_world.Swarm``) are this tree's, and each kernel module gets the swarm's
+How: the base's kernels (``git show``) and a copy of this tree's are loaded as modules of their own, compiled
+alike into one temporary Numba cache (so each call compiles both, under a minute). The kernels are the files of
+``src/edqd/sim/``, copied as a package of their own (their imports of each other rewritten to it); a base from
+before the split into one file per subsystem has them in one file, ``sim/_kernels.py``, loaded as one module
+(it imports the rest from this tree's ``edqd.sim``, as it did). The swarm, its state and the world
+(``edqd.sim.Swarm``) are this tree's, and each kernel module gets the swarm's
 arrays in its own named tuples (fields matched by name; a base that needs a field this tree lacks cannot be
 compared here: use ``ab.py``). Only ``run_iterations`` is timed (process CPU time), on the ordinary
 iterations of one lifetime (``--iterations`` of them) of a swarm continued from the benchmark's evolved
@@ -40,17 +43,58 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
-KERNELS = "src/edqd/sim/_kernels.py"
+SIM = "src/edqd/sim"
+LEGACY = "_kernels.py"  # the kernels' one file, before the split into one file per subsystem
 TUPLES = ("Objects", "Motion", "Controllers", "Sensors", "Tokens", "Contacts", "Grid", "Params", "Scratch")
 
 
-def load_module(path: Path, name: str) -> ModuleType:
+def load_module(path: Path, name: str, package: bool = False) -> ModuleType:
     """The Python file ``path`` imported as module ``name`` (registered, so Numba's cache can find it)."""
-    spec = importlib.util.spec_from_file_location(name, path)
+    spec = importlib.util.spec_from_file_location(
+        name, path, submodule_search_locations=[str(path.parent)] if package else None)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[name] = mod
     spec.loader.exec_module(mod)
     return mod
+
+
+def write_kernels(sources: dict[str, str], where: Path, name: str) -> None:
+    """Write one side's kernels under ``where`` as module ``name``: one file (``LEGACY``) or a package of files.
+
+    In the package, ``edqd.sim._x`` imports of a file it holds name the copy (``name._x``), so that the copies
+    call each other and not this tree's kernels.
+    """
+    where.mkdir(parents=True, exist_ok=True)
+    if LEGACY in sources:
+        (where / f"{name}.py").write_text(sources[LEGACY])
+        return
+    pkg = where / name
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    for fname, text in sources.items():
+        for other in sources:
+            text = text.replace(f"edqd.sim.{other[:-3]} ", f"{name}.{other[:-3]} ")
+            text = text.replace(f"edqd.sim.{other[:-3]}\n", f"{name}.{other[:-3]}\n")
+        (pkg / fname).write_text(text)
+
+
+def load_kernels(where: Path, name: str) -> ModuleType:
+    """The kernels ``write_kernels`` wrote, as one module: a package's names gathered from all its files."""
+    if (where / f"{name}.py").is_file():
+        return load_module(where / f"{name}.py", name)
+    pkg = where / name
+    ns = load_module(pkg / "__init__.py", name, package=True)
+    for f in sorted(pkg.glob("_*.py")):
+        mod = importlib.import_module(f"{name}.{f.stem}")
+        for attr, value in vars(mod).items():
+            if not attr.startswith("__"):
+                setattr(ns, attr, value)
+    return ns
+
+
+def tree_sources() -> dict[str, str]:
+    """This working tree's kernel files: every ``src/edqd/sim/_*.py``."""
+    return {f.name: f.read_text() for f in sorted((REPO / SIM).glob("_*.py"))}
 
 
 def convert(value: Any, cls: type, also: Any = None) -> Any:
@@ -104,7 +148,7 @@ def make_swarm(workload: str) -> Any:
     sys.path.insert(0, str(HERE))
     import _workloads
 
-    from edqd.sim import _kernels
+    from edqd.sim._radio import grow_contacts
 
     kind, robots = _workloads.parse_workload(workload)
     if kind == "random":
@@ -113,7 +157,7 @@ def make_swarm(workload: str) -> Any:
         sw = _workloads.evolved_run(_workloads.TREATMENTS[kind], robots).swarm
     sw.step(3)
     st = sw.state
-    st.ckey, st.cfit = _kernels.grow_contacts(st.ckey, st.cfit, 100 * robots)  # room: no early stop
+    st.ckey, st.cfit = grow_contacts(st.ckey, st.cfit, 100 * robots)  # room: no early stop
     return sw
 
 
@@ -161,13 +205,19 @@ def compare(ka: ModuleType, kb: ModuleType, workload: str, rounds: int, iteratio
             "q3": q[2], "same": same}
 
 
-def git_show(ref: str, option: str) -> str:
-    """The kernels' source at git ref ``ref``; exits naming ``option`` if git cannot show it."""
-    try:
-        return subprocess.run(["git", "show", f"{ref}:{KERNELS}"], cwd=REPO, check=True, capture_output=True,
-                              text=True).stdout
-    except subprocess.CalledProcessError as e:
-        sys.exit(f"ab_kernels: {option} {ref!r}: git show failed: {e.stderr.strip()}")
+def git_sources(ref: str, option: str) -> dict[str, str]:
+    """The kernels' files at git ref ``ref`` (``LEGACY`` alone if it has it); exits naming ``option`` if git fails."""
+
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(["git", *args], cwd=REPO, check=True, capture_output=True, text=True).stdout
+        except subprocess.CalledProcessError as e:
+            sys.exit(f"ab_kernels: {option} {ref!r}: git {args[0]} failed: {e.stderr.strip()}")
+
+    names = [Path(n).name for n in git("ls-tree", "--name-only", ref, f"{SIM}/").split()]
+    if LEGACY in names:
+        names = [LEGACY]
+    return {n: git("show", f"{ref}:{SIM}/{n}") for n in names if n.startswith("_") and n.endswith(".py")}
 
 
 def kernel_modules(tmp: Path) -> tuple[ModuleType, ModuleType]:
@@ -176,8 +226,7 @@ def kernel_modules(tmp: Path) -> tuple[ModuleType, ModuleType]:
     import numba
 
     numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
-    return load_module(tmp / "kernels_a.py", "edqd_ab_kernels_a"), load_module(tmp / "kernels_b.py",
-                                                                               "edqd_ab_kernels_b")
+    return load_kernels(tmp, "edqd_ab_kernels_a"), load_kernels(tmp, "edqd_ab_kernels_b")
 
 
 def compile_into(tmp: Path) -> None:
@@ -190,7 +239,7 @@ def compile_into(tmp: Path) -> None:
 def main() -> None:
     """Load both kernel modules, compare them per workload, print the table."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--base", help="git ref of A's sim/_kernels.py")
+    ap.add_argument("--base", help="git ref of A's kernels (src/edqd/sim/)")
     ap.add_argument("--control", action="store_true", help="A is a copy of B's kernels (the harness's noise)")
     ap.add_argument("--b", metavar="REF", help="B's kernels from this git ref, not the working tree (the swarm "
                     "around them stays the tree's)")
@@ -215,18 +264,16 @@ def main() -> None:
             _workloads.parse_workload(w)
         except ValueError as e:
             ap.error(str(e))
-    from edqd.sim import _kernels
-
-    tree, tree_label = Path(_kernels.__file__).read_text(), f"this tree's {KERNELS}"
+    tree, tree_label = tree_sources(), f"this tree's {SIM}"
     if a.b:
-        tree, tree_label = git_show(a.b, "--b"), f"{a.b}'s {KERNELS}"
+        tree, tree_label = git_sources(a.b, "--b"), f"{a.b}'s {SIM}"
     if a.control:
         base, label = tree, f"a copy of {tree_label}"
     else:
-        base, label = git_show(a.base, "--base"), f"{a.base}'s {KERNELS}"
+        base, label = git_sources(a.base, "--base"), f"{a.base}'s {SIM}"
     with tempfile.TemporaryDirectory(prefix="ab-kernels-") as tmp:
-        (Path(tmp) / "kernels_a.py").write_text(base)
-        (Path(tmp) / "kernels_b.py").write_text(tree)
+        write_kernels(base, Path(tmp), "edqd_ab_kernels_a")
+        write_kernels(tree, Path(tmp), "edqd_ab_kernels_b")
         # both sides are copies, compiled alike by a first process into one temporary cache and loaded from it
         # here, as a run loads the project's kernels (the swarm's own kernels, which set it up, keep the
         # project's cache). Compiled code and code loaded from a cache were not equally fast: the project's

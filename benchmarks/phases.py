@@ -1,9 +1,12 @@
-"""Where an iteration's time goes: the simulator's kernels timed one by one, one core.
+"""Where an iteration's time goes: the simulator's real loop, timed phase by phase, one core.
 
-``Swarm.step`` is one fused Numba loop (``_kernels.run_iterations``) over five kernels per iteration. This
-script runs a copy of that loop, compiled here, that reads the process CPU clock (libc ``clock()``, 1 us
-ticks, called from the compiled code: no Python call per kernel) around each of the five:
+``Swarm.step`` is one fused Numba loop (``edqd.sim._loop.run_iterations``) over the kernels of an iteration. This
+script times that loop itself: it takes ``run_iterations``' own source and inserts a reading of the process CPU
+clock (libc ``clock()``, 1 us ticks, called from the compiled code: no Python call per kernel) after each
+statement of its iteration, and compiles that here. Each statement that calls a kernel starts a phase named for
+it; a statement without a call (the contact table's test) joins the phase before it. Today's loop gives
 
+    contact_need     the bound on the contacts the controllers may add (and the test whether the table must grow)
     token_step       respawn of the tokens collected in the previous iteration (place_token: grid query)
     shuffle_order    the robots' update order
     agent_step       token collection from the ground readings
@@ -11,18 +14,19 @@ ticks, called from the compiled code: no Python call per kernel) around each of 
     moves            per robot in order: motion, collisions (grid query), grid update, its rays (grid query
                      and ray casts) and ground sensor
 
-It checks that this loop ends in the same state as ``Swarm.step`` (so it times the same work), and reports
-the clock's own cost per reading (subtracted). The kernels fuse the finer phases (``moves`` does motion,
-collisions and rays robot by robot), so those are estimated, not measured in place: every ``--sample``-th
-iteration, on copies of the state (nothing the run reads is changed), the loop also times
+A change to the loop is timed as it is, with no copy to update; the real loop itself runs no clock (the
+production kernels are not touched). The script checks that the timed loop ends in the same state as
+``Swarm.step`` (so it times the same work), and reports the clock's own cost per reading (subtracted). The
+kernels fuse the finer phases (``moves`` does motion, collisions and rays robot by robot), so those are
+estimated, not measured in place: before every ``--sample``-th iteration, on copies of the state (nothing the
+run reads is changed), it also times
 
     ~grid query      ``gather`` of every robot's ray neighbourhood
     ~rays            ``refresh_sensors`` of every robot (its grid query, then its 12 rays and ground sensor)
     ~network         ``perceptron`` of every robot (controller_step less this: radio and distance)
 
-For a finer split inside the fused kernels use ``python benchmarks/perf_kernels.py``: Linux perf's samples
-attributed to Numba's compiled functions (``perf report`` alone sees only anonymous JIT addresses). The world is
-``_workloads.scaled_config(--robots)``.
+For a finer split inside the fused kernels, Linux ``perf`` with Numba's symbols was used
+(``benchmarks/perf_kernels.py``, removed: see README.md). The world is ``_workloads.scaled_config(--robots)``.
 Run: ``python benchmarks/phases.py [--workload random|evolved-m3|evolved-medea] [--robots 200] [--lifetime 800]
 [--generations 2]``; an evolved workload continues the swarm of a short run's final state with its genomes fixed
 (``_workloads.evolved_state``, made once and cached).
@@ -31,8 +35,11 @@ Run: ``python benchmarks/phases.py [--workload random|evolved-m3|evolved-medea] 
 from __future__ import annotations
 
 import argparse
+import ast
 import ctypes
+import inspect
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -43,10 +50,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _workloads
 from _workloads import scaled_config, state_checksum
 
-from edqd.sim import Swarm
-from edqd.sim import _kernels as K
+from edqd.sim import Swarm, _loop
+from edqd.sim._controller import perceptron
+from edqd.sim._grid import gather
+from edqd.sim._radio import grow_contacts
+from edqd.sim._sensing import Scratch, Sensors, refresh_sensors
 
-PHASES = ("token_step", "shuffle_order", "agent_step", "controller_step", "moves")
 ESTIMATES = ("~grid query", "~rays", "~network")
 
 _libc = ctypes.CDLL(None)
@@ -64,66 +73,83 @@ def _clock_cost(n):
     return (_clock() - t0) / (n + 1), s
 
 
-@njit(_nrt=False)  # as the kernels: no reference counting (it would add atomic operations to every helper call)
-def _timed_iterations(n_iter, sample, acc, est, sensors2, scratch2, rng_order, rng_tokens, order, obj, motion, ctl,
-                      sensors, tk, contacts, grid, sens, prm, scratch):
-    """_kernels.run_iterations with a clock reading between its kernels (acc: us per phase; est: the estimates).
+def _called(stmt: ast.stmt) -> str | None:
+    """The name of the first function a statement calls (``f(...)`` or ``m.f(...)``), or None."""
+    for node in ast.walk(stmt):
+        if isinstance(node, ast.Call):
+            f = node.func
+            return f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else None
+    return None
 
-    Returns (iterations run, records needed), as run_iterations does: it stops early when the contact table
-    must grow (not timed: the caller grows it and goes on). ``sensors2``/``scratch2`` are copies the estimates
-    write to, so that the run never sees them.
+
+def timed_loop(loop=_loop.run_iterations):
+    """``loop`` (a Numba kernel with one ``for`` over the iterations) compiled again with clock readings.
+
+    Returns (the phases' names, the timed kernel). The timed kernel takes ``acc`` (float64, one entry per phase)
+    after the loop's own arguments and adds to ``acc[k]`` the us that phase k took. It runs in the loop's module's
+    namespace, so it calls the very kernels the loop calls.
     """
+    tree = ast.parse(textwrap.dedent(inspect.getsource(loop.py_func)))
+    fn = tree.body[0]
+    if not isinstance(fn, ast.FunctionDef):
+        raise SystemExit(f"phases: {loop.py_func.__name__} is not a plain function")
+    fn.decorator_list = []
+    fn.name = "_timed_" + fn.name
+    fn.args.args.append(ast.arg(arg="_acc"))
+    fors = [n for n in fn.body if isinstance(n, ast.For)]
+    if len(fors) != 1:
+        raise SystemExit(f"phases: {loop.py_func.__name__} has {len(fors)} top-level for loops, not one")
+    names: list[str] = []
+    body: list[ast.stmt] = [ast.parse("_t0 = _clock()").body[0]]
+    for stmt in fors[0].body:
+        name = _called(stmt)
+        if name is not None or not names:
+            names.append(name or "(loop)")
+        body.append(stmt)
+        body.extend(ast.parse(f"_t1 = _clock()\n_acc[{len(names) - 1}] += _t1 - _t0\n_t0 = _t1").body)
+    fors[0].body = body
+    namespace = dict(vars(sys.modules[loop.py_func.__module__]))
+    namespace["_clock"] = _clock
+    exec(compile(ast.fix_missing_locations(tree), f"<timed {loop.py_func.__name__}>", "exec"), namespace)
+    # as the kernels: no reference counting (it would add atomic operations to every helper call)
+    return tuple(names), njit(_nrt=False)(namespace[fn.name])
+
+
+PHASES, _timed_iterations = timed_loop()
+
+
+@njit(_nrt=False)
+def _estimates(est, sensors2, scratch2, obj, motion, ctl, sensors, tk, grid, sens, prm):
+    """The finer phases once, on copies (``sensors2``, ``scratch2``): the run never sees them (est: us; count)."""
     n = prm.n_robots
-    opos, cand = obj.opos, scratch.cand
+    opos = obj.opos
     sdist, stype, sid, ground = sensors
-    for it in range(n_iter):
-        need = K.contact_need(opos, ctl.active, stype, contacts.ccount, grid, prm, cand)
-        if K.CONTACT_ROOM * need > contacts.ckey.shape[0]:
-            return it, need
-        if it % sample == 0:  # the finer phases, on copies: the run never sees them
-            for i in range(n):  # element by element: a whole-array copy may allocate, which needs the NRT
-                sensors2.ground[i] = ground[i]
-                for k in range(sdist.shape[1]):
-                    sensors2.sdist[i, k] = sdist[i, k]
-                    sensors2.sid[i, k] = sid[i, k]
-                    sensors2.stype[i, k] = stype[i, k]
-            t0 = _clock()
-            for i in range(n):
-                K.gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, grid, prm, scratch2.cand)
-            t1 = _clock()
-            for i in range(n):
-                K.refresh_sensors(i, obj, motion.heading, grid, sens, prm, sensors2, scratch2)
-            t2 = _clock()
-            s = 0.0
-            for i in range(n):
-                v, r = K.perceptron(i, ctl.genome, sensors, tk.tgroup, prm)
-                s += v + r
-            t3 = _clock()
-            est[0] += t1 - t0
-            est[1] += t2 - t1
-            est[2] += t3 - t2
-            est[3] += 1 + s * 0.0
-        t0 = _clock()
-        K.token_step(rng_tokens, opos, tk, grid, prm, cand)
-        t1 = _clock()
-        K.shuffle_order(rng_order, order)
-        t2 = _clock()
-        K.agent_step(order, ground, ctl.tokens, tk, grid, prm)
-        t3 = _clock()
-        K.controller_step(False, opos, ctl, motion, sensors, tk.tgroup, contacts, grid, prm, cand)
-        t4 = _clock()
-        K.moves(order, obj, motion, grid, sens, prm, sensors, scratch)
-        t5 = _clock()
-        acc[0] += t1 - t0
-        acc[1] += t2 - t1
-        acc[2] += t3 - t2
-        acc[3] += t4 - t3
-        acc[4] += t5 - t4
-    return n_iter, 0
+    for i in range(n):  # element by element: a whole-array copy may allocate, which needs the NRT
+        sensors2.ground[i] = ground[i]
+        for k in range(sdist.shape[1]):
+            sensors2.sdist[i, k] = sdist[i, k]
+            sensors2.sid[i, k] = sid[i, k]
+            sensors2.stype[i, k] = stype[i, k]
+    t0 = _clock()
+    for i in range(n):
+        gather(opos[i, 0], opos[i, 1], prm.gather_r2, i, grid, prm, scratch2.cand)
+    t1 = _clock()
+    for i in range(n):
+        refresh_sensors(i, obj, motion.heading, grid, sens, prm, sensors2, scratch2)
+    t2 = _clock()
+    s = 0.0
+    for i in range(n):
+        v, r = perceptron(i, ctl.genome, sensors, tk.tgroup, prm)
+        s += v + r
+    t3 = _clock()
+    est[0] += t1 - t0
+    est[1] += t2 - t1
+    est[2] += t3 - t2
+    est[3] += 1 + s * 0.0
 
 
 class Timer:
-    """Swarm.step's work through _timed_iterations, accumulating the phases' CPU time over calls."""
+    """Swarm.step's work through the timed loop, accumulating the phases' CPU time over calls."""
 
     def __init__(self, sw: Swarm, sample: int) -> None:
         """Scratch copies of the swarm's arrays for the estimates, and the accumulators."""
@@ -131,22 +157,28 @@ class Timer:
         self.sw, self.sample = sw, sample
         self.acc = np.zeros(len(PHASES))
         self.est = np.zeros(len(ESTIMATES) + 1)  # the last: how many samples
-        self.sensors2 = K.Sensors(st.sdist.copy(), st.stype.copy(), st.sid.copy(), st.ground.copy())
+        self.sensors2 = Sensors(st.sdist.copy(), st.stype.copy(), st.sid.copy(), st.ground.copy())
         self.iterations = 0
 
     def __call__(self, sw: Swarm, n_iter: int) -> None:
-        """Run ``n_iter`` iterations of ``sw`` through the timed loop (growing the contact table as Swarm.step)."""
+        """Run ``n_iter`` iterations of ``sw`` through the timed loop (growing the contact table as Swarm.step).
+
+        In chunks of ``sample`` iterations, the estimates before each on copies of the state.
+        """
         st = sw.state
-        scratch2 = K.Scratch(*(a.copy() for a in sw.scratch()))
+        scratch2 = Scratch(*(a.copy() for a in sw.scratch()))
         done = 0
         while done < n_iter:
+            if done % self.sample == 0:
+                _estimates(self.est, self.sensors2, scratch2, sw.objects(), sw.motion(), sw.controllers(),
+                           sw.sensors(), sw.tokens(), sw.grid(), sw.sens, sw.prm)
+            chunk = min(n_iter - done, self.sample - done % self.sample)
             k, need = _timed_iterations(
-                n_iter - done, self.sample, self.acc, self.est, self.sensors2, scratch2, sw.rng_order, sw.rng_tokens,
-                st.order, sw.objects(), sw.motion(), sw.controllers(), sw.sensors(), sw.tokens(), sw.contact_table(),
-                sw.grid(), sw.sens, sw.prm, sw.scratch())
+                chunk, sw.rng_order, sw.rng_tokens, st.order, sw.objects(), sw.motion(), sw.controllers(),
+                sw.sensors(), sw.tokens(), sw.contact_table(), sw.grid(), sw.sens, sw.prm, sw.scratch(), self.acc)
             done += k
-            if done < n_iter:
-                st.ckey, st.cfit = K.grow_contacts(st.ckey, st.cfit, need)
+            if k < chunk:
+                st.ckey, st.cfit = grow_contacts(st.ckey, st.cfit, need)
         sw.iteration += n_iter
         self.iterations += n_iter
 

@@ -58,3 +58,21 @@ def test_bad_arguments_are_refused_before_any_work(args, message):
     p = subprocess.run([sys.executable, str(_PATH), *args], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2
     assert message in p.stderr
+
+
+def test_the_trees_kernels_load_as_a_package_of_their_own_that_calls_only_itself(tmp_path):
+    AB.write_kernels(AB.tree_sources(), tmp_path, "edqd_ab_test_b")
+    k = AB.load_kernels(tmp_path, "edqd_ab_test_b")
+    for name in (*AB.TUPLES, "RAY_PAD", "run_iterations", "grow_contacts"):
+        assert hasattr(k, name), name
+    assert k.run_iterations.py_func.__module__ == "edqd_ab_test_b._loop"
+    assert k.moves.py_func.__module__ == "edqd_ab_test_b._motion"
+    assert k.run_iterations.py_func.__globals__["moves"] is k.moves  # the copy's loop calls the copy's moves
+    imports = [line for f in (tmp_path / "edqd_ab_test_b").glob("*.py") for line in f.read_text().splitlines()
+               if line.lstrip().startswith("from edqd.sim")]
+    assert imports == []
+
+
+def test_a_base_from_before_the_split_loads_as_its_one_file(tmp_path):
+    AB.write_kernels({AB.LEGACY: "RAY_PAD = 8\n"}, tmp_path, "edqd_ab_test_a")
+    assert AB.load_kernels(tmp_path, "edqd_ab_test_a").RAY_PAD == 8

@@ -116,7 +116,7 @@ def test_docstrings_comments_and_help_texts_rerun_nothing_code_reruns_exactly_it
     src = tmp_path / "edqd"
     shutil.copytree(SRC, src, ignore=shutil.ignore_patterns("__pycache__"))
     before = {step: stage_hash(step, src) for step in STEPS}
-    kernels, cli = src / "sim/_kernels.py", src / "cli.py"
+    kernels, cli = src / "sim/_loop.py", src / "cli.py"
     text, cli_text = kernels.read_text(), cli.read_text()
     tree = ast.parse(text)
     doc = ast.get_docstring(tree, clean=False)
@@ -132,7 +132,7 @@ def test_docstrings_comments_and_help_texts_rerun_nothing_code_reruns_exactly_it
     assert {step: stage_hash(step, src) for step in STEPS} == before
     kernels.write_text(edited + "_AN_EDIT = 1\n")
     changed = {step for step in STEPS if stage_hash(step, src) != before[step]}
-    assert changed == {step for step in STEPS if src / "sim/_kernels.py" in stage_files(step, src)}
+    assert changed == {step for step in STEPS if src / "sim/_loop.py" in stage_files(step, src)}
     assert changed == {"run", "robustness", "animate", "battery", "config-report"}  # the config checks import sim
 
 

@@ -1,6 +1,6 @@
 """Fibonacci hashing for the open-addressing tables keyed by robot pairs.
 
-The radio's contacts (``edqd.sim._kernels``) and the merges each MemoryMap has made (``edqd.evo._boundary``):
+The radio's contacts (``edqd.sim._radio``) and the merges each MemoryMap has made (``edqd.evo._boundary``):
 tables of a power-of-two size that grow with the pairs seen, not with n^2.
 """
 

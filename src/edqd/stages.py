@@ -72,7 +72,7 @@ def _imported(node: ast.AST, module: str, is_package: bool, src: Path) -> set[st
             else:
                 base = n.module or ""
             names.add(base)
-            # `from edqd.sim import _kernels`: a submodule, if there is one of that name
+            # `from edqd.sim import _grid`: a submodule, if there is one of that name
             names.update(f"{base}.{a.name}" for a in n.names if a.name != "*")
     return {m for name in names for m in _with_packages(name, src)}
 

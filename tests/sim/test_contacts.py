@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from edqd.evo import contacts_from_pairs
-from edqd.sim import HIT_ROBOT, SimConfig, Swarm
-from edqd.sim import _kernels as kernels
+from edqd.sim import HIT_ROBOT, SimConfig, Swarm, _radio
 
 from .._swarms import random_swarm
 
@@ -58,7 +57,7 @@ def test_contacts_are_the_first_hit_robots_of_every_step_with_the_last_fitness(c
     # records plus one step's headroom (at most a record per ray), rounded up to a power of two
     cap = len(st.ckey)
     assert cap & (cap - 1) == 0
-    room = kernels.CONTACT_ROOM
+    room = _radio.CONTACT_ROOM
     assert room * len(expected) <= cap
     assert cap == allocated or cap < 2 * room * (len(expected) + sw.config.n_robots * sw.config.n_sensors)
     assert np.count_nonzero(st.ckey >= 0) == len(expected)
@@ -75,7 +74,7 @@ def test_contact_need_is_the_records_plus_every_active_robots_robot_hits():
     assert hits[st.active].sum() > 20  # both kinds of robot see robots
     assert hits[~st.active].sum() > 5
     st.ccount[0] = 17
-    need = kernels.contact_need(st.opos, st.active, st.stype, st.ccount, sw.grid(), sw.prm, sw.cand)
+    need = _radio.contact_need(st.opos, st.active, st.stype, st.ccount, sw.grid(), sw.prm, sw.cand)
     assert need == 17 + int(hits[st.active].sum())
 
 
@@ -159,7 +158,7 @@ def test_contact_lists_are_the_table_sorted_by_receiver_then_sender(n_records):
     slots = rng.choice(ckey.shape[0], keys.shape[0], replace=False)
     ckey[slots] = rng.permutation(keys)
     cfit[slots] = rng.random(keys.shape[0]).astype(np.float32)
-    ptr, sender, fit = kernels.contact_lists(ckey, cfit, n)
+    ptr, sender, fit = _radio.contact_lists(ckey, cfit, n)
     order = np.argsort(ckey[slots])
     want_keys = ckey[slots][order]
     assert ptr.shape == (n + 1,)

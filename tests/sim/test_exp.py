@@ -5,7 +5,7 @@ import math
 import numpy as np
 from numba import njit
 
-from edqd.sim import _exp, _kernels
+from edqd.sim import _controller, _exp
 
 
 @njit(cache=True, error_model="numpy")
@@ -22,7 +22,7 @@ def _mismatches(ys):
 @njit(cache=True, error_model="numpy")
 def _tanh_all(xs, out):
     for k in range(xs.shape[0]):
-        out[k] = _kernels._tanh(xs[k])
+        out[k] = _controller._tanh(xs[k])
 
 
 @njit(cache=True, error_model="numpy")

@@ -15,9 +15,9 @@ import math
 import numpy as np
 import pytest
 
-from edqd.sim import SimConfig, grid_from_lists
-from edqd.sim import _kernels as kernels
-from edqd.sim._world import empty_grid, kernel_params
+from edqd.sim import SimConfig, _grid, grid_from_lists
+from edqd.sim._grid import empty_grid
+from edqd.sim._params import kernel_params
 
 
 class ListGrid:
@@ -64,12 +64,12 @@ class ListGrid:
         return out
 
 
-def _kernel_grid(n_cells: int, m: int) -> kernels.Grid:
+def _kernel_grid(n_cells: int, m: int) -> _grid.Grid:
     g = empty_grid(n_cells, m)
-    return kernels.Grid(g["gstart"], g["sobj"], g["sx"], g["sy"], g["oslot"], g["ocell"])
+    return _grid.Grid(g["gstart"], g["sobj"], g["sx"], g["sy"], g["oslot"], g["ocell"])
 
 
-def _check_invariants(grid: kernels.Grid, opos, listed) -> None:
+def _check_invariants(grid: _grid.Grid, opos, listed) -> None:
     start, sobj, sx, sy, oslot, ocell = grid
     m = len(sobj)
     assert start[0] == 0
@@ -104,14 +104,14 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
     def place(o: int, xy) -> None:
         opos[o] = xy
         if listed[o]:  # a move
-            c = kernels._cell_of(opos[o, 0], opos[o, 1], prm)
-            kernels._grid_moved(o, opos[o, 0], opos[o, 1], c, grid)
+            c = _grid._cell_of(opos[o, 0], opos[o, 1], prm)
+            _grid._grid_moved(o, opos[o, 0], opos[o, 1], c, grid)
             if c != ref.ocell[o]:
                 ref.remove(o)
                 ref.insert(o, c)
         else:
-            kernels.grid_insert(o, opos, grid, prm)
-            ref.insert(o, kernels._cell_of(opos[o, 0], opos[o, 1], prm))
+            _grid.grid_insert(o, opos, grid, prm)
+            ref.insert(o, _grid._cell_of(opos[o, 0], opos[o, 1], prm))
             listed[o] = True
 
     kinds = {"insert": 0, "small move": 0, "jump": 0, "remove": 0, "compact": 0, "same cell again": 0, "touch": 0}
@@ -129,12 +129,12 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
             place(o, rng.normal(150, 40, 2).clip(0, 299.9))
             kinds["jump"] += 1
         elif u < 0.8 and listed[o]:
-            kernels.grid_remove(o, grid)
+            _grid.grid_remove(o, grid)
             ref.remove(o)
             listed[o] = False
             kinds["remove"] += 1
         elif u < 0.82:
-            kernels.grid_compact(grid)
+            _grid.grid_compact(grid)
             kinds["compact"] += 1
         elif not listed[o]:
             old = grid.ocell[o]
@@ -145,7 +145,7 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
             x, y = rng.uniform(-5, 305, 2) if rng.random() < 0.3 else opos[int(rng.integers(m))]
             r2 = float(rng.choice([prm.gather_r2, 16.0 ** 2, 2.0 ** 2]))
             skip = int(rng.integers(-1, m))
-            n = kernels.gather(x, y, r2, skip, grid, prm, out)
+            n = _grid.gather(x, y, r2, skip, grid, prm, out)
             assert list(out[:n]) == ref.gather(x, y, r2, skip, opos, prm)
             # the move's query: the same candidates, and whether a body there touches any object in the arena
             # (often from an object's own place, skipping it, as a robot's move does)
@@ -153,8 +153,8 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
             if rng_body.random() < 0.5 and listed[on]:
                 x, y, skip = opos[on, 0], opos[on, 1], on
             rr = float(rng_body.choice([2.5, 6.0]))
-            gx, gy = kernels._cell_xy(x, y, prm)
-            n2, touch = kernels.gather_at(x, y, gx, gy, prm.gather_r2, skip, grid, prm, out, orad, rr)
+            gx, gy = _grid._cell_xy(x, y, prm)
+            n2, touch = _grid.gather_at(x, y, gx, gy, prm.gather_r2, skip, grid, prm, out, orad, rr)
             assert list(out[:n2]) == ref.gather(x, y, prm.gather_r2, skip, opos, prm)
             near = [o for o in range(m) if listed[o] and o != skip
                     and (x - opos[o, 0]) ** 2 + (y - opos[o, 1]) ** 2 < (rr + orad[o]) ** 2]
@@ -178,18 +178,18 @@ def test_compact_parks_the_objects_out_of_the_arena_and_keeps_the_others_order()
     opos[:, 0] = 500.0 + np.arange(m) % 3  # all in one cell
     opos[:, 1] = 500.0
     for o in range(m):
-        kernels.grid_insert(o, opos, grid, prm)
+        _grid.grid_insert(o, opos, grid, prm)
     c = grid.ocell[0]
     before = list(grid.sobj[grid.start[c]:grid.start[c + 1]])
     assert before == list(range(m - 1, -1, -1))  # newest first
     for o in (3, 7, 8):
-        kernels.grid_remove(o, grid)
-    kernels.grid_compact(grid)
+        _grid.grid_remove(o, grid)
+    _grid.grid_compact(grid)
     assert list(grid.sobj[grid.start[c]:grid.start[c + 1]]) == [o for o in before if o not in (3, 7, 8)]
     assert sorted(grid.sobj[grid.start[n_cells]:]) == [3, 7, 8]
     assert all(grid.ocell[o] == n_cells for o in (3, 7, 8))
     listed = np.ones(m, bool)
     listed[[3, 7, 8]] = False
     _check_invariants(grid, opos, listed)
-    kernels.grid_insert(7, opos, grid, prm)  # placed again: first in its cell
+    _grid.grid_insert(7, opos, grid, prm)  # placed again: first in its cell
     assert grid.sobj[grid.start[c]] == 7

@@ -113,7 +113,7 @@ def test_perceptron_sums_are_bit_for_bit_the_full_63_input_dot_product(scene):
     # The kernel adds only the flag that is set on a hit; adding the three (or four) zero flags too, as the
     # authors' dot product does, must give the same bits. Random readings of every hit type, weights with
     # signed zeros and partial sums that cancel to exactly 0 (where a -0 term would show).
-    from edqd.sim import _kernels as kernels
+    from edqd.sim import _controller, _sensing
 
     sw = scene([(C, C, 0.0)], [(C + 100, C, 0), (C + 150, C, 1)])
     prm, tgroup = sw.prm, sw.tokens().tgroup
@@ -124,7 +124,7 @@ def test_perceptron_sums_are_bit_for_bit_the_full_63_input_dot_product(scene):
     stype = rng.integers(0, 5, (n, ns)).astype(np.int8)
     stype[rng.random((n, ns)) < 0.5] = HIT_NONE
     ground = rng.integers(-1, 2, n).astype(np.int32)
-    sensors = kernels.Sensors(sdist, stype, np.full((n, ns), -1, np.int32), ground)
+    sensors = _sensing.Sensors(sdist, stype, np.full((n, ns), -1, np.int32), ground)
     genome = rng.choice([-1.0, -0.5, -0.25, -0.0, 0.0, 0.25, 0.5, 1.0], (n, sw.config.n_weights))
     genome[::3] = rng.uniform(-1, 1, genome[::3].shape)
     inv_range = 1.0 / prm.sensor_range
@@ -143,9 +143,9 @@ def test_perceptron_sums_are_bit_for_bit_the_full_63_input_dot_product(scene):
             w = 10 * ns + j
             s += cr * genome[i, w] + cg * genome[i, w + 2] + cb * genome[i, w + 4]
             sums.append(s)
-        v, rot = kernels.perceptron(i, genome, sensors, tgroup, prm)
-        assert np.float64(v).tobytes() == np.float64(prm.vmax * kernels._tanh(sums[0])).tobytes()
-        assert np.float64(rot).tobytes() == np.float64(prm.rot_max * kernels._tanh(sums[1])).tobytes()
+        v, rot = _controller.perceptron(i, genome, sensors, tgroup, prm)
+        assert np.float64(v).tobytes() == np.float64(prm.vmax * _controller._tanh(sums[0])).tobytes()
+        assert np.float64(rot).tobytes() == np.float64(prm.rot_max * _controller._tanh(sums[1])).tobytes()
     assert cancelled > 100  # the case that matters occurred
 
 
@@ -154,8 +154,7 @@ def test_every_ray_of_a_swarm_with_fewer_rays_reads_as_the_same_ray_among_twelve
     # rays may be reported, each as it reads with the other rays present. 5 and 9 rays leave 3 and 7 padded
     # columns; the scene puts a token, a robot and the wall in reach of different rays.
     from edqd.sim import SimConfig
-    from edqd.sim._kernels import RAY_PAD
-    from edqd.sim._world import ray_table
+    from edqd.sim._sensing import RAY_PAD, ray_table
 
     robots = [(C + R - 12.0, C, 30.0), (C + R - 24.0, C + 9.0, 0.0)]
     tokens = [(C + R - 16.0, C - 8.0, 1)]

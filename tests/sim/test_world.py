@@ -1,4 +1,4 @@
-"""The Swarm as a whole (sim/_world.py): invariants of long random runs, determinism, placement and its inputs
+"""The Swarm as a whole (sim/_swarm.py): invariants of long random runs, determinism, placement and its inputs
 (SimConfig's own errors: test_config.py; each behaviour of the world: test_motion, test_sensors, ...)."""
 
 from __future__ import annotations

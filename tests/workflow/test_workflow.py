@@ -349,7 +349,7 @@ def test_nothing_reruns_after_a_touch_a_docstring_a_comment_or_a_help_text(smoke
     src = smoke / "src/edqd"
     for f in src.rglob("*.py"):
         f.touch()
-    kernels, cli = src / "sim/_kernels.py", src / "cli.py"
+    kernels, cli = src / "sim/_loop.py", src / "cli.py"
     texts = {f: f.read_text() for f in (kernels, cli)}
     doc = ast.get_docstring(ast.parse(texts[kernels]), clean=False)
     help_text = "one run: run.npz, history.csv, final_state.npz"

@@ -11,7 +11,7 @@ helpers that load a child (``_load_child``) or restart a robot that received not
 and read their switches from one ``EvoParams``.
 
 Speed: the kernels compile without Numba's reference counting (``_nrt=False``), as the simulator's do
-(``edqd.sim._kernels``): with it, each merge paid an atomic increment and decrement per array it was passed,
+(``edqd.sim._loop``): with it, each merge paid an atomic increment and decrement per array it was passed,
 about half of a merge of identical rows. So they allocate nothing (the caller passes the work arrays) and draw integers
 with ``edqd._rng.draw_below``, the same numbers as ``rng.integers``.
 """

@@ -14,8 +14,10 @@ ones from evolution's one initialiser (``edqd.evo.random_genomes``, the genomes 
 """
 
 from edqd.sim._config import ConfigError, SimConfig
-from edqd.sim._kernels import HIT_NONE, HIT_ROBOT, HIT_TOKEN0, HIT_TOKEN1, HIT_WALL
-from edqd.sim._world import CONTACT_FIELDS, PlacementError, SimState, Swarm, grid_from_lists
+from edqd.sim._grid import grid_from_lists
+from edqd.sim._placement import PlacementError
+from edqd.sim._sensing import HIT_NONE, HIT_ROBOT, HIT_TOKEN0, HIT_TOKEN1, HIT_WALL
+from edqd.sim._swarm import CONTACT_FIELDS, SimState, Swarm
 
 __all__ = [
     # configuration

@@ -15,7 +15,7 @@ the machine's C library has (they still do on its ``sin`` and ``cos``).
 
 Domain: ``y`` is clamped to [-40, 40], where it needs no special cases (no overflow, no subnormal, the table's
 power of two stays in range). That is all ``tanh`` needs: for ``|y| >= 40`` its ``1 - 2 / (exp(y) + 1)`` is
-exactly +-1 whatever the ``exp`` (``_kernels._tanh`` says so itself).
+exactly +-1 whatever the ``exp`` (``_controller._tanh`` says so itself).
 """
 
 from __future__ import annotations
