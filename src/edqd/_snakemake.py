@@ -8,7 +8,8 @@ the loop once a second, and every pass reads the size of every ready job's input
 Snakemake process itself used 0.11 of a core after 4 battery jobs, 0.46 after 18 and 0.74 after 26, taken from the
 jobs it runs (upstream: snakemake/snakemake pull request 3744, open). Here one pending timer serves every pass:
 the loop still wakes once per timespan, so a job held back by the rate limit still starts, and the jobs,
-their order and the results are Snakemake's. ``benchmarks/scheduler.py`` measures the difference.
+their order and the results are Snakemake's. ``benchmarks/scheduler.py`` measured the difference (removed; in git at
+``18e6e9d``).
 
 It is applied only to the Snakemake it was written for (WRITTEN_FOR, environment.lock's). Snakemake's benchmark
 files are left as Snakemake writes them (their ``cpu_time`` misses up to a job's last 30 s: upstream issue 851);
