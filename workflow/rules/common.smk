@@ -33,7 +33,7 @@ from edqd.workflow import (
 )
 
 # Snakemake's scheduler otherwise wakes once a second per finished job, and soon takes most of a core
-# (edqd._snakemake says why; benchmarks/scheduler.py measures it).
+# (edqd._snakemake says why; benchmarks/scheduler.py measured it, removed; in git at 18e6e9d).
 one_reevaluation_timer()
 
 SCHEMA = "../schemas/config.schema.yaml"
