@@ -82,3 +82,46 @@ def test_describe_puts_an_annotation_in_words():
 
 def test_a_config_file_error_is_a_value_error():
     assert issubclass(ConfigFileError, ValueError)
+
+
+def test_every_config_check_raises_the_one_config_error():
+    """Issue 36: one ConfigError (edqd._validate), under the names callers import it by."""
+    from edqd import config, workflow
+    from edqd._validate import ConfigError
+    from edqd.evo import EvoConfigError
+    from edqd.sim import ConfigError as SimConfigError
+
+    assert issubclass(ConfigError, ValueError)
+    for name in (ConfigFileError, EvoConfigError, SimConfigError, config.ConfigFileError,
+                 workflow.WorkflowConfigError):
+        assert name is ConfigError
+
+
+@pytest.mark.parametrize(("build", "message"), [
+    ("sim", "sim.n_robots: got 0, allowed: an integer in [1, 100000]"),
+    ("evo", "evo.n_bins: got 1, allowed: an integer in [2, 1000]"),
+    ("run", "run.lifetime: got 1, allowed: an integer in [2, 1000000]"),
+])
+def test_the_range_checks_of_sim_evo_and_run_word_their_errors_alike(build, message):
+    from edqd._validate import ConfigError
+    from edqd.config import RunConfig
+    from edqd.evo import EvoConfig
+    from edqd.sim import SimConfig
+
+    make = {"sim": lambda: SimConfig(n_robots=0).validate(), "evo": lambda: EvoConfig(n_bins=1),
+            "run": lambda: RunConfig(lifetime=1)}[build]
+    with pytest.raises(ConfigError) as e:
+        make()
+    assert str(e.value) == message
+
+
+def test_field_check_names_the_section_the_field_its_value_and_what_is_allowed():
+    from edqd._validate import ConfigError, field_check
+
+    need = field_check(Sample(count=7), "sample")
+    need(True, "count", "anything")  # no error
+    with pytest.raises(ConfigError) as e:
+        need(False, "count", "an even integer")
+    assert str(e.value) == "sample.count: got 7, allowed: an even integer"
+    with pytest.raises(ConfigError, match=r"sample\.counts: got <tuple of 100 items>, allowed: short"):
+        field_check(Sample(counts=(1,) * 100), "sample")(False, "counts", "short")

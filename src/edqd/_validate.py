@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import fields
 from typing import Any
 
@@ -34,12 +35,32 @@ def short(v: Any, limit: int = SHORT) -> str:
     return r if len(r) <= limit else f"{r[:limit]}... ({len(r)} characters)"
 
 
-class ConfigFileError(ValueError):
-    """The configuration file or one of its values is wrong; the message names the field.
+class ConfigError(ValueError):
+    """A config value (or the config file) is missing, of the wrong type or out of range.
 
-    Defined here, with the type checks, rather than in edqd.config (which re-exports it), so that the analysis
-    steps of the command can raise it without importing the simulator and evolution that edqd.config needs.
+    The message names the field, the value and what is allowed. The one error class of every config check (sim,
+    evo, run, the workflow's, the steps'), so that a caller catches one class; defined here, with the type checks,
+    so that the analysis steps raise it without importing the simulator and evolution. Re-exported under the names
+    callers knew: edqd.sim.ConfigError, edqd.evo.EvoConfigError, edqd.config.ConfigFileError,
+    edqd.workflow.WorkflowConfigError.
     """
+
+
+ConfigFileError = ConfigError
+"""The same class, under the name of the config file's checks (edqd.config, edqd._yaml, the steps)."""
+
+
+def field_check(obj: Any, section: str) -> Callable[[bool, str, str], None]:
+    """``need(ok, name, allowed)``: raise ConfigError ``SECTION.NAME: got VALUE, allowed: ALLOWED`` unless ``ok``.
+
+    The range checks of every config dataclass word their errors alike, with the field's value as stored.
+    """
+
+    def need(ok: bool, name: str, allowed: str) -> None:
+        if not ok:
+            raise ConfigError(f"{section}.{name}: got {short(getattr(obj, name))}, allowed: {allowed}")
+
+    return need
 
 
 def _is(kind: str, v: Any) -> bool:
@@ -124,7 +145,7 @@ def describe(ann: str) -> str:
     return _WORDS.get(ann, ann)
 
 
-def check_types(obj: Any, section: str, error: type[Exception], skip: tuple[str, ...] = ()) -> None:
+def check_types(obj: Any, section: str, error: type[Exception] = ConfigError, skip: tuple[str, ...] = ()) -> None:
     """Check every field of a frozen dataclass against its annotation; store converted values."""
     for f in fields(obj):
         if f.name in skip:

@@ -92,3 +92,14 @@ def read_config_text(path: Path | str, limit: int = MAX_CONFIG_BYTES) -> str:
 def read_config_file(path: Path | str, limit: int = MAX_CONFIG_BYTES) -> Any:
     """Config file ``path`` parsed strictly (size, UTF-8, no aliases, no duplicate keys)."""
     return load_yaml(read_config_text(path, limit), str(path))
+
+
+def read_config_mapping(path: Path | str, limit: int = MAX_CONFIG_BYTES) -> dict[Any, Any]:
+    """Config file ``path`` parsed strictly; it must hold a mapping.
+
+    Keys at the top level, as Snakemake's ``--configfile`` and ``edqd run --config`` need.
+    """
+    cfg = read_config_file(path, limit)
+    if not isinstance(cfg, dict):
+        raise ConfigFileError(f"config: {path} must hold a mapping, got {type(cfg).__name__}")
+    return cfg

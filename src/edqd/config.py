@@ -16,8 +16,8 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from edqd._validate import MAX_GENERATIONS, MAX_LIFETIME, ConfigFileError, check_types, short
-from edqd._yaml import read_config_file
+from edqd._validate import MAX_GENERATIONS, MAX_LIFETIME, ConfigFileError, check_types, field_check
+from edqd._yaml import read_config_mapping
 from edqd.evo import EvoConfig
 from edqd.sim import SimConfig
 
@@ -97,9 +97,7 @@ def apply_preset(cfg: dict[str, Any], preset: str | None) -> dict[str, Any]:
 def load_config(path: Path | str, preset: str | None = None) -> dict[str, Any]:
     """Read a YAML config strictly (edqd._yaml) and apply a preset."""
     path = Path(path)
-    cfg = read_config_file(path)  # bounded, UTF-8, no aliases, no duplicate keys (edqd._yaml)
-    if not isinstance(cfg, dict):
-        raise ConfigFileError(f"config: {path} must hold a mapping, got {type(cfg).__name__}")
+    cfg = read_config_mapping(path)  # bounded, UTF-8, no aliases, no duplicate keys, a mapping (edqd._yaml)
     check_keys(cfg)
     cfg = apply_preset(cfg, preset)
     check_keys(cfg)
@@ -129,11 +127,9 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         """Check every run field's type and range at construction, naming the field (ConfigFileError)."""
-        check_types(self, "run", ConfigFileError, skip=("sim", "evo"))
+        check_types(self, "run", skip=("sim", "evo"))
 
-        def need(ok: bool, name: str, allowed: str) -> None:
-            if not ok:
-                raise ConfigFileError(f"run.{name}: got {short(getattr(self, name))}, allowed: {allowed}")
+        need = field_check(self, "run")
 
         for name, lo, hi in (("lifetime", 2, MAX_LIFETIME), ("generations", 1, MAX_GENERATIONS),
                              ("checkpoint_every", 1, MAX_GENERATIONS), ("log_every", 1, MAX_GENERATIONS)):

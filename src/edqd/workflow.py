@@ -55,8 +55,8 @@ READINGS: tuple[str, ...] = ("authors", "paper")
 SETTINGS_DIR = Path("results/settings")
 
 
-class WorkflowConfigError(ValueError):
-    """A config value the workflow refuses; the message is one line that names the field."""
+WorkflowConfigError = ConfigFileError
+"""A config value the workflow refuses (edqd._validate's ConfigError); the message is one line naming the field."""
 
 
 Validate = Callable[[dict[str, Any], str], dict[str, Any]]

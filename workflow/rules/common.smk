@@ -14,7 +14,7 @@ from snakemake.logging import logger
 from snakemake.utils import validate
 
 from edqd import workflow as wf
-from edqd._validate import ConfigFileError
+from edqd._validate import ConfigError
 from edqd._yaml import read_config_file
 from edqd._snakemake import one_reevaluation_timer
 from edqd.stages import stage_hash
@@ -81,11 +81,7 @@ try:
             ).config,
         )
     RESOLVED = wf.resolve(config, OVERRIDES, schema_validated, CLI_CONFIGS, BASE)
-except (
-    wf.WorkflowConfigError,
-    ConfigFileError,
-    report_of_results.ReportConfigError,
-) as e:
+except (ConfigError, report_of_results.ReportConfigError) as e:
     raise WorkflowError(str(e)) from None
 for note in RESOLVED.notes:
     logger.warning(f"edqd: {note}")

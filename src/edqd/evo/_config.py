@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-from edqd._validate import check_types, short
+from edqd._validate import ConfigError, check_types, field_check
 from edqd.evo._variation import INIT_WEIGHTS_MODES, MUTATION_BOUNDS_MODES
 from edqd.maps import BIN_SCALE_AUTHORS, TIE_BREAK_MODES, EliteRule
 
@@ -54,8 +54,8 @@ MAX_DIST_NORM_RADIUS = 1e6
 MAX_SIGMA = 10.0
 
 
-class EvoConfigError(ValueError):
-    """An evolution parameter is out of range; the message names the field."""
+EvoConfigError = ConfigError
+"""edqd._validate's ConfigError, under the name evolution's callers import (``from edqd.evo import EvoConfigError``)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,11 +89,9 @@ class EvoConfig:
     mutation_bounds: str = "reflect"  # Q34
 
     def __post_init__(self) -> None:
-        check_types(self, "evo", EvoConfigError)
+        check_types(self, "evo")
 
-        def need(ok: bool, name: str, allowed: str) -> None:
-            if not ok:
-                raise EvoConfigError(f"evo.{name}: got {short(getattr(self, name))}, allowed: {allowed}")
+        need = field_check(self, "evo")
 
         need(isinstance(self.n_bins, int) and 2 <= self.n_bins <= MAX_BINS, "n_bins", f"an integer in [2, {MAX_BINS}]")
         need(self.insert_fit_epsilon >= 0, "insert_fit_epsilon", ">= 0")

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from edqd._validate import check_types, short
+from edqd._validate import ConfigError, check_types, field_check
 
 # Sensor layout of the authors' 12-sensor robot image (authors-code §4.1): origin as (forward, right) offsets
 # from the body centre in px, and the ray angle relative to the heading in degrees (positive = right,
@@ -35,10 +35,6 @@ MAX_SENSORS = 64
 MAX_PLACEMENT_TRIALS = 10_000_000
 MAX_TOKEN_VALUE = 1e6
 """Fitness per token: the maps keep fitness in float32, exact for integers up to 2**24."""
-
-
-class ConfigError(ValueError):
-    """A configuration value is missing, of the wrong type or out of range; the message names the field."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,11 +123,9 @@ class SimConfig:
     # --- validation ---------------------------------------------------------------------------
     def validate(self) -> None:
         """Raise ConfigError naming the field, the value given and what is allowed."""
-        check_types(self, "sim", ConfigError)
+        check_types(self, "sim")
 
-        def need(ok: bool, name: str, allowed: str) -> None:
-            if not ok:
-                raise ConfigError(f"sim.{name}: got {short(getattr(self, name))}, allowed: {allowed}")
+        need = field_check(self, "sim")
 
         # Upper bounds: what a run of this simulator can mean (MAX_* below), so that a typo such as 1e9 is refused
         # here rather than as a MemoryError, a run that never ends or a degenerate one (edqd.config checks the
