@@ -12,9 +12,22 @@ if [ ! -f Snakefile ]; then
   exit 0
 fi
 dry=0
+configfiles=()  # every FILE of --configfile/--configfiles FILE... (or =FILE): Snakemake reads them first
+collecting=0
 for a in "$@"; do  # a dry run makes nothing to report on
-  case "$a" in -n|--dry-run|--dryrun) dry=1 ;; esac
+  case "$a" in
+    -n|--dry-run|--dryrun) dry=1; collecting=0 ;;
+    --configfile=*|--configfiles=*) configfiles+=("${a#*=}"); collecting=0 ;;
+    --configfile|--configfiles) collecting=1 ;;
+    -*) collecting=0 ;;
+    *) if [ "$collecting" = 1 ]; then configfiles+=("$a"); fi ;;
+  esac
 done
+# Snakemake parses each --configfile before the workflow can check it: a YAML syntax error, bytes that are not
+# UTF-8 or a missing file would stop it in its own words (docs/run-files.md). Our strict reader names file and line.
+if [ "${#configfiles[@]}" -gt 0 ]; then
+  edqd check-config "${configfiles[@]}"
+fi
 profile=(--cores 2 --workflow-profile workflow/profiles/default)
 mkdir -p reports
 # The paper first (its 150 runs, figures, tables and the comparison), with a report of it; then the rest of the

@@ -72,6 +72,13 @@ deployed, into one --out directory per change: library.csv, adaptation.csv, depl
 The battery's metrics, curves, references, statistics, verdict per change, tests.html and summary.html.""",
     "battery-figures": """\
 One figure per change of the battery (PNG, PDF) from its curves.csv and references.csv.""",
+    "check-config": """\
+Each FILE read as the workflow reads a --configfile: at most 1 MiB of UTF-8 YAML, no anchors or aliases, no key
+given twice, a mapping at the top. Silent with status 0 when every file passes; otherwise one line naming the
+file (and the line in it) and status 2. scripts/reproduce.sh runs it on every --configfile before Snakemake,
+which would parse the files first and word a refusal its own way.
+
+example: edqd check-config config.yaml""",
 }
 """Each subcommand's description (``edqd COMMAND --help``), below its one-line help."""
 

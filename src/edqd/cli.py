@@ -56,7 +56,7 @@ from edqd.changes import DEFAULTS as CHANGES
 STEPS: dict[str, str] = {name: "edqd.steps." + name.replace("-", "_") for name in (
     "run", "snapshot", "animate", "optimum", "metrics", "stats", "tables", "figures", "config-report",
     "ablation-compare", "progress", "robustness", "robustness-analyse", "robustness-figures", "battery",
-    "battery-analyse", "battery-figures")}
+    "battery-analyse", "battery-figures", "check-config")}
 TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
 
 
@@ -214,6 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("battery-figures", help="one figure per change of the battery (PNG, PDF)")
     _analysis_args(p, "battery-figures", {t: f"{t}.csv of `edqd battery-analyse`" for t in
                                           ("curves", "references")}, "{change}.png and/or .pdf")
+
+    p = add("check-config", help="config files read strictly, as the workflow reads them")
+    p.add_argument("files", nargs="+", metavar="FILE", help="YAML config files (e.g. each --configfile)")
     return ap
 
 
@@ -231,7 +234,7 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
     try:
         status = step(args.command).main(args)
-        if args.command != "progress":  # a job's own CPU time and peak memory (edqd._usage), its log's last line
+        if args.command not in ("progress", "check-config"):  # a job's CPU time and peak memory, its log's last line
             logging.getLogger(f"edqd.{args.command}").info(usage_line())
         return status
     except KeyboardInterrupt:
