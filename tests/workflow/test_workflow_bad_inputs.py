@@ -3,8 +3,9 @@ naming the field, before any job, and changes no file (the `edqd` side: tests/te
 
 The classes: a non-finite number anywhere (the schema's ``minimum`` lets YAML's .inf through), a value that
 `edqd run` refuses although the schema allows it (ranges across fields, a swarm that does not fit), unknown
-keys, counts out of range. A missing ``--configfile`` is Snakemake's own: it reads the file before the
-workflow, so the workflow cannot word the error; the test pins that the last line names the file.
+keys, counts out of range. A missing ``--configfile``, one that is not YAML or not UTF-8, is Snakemake's own: it
+reads the file before the workflow, so the workflow cannot word the error; the tests pin what it prints
+(scripts/reproduce.sh checks the files first with `edqd check-config`, tests/test_check_config.py).
 """
 
 from __future__ import annotations
@@ -71,11 +72,34 @@ def test_a_bad_config_file_stops_the_workflow_at_parse(workflow_copy, tmp_path, 
     assert tree(workflow_copy) == before
 
 
-def test_a_missing_config_file_is_named(workflow_copy, tmp_path):
+# What plain `snakemake` prints for the files it parses before the workflow runs (Snakemake 9.27.1; docs/run-files.md):
+# the workflow cannot word these; scripts/reproduce.sh runs `edqd check-config` on them first (tests/test_check_config).
+SNAKEMAKE_OWN = {
+    "missing": (None, "No such file"),
+    "syntax": (b"run:\n  generations: 8\n lifetime: [1, 2\n", "WorkflowError:\nConfig file is not valid JSON or YAML."),
+    "not-utf8": ("sim: {group_names: [gr\xfcn, rot]}\n".encode("latin-1"),
+                 "UnicodeDecodeError: 'utf-8' codec can't decode byte 0xfc in position 22"),
+}
+
+
+@pytest.mark.parametrize("case", list(SNAKEMAKE_OWN))
+def test_a_config_file_snakemake_cannot_read_stops_it_before_the_workflow(workflow_copy, tmp_path, case):
+    """Missing, not YAML, not UTF-8: Snakemake's own message, before any job and any file; only a missing file's
+    is named on the last line; `edqd check-config` names each file."""
+    from edqd import cli
+
+    data, message = SNAKEMAKE_OWN[case]
+    f = tmp_path / f"{case}.yaml"
+    if data is not None:
+        f.write_bytes(data)
     before = tree(workflow_copy)
-    r = snakemake(workflow_copy, "-n", "--configfile", str(tmp_path / "missing.yaml"))
+    r = snakemake(workflow_copy, "-n", "--configfile", str(f))
     assert r.returncode != 0
-    last = [line for line in r.stdout.splitlines() if line.strip()][-1]
-    assert "missing.yaml" in last, r.stdout[-2000:]
-    assert "No such file" in last
+    assert message in r.stdout, r.stdout[-2000:]
+    assert job_counts(r.stdout) == {}
+    if case == "missing":
+        last = [line for line in r.stdout.splitlines() if line.strip()][-1]
+        assert "missing.yaml" in last, r.stdout[-2000:]
+        assert "No such file" in last
     assert tree(workflow_copy) == before
+    assert cli.main(["check-config", str(f)]) == 2
