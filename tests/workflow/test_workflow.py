@@ -52,6 +52,52 @@ def workflow_copy(tmp_path_factory) -> Path:
     return copy_workflow(tmp_path_factory.mktemp("workflow"))
 
 
+# Many Snakemake calls in one process (Snakemake's own command-line entry, parse_args then args_to_api, as its main
+# calls them, in a loop): each costs its DAG, not an interpreter with Snakemake, numba and the package imported
+# (about 3 s of CPU each, half a smoke dry run's). The same status as `snakemake ARGS` (its main exits 0 when
+# args_to_api holds, else 1; argparse's own exit as it is) and the same terminal output, a traceback included; each
+# call sees its own sys.argv. It prints {label: [ok, terminal output]}.
+_IN_PROCESS = """
+import contextlib, io, json, sys, traceback
+from pathlib import Path
+from snakemake.cli import args_to_api, parse_args
+runs, edit = json.loads(sys.argv[1]), sys.argv[2]
+out = {}
+for label, rel, args in runs:
+    path = Path("src/edqd", rel) if rel else None
+    text = path.read_text() if path else None
+    buf = io.StringIO()
+    try:
+        if path:
+            path.write_text(text + edit)
+        sys.argv[:] = ["snakemake", *args]
+        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+            parser, parsed = parse_args(args)
+            ok = args_to_api(parsed, parser)
+    except SystemExit as e:
+        ok = e.code in (0, None)
+    except BaseException:
+        ok = False
+        buf.write(traceback.format_exc())
+    finally:
+        if path:
+            path.write_text(text)
+    out[label] = [bool(ok), buf.getvalue()]
+print(json.dumps(out))
+"""
+
+
+def snakemake_runs(wd: Path, runs: dict[str, tuple[str | None, list[str]]]) -> dict[str, tuple[bool, str]]:
+    """``{label: (ok, terminal output)}`` of ``snakemake ARGS`` in ``wd`` for each ``{label: (file of src/edqd to
+    edit for it or None, ARGS)}``, all in one process (_IN_PROCESS)."""
+    import json
+
+    r = subprocess.run([sys.executable, "-c", _IN_PROCESS, json.dumps([[k, *v] for k, v in runs.items()]), AN_EDIT],
+                       cwd=wd, capture_output=True, text=True, timeout=1800, check=False)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return {label: (ok, text) for label, (ok, text) in json.loads(r.stdout.strip().splitlines()[-1]).items()}
+
+
 ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1,
             "config_report": 1, "robustness_analyse": 1, "robustness_figures": 1, "animate": 2, "all": 1}
 PAPER_ANALYSIS = {"optimum": 1, "metrics": 1, "stats": 1, "tables": 1, "figures": 1, "paper_comparison": 1, "all": 1}
@@ -118,15 +164,17 @@ def test_slurm_profile_sets_resources_of_every_rule(workflow_copy):
     assert prof["slurm-status-command"] == "squeue"  # works with and without SLURM accounting
 
 
-@pytest.mark.parametrize(("args", "n_run_groups"), [(("--config", "preset=smoke"), 2), ((), 30)],
-                         ids=["smoke", "paper"])
-def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(workflow_copy, args, n_run_groups):
+SLURM_RUN_GROUPS = {"smoke": (("--config", "preset=smoke"), 2), "paper": ((), 30)}
+
+
+@pytest.mark.parametrize("case", list(SLURM_RUN_GROUPS))
+def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(planned, case):
     """A dry run with the SLURM profile (no cluster needed): five runs with their robustness jobs per SLURM job,
     and the analysis steps in two more (docs/cluster.md)."""
-    r = snakemake(workflow_copy, "-n", "--workflow-profile", "workflow/profiles/slurm", *args)
-    assert r.returncode == 0, r.stdout
-    groups = re.findall(r"Group job (\w+) \(jobs in lexicogr. order\)", r.stdout)
-    assert sorted(groups) == ["analysis", "report"] + ["run"] * n_run_groups, r.stdout[-3000:]
+    ok, out = planned[f"slurm {case}"]
+    assert ok, out[-3000:]
+    groups = re.findall(r"Group job (\w+) \(jobs in lexicogr. order\)", out)
+    assert sorted(groups) == ["analysis", "report"] + ["run"] * SLURM_RUN_GROUPS[case][1], out[-3000:]
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -134,35 +182,37 @@ def test_slurm_profile_groups_five_runs_per_job_and_the_analysis_in_two(workflow
 # ---------------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(("args", "n_sim"), [((), 150), (("--config", "preset=smoke"), 10),
-                                             (("--config", "preset=quick"), 25),
-                                             (("--config", "preset=smoke", "seeds=3"), 15)],
-                         ids=["paper", "smoke", "quick", "command-line-beats-preset"])
-def test_dry_run_job_counts(workflow_copy, args, n_sim):
-    r = snakemake(workflow_copy, "-n", *args)
-    assert r.returncode == 0, r.stdout
-    assert job_counts(r.stdout) == jobs(n_sim)
+DRY_RUN_JOB_COUNTS = {"paper": ((), 150), "smoke": (("--config", "preset=smoke"), 10),
+                      "quick": (("--config", "preset=quick"), 25),
+                      "command-line-beats-preset": (("--config", "preset=smoke", "seeds=3"), 15)}
+BATTERY_JOB_COUNTS = {"smoke": (("--config", "preset=smoke"), 10), "quick": (("--config", "preset=quick"), 25),
+                      "paper": ((), 150)}
 
 
-@pytest.mark.parametrize(("args", "n_sim"), [(("--config", "preset=smoke"), 10), (("--config", "preset=quick"), 25),
-                                             ((), 150)], ids=["smoke", "quick", "paper"])
-def test_the_battery_is_its_own_target_one_job_per_run(workflow_copy, args, n_sim):
-    r = snakemake(workflow_copy, "-n", "-p", "battery", *args)  # -p: the target's inputs are not echoed
-    assert r.returncode == 0, r.stdout[-3000:]
-    assert job_counts(r.stdout) == {"simulate": n_sim, "battery_run": n_sim, "battery_analyse": 1,
-                                    "battery_figures": 1, "battery": 1}
+@pytest.mark.parametrize("case", list(DRY_RUN_JOB_COUNTS))
+def test_dry_run_job_counts(planned, case):
+    ok, out = planned[f"counts {case}"]
+    assert ok, out[-3000:]
+    assert job_counts(out) == jobs(DRY_RUN_JOB_COUNTS[case][1])
+
+
+@pytest.mark.parametrize("case", list(BATTERY_JOB_COUNTS))
+def test_the_battery_is_its_own_target_one_job_per_run(planned, case):
+    ok, out = planned[f"battery {case}"]  # -p: the target's inputs are not echoed
+    assert ok, out[-3000:]
+    n_sim = BATTERY_JOB_COUNTS[case][1]
+    assert job_counts(out) == {"simulate": n_sim, "battery_run": n_sim, "battery_analyse": 1,
+                               "battery_figures": 1, "battery": 1}
     for c in BATTERY_CHANGES:
-        assert f"results/battery/figures/{c}.png" in r.stdout
+        assert f"results/battery/figures/{c}.png" in out
 
 
-def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tmp_path):
+def test_the_robustness_experiment_leaves_the_runs_as_they_are(planned):
     """Switched off, the target has no robustness job, and every simulate command is the same as with it on."""
-    (tmp_path / "off.yaml").write_text("robustness:\n  enabled: false\n")
-    on = snakemake(workflow_copy, "-n", "-p", "--config", "preset=smoke")
-    off = snakemake(workflow_copy, "-n", "-p", "--config", "preset=smoke", "--configfile", str(tmp_path / "off.yaml"))
-    assert on.returncode == 0, on.stdout[-2000:]
-    assert off.returncode == 0, off.stdout[-2000:]
-    counts = job_counts(off.stdout)
+    (on_ok, on), (off_ok, off) = planned["robustness on"], planned["robustness off"]
+    assert on_ok, on[-2000:]
+    assert off_ok, off[-2000:]
+    counts = job_counts(off)
     assert "robustness" not in counts
     assert "robustness_analyse" not in counts
     assert counts["simulate"] == 10
@@ -171,8 +221,8 @@ def test_the_robustness_experiment_leaves_the_runs_as_they_are(workflow_copy, tm
         return sorted(line.removeprefix("Shell command: ") for line in out.splitlines()
                       if line.removeprefix("Shell command: ").startswith("edqd run "))
 
-    assert len(commands(on.stdout)) == 10
-    assert commands(on.stdout) == commands(off.stdout)
+    assert len(commands(on)) == 10
+    assert commands(on) == commands(off)
 
 
 def test_a_planted_pickle_stops_the_simulate_job_unread(tmp_path):
@@ -201,8 +251,11 @@ def test_a_planted_pickle_stops_the_simulate_job_unread(tmp_path):
                                                    "history.csv", "run.json", "run.npz"]
 
 
-@pytest.mark.parametrize(("override", "message"), [
-    (("--config", "seeds=0"), "seeds: 0 is less than the minimum of 1"),
+CONFIG_ERRORS = dict(zip(
+    ["range", "unknown-treatment", "unknown-key", "unknown-preset", "unknown-nested-key", "nested-range",
+     "exclusive-maximum", "enum", "drawn-seed", "robustness-colour", "robustness-generations",
+     "robustness-fraction", "battery-change", "battery-poison", "battery-scarcity"],
+    [(("--config", "seeds=0"), "seeds: 0 is less than the minimum of 1"),
     (("--config", "treatments=[EDQD-R,EDQD-X]"), "treatments.1: 'EDQD-X' is not one of"),
     (("--config", "seed=3"), "'seed' was unexpected"),
     (("--config", "preset=smok"), "preset: got 'smok', allowed: ['paper', 'quick', 'smoke']"),
@@ -220,17 +273,36 @@ def test_a_planted_pickle_stops_the_simulate_job_unread(tmp_path):
     ("battery:\n  poison_value: 1\n", "battery.poison_value: 1 is greater than or equal to the maximum of 0"),
     ("battery:\n  scarcity_counts: [30, 300]\n", "battery.scarcity_counts: got [30, 300], allowed: at most "
                                                  "sim.token_counts ([150, 150]) per colour"),
-], ids=["range", "unknown-treatment", "unknown-key", "unknown-preset", "unknown-nested-key", "nested-range",
-        "exclusive-maximum", "enum", "drawn-seed", "robustness-colour", "robustness-generations",
-        "robustness-fraction", "battery-change", "battery-poison", "battery-scarcity"])
-def test_config_errors_stop_the_workflow_naming_the_field(workflow_copy, tmp_path, override, message):
-    if isinstance(override, str):  # nested values need a file (--config passes them as strings)
-        (tmp_path / "bad.yaml").write_text(override)
-        override = ("--configfile", str(tmp_path / "bad.yaml"))
-    r = snakemake(workflow_copy, "-n", *override)
-    assert r.returncode != 0
-    assert message in r.stdout, r.stdout[-2000:]
-    assert "simulate" not in job_counts(r.stdout)
+     ], strict=True))
+"""{id: (--config arguments or a config file's text, what the error says)}."""
+
+
+@pytest.mark.parametrize("case", list(CONFIG_ERRORS))
+def test_config_errors_stop_the_workflow_naming_the_field(planned, case):
+    ok, out = planned[f"error {case}"]
+    assert not ok
+    assert CONFIG_ERRORS[case][1] in out, out[-2000:]
+    assert "simulate" not in job_counts(out)
+
+
+@pytest.fixture(scope="module")
+def planned(workflow_copy, tmp_path_factory) -> dict[str, tuple[bool, str]]:
+    """Every dry run of the tests above, in one process (snakemake_runs): {label: (ok, terminal output)}."""
+    files = tmp_path_factory.mktemp("configs")
+    (files / "off.yaml").write_text("robustness:\n  enabled: false\n")
+    smoke = ["--config", "preset=smoke"]
+    runs = {f"slurm {k}": ["-n", "--workflow-profile", "workflow/profiles/slurm", *a]
+            for k, (a, _) in SLURM_RUN_GROUPS.items()}
+    runs |= {f"counts {k}": ["-n", *a] for k, (a, _) in DRY_RUN_JOB_COUNTS.items()}
+    runs |= {f"battery {k}": ["-n", "-p", "battery", *a] for k, (a, _) in BATTERY_JOB_COUNTS.items()}
+    runs |= {"robustness on": ["-n", "-p", *smoke],
+             "robustness off": ["-n", "-p", *smoke, "--configfile", str(files / "off.yaml")]}
+    for k, (override, _) in CONFIG_ERRORS.items():
+        if isinstance(override, str):  # nested values need a file (--config passes them as strings)
+            (files / f"{k}.yaml").write_text(override)
+            override = ("--configfile", str(files / f"{k}.yaml"))
+        runs[f"error {k}"] = ["-n", *override]
+    return snakemake_runs(workflow_copy, {label: (None, args) for label, args in runs.items()})
 
 
 def test_schema_lists_exactly_the_config_fields():
@@ -365,42 +437,9 @@ def test_nothing_reruns_after_a_touch_a_docstring_a_comment_or_a_help_text(smoke
             f.write_text(text)
 
 
-# Many dry runs in one process (Snakemake's own command-line entry, called in a loop): each costs a DAG, not an
-# interpreter with Snakemake, numba and the package imported. It prints {label: [ok, terminal output]}.
-_DRY_RUNS = """
-import contextlib, io, json, sys
-from pathlib import Path
-from snakemake.cli import args_to_api, parse_args
-out = {}
-for label, rel, extra in json.loads(sys.argv[1]):
-    path = Path("src/edqd", rel) if rel else None
-    text = path.read_text() if path else None
-    buf = io.StringIO()
-    try:
-        if path:
-            path.write_text(text + sys.argv[2])
-        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
-            parser, args = parse_args(["-n", *extra, "--config", "preset=smoke"])
-            ok = args_to_api(args, parser)
-    except BaseException as e:
-        ok = False
-        buf.write(repr(e))
-    finally:
-        if path:
-            path.write_text(text)
-    out[label] = [bool(ok), buf.getvalue()]
-print(json.dumps(out))
-"""
-
-
 def dry_runs(wd: Path, runs: dict[str, tuple[str | None, list[str]]]) -> dict[str, dict[str, int]]:
-    """Job counts of the dry runs ``{label: (file of src/edqd to edit for it or None, extra arguments)}``."""
-    import json
-
-    r = subprocess.run([sys.executable, "-c", _DRY_RUNS, json.dumps([[k, *v] for k, v in runs.items()]), AN_EDIT],
-                       cwd=wd, capture_output=True, text=True, timeout=1800, check=False)
-    assert r.returncode == 0, r.stderr[-3000:]
-    out = json.loads(r.stdout.strip().splitlines()[-1])
+    """Job counts of the smoke dry runs ``{label: (file of src/edqd to edit for it or None, extra arguments)}``."""
+    out = snakemake_runs(wd, {k: (rel, ["-n", *extra, "--config", "preset=smoke"]) for k, (rel, extra) in runs.items()})
     for label, (ok, text) in out.items():
         assert ok, f"{label}: {text[-3000:]}"
     return {label: job_counts(text) for label, (ok, text) in out.items()}

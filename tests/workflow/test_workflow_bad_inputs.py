@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from .test_workflow import copy_workflow, job_counts, snakemake
+from .test_workflow import copy_workflow, job_counts, snakemake, snakemake_runs
 
 pytestmark = pytest.mark.workflow
 
@@ -49,27 +49,40 @@ CASES = {
 }
 
 
-def test_a_copy_of_config_yaml_cannot_swap_the_preset_named_on_the_command_line(workflow_copy):
-    """`--configfile config.yaml --config preset=smoke` planned the full paper: the file's keys undid the preset."""
+@pytest.fixture(scope="module")
+def refused(workflow_copy, tmp_path_factory) -> tuple[dict[str, tuple[bool, str]], dict[str, str], dict[str, str]]:
+    """The dry runs of the two tests below in one process (snakemake_runs): ({label: (ok, terminal output)}, the
+    copy's tree before them, after them)."""
+    files = tmp_path_factory.mktemp("bad-configs")
+    runs = {"copy-of-config.yaml": ["-n", "--configfile", str(workflow_copy / "config.yaml"), "--config",
+                                    "preset=smoke"]}
+    for case, (text, _) in CASES.items():
+        (files / f"{case}.yaml").write_text(text)
+        runs[case] = ["-n", "--configfile", str(files / f"{case}.yaml"), "--config", "preset=smoke"]
     before = tree(workflow_copy)
-    r = snakemake(workflow_copy, "-n", "--configfile", str(workflow_copy / "config.yaml"), "--config", "preset=smoke")
-    assert r.returncode != 0
-    assert "sets every value that preset 'smoke' changes back to config.yaml's" in r.stdout, r.stdout[-2000:]
-    assert job_counts(r.stdout) == {}
-    assert tree(workflow_copy) == before
+    out = snakemake_runs(workflow_copy, {label: (None, args) for label, args in runs.items()})
+    return out, before, tree(workflow_copy)
+
+
+def test_a_copy_of_config_yaml_cannot_swap_the_preset_named_on_the_command_line(refused):
+    """`--configfile config.yaml --config preset=smoke` planned the full paper: the file's keys undid the preset."""
+    out, before, after = refused
+    ok, text = out["copy-of-config.yaml"]
+    assert not ok
+    assert "sets every value that preset 'smoke' changes back to config.yaml's" in text, text[-2000:]
+    assert job_counts(text) == {}
+    assert after == before
 
 
 @pytest.mark.parametrize("case", list(CASES))
-def test_a_bad_config_file_stops_the_workflow_at_parse(workflow_copy, tmp_path, case):
-    text, message = CASES[case]
-    (tmp_path / "bad.yaml").write_text(text)
-    before = tree(workflow_copy)
-    r = snakemake(workflow_copy, "-n", "--configfile", str(tmp_path / "bad.yaml"), "--config", "preset=smoke")
-    assert r.returncode != 0
-    assert message in r.stdout, r.stdout[-2000:]
-    assert "Traceback" not in r.stdout
-    assert job_counts(r.stdout) == {}
-    assert tree(workflow_copy) == before
+def test_a_bad_config_file_stops_the_workflow_at_parse(refused, case):
+    out, before, after = refused
+    ok, text = out[case]
+    assert not ok
+    assert CASES[case][1] in text, text[-2000:]
+    assert "Traceback" not in text
+    assert job_counts(text) == {}
+    assert after == before  # no file of the copy changed by any of them
 
 
 # What plain `snakemake` prints for the files it parses before the workflow runs (Snakemake 9.27.1; docs/run-files.md):
