@@ -1,6 +1,5 @@
 """The package itself (edqd/__init__.py): importing it points Numba's on-disk cache at a folder keyed by the sources
-of the kernels and the package files they import, so that an edit to any of them starts from a fresh cache, and a
-copy of the same sources in another folder loads the compiled kernels; a NUMBA_CACHE_DIR given wins."""
+of the kernels, so that an edit to any kernel starts from a fresh cache; a NUMBA_CACHE_DIR given wins."""
 
 from __future__ import annotations
 
