@@ -87,6 +87,13 @@ authors_eog.npz (docs/authors-arm.md).""",
     "authors-code-metrics": """\
 One row per converted authors' run: n_occ of the eog cells and the elite map's coverage, QD-score and
 precision (the columns of edqd.analysis.AUTHORS_METRIC_COLUMNS; docs/authors-arm.md).""",
+    "check-config": """\
+Each FILE read as the workflow reads a --configfile: at most 1 MiB of UTF-8 YAML, no anchors or aliases, no key
+given twice, a mapping at the top. Silent with status 0 when every file passes; otherwise one line naming the
+file (and the line in it) and status 2. scripts/reproduce.sh runs it on every --configfile before Snakemake,
+which would parse the files first and word a refusal its own way.
+
+example: edqd check-config config.yaml""",
 }
 """Each subcommand's description (``edqd COMMAND --help``), below its one-line help."""
 

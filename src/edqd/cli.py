@@ -57,7 +57,7 @@ from edqd.changes import DEFAULTS as CHANGES
 STEPS: dict[str, str] = {name: "edqd.steps." + name.replace("-", "_") for name in (
     "run", "snapshot", "animate", "optimum", "metrics", "authors-metrics", "stats", "tables", "figures",
     "definitions", "config-report", "ablation-compare", "progress", "battery", "battery-analyse", "battery-figures",
-    "authors-build", "authors-run", "authors-convert", "authors-code-metrics")}
+    "authors-build", "authors-run", "authors-convert", "authors-code-metrics", "check-config")}
 TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
 
 
@@ -213,6 +213,8 @@ def build_parser() -> argparse.ArgumentParser:
     _analysis_args(p, "battery-figures", {t: f"{t}.csv of `edqd battery-analyse`" for t in
                                           ("curves", "references")}, "{change}.png and/or .pdf")
 
+    p = add("check-config", help="config files read strictly, as the workflow reads them")
+    p.add_argument("files", nargs="+", metavar="FILE", help="YAML config files (e.g. each --configfile)")
     _authors_args(sub, add)
     return ap
 
@@ -257,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
     try:
         status = step(args.command).main(args)
-        if args.command != "progress":  # a job's own CPU time and peak memory (edqd._usage), its log's last line
+        if args.command not in ("progress", "check-config"):  # a job's CPU time and peak memory, its log's last line
             logging.getLogger(f"edqd.{args.command}").info(usage_line())
         return status
     except KeyboardInterrupt:
