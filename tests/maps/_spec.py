@@ -9,11 +9,15 @@ from hypothesis import settings
 from edqd.maps import (
     EMPTY,
     TIE_MISSCALED,
+    AddStatus,
+    Candidate,
     EliteRule,
+    KernelRule,
     LocalMaps,
     insert,
     insert_entry,
     insert_single,
+    merge_row,
 )
 
 G = 3  # genome length used by the small hand-made maps
@@ -49,19 +53,38 @@ def maps_with_one_elite(tie_mode: int = TIE_MISSCALED) -> tuple[LocalMaps, tuple
 
 
 def insert_via(how: str, maps: LocalMaps, r: int, f: float, p: tuple[float, float], genome: np.ndarray,
-               sigma: float, rid: int, bd: int, eps: float = 1.0, tie_mode: int = TIE_MISSCALED) -> bool:
-    """Insert through one of the three insert paths (the twins must agree)."""
+               sigma: float, rid: int, bd: int, eps: float = 1.0, tie_mode: int = TIE_MISSCALED) -> AddStatus:
+    """Insert through one of the three insert paths (the twins must agree); the status it reports."""
     if how == "one":
         return insert_single(ruled(maps, eps, tie_mode), r, f, p, genome, sigma, rid, bd)
     if how == "entry":
-        return bool(insert_entry(*maps.arrays(), r, float(f), float(p[0]), float(p[1]),
-                                 np.asarray(genome, np.float32), float(sigma), rid, bd, float(eps), tie_mode))
+        return kernel_insert(maps, r, f, p, genome, sigma, rid, bd, eps, tie_mode)
     n = maps.n_robots
     mask = np.arange(n) == r
-    stored = insert(ruled(maps, eps, tie_mode), np.full(n, f), np.tile(p, (n, 1)), np.tile(genome, (n, 1)),
+    status = insert(ruled(maps, eps, tie_mode), np.full(n, f), np.tile(p, (n, 1)), np.tile(genome, (n, 1)),
                     np.full(n, sigma), np.full(n, rid), np.full(n, bd), mask=mask)
-    assert not stored[~mask].any()
-    return bool(stored[r])
+    assert status.dtype == np.int8
+    assert not status[~mask].any()
+    return AddStatus(int(status[r]))
+
+
+def kernel_insert(maps: LocalMaps, r: int, f: float, p: tuple[float, float], genome: np.ndarray, sigma: float,
+                  rid: int, bd: int, eps: float = 1.0, tie_mode: int = TIE_MISSCALED) -> AddStatus:
+    """The Numba kernel insert_entry, called from Python as ``edqd.evo``'s kernels call it (an insert rule)."""
+    cand = Candidate(float(f), float(p[0]), float(p[1]), np.asarray(genome, np.float32), float(sigma), rid, bd)
+    status = insert_entry(maps.arrays(), r, cand, KernelRule(float(eps), True, tie_mode))
+    assert isinstance(status, AddStatus)
+    return status
+
+
+def kernel_merge(dst: LocalMaps, d: int, src: LocalMaps, s: int, eps: float = 0.0, tie_break: bool = True,
+                 tie_mode: int = TIE_MISSCALED, origin: np.ndarray | None = None, tag: int = 0) -> tuple[int, int]:
+    """The Numba kernel merge_row, called from Python: (cells filled, cells replaced)."""
+    work = np.empty(dst.n_bins**2, np.uint64)
+    rule = KernelRule(float(eps), bool(tie_break), tie_mode)
+    if origin is None:
+        return merge_row(dst.arrays(), d, src.arrays(), s, rule, work)
+    return merge_row(dst.arrays(), d, src.arrays(), s, rule, work, origin, tag)
 
 
 def entry_at(maps: LocalMaps, cell: tuple[int, int, int]) -> dict:
@@ -90,6 +113,13 @@ def spec_position(n0: int, n1: int, d: int, norm: float) -> tuple[float, float]:
         if p1 > 14.0:
             p1 = 14.5
     return 14.5 * r, p1
+
+
+def spec_status(stored: bool, occupied: bool) -> AddStatus:
+    """The status an insert reports: NEW_CELL into an empty cell, IMPROVED over an occupant, else NOT_ADDED."""
+    if not stored:
+        return AddStatus.NOT_ADDED
+    return AddStatus.IMPROVED if occupied else AddStatus.NEW_CELL
 
 
 def spec_cell(p: tuple[float, float]) -> tuple[int, int]:

@@ -10,20 +10,24 @@ from hypothesis import strategies as st
 from edqd.maps import (
     EMPTY,
     FIELDS,
+    IMPROVED,
+    NEW_CELL,
+    NOT_ADDED,
     TIE_CELL_CENTRE,
     TIE_MISSCALED,
+    AddStatus,
     EliteRule,
     LocalMaps,
+    Merged,
     cell_of,
     cells_of,
     descriptor_position,
     descriptor_positions,
     filled_cells,
     insert,
-    insert_entry,
     insert_single,
     merge,
-    merge_row,
+    merge_all,
     qd_score,
     swarm_map,
     swarm_map_fitness,
@@ -39,12 +43,15 @@ from ._spec import (  # the factories and the plain-Python emulation of the auth
     entry_at,
     genome_of,
     insert_via,
+    kernel_insert,
+    kernel_merge,
     maps_with_one_elite,
     ruled,
     spec_c_round,
     spec_cell,
     spec_insert,
     spec_position,
+    spec_status,
     spec_swarm_map,
     spec_tiebreak,
 )
@@ -183,6 +190,51 @@ def test_insert_stores_and_bins_the_double_position(how):
     assert maps.position[0, 6, 2, 0] == 7.0 - 1e-9
 
 
+# what an insert reports (pyribs' add status), through all three insert paths, on the map of maps_with_one_elite:
+# fitness 5 at (7.25, 1.5) in cell (7, 1), mis-scaled tie-break (1/28)^2; eps = 1 unless given
+@pytest.mark.parametrize(("f", "p", "eps", "want"), [
+    (3.0, (0.5, 0.5), 1.0, NEW_CELL),  # an empty cell, whatever the fitness
+    (0.0, (7.5, 1.6), 1.0, NOT_ADDED),  # worse by more than eps
+    (7.0, (7.25, 1.5 + HALF_STEP), 1.0, IMPROVED),  # better by more than eps, a larger tie-break
+    (5.0, (7.25, 1.5), 1.0, NOT_ADDED),  # the same fitness and position: a full tie keeps the occupant
+    (5.0, (7.0, 1.5), 1.0, IMPROVED),  # equal fitness, a strictly smaller tie-break
+    (4.0, (7.0, 1.5), 1.0, IMPROVED),  # Q4: g - 1 replaces g on a smaller tie-break, counted as IMPROVED
+    (6.0, (7.25, 1.5 + HALF_STEP), 1.0, NOT_ADDED),  # better, but within eps and a larger tie-break
+    (6.0, (7.25, 1.5), 0.0, IMPROVED),  # eps 0: any higher fitness
+    (4.0, (7.0, 1.5), 0.0, NOT_ADDED),  # eps 0: lower never, whatever the tie-break
+])
+def test_insert_reports_its_status(how, f, p, eps, want):
+    maps, cell = maps_with_one_elite()
+    before = maps.copy()
+    status = insert_via(how, maps, 0, f, p, genome_of(2.0), 0.1, 1, 1600, eps=eps)
+    assert status == want
+    assert isinstance(status, AddStatus)
+    changed = np.argwhere(np.any(maps.genome != before.genome, axis=-1))
+    assert len(changed) == (status != NOT_ADDED)  # stored exactly when it says so
+    if status == IMPROVED:
+        assert tuple(changed[0]) == cell
+    if status == NEW_CELL:
+        assert before.fitness[(0, *changed[0][1:])] == EMPTY
+
+
+def test_insert_status_counts_the_new_cells_of_a_batch():
+    """The boundary's insert of every robot: NEW_CELL per robot is the number of cells the generation filled."""
+    maps = LocalMaps.empty(4, G)
+    pos = np.array([[0.5, 0.5], [1.5, 0.5], [2.5, 0.5], [3.5, 0.5]])
+    first = insert(maps, np.ones(4), pos, np.zeros((4, G)), np.ones(4), np.arange(4), np.zeros(4))
+    assert (first == NEW_CELL).sum() == 4
+    again = insert(maps, np.array([5.0, 1.0, 1.0, 0.0]), np.array([[0.5, 0.5], [1.5, 0.5], [9.5, 9.5], [3.5, 0.5]]),
+                   np.zeros((4, G)), np.ones(4), np.arange(4), np.zeros(4))
+    np.testing.assert_array_equal(again, [IMPROVED, NOT_ADDED, NEW_CELL, NOT_ADDED])
+    assert (again == NEW_CELL).sum() == filled_cells(maps.fitness).sum() - 4 == 1
+
+
+def test_add_status_is_pyribs_order_and_truthy_when_stored():
+    assert [s.name for s in AddStatus] == ["NOT_ADDED", "IMPROVED", "NEW_CELL"]
+    assert (NOT_ADDED, IMPROVED, NEW_CELL) == (0, 1, 2)  # pyribs: NOT_ADDED 0, IMPROVE_EXISTING 1, NEW 2
+    assert [bool(s) for s in AddStatus] == [False, True, True]  # "if insert(...)": stored
+
+
 def test_insert_single_validates_arguments():
     maps = LocalMaps.empty(2, G)
     with pytest.raises(IndexError, match=r"r must be in \[0, 2\)"):
@@ -203,7 +255,7 @@ def test_insert_validates_arguments():
         insert(maps, **ok, mask=np.ones(3, bool))
     with pytest.raises(ValueError, match="fitness must be >= 0"):
         insert(maps, **{**ok, "fitness": np.array([1.0, -1.0])})
-    np.testing.assert_array_equal(insert(maps, **ok), [True, True])
+    np.testing.assert_array_equal(insert(maps, **ok), [NEW_CELL, NEW_CELL])
 
 
 def test_insert_puts_each_candidate_in_its_own_map():
@@ -211,7 +263,7 @@ def test_insert_puts_each_candidate_in_its_own_map():
     stored = insert(maps, np.array([1.0, 2.0, 3.0]), np.array([[0.5, 0.5], [7.25, 0.0], [14.5, 14.5]]),
                         np.repeat(np.arange(3.0)[:, None], G, axis=1), np.full(3, 0.1), np.arange(3),
                         np.full(3, 800), mask=np.array([True, True, False]))
-    np.testing.assert_array_equal(stored, [True, True, False])
+    np.testing.assert_array_equal(stored, [NEW_CELL, NEW_CELL, NOT_ADDED])
     np.testing.assert_array_equal(np.argwhere(maps.fitness != EMPTY), [[0, 0, 0], [1, 7, 0]])
     np.testing.assert_array_equal(maps.robot[[0, 1], [0, 7], [0, 0]], [0, 1])
 
@@ -232,15 +284,15 @@ def two_maps(dst: tuple | None, src: tuple | None) -> LocalMaps:
 
 
 def merge_1_into_0(maps: LocalMaps, fit_eps: float = 0.0, tie_break: bool = True,
-                   tie_mode: int = TIE_MISSCALED) -> int:
-    """Row 1 merged into row 0 through the public twin, under the given merge rule."""
+                   tie_mode: int = TIE_MISSCALED) -> Merged:
+    """Row 1 merged into row 0 through the public twin, under the given merge rule: (cells filled, replaced)."""
     m = ruled(maps, tie_mode=tie_mode, merge_eps=fit_eps, merge_tie_break=tie_break)
     return merge(m, 0, m, 1)
 
 
 def test_merge_into_empty_copies_whole_entry():
     maps = two_maps(None, (3.0, (2.5, 4.5), 9.0, 7))
-    assert merge_1_into_0(maps) == 1
+    assert merge_1_into_0(maps) == (1, 0)
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(maps, name)[0], getattr(maps, name)[1], err_msg=name)
 
@@ -248,55 +300,55 @@ def test_merge_into_empty_copies_whole_entry():
 def test_merge_never_copies_an_empty_cell():
     maps = two_maps((3.0, (2.5, 4.5), 9.0, 7), None)
     before = maps.copy()
-    assert merge_1_into_0(maps) == 0
+    assert merge_1_into_0(maps) == (0, 0)
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(maps, name), getattr(before, name), err_msg=name)
     both_empty = LocalMaps.empty(2, G)
-    assert merge_1_into_0(both_empty) == 0
+    assert merge_1_into_0(both_empty) == (0, 0)
     np.testing.assert_array_equal(both_empty.fitness, LocalMaps.empty(2, G).fitness)
 
 
 def test_merge_strictly_higher_fitness_replaces_and_lower_never():
     maps = two_maps((5.0, (7.0, 1.5), 1.0, 0), (6.0, (7.25, 1.5 + HALF_STEP), 2.0, 1))
-    assert merge_1_into_0(maps) == 1
+    assert merge_1_into_0(maps) == (0, 1)
     assert maps.fitness[0, 7, 1] == 6.0
     maps = two_maps((5.0, (7.25, 1.5), 1.0, 0), (4.0, (7.0, 1.5), 2.0, 1))
-    assert merge_1_into_0(maps) == 0  # no epsilon in merge (Q5), unlike insert
+    assert merge_1_into_0(maps) == (0, 0)  # no epsilon in merge (Q5), unlike insert
     assert maps.fitness[0, 7, 1] == 5.0
 
 
 def test_merge_equal_fitness_tiebreak_decides():
     maps = two_maps((5.0, (7.25, 1.5), 1.0, 0), (5.0, (7.0, 1.5), 2.0, 1))
-    assert merge_1_into_0(maps) == 1  # target ranks below: its tie-break value is larger
+    assert merge_1_into_0(maps) == (0, 1)  # target ranks below: its tie-break value is larger
     np.testing.assert_array_equal(maps.genome[0, 7, 1], genome_of(2.0))
     maps = two_maps((5.0, (7.0, 1.5), 1.0, 0), (5.0, (7.25, 1.5), 2.0, 1))
-    assert merge_1_into_0(maps) == 0
+    assert merge_1_into_0(maps) == (0, 0)
     np.testing.assert_array_equal(maps.genome[0, 7, 1], genome_of(1.0))
 
 
 def test_merge_full_tie_keeps_target():
     maps = two_maps((5.0, (7.25, 1.5), 1.0, 0), (5.0, (7.25, 1.5), 2.0, 1))
-    assert merge_1_into_0(maps) == 0
+    assert merge_1_into_0(maps) == (0, 0)
     np.testing.assert_array_equal(maps.genome[0, 7, 1], genome_of(1.0))
     assert maps.robot[0, 7, 1] == 0
 
 
 def test_merge_without_tie_break_keeps_target_on_equal_fitness():
     maps = two_maps((5.0, (7.25, 1.5), 1.0, 0), (5.0, (7.0, 1.5), 2.0, 1))
-    assert merge_1_into_0(maps, tie_break=False) == 0
+    assert merge_1_into_0(maps, tie_break=False) == (0, 0)
     assert maps.robot[0, 7, 1] == 0
 
 
 def test_merge_with_positive_eps_uses_the_insert_rule():
     maps = two_maps((5.0, (7.25, 1.5), 1.0, 0), (4.0, (7.0, 1.5), 2.0, 1))
-    assert merge_1_into_0(maps, fit_eps=1.0) == 1  # g - 1 beats g on the tie-break, as insert (Q4)
+    assert merge_1_into_0(maps, fit_eps=1.0) == (0, 1)  # g - 1 beats g on the tie-break, as insert (Q4)
     maps = two_maps((5.0, (7.25, 1.5), 1.0, 0), (6.0, (7.0, 1.5), 2.0, 1))
-    assert merge_1_into_0(maps, fit_eps=1.0, tie_break=False) == 0  # must be better by more than eps
+    assert merge_1_into_0(maps, fit_eps=1.0, tie_break=False) == (0, 0)  # must be better by more than eps
 
 
 def test_merge_cell_centre_tiebreak():
     maps = two_maps((5.0, (7.0, 1.5), 1.0, 0), (5.0, (7.5, 1.5), 2.0, 1))
-    assert merge_1_into_0(maps, tie_mode=TIE_CELL_CENTRE) == 1
+    assert merge_1_into_0(maps, tie_mode=TIE_CELL_CENTRE) == (0, 1)
     assert tuple(maps.position[0, 7, 1]) == (7.5, 1.5)
 
 
@@ -306,8 +358,25 @@ def test_merge_between_different_arrays_counts_changed_cells():
         insert_single(src, 2, float(k), p, genome_of(k), 0.1, 2, 0)
     dst = LocalMaps.empty(1, G)
     insert_single(dst, 0, 9.0, (0.5, 0.5), genome_of(9.0), 0.1, 5, 0)
-    assert merge(dst, 0, src, 2) == 2
+    assert merge(dst, 0, src, 2) == (2, 0)  # cells (1, 0) and (2, 0) filled
     np.testing.assert_array_equal(dst.fitness[0, :3, 0], [9.0, 1.0, 2.0])
+
+
+def test_merge_reports_cells_filled_and_replaced_and_merge_all_their_sum():
+    src = LocalMaps.empty(1, G)
+    dst = LocalMaps.empty(1, G)
+    for k, (f, p) in enumerate([(1.0, (0.5, 0.5)), (2.0, (1.5, 0.5)), (3.0, (2.5, 0.5)), (4.0, (3.0, 0.5))]):
+        insert_single(src, 0, f, p, genome_of(k), 0.1, 1, 0)
+    insert_single(dst, 0, 9.0, (0.5, 0.5), genome_of(9.0), 0.1, 5, 0)  # higher: kept
+    insert_single(dst, 0, 1.0, (1.5, 0.5), genome_of(9.0), 0.1, 5, 0)  # lower: replaced
+    insert_single(dst, 0, 3.0, (2.5, 0.5), genome_of(9.0), 0.1, 5, 0)  # a full tie: kept
+    elite = dst.copy()
+    got = merge(dst, 0, src, 0)
+    assert isinstance(got, Merged)
+    assert got == Merged(new_cells=1, improved=1)  # cell (3, 0) filled, (1, 0) replaced
+    assert got.changed == 2
+    assert merge(dst, 0, src, 0) == (0, 0)
+    assert merge_all(elite, src) == 2  # the run-global elite map's count (authors_record): filled + replaced
 
 
 def test_swarm_map_merges_in_ascending_robot_order():
@@ -340,7 +409,7 @@ tie_modes = st.sampled_from([TIE_MISSCALED, TIE_CELL_CENTRE])
 def filled(cands, n_robots: int = 3, eps: float = 1.0, tie_mode: int = TIE_MISSCALED) -> LocalMaps:
     maps = LocalMaps.empty(n_robots, G)
     for k, (r, f, p0, p1) in enumerate(cands):
-        insert_entry(*maps.arrays(), r % n_robots, float(f), p0, p1, genome_of(k), 0.1, r, k, eps, tie_mode)
+        kernel_insert(maps, r % n_robots, float(f), (p0, p1), genome_of(k), 0.1, r, k, eps, tie_mode)
     return maps
 
 
@@ -350,7 +419,7 @@ def test_insert_single_and_kernel_agree(cands, eps, tie_mode):
     a, b = LocalMaps.empty(3, G), LocalMaps.empty(3, G)
     for k, (r, f, p0, p1) in enumerate(cands):
         sa = insert_single(ruled(a, eps, tie_mode), r, f, (p0, p1), genome_of(k), 0.1, r, k)
-        sb = insert_entry(*b.arrays(), r, float(f), p0, p1, genome_of(k), 0.1, r, k, eps, tie_mode)
+        sb = kernel_insert(b, r, float(f), (p0, p1), genome_of(k), 0.1, r, k, eps, tie_mode)
         assert sa == sb
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
@@ -362,7 +431,7 @@ def test_insert_never_lowers_a_cell_by_more_than_eps_nor_shrinks_filled_cells(ca
     maps = filled(cands, eps=eps, tie_mode=tie_mode)
     before = maps.copy()
     r, f, p0, p1 = new
-    insert_entry(*maps.arrays(), r, float(f), p0, p1, genome_of(99), 0.1, r, 99, eps, tie_mode)
+    kernel_insert(maps, r, float(f), (p0, p1), genome_of(99), 0.1, r, 99, eps, tie_mode)
     occupied = before.fitness != EMPTY
     assert np.all(maps.fitness[occupied] >= before.fitness[occupied] - eps)
     assert np.all(filled_cells(maps.fitness) >= filled_cells(before.fitness))
@@ -381,9 +450,9 @@ def test_every_entry_sits_in_the_cell_of_its_stored_position(cands):
 @PROPERTY
 def test_merge_is_idempotent(cands, tie_mode, tie_break):
     maps = filled(cands, tie_mode=tie_mode)
-    merge_row(*maps.arrays(), 0, *maps.arrays(), 1, 0.0, tie_break, tie_mode)
+    kernel_merge(maps, 0, maps, 1, 0.0, tie_break, tie_mode)
     once = maps.copy()
-    assert merge_row(*maps.arrays(), 0, *maps.arrays(), 1, 0.0, tie_break, tie_mode) == 0
+    assert sum(kernel_merge(maps, 0, maps, 1, 0.0, tie_break, tie_mode)) == 0
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(maps, name), getattr(once, name), err_msg=name)
 
@@ -393,7 +462,7 @@ def test_merge_is_idempotent(cands, tie_mode, tie_break):
 def test_merge_never_lowers_fitness_and_takes_the_cellwise_max(cands, tie_mode, tie_break):
     maps = filled(cands, tie_mode=tie_mode)
     before = maps.copy()
-    changed = merge_row(*maps.arrays(), 0, *maps.arrays(), 1, 0.0, tie_break, tie_mode)
+    changed = sum(kernel_merge(maps, 0, maps, 1, 0.0, tie_break, tie_mode))
     np.testing.assert_array_equal(maps.fitness[0], np.maximum(before.fitness[0], before.fitness[1]))
     differs = (np.any(maps.genome[0] != before.genome[0], axis=-1)
                | (maps.robot[0] != before.robot[0]) | (maps.birth[0] != before.birth[0]))
@@ -407,7 +476,7 @@ def test_merge_never_lowers_fitness_and_takes_the_cellwise_max(cands, tie_mode, 
 def test_merge_with_eps_never_lowers_by_more_than_eps(cands, eps, tie_mode):
     maps = filled(cands, tie_mode=tie_mode)
     before = maps.copy()
-    merge_row(*maps.arrays(), 0, *maps.arrays(), 1, eps, True, tie_mode)
+    kernel_merge(maps, 0, maps, 1, eps, True, tie_mode)
     occupied = before.fitness[0] != EMPTY
     assert np.all(maps.fitness[0][occupied] >= before.fitness[0][occupied] - eps)
     assert filled_cells(maps.fitness[0]) == filled_cells(np.maximum(before.fitness[0], before.fitness[1]))
@@ -421,9 +490,9 @@ def test_coverage_never_shrinks_under_inserts_and_merges(ops):
     last = filled_cells(maps.fitness)
     for k, (op, (r, f, p0, p1)) in enumerate(ops):
         if op == "insert":
-            insert_entry(*maps.arrays(), r, float(f), p0, p1, genome_of(k), 0.1, r, k, 1.0, TIE_MISSCALED)
+            kernel_insert(maps, r, float(f), (p0, p1), genome_of(k), 0.1, r, k, 1.0, TIE_MISSCALED)
         else:
-            merge_row(*maps.arrays(), r, *maps.arrays(), f % 3)
+            kernel_merge(maps, r, maps, f % 3)
         now = filled_cells(maps.fitness)
         assert np.all(now >= last)
         last = now
@@ -449,8 +518,8 @@ def test_merge_with_origin_records_the_source_instead_of_copying_the_genome(cand
     origin = np.full((maps.n_bins, maps.n_bins), -1, np.int64)
     for r in range(3):  # rows 0, 1, 2 in turn, as M1's merged map takes its senders' maps
         before = plain.fitness[0].copy(), plain.position[0].copy()
-        merge_row(*plain.arrays(), 0, *maps.arrays(), r, eps, tie_break)
-        merge_row(*tagged.arrays(), 0, *maps.arrays(), r, eps, tie_break, TIE_MISSCALED, origin, 10 + r)
+        kernel_merge(plain, 0, maps, r, eps, tie_break)
+        kernel_merge(tagged, 0, maps, r, eps, tie_break, TIE_MISSCALED, origin, 10 + r)
         taken = (plain.fitness[0] != before[0]) | (plain.position[0] != before[1]).any(axis=-1)
         assert (origin[taken] == 10 + r).all()
     for name in ("fitness", "position", "sigma", "robot", "birth"):
@@ -464,8 +533,8 @@ def test_merge_with_origin_records_the_source_instead_of_copying_the_genome(cand
 
 def test_swarm_map_fitness_under_a_merge_epsilon_is_the_merged_one_not_the_max():
     maps = LocalMaps.empty(2, G, rule=EliteRule(merge_eps=1.0))
-    insert_entry(*maps.arrays(), 0, 2.0, 0.53, 0.53, genome_of(0), 0.1, 0, 0, 1.0, TIE_MISSCALED)
-    insert_entry(*maps.arrays(), 1, 1.5, 0.5, 0.5, genome_of(1), 0.1, 1, 0, 1.0, TIE_MISSCALED)  # tie-break 0
+    kernel_insert(maps, 0, 2.0, (0.53, 0.53), genome_of(0), 0.1, 0, 0, 1.0, TIE_MISSCALED)
+    kernel_insert(maps, 1, 1.5, (0.5, 0.5), genome_of(1), 0.1, 1, 0, 1.0, TIE_MISSCALED)  # tie-break 0
     got = swarm_map_fitness(maps)
     assert got[0, 0] == 1.5  # within merge_eps and a smaller tie-break: the lower fitness is kept
     np.testing.assert_array_equal(got, swarm_map(maps).fitness[0])
@@ -597,8 +666,9 @@ def test_sweep_insert_and_merge_decisions_match_the_spec_emulation(eps):
             p = spec_position(*desc)
             c = spec_cell(p)
             tie = c in spec[r] and abs(float(fit[r]) - spec[r][c][0]) <= eps
+            occupied = c in spec[r]
             expected = spec_insert(spec[r], int(fit[r]), p, eps)
-            assert stored[r] == expected, (step, r, desc)
+            assert stored[r] == spec_status(expected, occupied), (step, r, desc)
             if tie:
                 by_tiebreak[expected] += 1
             f32 = (float(np.float32(p[0])), float(np.float32(p[1])))
@@ -634,8 +704,9 @@ def test_insert_and_swarm_map_match_the_spec_emulation(cands, eps):
     spec = [{}, {}, {}]
     for k, (r, f, desc) in enumerate(cands):
         p0, p1 = descriptor_position(*desc)
-        stored = insert_entry(*maps.arrays(), r, float(f), p0, p1, genome_of(k), 0.1, r, k, eps, TIE_MISSCALED)
-        assert stored == spec_insert(spec[r], f, spec_position(*desc), eps)
+        status = kernel_insert(maps, r, float(f), (p0, p1), genome_of(k), 0.1, r, k, eps, TIE_MISSCALED)
+        occupied = spec_cell(spec_position(*desc)) in spec[r]
+        assert status == spec_status(spec_insert(spec[r], f, spec_position(*desc), eps), occupied)
     for r in range(3):
         assert as_spec_map(maps, r) == spec[r]
     assert as_spec_map(swarm_map(maps), 0) == spec_swarm_map(spec)
@@ -663,9 +734,10 @@ def _maps_sharing_entries(rng: np.random.Generator, n_bins: int = 15) -> LocalMa
     return maps
 
 
-def _merge_reference(maps: LocalMaps, d: int, s: int, eps: float, tie_break: bool, tie_mode: int) -> int:
-    """The merge rule of authors-code §12 cell by cell in plain Python (merge_row's docstring states it)."""
-    changed = 0
+def _merge_reference(maps: LocalMaps, d: int, s: int, eps: float, tie_break: bool, tie_mode: int) -> tuple[int, int]:
+    """The merge rule of authors-code §12 cell by cell in plain Python (merge_row's docstring states it): the cells
+    filled and the cells replaced."""
+    new_cells = improved = 0
     for i, j in np.ndindex(maps.fitness.shape[1:]):
         sf, df = float(maps.fitness[s, i, j]), float(maps.fitness[d, i, j])
         if sf == EMPTY:
@@ -673,10 +745,11 @@ def _merge_reference(maps: LocalMaps, d: int, s: int, eps: float, tie_break: boo
         take = df == EMPTY or sf - df > eps or (tie_break and abs(sf - df) <= eps and tiebreak(
             *maps.position[d, i, j], tie_mode) > tiebreak(*maps.position[s, i, j], tie_mode))
         if take:
+            new_cells += df == EMPTY
+            improved += df != EMPTY
             for name in FIELDS:
                 getattr(maps, name)[d, i, j] = getattr(maps, name)[s, i, j]
-            changed += 1
-    return changed
+    return new_cells, improved
 
 
 @pytest.mark.parametrize("eps", [0.0, 1.0])
@@ -684,19 +757,18 @@ def _merge_reference(maps: LocalMaps, d: int, s: int, eps: float, tie_break: boo
 @pytest.mark.parametrize("tie_mode", [TIE_MISSCALED, TIE_CELL_CENTRE])
 def test_merge_row_first_pass_skips_only_cells_the_rule_would_keep(eps, tie_break, tie_mode):
     """merge_row sends only the filled source cells whose entry differs from the target's through the rule; on
-    maps that share most entries (as EDQD-M3's do) it gives the maps and count of the rule applied to every
-    cell, also with a caller's work array: a cell skipped wrongly would show."""
+    maps that share most entries (as EDQD-M3's do) it gives the maps and counts (cells filled, cells replaced) of
+    the rule applied to every cell: a cell skipped wrongly would show."""
     rng = np.random.default_rng(7)
     for _ in range(40):
         maps = _maps_sharing_entries(rng)
         ref = maps.copy()
-        work = np.empty(maps.n_bins**2, np.uint64)
-        got = [merge_row(*maps.arrays(), 1, *maps.arrays(), 0, eps, tie_break, tie_mode),
-               merge_row(*maps.arrays(), 0, *maps.arrays(), 1, eps, tie_break, tie_mode, None, 0, work)]
+        got = [kernel_merge(maps, 1, maps, 0, eps, tie_break, tie_mode),
+               kernel_merge(maps, 0, maps, 1, eps, tie_break, tie_mode)]
         want = [_merge_reference(ref, 1, 0, eps, tie_break, tie_mode),
                 _merge_reference(ref, 0, 1, eps, tie_break, tie_mode)]
         assert got == want
-        assert got[0] > 0  # the first pass had cells to pass on
+        assert sum(got[0]) > 0  # the first pass had cells to pass on
         for name in FIELDS:
             np.testing.assert_array_equal(getattr(maps, name), getattr(ref, name), err_msg=name)
 

@@ -26,8 +26,7 @@ from numba import njit
 from edqd._hash import slot, table_shift
 from edqd._rng import draw_below
 from edqd.evo._variation import init_weights, vary
-from edqd.maps import EMPTY
-from edqd.maps._elites import _merge_cell, _merge_row
+from edqd.maps import EMPTY, KernelRule, merge_cell, merge_row
 
 # memory modes of the merged-map treatments (EvoParams.memory)
 MEM_NONE = 0  # R, M1: the merged map is re-created empty at every reservoir clear
@@ -137,11 +136,11 @@ def _merge_unabsorbed(dst, d, src, s, p, work, a, n_robots):
         if k >= 0 and k < w - n_log:  # the log does not reach back to the last merge: every cell
             _merge(dst, d, src, s, p, work)
         else:
-            nb = dst[0].shape[1]
+            nb = dst.fitness.shape[1]
+            rule = _merge_rule(p)
             for q in range(k + 1, w):  # the cells written since, oldest first (a cell may come twice)
                 c = cell[s, q % n_log]
-                _merge_cell(dst[0], dst[1], dst[2], dst[3], dst[4], dst[5], d, src[0], src[1], src[2], src[3],
-                            src[4], src[5], s, c // nb, c % nb, p.merge_eps, p.merge_tie_break, p.tie_mode, None, 0)
+                merge_cell(dst, d, src, s, (c // nb, c % nb), rule, None, 0)
     a.last[h] = a.epoch
 
 
@@ -236,13 +235,18 @@ def _fresh_start(i, robots, rng_init, p):
 
 
 @njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
-def _merge(dst, d, src, s, p, work):
-    """Row ``s`` of the maps ``src`` (six arrays) into row ``d`` of ``dst``, by the run's merge rule (§12).
+def _merge_rule(p):
+    """The run's merge rule (§12) as ``edqd.maps``' kernels read it, from the switches in ``p``."""
+    return KernelRule(p.merge_eps, p.merge_tie_break, p.tie_mode)
 
-    ``merge_row``'s kernel, with the caller's ``work`` array (B * B uint64).
+
+@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
+def _merge(dst, d, src, s, p, work):
+    """Row ``s`` of the maps ``src`` (``edqd.maps.MapArrays``) into row ``d`` of ``dst``, by the run's merge rule (§12).
+
+    ``edqd.maps.merge_row``, with the caller's ``work`` array (B * B uint64).
     """
-    _merge_row(dst[0], dst[1], dst[2], dst[3], dst[4], dst[5], d, src[0], src[1], src[2], src[3], src[4], src[5], s,
-               p.merge_eps, p.merge_tie_break, p.tie_mode, None, 0, work)
+    merge_row(dst, d, src, s, _merge_rule(p), work, None, 0)
 
 
 @njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
@@ -251,8 +255,7 @@ def _merge_into_scratch(scratch, src, s, p, origin, tag, work):
 
     Records ``tag`` in ``origin`` for each cell taken instead of copying its genome (``merge_row``'s ``origin``).
     """
-    _merge_row(scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5], 0, src[0], src[1], src[2],
-               src[3], src[4], src[5], s, p.merge_eps, p.merge_tie_break, p.tie_mode, origin, tag, work)
+    merge_row(scratch, 0, src, s, _merge_rule(p), work, origin, tag)
 
 
 # ---------------------------------------------------------------------- one kernel per selection method
@@ -264,7 +267,7 @@ def _merge_into_scratch(scratch, src, s, p, origin, tag, work):
 def select_random_map(order, it, contacts, received, robots, rng_sel, rng_mut, rng_init, p):
     """EDQD-R (authors-code §13.3): one received map drawn uniformly, then one of its filled cells.
 
-    ``received``: the maps receivers read (six arrays): the live LocalMaps (Q6), or a copy taken after
+    ``received``: the maps receivers read (``edqd.maps.MapArrays``): the live LocalMaps (Q6), or a copy taken after
     this boundary's inserts.
     """
     ptr, sender, _ = contacts
@@ -275,11 +278,11 @@ def select_random_map(order, it, contacts, received, robots, rng_sel, rng_mut, r
             _fresh_start(i, robots, rng_init, p)
             continue
         src = sender[ptr[i] + draw_below(rng_sel, ns)]
-        ci, cj = select_filled_cell(received[0][src], rng_sel)
+        ci, cj = select_filled_cell(received.fitness[src], rng_sel)
         if ci < 0:
             _fresh_start(i, robots, rng_init, p)
             continue
-        _load_child(i, received[2][src, ci, cj], received[3][src, ci, cj], it, robots, rng_mut, p)
+        _load_child(i, received.genome[src, ci, cj], received.sigma[src, ci, cj], it, robots, rng_mut, p)
 
 
 @njit(cache=True, _nrt=False)
@@ -291,7 +294,7 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
     then joins the LocalMap after a selection. Otherwise (M1, and the paper's M3, which also merges the
     LocalMap in and then lets the LocalMap absorb the received maps, Q15) it goes into the one-row
     ``scratch``, cleared first, without genomes: each cell records which map it came from, and the one
-    selected cell's genome is read from there. ``local``, ``received``, ``memory``, ``scratch``: six arrays
+    selected cell's genome is read from there. ``local``, ``received``, ``memory``, ``scratch``: ``MapArrays``
     each (``received`` as in ``select_random_map``); ``local`` and ``memory`` are written. ``origin`` ((B, B)
     int64) and ``work`` ((B * B,) uint64) are work arrays (this kernel allocates nothing: see module docstring).
     ``absorbed`` (``Absorbed``): a MemoryMap's merges read only the sender cells written since that pair's last
@@ -306,7 +309,7 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
         senders = sender[ptr[i]:ptr[i + 1]]  # ascending sender id, as the authors' lists are ordered
         ns = senders.shape[0]
         if p.memory == MEM_PERSISTENT:  # M2, M3: the MemoryMap accumulates
-            if ns == 0 and (p.memory_requires_contact or not _has_entry(memory[0], i)):
+            if ns == 0 and (p.memory_requires_contact or not _has_entry(memory.fitness, i)):
                 _fresh_start(i, robots, rng_init, p)
                 continue
             for s in range(ns):
@@ -316,27 +319,27 @@ def select_merged_map(order, it, contacts, local, received, memory, scratch, rob
                     _merge(memory, i, received, senders[s], p, work)
             if p.include_local:
                 _merge(memory, i, local, i, p, work)
-            ci, cj = select_filled_cell(memory[0][i], rng_sel)
+            ci, cj = select_filled_cell(memory.fitness[i], rng_sel)
             if ci < 0:
                 _fresh_start(i, robots, rng_init, p)
                 continue
-            _load_child(i, memory[2][i, ci, cj], memory[3][i, ci, cj], it, robots, rng_mut, p)
+            _load_child(i, memory.genome[i, ci, cj], memory.sigma[i, ci, cj], it, robots, rng_mut, p)
             if p.m3_into_local:
                 _merge(local, i, memory, i, p, work)
             continue
         if ns == 0:
             _fresh_start(i, robots, rng_init, p)
             continue
-        _clear_row(scratch[0], 0)
+        _clear_row(scratch.fitness, 0)
         for s in range(ns):
             _merge_into_scratch(scratch, received, senders[s], p, origin, s, work)
         if p.include_local or p.memory == MEM_PAPER_M3:
             _merge_into_scratch(scratch, local, i, p, origin, ns, work)
-        ci, cj = select_filled_cell(scratch[0][0], rng_sel)
+        ci, cj = select_filled_cell(scratch.fitness[0], rng_sel)
         if ci >= 0:  # the parent is read before the LocalMap may change below
             tag = origin[ci, cj]
-            parent = received[2][senders[tag], ci, cj] if tag < ns else local[2][i, ci, cj]
-            _load_child(i, parent, scratch[3][0, ci, cj], it, robots, rng_mut, p)
+            parent = received.genome[senders[tag], ci, cj] if tag < ns else local.genome[i, ci, cj]
+            _load_child(i, parent, scratch.sigma[0, ci, cj], it, robots, rng_mut, p)
         if p.memory == MEM_PAPER_M3:  # the LocalMap absorbs the received maps
             for s in range(ns):
                 _merge(local, i, received, senders[s], p, work)

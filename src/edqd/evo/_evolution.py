@@ -221,7 +221,10 @@ class Evolution:
         return pos, cells_of(pos, c.n_bins)
 
     def insert(self, b: Behaviours, genome: np.ndarray) -> np.ndarray:
-        """Every robot inserts its genome into its own LocalMap (authors-code §9 step 3, §11; Q4, Q9)."""
+        """Every robot inserts its genome into its own LocalMap (authors-code §9 step 3, §11; Q4, Q9).
+
+        Returns each robot's ``edqd.maps.AddStatus`` (``edqd.maps.insert``'s): nonzero where stored.
+        """
         mask = None if self.config.inactive_insert_into_localmap else b.active
         stored = insert(self.maps, b.fitness, b.position, genome, self.sigma, np.arange(len(genome)), self.birth, mask)
         if self.skip_absorbed:

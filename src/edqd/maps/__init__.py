@@ -7,7 +7,8 @@ history and the analysis report. Import these names from ``edqd.maps``, never fr
 Storage (``_store``):
     LocalMaps                  every robot's LocalMap as one structure of arrays (R, B, B, ...), with its rule;
                                ``compact``/``load_compact`` are its checkpoint form
-    EMPTY, FIELDS              empty-cell fitness sentinel, field order of the kernels
+    MapArrays                  the six field arrays as the kernels take them (``LocalMaps.arrays()``)
+    EMPTY, FIELDS              empty-cell fitness sentinel, the field order (``MapArrays``')
     flat_cells, cells_of_flat  a cell (i, j) as its flat index i * B + j in a map stored row-major, and back
 
 Behaviour descriptor and binning (``_descriptor``; authors-code §10, quirks Q19-Q21):
@@ -19,15 +20,20 @@ Behaviour descriptor and binning (``_descriptor``; authors-code §10, quirks Q19
 The elite rule (``_rule``; quirks Q3-Q5), fixed once per map from the ``evo`` config:
     EliteRule, AUTHORS_RULE    insert and merge epsilons, merge tie-break switch, tie-break mode
     TIE_MISSCALED, TIE_CELL_CENTRE, TIE_BREAK_MODES, tie_mode_code
+    KernelRule                 the rule's numbers as the kernels read them (``EliteRule.insert_kernel_rule`` etc.)
 
 Insert and merge under the rule (``_elites``; authors-code §11-12):
-    insert                     every robot's boundary insert into its own map, as a batch (Numba)
+    insert                     every robot's boundary insert into its own map, as a batch (Numba): an AddStatus each
     insert_single              the readable twin: one candidate into one map (plain Python)
     merge                      one map row into another
     merge_all                  every row of some maps into one map, in row order (a running best)
     swarm_map                  the merge of all LocalMaps, in robot order: the one swarm-map
     swarm_map_fitness          its fitness alone (the history's, every generation)
-    tiebreak, insert_entry, merge_row   the Numba kernels, for evolution's selection kernels
+    AddStatus                  what an insert or merge did to a cell: NOT_ADDED, IMPROVED, NEW_CELL (pyribs')
+    Merged                     a merge's count of cells filled (new_cells) and replaced (improved)
+    tiebreak, insert_entry, merge_row, merge_cell   the Numba kernels, for evolution's selection kernels;
+    Candidate, Candidates      with a candidate entry (one, or every robot's) as insert_entry and insert's
+                               kernel take it
 
 Scores (``_scores``):
     map_metrics                filled cells, coverage and QD-score of one map (history and analysis alike)
@@ -48,11 +54,19 @@ from edqd.maps._descriptor import (
     token_ratio,
 )
 from edqd.maps._elites import (
+    IMPROVED,
+    NEW_CELL,
+    NOT_ADDED,
+    AddStatus,
+    Candidate,
+    Candidates,
+    Merged,
     insert,
     insert_entry,
     insert_single,
     merge,
     merge_all,
+    merge_cell,
     merge_row,
     swarm_map,
     swarm_map_fitness,
@@ -64,6 +78,7 @@ from edqd.maps._rule import (
     TIE_CELL_CENTRE,
     TIE_MISSCALED,
     EliteRule,
+    KernelRule,
     tie_mode_code,
 )
 from edqd.maps._scores import (
@@ -77,13 +92,14 @@ from edqd.maps._scores import (
     n_occ,
     qd_score,
 )
-from edqd.maps._store import EMPTY, FIELDS, LocalMaps, cells_of_flat, flat_cells
+from edqd.maps._store import EMPTY, FIELDS, LocalMaps, MapArrays, cells_of_flat, flat_cells
 
 __all__ = [
     # storage
     "EMPTY",
     "FIELDS",
     "LocalMaps",
+    "MapArrays",
     "flat_cells",
     "cells_of_flat",
     # descriptor and binning
@@ -100,8 +116,16 @@ __all__ = [
     "TIE_CELL_CENTRE",
     "TIE_MISSCALED",
     "EliteRule",
+    "KernelRule",
     "tie_mode_code",
-    # insert, merge, swarm-map
+    # insert, merge, swarm-map, and what they did
+    "AddStatus",
+    "NOT_ADDED",
+    "IMPROVED",
+    "NEW_CELL",
+    "Merged",
+    "Candidate",
+    "Candidates",
     "insert",
     "insert_single",
     "merge",
@@ -111,6 +135,7 @@ __all__ = [
     "tiebreak",
     "insert_entry",
     "merge_row",
+    "merge_cell",
     # scores
     "map_metrics",
     "filled_cells",

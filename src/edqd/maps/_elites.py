@@ -2,30 +2,43 @@
 
 Authors-code §11-12, quirks Q3-Q5. Every function applies the :class:`~edqd.maps.EliteRule` that the
 maps carry (:attr:`LocalMaps.rule`), so the rule is chosen once, where the maps are made. The Numba
-kernels (:func:`tiebreak`, :func:`insert_entry`, :func:`merge_row`) take the raw field arrays and the
-rule's numbers, for the boundary kernel of ``edqd.evo``; they trust their inputs, the plain-Python
-functions validate them.
+kernels (:func:`tiebreak`, :func:`insert_entry`, :func:`merge_row`, :func:`merge_cell`) take the maps'
+arrays as one :class:`MapArrays`, a candidate as one :class:`Candidate` and the rule's numbers as one
+:class:`KernelRule`, for the boundary kernels of ``edqd.evo``; they trust their inputs, the plain-Python
+functions validate them. Every insert and merge reports what it did to a cell as an :class:`AddStatus`
+(pyribs' ``add`` status), so that a caller can count the cells a generation filled.
 """
 
 from __future__ import annotations
 
 import math
+from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from edqd.maps._descriptor import N_BINS, cell_of
-from edqd.maps._rule import TIE_CELL_CENTRE, TIE_MISSCALED
-from edqd.maps._store import EMPTY, LocalMaps, check_row
+from edqd.maps._rule import TIE_CELL_CENTRE, TIE_MISSCALED, KernelRule
+from edqd.maps._store import EMPTY, LocalMaps, MapArrays, check_row
 
 __all__ = [
+    "IMPROVED",
+    "NEW_CELL",
+    "NOT_ADDED",
+    "AddStatus",
+    "Candidate",
+    "Candidates",
+    "Merged",
     "insert",
     "insert_entry",
     "insert_single",
     "merge",
     "merge_all",
+    "merge_cell",
     "merge_row",
     "swarm_map",
+    "swarm_map_fitness",
     "tiebreak",
 ]
 
@@ -76,55 +89,107 @@ def tiebreak(p0: float, p1: float, mode: int = TIE_MISSCALED, n_bins: int = N_BI
 
 
 # --------------------------------------------------------------------------------------------------
+# What an insert or a merge did to a cell (pyribs' ``add`` status)
+# --------------------------------------------------------------------------------------------------
+
+
+class AddStatus(IntEnum):
+    """What an insert or a merge did to one cell, as pyribs' ``add`` reports it (its values, its order).
+
+    An IntEnum, so that the Numba kernels return and store it as an integer (``status > 0``: the entry was
+    stored) and Python reads it back by name. IMPROVED means the rule ranked the newcomer above the occupant,
+    which is not always a higher fitness: with eps = 1 a fitness g - 1 can replace g on the tie-break (Q4).
+    """
+
+    NOT_ADDED = 0  # the cell kept its entry: the candidate ranked below it or tied it, or came from an empty cell
+    IMPROVED = 1  # the candidate replaced the cell's entry
+    NEW_CELL = 2  # the candidate filled an empty cell
+
+
+NOT_ADDED = AddStatus.NOT_ADDED
+IMPROVED = AddStatus.IMPROVED
+NEW_CELL = AddStatus.NEW_CELL
+
+
+class Candidate(NamedTuple):
+    """One candidate entry for :func:`insert_entry`: a lifetime's fitness, position, genome and ids."""
+
+    fitness: float  # >= 0, stored as float32
+    p0: float  # position (p0, p1), double, as stored and binned
+    p1: float
+    genome: np.ndarray  # (G,) float32
+    sigma: float
+    robot: int
+    birth: int
+
+
+class Candidates(NamedTuple):
+    """Every robot's candidate for :func:`insert`'s kernel: the fields of :class:`Candidate` over the robots."""
+
+    fitness: np.ndarray  # (R,) float64
+    position: np.ndarray  # (R, 2) float64
+    genome: np.ndarray  # (R, G) float32
+    sigma: np.ndarray  # (R,) float64
+    robot: np.ndarray  # (R,) int64
+    birth: np.ndarray  # (R,) int64
+
+
+class Merged(NamedTuple):
+    """What a merge did: the cells it filled and the cells whose entry it replaced (:class:`AddStatus`)."""
+
+    new_cells: int
+    improved: int
+
+    @property
+    def changed(self) -> int:
+        """Cells of the target that changed."""
+        return self.new_cells + self.improved
+
+
+# --------------------------------------------------------------------------------------------------
 # Insert (authors-code §11)
 # --------------------------------------------------------------------------------------------------
 
 
 @njit(cache=True)
-def insert_entry(
-    fitness: np.ndarray, position: np.ndarray, genome: np.ndarray, sigma: np.ndarray, robot: np.ndarray,
-    birth: np.ndarray, r: int, f: float, p0: float, p1: float, g: np.ndarray, s: float, rid: int, bd: int,
-    eps: float, tie_mode: int,
-) -> bool:
+def insert_entry(maps: MapArrays, r: int, c: Candidate, rule: KernelRule) -> int:
     """Numba kernel: insert one candidate into row ``r`` of the maps (authors-code §11, quirks Q3, Q4).
 
-    Arguments are the six field arrays (:data:`FIELDS` order), the row, then the candidate's
-    fitness, position (p0, p1), genome (G,), sigma, robot id and birth iteration, then epsilon and
-    the tie-break code. The candidate's fitness is rounded to float32 as stored (exact: it is a token
-    count); its position stays double, as the authors store it, and its cell is ``cell_of`` of that
-    double (authors-code §10.3; only the tie-break mixes in single precision). With occupant fitness g it
-    is stored if the cell is empty, or f - g > eps, or |f - g| <= eps and its tie-break value is
+    ``rule`` is :meth:`EliteRule.insert_kernel_rule`'s. The candidate's fitness is rounded to float32 as stored
+    (exact: it is a token count); its position stays double, as the authors store it, and its cell is
+    ``cell_of`` of that double (authors-code §10.3; only the tie-break mixes in single precision). With occupant
+    fitness g it is stored if the cell is empty, or f - g > eps, or |f - g| <= eps and its tie-break value is
     strictly smaller. With eps = 1 and integer fitness, g - 1 can replace g (Q4).
 
     Returns:
-        True if the candidate was stored (all six fields of the cell written).
+        The :class:`AddStatus`: NEW_CELL or IMPROVED if the candidate was stored (all six fields of the cell
+        written), NOT_ADDED if not.
     """
-    n_bins = fitness.shape[1]
-    f32 = np.float32(f)
-    q0 = np.float64(p0)
-    q1 = np.float64(p1)
+    n_bins = maps.fitness.shape[1]
+    f32 = np.float32(c.fitness)
+    q0 = np.float64(c.p0)
+    q1 = np.float64(c.p1)
     i, j = cell_of(q0, q1, n_bins)
-    old = fitness[r, i, j]
-    store = False
+    old = maps.fitness[r, i, j]
+    status = NOT_ADDED
     if old == EMPTY:
-        store = True
+        status = NEW_CELL
     else:
         diff = np.float64(f32) - np.float64(old)
-        if diff > eps:
-            store = True
-        elif abs(diff) <= eps:
-            store = tiebreak(q0, q1, tie_mode, n_bins) < tiebreak(
-                position[r, i, j, 0], position[r, i, j, 1], tie_mode, n_bins
-            )
-    if store:
-        fitness[r, i, j] = f32
-        position[r, i, j, 0] = q0
-        position[r, i, j, 1] = q1
-        genome[r, i, j, :] = g
-        sigma[r, i, j] = s
-        robot[r, i, j] = rid
-        birth[r, i, j] = bd
-    return store
+        if diff > rule.eps:
+            status = IMPROVED
+        elif rule.tie_break and abs(diff) <= rule.eps and tiebreak(q0, q1, rule.tie_mode, n_bins) < tiebreak(
+                maps.position[r, i, j, 0], maps.position[r, i, j, 1], rule.tie_mode, n_bins):
+            status = IMPROVED
+    if status != NOT_ADDED:
+        maps.fitness[r, i, j] = f32
+        maps.position[r, i, j, 0] = q0
+        maps.position[r, i, j, 1] = q1
+        maps.genome[r, i, j, :] = c.genome
+        maps.sigma[r, i, j] = c.sigma
+        maps.robot[r, i, j] = c.robot
+        maps.birth[r, i, j] = c.birth
+    return status
 
 
 def insert_single(
@@ -136,7 +201,7 @@ def insert_single(
     sigma: float,
     robot: int,
     birth: int,
-) -> bool:
+) -> AddStatus:
     """Insert one candidate into robot ``r``'s LocalMap: the readable twin of :func:`insert`.
 
     The authors' rule (authors-code §11), with eps = ``maps.rule.insert_eps``: store if the cell is empty,
@@ -155,7 +220,7 @@ def insert_single(
         birth: the iteration the genome was born in (with robot, the authors' id pair).
 
     Returns:
-        True if the candidate was stored.
+        NEW_CELL (an empty cell filled), IMPROVED (the occupant replaced) or NOT_ADDED; true if stored.
 
     Raises:
         IndexError: ``r`` is outside ``[0, n_robots)``.
@@ -175,31 +240,30 @@ def insert_single(
     old_f = maps.fitness[cell]
     old_p = maps.position[cell]
     diff = float(new_f) - float(old_f)
-    store = (
-        old_f == EMPTY
-        or diff > eps
-        or (abs(diff) <= eps
-            and tiebreak(new_p[0], new_p[1], tie_mode, maps.n_bins)
-            < tiebreak(old_p[0], old_p[1], tie_mode, maps.n_bins))
-    )
-    if store:
-        maps.fitness[cell] = new_f
-        maps.position[cell] = new_p
-        maps.genome[cell] = genome
-        maps.sigma[cell] = sigma
-        maps.robot[cell] = robot
-        maps.birth[cell] = birth
-    return bool(store)
+    if old_f == EMPTY:
+        status = NEW_CELL
+    elif diff > eps or (abs(diff) <= eps
+                        and tiebreak(new_p[0], new_p[1], tie_mode, maps.n_bins)
+                        < tiebreak(old_p[0], old_p[1], tie_mode, maps.n_bins)):
+        status = IMPROVED
+    else:
+        return NOT_ADDED
+    maps.fitness[cell] = new_f
+    maps.position[cell] = new_p
+    maps.genome[cell] = genome
+    maps.sigma[cell] = sigma
+    maps.robot[cell] = robot
+    maps.birth[cell] = birth
+    return status
 
 
 @njit(cache=True)
-def _insert_all(fitness, position, genome, sigma, robot, birth,
-                c_fit, c_pos, c_genome, c_sigma, c_robot, c_birth, mask, eps, tie_mode, stored):
-    for r in range(fitness.shape[0]):
+def _insert_all(maps, cands, mask, rule, status):
+    for r in range(maps.fitness.shape[0]):
         if mask[r]:
-            stored[r] = insert_entry(fitness, position, genome, sigma, robot, birth, r,
-                                     c_fit[r], c_pos[r, 0], c_pos[r, 1], c_genome[r], c_sigma[r],
-                                     c_robot[r], c_birth[r], eps, tie_mode)
+            status[r] = insert_entry(maps, r, Candidate(cands.fitness[r], cands.position[r, 0], cands.position[r, 1],
+                                                        cands.genome[r], cands.sigma[r], cands.robot[r],
+                                                        cands.birth[r]), rule)
 
 
 def insert(
@@ -230,7 +294,8 @@ def insert(
             robots when ``inactive_insert_into_localmap`` is false (Q9).
 
     Returns:
-        (R,) bool, True where the candidate was stored.
+        (R,) int8, each robot's :class:`AddStatus` (NOT_ADDED where masked out): ``status > 0`` where the
+        candidate was stored, ``status == NEW_CELL`` where it filled an empty cell.
 
     Raises:
         ValueError: an argument has the wrong shape or a fitness is < 0.
@@ -252,11 +317,10 @@ def insert(
     if not np.all(arrays["fitness"] >= 0):
         raise ValueError(f"fitness must be >= 0 (EMPTY = {EMPTY} marks an empty cell), got "
                          f"min {arrays['fitness'].min()}")
-    stored = np.zeros(n, dtype=np.bool_)
-    _insert_all(*maps.arrays(), arrays["fitness"], arrays["position"], arrays["genome"], arrays["sigma"],
-                arrays["robot"], arrays["birth"], arrays["mask"], float(maps.rule.insert_eps),
-                int(maps.rule.tie_mode), stored)
-    return stored
+    status = np.zeros(n, dtype=np.int8)  # NOT_ADDED
+    _insert_all(maps.arrays(), Candidates(*(arrays[name] for name in Candidates._fields)), arrays["mask"],
+                maps.rule.insert_kernel_rule(), status)
+    return status
 
 
 # --------------------------------------------------------------------------------------------------
@@ -264,67 +328,66 @@ def insert(
 # --------------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, inline="always")  # inlined: no call, no reference counting of its arrays
-def _merge_cell(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
-                src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, src_r, i, j,
-                fit_eps, tie_break, tie_mode, origin, tag):
-    """Cell (i, j) of ``merge_row``: 1 if the source entry replaced the target's, else 0."""
-    n_bins = dst_fitness.shape[1]
-    sf = src_fitness[src_r, i, j]
-    df = dst_fitness[dst_r, i, j]
-    if sf == EMPTY or (df != EMPTY and np.float64(sf) < np.float64(df) - fit_eps):
-        return 0  # cannot win; decided without the tie-break (most cells of converged maps)
-    take = df == EMPTY
-    if not take:
+@njit(cache=True, inline="always", _nrt=False)  # inlined: no call, no reference counting of its arrays
+def merge_cell(dst: MapArrays, dst_r: int, src: MapArrays, src_r: int, cell: tuple[int, int], rule: KernelRule,
+               origin: np.ndarray | None, tag: int) -> int:
+    """Numba kernel: cell (i, j) = ``cell`` of :func:`merge_row` alone; its :class:`AddStatus`.
+
+    For a kernel that knows which cells can change (``edqd.evo``'s MemoryMap merges, ``Absorbed``); the rule,
+    ``origin`` and ``tag`` are :func:`merge_row`'s. Compiled into its caller, without reference counting.
+    """
+    i, j = cell
+    n_bins = dst.fitness.shape[1]
+    sf = src.fitness[src_r, i, j]
+    df = dst.fitness[dst_r, i, j]
+    if sf == EMPTY or (df != EMPTY and np.float64(sf) < np.float64(df) - rule.eps):
+        return NOT_ADDED  # cannot win; decided without the tie-break (most cells of converged maps)
+    status = NEW_CELL if df == EMPTY else NOT_ADDED
+    if status == NOT_ADDED:
         diff = np.float64(sf) - np.float64(df)
-        if diff > fit_eps:
-            take = True
-        elif tie_break and abs(diff) <= fit_eps and (
-                dst_position[dst_r, i, j, 0] != src_position[src_r, i, j, 0]
-                or dst_position[dst_r, i, j, 1] != src_position[src_r, i, j, 1]):
+        if diff > rule.eps:
+            status = IMPROVED
+        elif rule.tie_break and abs(diff) <= rule.eps and (
+                dst.position[dst_r, i, j, 0] != src.position[src_r, i, j, 0]
+                or dst.position[dst_r, i, j, 1] != src.position[src_r, i, j, 1]):
             # equal positions have equal tie-break values, and a full tie keeps the target
-            take = tiebreak(dst_position[dst_r, i, j, 0], dst_position[dst_r, i, j, 1],
-                            tie_mode, n_bins) > tiebreak(
-                src_position[src_r, i, j, 0], src_position[src_r, i, j, 1], tie_mode, n_bins)
-    if not take:
-        return 0
-    dst_fitness[dst_r, i, j] = sf
-    dst_position[dst_r, i, j, 0] = src_position[src_r, i, j, 0]
-    dst_position[dst_r, i, j, 1] = src_position[src_r, i, j, 1]
+            if tiebreak(dst.position[dst_r, i, j, 0], dst.position[dst_r, i, j, 1], rule.tie_mode, n_bins) > tiebreak(
+                    src.position[src_r, i, j, 0], src.position[src_r, i, j, 1], rule.tie_mode, n_bins):
+                status = IMPROVED
+    if status == NOT_ADDED:
+        return NOT_ADDED
+    dst.fitness[dst_r, i, j] = sf
+    dst.position[dst_r, i, j, 0] = src.position[src_r, i, j, 0]
+    dst.position[dst_r, i, j, 1] = src.position[src_r, i, j, 1]
     if origin is None:
-        for g in range(dst_genome.shape[3]):  # a loop: a slice assignment needs reference counting
-            dst_genome[dst_r, i, j, g] = src_genome[src_r, i, j, g]
+        for g in range(dst.genome.shape[3]):  # a loop: a slice assignment needs reference counting
+            dst.genome[dst_r, i, j, g] = src.genome[src_r, i, j, g]
     else:
         origin[i, j] = tag
-    dst_sigma[dst_r, i, j] = src_sigma[src_r, i, j]
-    dst_robot[dst_r, i, j] = src_robot[src_r, i, j]
-    dst_birth[dst_r, i, j] = src_birth[src_r, i, j]
-    return 1
+    dst.sigma[dst_r, i, j] = src.sigma[src_r, i, j]
+    dst.robot[dst_r, i, j] = src.robot[src_r, i, j]
+    dst.birth[dst_r, i, j] = src.birth[src_r, i, j]
+    return status
 
 
 _EMPTY_BITS = np.float32(EMPTY).view(np.uint32)  # the bit pattern of an empty cell's float32 fitness
 
 
-@njit(cache=True)
-def merge_row(
-    dst_fitness: np.ndarray, dst_position: np.ndarray, dst_genome: np.ndarray, dst_sigma: np.ndarray,
-    dst_robot: np.ndarray, dst_birth: np.ndarray, dst_r: int,
-    src_fitness: np.ndarray, src_position: np.ndarray, src_genome: np.ndarray, src_sigma: np.ndarray,
-    src_robot: np.ndarray, src_birth: np.ndarray, src_r: int,
-    fit_eps: float = 0.0, tie_break: bool = True, tie_mode: int = TIE_MISSCALED,
-    origin: np.ndarray | None = None, tag: int = 0, work: np.ndarray | None = None,
-) -> int:
+@njit(cache=True, inline="always", _nrt=False)  # inlined: no call, no reference counting of its arrays
+def merge_row(dst: MapArrays, dst_r: int, src: MapArrays, src_r: int, rule: KernelRule, work: np.ndarray,
+              origin: np.ndarray | None = None, tag: int = 0) -> tuple[int, int]:
     """Numba kernel: merge source row ``src_r`` into target row ``dst_r``, cell by cell (authors-code §12).
 
     A filled source cell replaces the target cell if the target is empty or ranks below it. With
-    diff = source fitness - target fitness, the target ranks below if diff > ``fit_eps``, or if
-    ``tie_break`` and |diff| <= ``fit_eps`` and tiebreak(target) > tiebreak(source), strictly.
+    diff = source fitness - target fitness, the target ranks below if diff > ``rule.eps``, or if
+    ``rule.tie_break`` and |diff| <= ``rule.eps`` and tiebreak(target) > tiebreak(source), strictly
+    (``rule`` is :meth:`EliteRule.merge_kernel_rule`'s).
 
-    The authors' code is ``fit_eps`` = 0, ``tie_break`` = True: a strict fitness comparison and the
-    mis-scaled tie-break on exact ties only (quirk Q5). The paper's reading is ``fit_eps`` = 0,
-    ``tie_break`` = False: strictly higher fitness only, a tie keeps the target. With ``fit_eps`` > 0
-    the rule is the insert rule of authors-code §11 (not the authors' merge): a source up to ``fit_eps`` worse can
-    win the tie-break, and without ``tie_break`` a source must be more than ``fit_eps`` better.
+    The authors' code is eps = 0, ``tie_break`` = True: a strict fitness comparison and the mis-scaled
+    tie-break on exact ties only (quirk Q5). The paper's reading is eps = 0, ``tie_break`` = False: strictly
+    higher fitness only, a tie keeps the target. With eps > 0 the rule is the insert rule of authors-code §11
+    (not the authors' merge): a source up to eps worse can win the tie-break, and without ``tie_break`` a
+    source must be more than eps better.
 
     The whole entry is copied and fitness is not re-evaluated. An empty source cell is never
     copied; on a full tie (equal fitness and tie-break) the target is kept, so merging maps in turn
@@ -336,64 +399,53 @@ def merge_row(
     is copied.
 
     Speed: EDQD-M3's maps share most entries, so most cells of a merge hold the same fitness and position
-    on both sides, which (for ``fit_eps`` >= 0) never replaces the target; nor does an empty source cell.
+    on both sides, which (for eps >= 0) never replaces the target; nor does an empty source cell.
     A first pass finds the other cells from the bits of the two rows, a branch-free loop that vectorises;
     only those go through the rule. A cell's decision reads only that cell, so deciding them after the
     pass is the same as deciding them in turn. A merge with ``origin`` (EDQD-M1's, into an emptied row from
     maps that share few entries) takes every cell through the rule. The arrays must be C-contiguous, as
-    :class:`LocalMaps` makes them. ``work``, a (B * B,) uint64 array, holds the pass's result; without it one
-    is allocated (a kernel that merges often calls ``_merge_row`` with its own: from a kernel compiled with
-    reference counting, the allocation and the counting of the arrays passed cost half a merge).
+    :class:`LocalMaps` makes them. ``work``, a (B * B,) uint64 array the caller owns, holds the pass's result:
+    the kernel allocates nothing, and compiles into its caller without reference counting (from a kernel
+    compiled with it, the allocation and the counting of the arrays passed cost half a merge).
 
     Returns:
-        Number of target cells that changed.
+        (new cells, improved cells): the target cells filled and replaced (:class:`Merged` in Python).
     """
-    if work is None:
-        work = np.empty(dst_fitness.shape[1] * dst_fitness.shape[1], np.uint64)
-    return _merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
-                      src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, src_r,
-                      fit_eps, tie_break, tie_mode, origin, tag, work)
-
-
-@njit(cache=True, inline="always", _nrt=False)  # inlined: no call, no reference counting of its arrays
-def _merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
-               src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, src_r,
-               fit_eps, tie_break, tie_mode, origin, tag, differs):
-    """``merge_row`` with its work array ``differs``, for kernels compiled without reference counting."""
-    n_bins = dst_fitness.shape[1]
-    changed = 0
-    if origin is not None or not fit_eps >= 0.0:
+    n_bins = dst.fitness.shape[1]
+    new_cells = 0
+    improved = 0
+    if origin is not None or not rule.eps >= 0.0:
         for i in range(n_bins):
             for j in range(n_bins):
-                changed += _merge_cell(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
-                                       src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth,
-                                       src_r, i, j, fit_eps, tie_break, tie_mode, origin, tag)
-        return changed
+                status = merge_cell(dst, dst_r, src, src_r, (i, j), rule, origin, tag)
+                new_cells += status == NEW_CELL
+                improved += status == IMPROVED
+        return new_cells, improved
     n_cells = n_bins * n_bins
-    sf = src_fitness[src_r].reshape(n_cells).view(np.uint32)  # rows are C-contiguous (LocalMaps checks)
-    df = dst_fitness[dst_r].reshape(n_cells).view(np.uint32)
-    sp = src_position[src_r].reshape(2 * n_cells).view(np.uint64)
-    dp = dst_position[dst_r].reshape(2 * n_cells).view(np.uint64)
-    # differs[c] nonzero: a filled source cell whose entry is not the target's
+    sf = src.fitness[src_r].reshape(n_cells).view(np.uint32)  # rows are C-contiguous (LocalMaps checks)
+    df = dst.fitness[dst_r].reshape(n_cells).view(np.uint32)
+    sp = src.position[src_r].reshape(2 * n_cells).view(np.uint64)
+    dp = dst.position[dst_r].reshape(2 * n_cells).view(np.uint64)
+    # work[c] nonzero: a filled source cell whose entry is not the target's
     for c in range(n_cells):
         bits = np.uint64(sf[c] ^ df[c]) | (sp[2 * c] ^ dp[2 * c]) | (sp[2 * c + 1] ^ dp[2 * c + 1])
-        differs[c] = bits * np.uint64(sf[c] != _EMPTY_BITS)
+        work[c] = bits * np.uint64(sf[c] != _EMPTY_BITS)
     for c in range(n_cells):
-        if differs[c] != 0:
-            changed += _merge_cell(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, dst_r,
-                                   src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, src_r,
-                                   c // n_bins, c % n_bins, fit_eps, tie_break, tie_mode, origin, tag)
-    return changed
+        if work[c] != 0:
+            status = merge_cell(dst, dst_r, src, src_r, (c // n_bins, c % n_bins), rule, origin, tag)
+            new_cells += status == NEW_CELL
+            improved += status == IMPROVED
+    return new_cells, improved
 
 
-def merge(dst: LocalMaps, dst_r: int, src: LocalMaps, src_r: int) -> int:
+def merge(dst: LocalMaps, dst_r: int, src: LocalMaps, src_r: int) -> Merged:
     """Merge row ``src_r`` of ``src`` into row ``dst_r`` of ``dst`` under ``dst.rule`` (authors-code §12).
 
     The plain-Python face of the kernel :func:`merge_row` (which states the rule and its ties); ``dst``
     and ``src`` may be the same maps.
 
     Returns:
-        Number of target cells that changed.
+        The cells filled and the cells replaced (``.changed``: their sum).
 
     Raises:
         IndexError: a row is out of range.
@@ -404,9 +456,9 @@ def merge(dst: LocalMaps, dst_r: int, src: LocalMaps, src_r: int) -> int:
     if (dst.n_bins, dst.n_weights) != (src.n_bins, src.n_weights):
         raise ValueError(f"src must have {dst.n_bins} bins and genomes of {dst.n_weights}, got "
                          f"{src.n_bins} and {src.n_weights}")
-    rule = dst.rule
-    return int(merge_row(*dst.arrays(), dst_r, *src.arrays(), src_r, float(rule.merge_eps),
-                         bool(rule.merge_tie_break), int(rule.tie_mode)))
+    work = np.empty(dst.n_bins * dst.n_bins, np.uint64)
+    new_cells, improved = merge_row(dst.arrays(), dst_r, src.arrays(), src_r, dst.rule.merge_kernel_rule(), work)
+    return Merged(int(new_cells), int(improved))
 
 
 def swarm_map(maps: LocalMaps) -> LocalMaps:
@@ -433,7 +485,7 @@ def merge_all(dst: LocalMaps, maps: LocalMaps) -> int:
     entry is replaced only by one that ranks above it, so a later, worse LocalMap never lowers a cell.
 
     Returns:
-        Number of merges that changed a cell of ``dst`` (a cell taken twice counts twice).
+        Number of cells of ``dst`` the merges changed, filled or replaced (a cell taken twice counts twice).
 
     Raises:
         ValueError: ``dst`` is not one row, or the maps differ in bins or genome length.
@@ -443,9 +495,7 @@ def merge_all(dst: LocalMaps, maps: LocalMaps) -> int:
     if (dst.n_bins, dst.n_weights) != (maps.n_bins, maps.n_weights):
         raise ValueError(f"maps must have {dst.n_bins} bins and genomes of {dst.n_weights}, got "
                          f"{maps.n_bins} and {maps.n_weights}")
-    rule = dst.rule
-    return int(_merge_every_row(*dst.arrays(), *maps.arrays(), float(rule.merge_eps), bool(rule.merge_tie_break),
-                                int(rule.tie_mode)))
+    return int(_merge_every_row(dst.arrays(), maps.arrays(), dst.rule.merge_kernel_rule()))
 
 
 def swarm_map_fitness(maps: LocalMaps) -> np.ndarray:
@@ -462,15 +512,12 @@ def swarm_map_fitness(maps: LocalMaps) -> np.ndarray:
 
 
 @njit(cache=True)
-def _merge_every_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth,
-                     src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, fit_eps, tie_break,
-                     tie_mode):
+def _merge_every_row(dst, src, rule):
     # every source row into row 0 of the target, in ascending row order: one call, not one per robot (the
     # history takes the swarm-map every generation)
-    work = np.empty(dst_fitness.shape[1] * dst_fitness.shape[1], np.uint64)  # one work array for every merge
+    work = np.empty(dst.fitness.shape[1] * dst.fitness.shape[1], np.uint64)  # one work array for every merge
     changed = 0
-    for r in range(src_fitness.shape[0]):
-        changed += merge_row(dst_fitness, dst_position, dst_genome, dst_sigma, dst_robot, dst_birth, 0,
-                             src_fitness, src_position, src_genome, src_sigma, src_robot, src_birth, r,
-                             fit_eps, tie_break, tie_mode, None, 0, work)
+    for r in range(src.fitness.shape[0]):
+        new_cells, improved = merge_row(dst, 0, src, r, rule, work, None, 0)
+        changed += new_cells + improved
     return changed

@@ -4,14 +4,14 @@ The authors' insert and merge rank entries by fitness with an epsilon and break 
 value (authors-code §11, §12); the paper's reading differs in each (quirks Q3, Q4, Q5). pyribs fixes
 such thresholds in its archive's constructor, not at every ``add``; likewise a :class:`LocalMaps`
 carries its :class:`EliteRule`, built once from the run's ``evo`` config, and every insert, merge and
-swarm-map of that map applies it.
+swarm-map of that map applies it. The Numba kernels take the rule's numbers as one :class:`KernelRule`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 __all__ = [
     "AUTHORS_RULE",
@@ -19,6 +19,7 @@ __all__ = [
     "TIE_CELL_CENTRE",
     "TIE_MISSCALED",
     "EliteRule",
+    "KernelRule",
     "tie_mode_code",
 ]
 
@@ -39,6 +40,18 @@ def tie_mode_code(name: str) -> int:
     if name not in TIE_BREAK_MODES:
         raise ValueError(f"tie_break must be one of {sorted(TIE_BREAK_MODES)}, got {name!r}")
     return TIE_BREAK_MODES[name]
+
+
+class KernelRule(NamedTuple):
+    """The numbers of one comparison of a candidate with a cell's occupant, as the Numba kernels read them.
+
+    A NamedTuple of scalars, so that Numba passes it by value (as ``edqd.sim``'s ``Params``); made by
+    :meth:`EliteRule.insert_kernel_rule` or :meth:`EliteRule.merge_kernel_rule`.
+    """
+
+    eps: float  # a candidate within eps of the occupant's fitness may win on the tie-break (Q4, Q5)
+    tie_break: bool  # whether (near) ties are broken by the tie-break at all; otherwise the occupant stays
+    tie_mode: int  # TIE_MISSCALED or TIE_CELL_CENTRE (Q3)
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,6 +80,14 @@ class EliteRule:
             raise ValueError(f"merge_eps must be >= 0, got {self.merge_eps}")
         if self.tie_mode not in TIE_BREAK_MODES.values():
             raise ValueError(f"tie_mode must be one of {sorted(TIE_BREAK_MODES.values())}, got {self.tie_mode}")
+
+    def insert_kernel_rule(self) -> KernelRule:
+        """The insert's numbers (authors-code §11): ``insert_eps``; an insert always breaks ties."""
+        return KernelRule(float(self.insert_eps), True, int(self.tie_mode))
+
+    def merge_kernel_rule(self) -> KernelRule:
+        """The merge's numbers (authors-code §12): ``merge_eps`` and ``merge_tie_break``."""
+        return KernelRule(float(self.merge_eps), bool(self.merge_tie_break), int(self.tie_mode))
 
     @classmethod
     def from_config(cls, evo: Mapping[str, Any] | Any) -> EliteRule:

@@ -5,13 +5,15 @@ always ``cell_of(position)``, and a cell is empty exactly when its fitness is :d
 (a MemoryMap, the merged map of EDQD-M1, the swarm-map) is a :class:`LocalMaps` with one row. The maps
 carry their :class:`~edqd.maps.EliteRule`, fixed when they are made.
 
-The Numba kernels take the raw field arrays in :data:`FIELDS` order, so a caller writes
-``insert_entry(*maps.arrays(), r, ...)`` and ``merge_row(*dst.arrays(), i, *src.arrays(), j, ...)``.
+The Numba kernels take the six field arrays grouped in one :class:`MapArrays` (as the simulator's kernels take
+theirs in named tuples), so a caller writes ``insert_entry(maps.arrays(), r, candidate, rule)`` and
+``merge_row(dst.arrays(), i, src.arrays(), j, rule, work)``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -19,13 +21,30 @@ from numba import njit
 from edqd.maps._descriptor import N_BINS
 from edqd.maps._rule import AUTHORS_RULE, EliteRule
 
-__all__ = ["EMPTY", "FIELDS", "LocalMaps"]
+__all__ = ["EMPTY", "FIELDS", "LocalMaps", "MapArrays"]
 
 EMPTY = -1.0
 """Fitness of an empty cell, as in the authors' code (authors-code §11). Real fitness is a token count >= 0."""
 
-FIELDS: tuple[str, ...] = ("fitness", "position", "genome", "sigma", "robot", "birth")
-"""The fields of :class:`LocalMaps`, in the order the kernels take them."""
+
+
+class MapArrays(NamedTuple):
+    """The six field arrays of some maps, as the Numba kernels take them (:meth:`LocalMaps.arrays`).
+
+    Numba passes a named tuple as a struct of its fields, so ``maps.fitness`` in a kernel costs what a separate
+    array argument did. Shapes and dtypes are :class:`LocalMaps`'.
+    """
+
+    fitness: np.ndarray
+    position: np.ndarray
+    genome: np.ndarray
+    sigma: np.ndarray
+    robot: np.ndarray
+    birth: np.ndarray
+
+
+FIELDS: tuple[str, ...] = MapArrays._fields
+"""The fields of :class:`LocalMaps`, in the order of :class:`MapArrays`."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,9 +152,9 @@ class LocalMaps:
         """Genome length G."""
         return self.genome.shape[3]
 
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The six field arrays in :data:`FIELDS` order, to unpack into the kernels."""
-        return (self.fitness, self.position, self.genome, self.sigma, self.robot, self.birth)
+    def arrays(self) -> MapArrays:
+        """The six field arrays (not copies), grouped as the kernels take them."""
+        return MapArrays(self.fitness, self.position, self.genome, self.sigma, self.robot, self.birth)
 
     def as_dict(self) -> dict[str, np.ndarray]:
         """Field name -> array, so that saving iterates over the fields and cannot miss one."""
