@@ -26,7 +26,7 @@ import pandas as pd
 
 from edqd._io import atomic_write_bytes
 from edqd.analysis._paper import NUM_BEHAVIOURS, PAIRWISE_TABLES, PAPER, PaperPair
-from edqd.analysis._tables import _TEST_NAMES, _significant, format_p, pairwise_layout
+from edqd.analysis._tables import TEST_NAMES, format_p, pairwise_layout, significant
 from edqd.viz.pages import page
 
 READINGS: tuple[str, ...] = ("authors", "paper")
@@ -104,7 +104,7 @@ def ablation_comparison(
             for r, c in got.items():
                 if c is None:
                     continue
-                sig = _significant(c)
+                sig = significant(c)
                 row.update({f"{r}_direction": c["direction"], f"{r}_significant": sig, f"{r}_p": float(c["p"]),
                             f"{r}_test": c["test"]})
                 row[f"holds_{r}"] = _holds(c["direction"], sig, pp)
@@ -212,7 +212,7 @@ def _cell_html(direction: object, significant: object, p: object, test: object =
     ps = format_p(float(p))
     main = f"{html.escape(str(direction))} " + (f"<span class=\"sig\">{ps}</span>" if _is_true(significant) else ps)
     if not _missing(test):
-        main += f"<br><span class=\"detail\">{html.escape(_TEST_NAMES.get(str(test), str(test)))}</span>"
+        main += f"<br><span class=\"detail\">{html.escape(TEST_NAMES.get(str(test), str(test)))}</span>"
     return main
 
 

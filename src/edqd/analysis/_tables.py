@@ -57,7 +57,8 @@ _CAPTIONS = {
     "numBehaviours": "Number of unique behaviours expressed by robots in a swarm at the final generation.",
 }
 
-_TEST_NAMES = {"kruskal": "Kruskal-Wallis", "welch": "Welch", "anova": "ANOVA", "none": "no test"}
+TEST_NAMES = {"kruskal": "Kruskal-Wallis", "welch": "Welch", "anova": "ANOVA", "none": "no test"}
+"""Display name of each test of the pairwise comparisons (the stats rows' ``test``), for the tables."""
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -110,7 +111,7 @@ def pairwise_layout(stats: pd.DataFrame) -> tuple[list[str], list[str], dict[tup
     return names[:-1], names[1:], cells
 
 
-def _significant(cell: dict) -> bool:
+def significant(cell: dict) -> bool:
     """The ``significant`` flag of a stats row, from a frame or read back from CSV ("True"/"False")."""
     v = cell["significant"]
     return str(v).strip().lower() == "true" if isinstance(v, str) else bool(v)
@@ -121,7 +122,7 @@ def pairwise_csv(stats: pd.DataFrame) -> pd.DataFrame:
     rows, cols, cells = pairwise_layout(stats)
     out = pd.DataFrame("", index=pd.Index(rows, name=""), columns=cols)
     for (a, b), c in cells.items():
-        out.loc[a, b] = f"{c['direction']} {format_p(c['p'])}" + (" *" if _significant(c) else "")
+        out.loc[a, b] = f"{c['direction']} {format_p(c['p'])}" + (" *" if significant(c) else "")
     return out
 
 
@@ -138,7 +139,7 @@ def pairwise_latex(stats: pd.DataFrame, stem: str, alpha: float) -> str:
                 entries.append("")
                 continue
             p = format_p(c["p"])
-            entries.append(f"${c['direction']}$ " + (f"\\textbf{{{p}}}" if _significant(c) else p))
+            entries.append(f"${c['direction']}$ " + (f"\\textbf{{{p}}}" if significant(c) else p))
         lines.append(f"{a} & " + " & ".join(entries) + " \\\\ ")
     lines += ["   \\hline", "\\end{tabular}",
               f"\\caption{{\\label{{tab:{stem}}} {_CAPTIONS[stem]} Bold indicates significance at the "
@@ -164,9 +165,9 @@ def pairwise_table_html(stats: pd.DataFrame, caption: str, alpha: float) -> str:
                 tds.append("<td></td>")
                 continue
             p = format_p(c["p"])
-            main = f"{html.escape(c['direction'])} " + (f"<span class=\"sig\">{p}</span>" if _significant(c) else p)
+            main = f"{html.escape(c['direction'])} " + (f"<span class=\"sig\">{p}</span>" if significant(c) else p)
             ci = (f" [{_fmt(c['a12_low'], 2)}, {_fmt(c['a12_high'], 2)}]" if "a12_low" in c else "")  # issue 34
-            detail = (f"{_TEST_NAMES.get(c['test'], c['test'])}; Holm {format_p(c['p_holm'])}; "
+            detail = (f"{TEST_NAMES.get(c['test'], c['test'])}; Holm {format_p(c['p_holm'])}; "
                       f"A12 {_fmt(c['a12'], 2)}{ci}; n {c['n_a']}/{c['n_b']}")
             tds.append(f"<td>{main}<br><span class=\"detail\">{html.escape(detail)}</span></td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
@@ -273,7 +274,7 @@ def paper_comparison(
             c = our_cells.get((a, b))
             if c is None:
                 continue
-            sig = _significant(c)
+            sig = significant(c)
             same = (c["direction"] == pp.direction) and (sig == pp.significant)
             rows.append({"table": label, "item": f"{a} vs {b}",
                          "paper": f"{_verdict(pp.direction, pp.significant)}, p = {format_p(pp.p)}",
@@ -373,7 +374,7 @@ def paper_z_latex(table: pd.DataFrame) -> str:
             ours = f"${r['our_direction']}$ {format_p(r['our_p'])}" + ("$^f$" if r["our_at_floor"] else "")
             dz = "floor" if fl else _z(r["dz_sqrt2"])
             lines.append(f"  {r['treatment_a']} vs {r['treatment_b']} & {paper} & {ours} & "
-                         f"{_TEST_NAMES.get(r['our_test'], r['our_test'])} & {_z(r['paper_z'])} & {_z(r['our_z'])} & "
+                         f"{TEST_NAMES.get(r['our_test'], r['our_test'])} & {_z(r['paper_z'])} & {_z(r['our_z'])} & "
                          f"{dz} & {format_p(r['p_dz'])} & {_a12_ci(r)} \\\\ ")
     lines += ["   \\hline", "\\end{tabular}",
               f"\\caption{{\\label{{tab:paperZ}} {PAPER.replace('&', _AMP_TEX)} beside this reproduction on one "
@@ -419,7 +420,7 @@ def paper_z_html(table: pd.DataFrame) -> str:
                 f"<tr><td>{html.escape(r['treatment_a'])} vs {html.escape(r['treatment_b'])}</td>"
                 f"<td>{html.escape(r['paper_direction'])} {format_p(r['paper_p'])}</td>"
                 f"<td>{html.escape(r['our_direction'])} {format_p(r['our_p'])}</td>"
-                f"<td>{_TEST_NAMES.get(r['our_test'], r['our_test'])}</td>"
+                f"<td>{TEST_NAMES.get(r['our_test'], r['our_test'])}</td>"
                 f"<td class=\"num\">{_z(r['paper_z'])}{star}</td><td class=\"num\">{_z(r['our_z'])}</td>"
                 f"<td class=\"num\">{_z(r['dz_sqrt2'])}</td><td class=\"num\">{format_p(r['p_dz'])}</td>"
                 f"<td>{_floor_mark(r)}</td><td class=\"num\">{_a12_ci(r)}</td>"
