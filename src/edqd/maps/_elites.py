@@ -151,7 +151,7 @@ class Merged(NamedTuple):
 # --------------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)  # inlined: no call, no reference counting of its arrays
 def insert_entry(maps: MapArrays, r: int, c: Candidate, rule: KernelRule) -> int:
     """Numba kernel: insert one candidate into row ``r`` of the maps (authors-code §11, quirks Q3, Q4).
 
@@ -185,7 +185,8 @@ def insert_entry(maps: MapArrays, r: int, c: Candidate, rule: KernelRule) -> int
         maps.fitness[r, i, j] = f32
         maps.position[r, i, j, 0] = q0
         maps.position[r, i, j, 1] = q1
-        maps.genome[r, i, j, :] = c.genome
+        for g in range(maps.genome.shape[3]):  # a loop: a slice assignment needs reference counting
+            maps.genome[r, i, j, g] = c.genome[g]
         maps.sigma[r, i, j] = c.sigma
         maps.robot[r, i, j] = c.robot
         maps.birth[r, i, j] = c.birth
@@ -257,7 +258,7 @@ def insert_single(
     return status
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # no reference counting of the arrays it reads from its tuples, robot after robot
 def _insert_all(maps, cands, mask, rule, status):
     for r in range(maps.fitness.shape[0]):
         if mask[r]:
@@ -495,7 +496,8 @@ def merge_all(dst: LocalMaps, maps: LocalMaps) -> int:
     if (dst.n_bins, dst.n_weights) != (maps.n_bins, maps.n_weights):
         raise ValueError(f"maps must have {dst.n_bins} bins and genomes of {dst.n_weights}, got "
                          f"{maps.n_bins} and {maps.n_weights}")
-    return int(_merge_every_row(dst.arrays(), maps.arrays(), dst.rule.merge_kernel_rule()))
+    work = np.empty(dst.n_bins * dst.n_bins, np.uint64)
+    return int(_merge_every_row(dst.arrays(), maps.arrays(), dst.rule.merge_kernel_rule(), work))
 
 
 def swarm_map_fitness(maps: LocalMaps) -> np.ndarray:
@@ -511,11 +513,10 @@ def swarm_map_fitness(maps: LocalMaps) -> np.ndarray:
     return swarm_map(maps).fitness[0]
 
 
-@njit(cache=True)
-def _merge_every_row(dst, src, rule):
+@njit(cache=True, _nrt=False)  # no reference counting of the arrays it reads from its tuples, cell after cell
+def _merge_every_row(dst, src, rule, work):
     # every source row into row 0 of the target, in ascending row order: one call, not one per robot (the
-    # history takes the swarm-map every generation)
-    work = np.empty(dst.fitness.shape[1] * dst.fitness.shape[1], np.uint64)  # one work array for every merge
+    # history takes the swarm-map every generation); one work array for every merge
     changed = 0
     for r in range(src.fitness.shape[0]):
         new_cells, improved = merge_row(dst, 0, src, r, rule, work, None, 0)
