@@ -29,3 +29,20 @@ def test_the_cache_folder_is_keyed_by_the_kernels_sources(tmp_path):
 
 def test_a_numba_cache_dir_given_is_kept(tmp_path):
     assert _cache_dirs({"NUMBA_CACHE_DIR": str(tmp_path / "mine")}) == [str(tmp_path / "mine")] * 2
+
+
+def test_no_module_imports_another_modules_private_names():
+    """A private name (``_x``) is its module's own: another module that needs it gets a public name (issue 36)."""
+    import ast
+
+    src = Path(__file__).resolve().parents[1] / "src"
+    found = []
+    for path in sorted((src / "edqd").rglob("*.py")):
+        module = ".".join(path.relative_to(src).with_suffix("").parts).removesuffix(".__init__")
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("edqd") and node.module != module:
+                own_package = module.startswith(node.module + ".")  # its package's private submodule: its own
+                found += [f"{module}: from {node.module} import {a.name}" for a in node.names
+                          if a.name.startswith("_") and not a.name.startswith("__")
+                          and not (own_package and (src / node.module.replace(".", "/") / f"{a.name}.py").exists())]
+    assert found == []

@@ -105,7 +105,7 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
         opos[o] = xy
         if listed[o]:  # a move
             c = _grid._cell_of(opos[o, 0], opos[o, 1], prm)
-            _grid._grid_moved(o, opos[o, 0], opos[o, 1], c, grid)
+            _grid.grid_moved(o, opos[o, 0], opos[o, 1], c, grid)
             if c != ref.ocell[o]:
                 ref.remove(o)
                 ref.insert(o, c)
@@ -153,7 +153,7 @@ def test_gather_gives_the_linked_lists_candidates_in_their_order_through_every_k
             if rng_body.random() < 0.5 and listed[on]:
                 x, y, skip = opos[on, 0], opos[on, 1], on
             rr = float(rng_body.choice([2.5, 6.0]))
-            gx, gy = _grid._cell_xy(x, y, prm)
+            gx, gy = _grid.cell_xy(x, y, prm)
             n2, touch = _grid.gather_at(x, y, gx, gy, prm.gather_r2, skip, grid, prm, out, orad, rr)
             assert list(out[:n2]) == ref.gather(x, y, prm.gather_r2, skip, opos, prm)
             near = [o for o in range(m) if listed[o] and o != skip

@@ -335,7 +335,7 @@ def planned(workflow_copy, tmp_path_factory) -> dict[str, tuple[bool, str]]:
     smoke = ["--config", "preset=smoke"]
     runs = {f"slurm {k}": ["-n", "--workflow-profile", "workflow/profiles/slurm", *a]
             for k, (a, _) in SLURM_RUN_GROUPS.items()}
-    runs |= {f"counts {k}": ["-n", *a] for k, (a, _) in DRY_RUN_JOB_COUNTS.items()}
+    runs |= {f"counts {k}": ["-n", *a] for k, (a, *_) in DRY_RUN_JOB_COUNTS.items()}
     runs |= {f"battery {k}": ["-n", "-p", "battery", *a] for k, (a, _) in BATTERY_JOB_COUNTS.items()}
     runs |= {"changed world on": ["-n", "-p", *smoke],
              "changed world off": ["-n", "-p", *smoke, "--configfile", str(files / "off.yaml")]}

@@ -117,7 +117,7 @@ def check_history_of_run(h: pd.DataFrame, d: RunRecord, history_path: Path | str
                                f"the run's {want:g} (give --histories in the order of --runs)")
 
 
-def _expressed(d: RunRecord) -> np.ndarray:
+def expressed_genomes(d: RunRecord) -> np.ndarray:
     return expressed_map(d.behaviour_cell, d.behaviour_fitness, d.active, d.n_bins)
 
 
@@ -142,7 +142,7 @@ def optimum_maps(d: RunRecord) -> np.ndarray:
     """
     if is_edqd(d.treatment):
         return d.localmap_fitness
-    return _expressed(d)[None]
+    return expressed_genomes(d)[None]
 
 
 def optimum_of_runs(runs: Iterable[RunRecord]) -> np.ndarray:
@@ -172,7 +172,7 @@ def run_metrics(d: RunRecord, opt: np.ndarray, path: Path | str = "run.npz") -> 
     n_bins = d.n_bins
     active = d.active
     fit = d.behaviour_fitness[active]
-    expressed = _expressed(d)
+    expressed = expressed_genomes(d)
     row: dict[str, object] = {
         "treatment": name,
         "seed": d.seed,
@@ -261,12 +261,12 @@ def metrics_tables(
         rows.append(row)
         hists.append(h.assign(treatment=key[0], seed=key[1]))
         sm = d.swarm_map_fitness if is_edqd(key[0]) else np.full_like(d.swarm_map_fitness, EMPTY)
-        maps.append((key, _expressed(d), sm))
+        maps.append((key, expressed_genomes(d), sm))
         lms.append(localmap_rows(d, opt))
     metrics = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
-    metrics = _sort_runs(metrics)
+    metrics = sort_runs(metrics)
     history = pd.concat(hists, ignore_index=True)[list(HISTORY_COLUMNS_OUT)]
-    history = _sort_runs(history, extra=("generation",))
+    history = sort_runs(history, extra=("generation",))
     order = {k: i for i, (k, _, _) in enumerate(maps)}
     idx = [order[(t, s)] for t, s in zip(metrics["treatment"], metrics["seed"], strict=True)]
     arrays = {
@@ -277,11 +277,11 @@ def metrics_tables(
     }
     nonempty = [x for x in lms if len(x)]
     localmaps = pd.concat(nonempty, ignore_index=True) if nonempty else pd.DataFrame(columns=list(LOCALMAP_COLUMNS))
-    localmaps = _sort_runs(localmaps, extra=("robot",))
+    localmaps = sort_runs(localmaps, extra=("robot",))
     return metrics, history, arrays, localmaps
 
 
-def _sort_runs(df: pd.DataFrame, extra: tuple[str, ...] = ()) -> pd.DataFrame:
+def sort_runs(df: pd.DataFrame, extra: tuple[str, ...] = ()) -> pd.DataFrame:
     """Rows in the paper's treatment order, then by seed (and ``extra``)."""
     rank = {t: i for i, t in enumerate(TREATMENTS)}
     key = df["treatment"].map(lambda t: rank.get(t, len(rank)))

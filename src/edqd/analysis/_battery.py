@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from edqd.analysis._aggregate import _sort_runs
+from edqd.analysis._aggregate import sort_runs
 from edqd.analysis._compare import a12_interval, bootstrap_stream
 from edqd.analysis._names import is_edqd
 from edqd.analysis._stats import compare_pair, pairwise_table
@@ -472,7 +472,7 @@ def collect(jobs: Sequence[tuple[str, int, dict, Path, Path]], recovery_fraction
                                             "arm": arm, "since_change": np.arange(c["mean_fitness"].size), **c}))
     metrics = pd.DataFrame(rows, columns=list(RUN_COLUMNS))
     metrics["deploy_gain_did"] = difference_in_differences(metrics)
-    metrics = _sort_runs(metrics, ("change",))
+    metrics = sort_runs(metrics, ("change",))
     curves_t = (pd.concat(curve_rows, ignore_index=True) if curve_rows
                 else pd.DataFrame(columns=list(CURVE_COLUMNS)))
     refs_t = pd.DataFrame({"change": list(refs), "reference": list(refs.values()),

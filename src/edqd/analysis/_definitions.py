@@ -128,7 +128,7 @@ def authors_runs_table(run_dirs: Iterable[Path | str]) -> pd.DataFrame:
         ValueError: no runs, or two runs hold the same treatment and seed.
         RunFileError: a run's files are missing or damaged (the message names the file).
     """
-    from edqd.analysis._aggregate import METRIC_COLUMNS, _expressed, _sort_runs
+    from edqd.analysis._aggregate import METRIC_COLUMNS, expressed_genomes, sort_runs
     from edqd.analysis._authors import elite_optimum, elite_swarm_map, eog_n_occ
     from edqd.analysis._metrics import median_localmap_precision, precision
     from edqd.analysis._names import is_edqd
@@ -147,7 +147,7 @@ def authors_runs_table(run_dirs: Iterable[Path | str]) -> pd.DataFrame:
     if not runs:
         raise ValueError("runs: no runs given")
     n_bins = runs[0][0].n_bins
-    expressed = [_expressed(r) for r, _ in runs]
+    expressed = [expressed_genomes(r) for r, _ in runs]
     # the final LocalMaps too: they add nothing where each elite map's last update saw them (an update falls in
     # the last generation of 1000, 400 and 8), and keep every LocalMap precision <= 1 for any run length
     edqd_maps = [m for r, a in runs if is_edqd(r.treatment) for m in (a.elite_fitness[None], r.localmap_fitness)]
@@ -176,7 +176,7 @@ def authors_runs_table(run_dirs: Iterable[Path | str]) -> pd.DataFrame:
         else:
             row["expressed_precision"] = float(precision(ex, opt, n_bins))
         rows.append(row)
-    return _sort_runs(pd.DataFrame(rows, columns=list(METRIC_COLUMNS)))
+    return sort_runs(pd.DataFrame(rows, columns=list(METRIC_COLUMNS)))
 
 
 # --------------------------------------------------------------------------------------------------------

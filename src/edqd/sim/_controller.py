@@ -11,7 +11,7 @@ from numba import njit
 from edqd._hash import table_shift as _table_shift
 from edqd.sim._exp import CLAMP, exp_clamped
 from edqd.sim._grid import gather
-from edqd.sim._radio import _add_contact
+from edqd.sim._radio import add_contact
 from edqd.sim._sensing import HIT_NONE, HIT_ROBOT
 
 
@@ -120,11 +120,11 @@ def controller_step(boundary, opos, ctl, motion, sensors, tgroup, contacts, grid
                 for c in range(n):
                     j = cand[c]
                     if j < n_robots:
-                        _add_contact(j * n_robots + i, f, ckey, cfit, ccount, shift)
+                        add_contact(j * n_robots + i, f, ckey, cfit, ccount, shift)
             else:
                 for k in range(stype.shape[1]):
                     if stype[i, k] == HIT_ROBOT:
-                        _add_contact(np.int64(sid[i, k]) * n_robots + i, f, ckey, cfit, ccount, shift)
+                        add_contact(np.int64(sid[i, k]) * n_robots + i, f, ckey, cfit, ccount, shift)
             dx = opos[i, 0] - start[i, 0]
             dy = opos[i, 1] - start[i, 1]
             d = math.sqrt(dx * dx + dy * dy)

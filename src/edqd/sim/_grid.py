@@ -15,7 +15,7 @@ from numba import njit
 
 
 class Grid(NamedTuple):
-    """The uniform grid: every object has a slot, and the slots are sorted by cell (the comment above ``_cell_xy``)."""
+    """The uniform grid: every object has a slot, and the slots are sorted by cell (the comment above ``cell_xy``)."""
 
     start: np.ndarray  # (W*W+2,) int64: cell c holds slots start[c]:start[c+1]; cell W*W parks what was never placed
     sobj: np.ndarray  # (N+T,) int64 object in each slot
@@ -35,9 +35,9 @@ class Grid(NamedTuple):
 # An object that leaves the arena (a collected token) keeps its slot, with its position +inf so that no query finds
 # it, until it is placed again; ``grid_compact`` moves such slots to the parking cell W*W at the end.
 # The slots' positions are copies of ``opos``: an object in the arena moves only through the kernels here
-# (``grid_insert``, ``_grid_moved``), which update its slot too; writing ``opos`` alone would leave queries stale.
+# (``grid_insert``, ``grid_moved``), which update its slot too; writing ``opos`` alone would leave queries stale.
 @njit(cache=True, inline="always", _nrt=False)
-def _cell_xy(x, y, prm):
+def cell_xy(x, y, prm):
     """The grid column and row of (x, y), clamped to the grid."""
     gw = prm.grid_w
     return min(max(int(x * prm.inv_cell), 0), gw - 1), min(max(int(y * prm.inv_cell), 0), gw - 1)
@@ -46,7 +46,7 @@ def _cell_xy(x, y, prm):
 @njit(cache=True, inline="always", _nrt=False)
 def _cell_of(x, y, prm):
     """The grid cell of (x, y), row-major."""
-    gx, gy = _cell_xy(x, y, prm)
+    gx, gy = cell_xy(x, y, prm)
     return gy * prm.grid_w + gx
 
 
@@ -113,7 +113,7 @@ def grid_remove(o, grid):
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def _grid_moved(o, x, y, c, grid):
+def grid_moved(o, x, y, c, grid):
     """Object ``o`` now at (x, y), in cell ``c`` (``_cell_of``): its slot follows."""
     if c != grid.ocell[o]:
         _to_front(o, c, x, y, grid)
@@ -172,17 +172,17 @@ def gather(x, y, r2, skip, grid, prm, out):
     """Write into ``out`` the objects within sqrt(r2) of (x, y), except ``skip``; return their count.
 
     The grid's cell is at least the largest interaction distance, so the 3 x 3 block around the point's cell
-    holds every candidate. They come row by row, cell by cell, and in each cell's order (the comment above _cell_xy).
+    holds every candidate. They come row by row, cell by cell, and in each cell's order (the comment above cell_xy).
     Speed: one loop over the three rows' runs of slots, branch-free (a far object is written and not counted).
     """
-    gx, gy = _cell_xy(x, y, prm)
+    gx, gy = cell_xy(x, y, prm)
     n, _ = gather_at(x, y, gx, gy, r2, skip, grid, prm, out, grid.sx, 0.0)  # no body test: compiled away
     return n
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 def gather_at(x, y, gx, gy, r2, skip, grid, prm, out, orad, rr):
-    """``gather`` with the point's cell given (``_cell_xy``); also whether a body there touches one of them.
+    """``gather`` with the point's cell given (``cell_xy``); also whether a body there touches one of them.
 
     Returns (count, touch): ``touch`` says whether a body of radius ``rr`` at (x, y) overlaps an object it read
     (radii ``orad``), ``skip`` left out: the authors' collision test with robots and token bodies (authors-code

@@ -8,9 +8,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from edqd.sim._grid import _cell_xy, _grid_moved, gather_at
+from edqd.sim._grid import cell_xy, gather_at, grid_moved
 from edqd.sim._params import DEG
-from edqd.sim._sensing import _near_wall, cast_rays, refresh_sensors
+from edqd.sim._sensing import cast_rays, is_near_wall, refresh_sensors
 
 
 class Motion(NamedTuple):
@@ -86,7 +86,7 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             sh = math.sin(h)
             nx = x + v * ch
             ny = y + v * sh
-            gx, gy = _cell_xy(nx, ny, prm)
+            gx, gy = cell_xy(nx, ny, prm)
         heading[iu] = hd
         speed[iu] = v
         n, touch = gather_at(nx, ny, gx, gy, prm.gather_r2, i, grid, prm, cand, orad, prm.robot_r)
@@ -94,8 +94,8 @@ def move_robot(i, obj, motion, grid, sens, prm, sensors, scratch):
             opos[iu, 0] = nx
             opos[iu, 1] = ny
             if v != 0.0:
-                _grid_moved(i, nx, ny, gy * prm.grid_w + gx, grid)
-            cast_rays(i, ch, sh, n, _near_wall(nx, ny, prm), obj, sens, prm, sensors, scratch)
+                grid_moved(i, nx, ny, gy * prm.grid_w + gx, grid)
+            cast_rays(i, ch, sh, n, is_near_wall(nx, ny, prm), obj, sens, prm, sensors, scratch)
             return
         # collision: stay, desired speed 0, speed one step towards 0 (authors-code §6.2)
         des_v[iu] = 0.0
@@ -141,6 +141,6 @@ def moves(order, obj, motion, grid, sens, prm, sensors, scratch):
         first[i, 3] = sh
         first[i, 4] = nx
         first[i, 5] = ny
-        first_cell[i, 0], first_cell[i, 1] = _cell_xy(nx, ny, prm)
+        first_cell[i, 0], first_cell[i, 1] = cell_xy(nx, ny, prm)
     for k in range(order.shape[0]):
         move_robot(order[k], obj, motion, grid, sens, prm, sensors, scratch)

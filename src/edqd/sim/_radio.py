@@ -1,6 +1,6 @@
 """The radio (authors-code §8): who heard whom in this generation, and at what fitness.
 
-The kernels record the contacts (``controller_step`` calls ``_add_contact``); selection reads them at a
+The kernels record the contacts (``controller_step`` calls ``add_contact``); selection reads them at a
 boundary as per-receiver lists (``contact_lists``).
 """
 
@@ -62,7 +62,7 @@ def grow_contacts(ckey, cfit, need):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _add_contact(key, f, ckey, cfit, ccount, shift):
+def add_contact(key, f, ckey, cfit, ccount, shift):
     """Record ``key`` = receiver * N + sender with the sender's fitness ``f``: a new slot, or the fitness updated.
 
     Linear probing; the caller keeps the load below 1/CONTACT_ROOM, so a free slot is always found.
@@ -87,7 +87,7 @@ def insert_contacts(receiver, sender, fitness, n_robots, ckey, cfit, ccount):
     """Add (receiver, sender, fitness) rows to a table with room for them (restoring a checkpoint)."""
     shift = _table_shift(ckey.shape[0])
     for m in range(receiver.shape[0]):
-        _add_contact(receiver[m] * n_robots + sender[m], fitness[m], ckey, cfit, ccount, shift)
+        add_contact(receiver[m] * n_robots + sender[m], fitness[m], ckey, cfit, ccount, shift)
 
 
 @njit(cache=True)

@@ -76,7 +76,7 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
     ``sensor_range`` px, and reports only its first hit: the integer part of the distance, and what
     was hit (nothing, wall, token of a group, robot with its id). The ground sensor gives the token
     whose footprint holds the robot centre. ``scratch.cand[:ncand]`` holds every object near robot ``i``
-    (``gather``); ``near_wall`` says whether a ray may reach the wall (``_near_wall`` of the robot's place).
+    (``gather``); ``near_wall`` says whether a ray may reach the wall (``is_near_wall`` of the robot's place).
 
     Speed: the candidates are turned once into the robot's frame (forward, right), where every ray's
     origin and direction are constants (``sens`` rows: forward, right, cos, sin of the angle); the
@@ -158,7 +158,7 @@ def cast_rays(i, ch, sh, ncand, near_wall, obj, sens, prm, sensors, scratch):
 
 
 @njit(cache=True, error_model="numpy", inline="always", _nrt=False)
-def _near_wall(x, y, prm):
+def is_near_wall(x, y, prm):
     """May a ray of a robot at (x, y) reach the wall?"""
     ax = prm.cx - x
     ay = prm.cy - y
@@ -173,7 +173,7 @@ def refresh_sensors(i, obj, heading, grid, sens, prm, sensors, scratch):
     y = opos[i, 1]
     n = gather(x, y, prm.gather_r2, i, grid, prm, scratch.cand)
     h = heading[i] * DEG
-    cast_rays(i, math.cos(h), math.sin(h), n, _near_wall(x, y, prm), obj, sens, prm, sensors, scratch)
+    cast_rays(i, math.cos(h), math.sin(h), n, is_near_wall(x, y, prm), obj, sens, prm, sensors, scratch)
 
 
 def ray_table(c: SimConfig) -> np.ndarray:

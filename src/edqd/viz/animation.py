@@ -41,12 +41,12 @@ from edqd.maps import N_BINS
 from edqd.run import Run, load_state
 from edqd.sim import SimConfig, Swarm
 from edqd.viz.arena import (
-    _FLOOR,
-    _INACTIVE,
-    _INACTIVE_EDGE,
-    _TOKEN,
-    _TOKEN_EDGE,
-    _WALL,
+    FLOOR,
+    INACTIVE,
+    INACTIVE_EDGE,
+    TOKEN,
+    TOKEN_EDGE,
+    WALL,
     RobotLayer,
     TokenLayers,
     arena_axes,
@@ -230,11 +230,11 @@ def animate(swarm: Swarm, path: str | Path, *, iterations: int = 800, every: int
 
 def _fixed_colours() -> np.ndarray:
     """RGB of the colours every frame draws: floor, wall, tokens (with their rings on the floor), greys, text."""
-    floor = np.array(to_rgba(_FLOOR)[:3])
-    plain = [_FLOOR, _WALL, "#ffffff", "#000000", _ROBOT_EDGE_A, _INACTIVE, _INACTIVE_EDGE, *_TOKEN, _TOKEN_EDGE,
+    floor = np.array(to_rgba(FLOOR)[:3])
+    plain = [FLOOR, WALL, "#ffffff", "#000000", _ROBOT_EDGE_A, INACTIVE, INACTIVE_EDGE, *TOKEN, TOKEN_EDGE,
              _TEXT]
     rgb = [to_rgba(x)[:3] for x in plain]
-    for t in _TOKEN:  # footprint fill and ring over the floor
+    for t in TOKEN:  # footprint fill and ring over the floor
         tc = np.array(to_rgba(t)[:3])
         rgb += [0.12 * tc + 0.88 * floor, 0.55 * tc + 0.45 * floor, 0.55 * tc + 0.45 * (0.12 * tc + 0.88 * floor)]
     return np.array(rgb, dtype=float)
@@ -262,7 +262,7 @@ class _Frame:
             fig.text(*self._xy(_MARGIN, 0.08), title, ha="left", va="top", fontsize=11.5)
         n = c.n_robots
         self.tokens = TokenLayers(ax, c, st.opos[n:], st.tgroup, st.tvis, max(lw, 0.45))
-        grey = np.tile(np.array(to_rgba(_INACTIVE)), (n, 1))  # coloured by update(): cell_of once a frame
+        grey = np.tile(np.array(to_rgba(INACTIVE)), (n, 1))  # coloured by update(): cell_of once a frame
         self.robots = RobotLayer(ax, c, st.opos[:n], st.heading, grey, grey, 1.0, px,
                                  radius=max(c.robot_radius, _ROBOT_MIN_PX * px))
         self._panel(fig, c)
@@ -335,8 +335,8 @@ class _Frame:
         kax.tick_params(labelsize=7.5, length=2)
         # colours a GIF's palette must hold exactly: the fixed ones first, then the key's
         self.key_colours = np.concatenate([_fixed_colours(), key.reshape(-1, 3)])
-        handles = [legend_mark(_TOKEN[0], f"{names[0]} token"), legend_mark(_TOKEN[1], f"{names[1]} token"),
-                   legend_mark(_INACTIVE, "inactive robot", edge=_INACTIVE_EDGE)]
+        handles = [legend_mark(TOKEN[0], f"{names[0]} token"), legend_mark(TOKEN[1], f"{names[1]} token"),
+                   legend_mark(INACTIVE, "inactive robot", edge=INACTIVE_EDGE)]
         fig.legend(handles=handles, loc="upper left", bbox_to_anchor=self._xy(x - 0.05, y), fontsize=8,
                    frameon=False, handlelength=1.2, borderaxespad=0.0, labelspacing=0.5)
         # the counters: labels drawn once, the numbers (right-aligned beside them) every frame
@@ -364,9 +364,9 @@ class _Frame:
             rgb = colour_of_cells(cells, self.n_bins)
             self.cells = cells
         faces = np.concatenate([rgb, np.ones((n, 1))], axis=1)
-        faces[~act] = to_rgba(_INACTIVE)
+        faces[~act] = to_rgba(INACTIVE)
         edges = np.tile(np.array(to_rgba(_ROBOT_EDGE_A)), (n, 1))
-        edges[~act] = to_rgba(_INACTIVE_EDGE)
+        edges[~act] = to_rgba(INACTIVE_EDGE)
         return faces, edges
 
     def update(self, done: int, iterations: int) -> None:

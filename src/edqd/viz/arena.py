@@ -25,18 +25,18 @@ from edqd.sim import HIT_NONE, HIT_ROBOT, HIT_TOKEN0, HIT_TOKEN1, HIT_WALL, SimC
 from edqd.viz.figure import save_figure
 
 _FORMATS = (".png", ".pdf", ".svg")
-_WALL = "#3b3b40"
-_FLOOR = "#fbfaf5"
+WALL = "#3b3b40"
+FLOOR = "#fbfaf5"
 _ROBOT = "#1f4e9e"
 _ROBOT_EDGE = "#0b1e40"
-_INACTIVE = "#a8a8a8"
-_INACTIVE_EDGE = "#606060"
-_TOKEN = ("#1f9e3a", "#d62728")  # group 0 is displayed green, group 1 red (authors-code §1, Q22)
-_TOKEN_EDGE = "#202020"
+INACTIVE = "#a8a8a8"
+INACTIVE_EDGE = "#606060"
+TOKEN = ("#1f9e3a", "#d62728")  # group 0 is displayed green, group 1 red (authors-code §1, Q22)
+TOKEN_EDGE = "#202020"
 _RAY = {  # what the ray hit (kernels.HIT_*): colour
     HIT_NONE: "#b9b9b9",
-    HIT_TOKEN0: _TOKEN[0],
-    HIT_TOKEN1: _TOKEN[1],
+    HIT_TOKEN0: TOKEN[0],
+    HIT_TOKEN1: TOKEN[1],
     HIT_ROBOT: "#7b2fbf",
     HIT_WALL: "#ff8c00",
 }
@@ -63,10 +63,10 @@ def arena_axes(fig: Figure, rect: tuple[float, float, float, float], config: Sim
     ax.set_aspect("equal", adjustable="box")
     ax.set_xticks([])
     ax.set_yticks([])
-    ax.set_facecolor(_WALL)
+    ax.set_facecolor(WALL)
     for s in ax.spines.values():
         s.set_visible(False)
-    ax.add_patch(Circle(config.arena_centre, config.arena_radius, facecolor=_FLOOR, edgecolor="#202020",
+    ax.add_patch(Circle(config.arena_centre, config.arena_radius, facecolor=FLOOR, edgecolor="#202020",
                         linewidth=lw, zorder=0))
     return ax
 
@@ -98,8 +98,8 @@ class TokenLayers:
                  lw: float) -> None:
         """Draw every token in ``pos`` (groups, shown mask) on ``ax`` at the arena's scale; ``lw``: ring width."""
         c = config
-        self._group_rgba = to_rgba_array(list(_TOKEN))
-        self._edge = np.array(to_rgba(_TOKEN_EDGE))
+        self._group_rgba = to_rgba_array(list(TOKEN))
+        self._edge = np.array(to_rgba(TOKEN_EDGE))
         fill, ring, body, edge = self._colours(groups, shown)
         self.layers = (
             draw_discs(ax, pos, c.token_footprint_radius, facecolors=fill, edgecolors=ring, linewidths=0.7 * lw,
@@ -157,7 +157,7 @@ class RobotLayer:
         self.ticks.set_segments(heading_segments(pos, heading, self.tick))
 
 
-def legend_mark(color: str, label: str, edge: str = _TOKEN_EDGE, marker: str = "o", ms: float = 6.0) -> Line2D:
+def legend_mark(color: str, label: str, edge: str = TOKEN_EDGE, marker: str = "o", ms: float = 6.0) -> Line2D:
     """A legend handle of one marker."""
     return Line2D([], [], linestyle="none", marker=marker, markersize=ms, markerfacecolor=color,
                   markeredgecolor=edge, markeredgewidth=0.5, label=label)
@@ -250,15 +250,15 @@ def snapshot(swarm: Swarm, path: str | Path, *, rays: bool = False, title: str |
     # robots: body and heading tick
     act = st.active.astype(bool)
     shown = act[rshow]
-    faces = np.where(shown[:, None], to_rgba(_ROBOT), to_rgba(_INACTIVE))
-    edges = np.where(shown[:, None], to_rgba(_ROBOT_EDGE), to_rgba(_INACTIVE_EDGE))
+    faces = np.where(shown[:, None], to_rgba(_ROBOT), to_rgba(INACTIVE))
+    edges = np.where(shown[:, None], to_rgba(_ROBOT_EDGE), to_rgba(INACTIVE_EDGE))
     RobotLayer(ax, c, rpos[rshow], st.heading[rshow], faces, edges, lw, px)
 
     # legend and counters
     names = c.group_names
-    handles = [legend_mark(_ROBOT, "active robot"), legend_mark(_INACTIVE, "inactive robot", edge=_INACTIVE_EDGE),
-               legend_mark(_TOKEN[0], f"{names[0]} token (group 0)"),
-               legend_mark(_TOKEN[1], f"{names[1]} token (group 1)")]
+    handles = [legend_mark(_ROBOT, "active robot"), legend_mark(INACTIVE, "inactive robot", edge=INACTIVE_EDGE),
+               legend_mark(TOKEN[0], f"{names[0]} token (group 0)"),
+               legend_mark(TOKEN[1], f"{names[1]} token (group 1)")]
     if rays:
         labels = {HIT_NONE: "ray: nothing", HIT_TOKEN0: f"ray: {names[0]} token",
                   HIT_TOKEN1: f"ray: {names[1]} token", HIT_ROBOT: "ray: robot", HIT_WALL: "ray: wall"}
