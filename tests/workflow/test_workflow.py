@@ -658,9 +658,9 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
     assert job_counts(r.stdout) == {"battery_run": 10 * len(BATTERY_CHANGES), "battery_analyse": 1,
                                     "battery_figures": 1, "battery": 1}
     assert {p: (smoke / p).read_bytes() for p in vanish} == by_all
-    # newer inputs: the default target's analysis of them reruns (the same files), then nothing is left to do
+    # newer inputs with the same bytes: Snakemake compares their checksums, so the default target has nothing to do
     r = snakemake(smoke, "--cores", "2", "--config", "preset=smoke")
-    assert job_counts(r.stdout) == DEFAULT_BATTERY_ANALYSIS, r.stdout[-3000:]
+    assert job_counts(r.stdout) == {}, r.stdout[-3000:]
     for rel in ("summary.html", "tests.html", "metrics.csv", "references.csv", "deploy.csv", "cells.csv",
                 *(f"figures/{c}.{x}" for c in BATTERY_CHANGES for x in ("png", "pdf"))):
         assert (smoke / "results/battery" / rel).stat().st_size > 0, rel
@@ -671,12 +671,12 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
     assert "Primary metric of every change, fixed before" in summary
     _check_record_script(smoke, summary)
     assert _dry(smoke) == {}  # the default target is untouched
-    (tmp_path / "b.yaml").write_text("battery:\n  reference_window: 3\n")
-    assert _dry(smoke, "--configfile", str(tmp_path / "b.yaml")) == {}
+    (tmp_path / "b.yaml").write_text("battery:\n  reference_window: 3\n")  # read by both analyses
+    assert _dry(smoke, "--configfile", str(tmp_path / "b.yaml")) == DEFAULT_BATTERY_ANALYSIS
     assert _dry(smoke, "battery", "--configfile", str(tmp_path / "b.yaml")) == {"battery_analyse": 1,
                                                                               "battery_figures": 1, "battery": 1}
-    (tmp_path / "d.yaml").write_text("battery:\n  deploy_maps: keep\n")  # read by the battery's jobs alone
-    assert _dry(smoke, "--configfile", str(tmp_path / "d.yaml")) == {}
+    (tmp_path / "d.yaml").write_text("battery:\n  deploy_maps: keep\n")  # read by every battery job
+    assert _dry(smoke, "--configfile", str(tmp_path / "d.yaml")) == {"battery_run": 20, **DEFAULT_BATTERY_ANALYSIS}
     assert _dry(smoke, "battery", "--configfile", str(tmp_path / "d.yaml")) == {
         "battery_run": 10 * len(BATTERY_CHANGES), "battery_analyse": 1, "battery_figures": 1, "battery": 1}
     counts = dry_runs(smoke, {"battery.py": ("battery.py", ["battery"]),
