@@ -6,6 +6,47 @@ text is short on purpose: the flags' own help gives the defaults, docs/ the reas
 
 from __future__ import annotations
 
+OVERVIEW = """\
+The ``edqd`` command: one run, pictures of the arena, and the analysis steps the workflow calls.
+
+Pictures: ``edqd snapshot`` (PNG of the arena) and ``edqd animate`` (GIF of one lifetime of a run).
+Progress of a workflow run (in a second terminal): ``edqd progress`` (``--watch 30`` to follow it).
+
+Every subcommand checks its input before any simulation and exits with status 2 and a one-line
+message naming the bad field (or, for a damaged run file, the file).
+
+Analysis steps (the workflow's rules, in order; each writes exactly the files named by ``--out``, whose
+names say what they hold):
+    edqd optimum     run.npz of every run -> optimum.npz (best fitness per cell, docs/metrics.md)
+    edqd metrics     runs + histories + optimum -> runs.csv, n_occ_history.csv, maps.npz, localmaps.csv
+    edqd authors-metrics   runs + their authors.npz -> runs.csv under the authors' measurement definition
+    edqd stats       runs.csv -> n_occ.csv, localmap_precision.csv, swarm_map_precision.csv, omnibus.csv
+    edqd tables      runs.csv + stats -> uniqB, numBehaviours, precisionLM, swarmP, paper_comparison
+                     (.csv, .tex, .html) and pairwise_tests.html
+    edqd figures     runs.csv + n_occ_history.csv + maps.npz -> the paper's figures (.png, .pdf)
+    edqd definitions     runs.csv + paper_z.csv of every view -> definitions.html (the tables side by side)
+    edqd config-report   the resolved config -> config.yaml and config.html for the report
+    edqd ablation-compare   runs.csv + stats of both readings of the fidelity ablation -> comparison
+                     (.csv, .html, .tex): the paper's conclusions under the authors' code and the paper's text
+
+The changed-world experiment, the battery (beyond the paper; docs/metrics.md, "The battery"):
+    edqd battery             a run's final state and one named change -> library.csv, adaptation.csv,
+                             deployed.csv, experiment.json
+    edqd battery-analyse     every experiment -> metrics.csv, curves.csv, references.csv, stats.csv,
+                             deploy.csv, cells.csv, tests.html and summary.html (with the verdict per change)
+    edqd battery-figures     curves.csv + references.csv -> one figure per change (.png, .pdf)
+
+The authors' arm (their code through our analysis; docs/authors-arm.md):
+    edqd authors-build       make in the user's checkout of the authors' code
+    edqd authors-run         one headless run of it for a treatment and seed -> logs/, authors_run.json
+    edqd authors-convert     its logs -> authors.npz, authors_history.csv, authors_eog.npz
+    edqd authors-code-metrics every converted run -> the per-run table of the authors' measurements
+"""
+"""What ``edqd --help`` says above the list of commands."""
+
+TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
+METRICS_CSV = "runs.csv from `edqd metrics`"
+
 ANALYSIS = ("An analysis step of the workflow (its rule calls it with --config-json); it writes exactly the --out "
             "files.")
 """Said after the description of every analysis step (``description``)."""

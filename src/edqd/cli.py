@@ -1,37 +1,6 @@
-"""The ``edqd`` command: one run, pictures of the arena, and the analysis steps the workflow calls.
+"""The ``edqd`` command line: the parser and the dispatch to the step modules (``edqd --help`` lists them).
 
-Pictures: ``edqd snapshot`` (PNG of the arena) and ``edqd animate`` (GIF of one lifetime of a run).
-Progress of a workflow run (in a second terminal): ``edqd progress`` (``--watch 30`` to follow it).
-
-Every subcommand checks its input before any simulation and exits with status 2 and a one-line
-message naming the bad field (or, for a damaged run file, the file).
-
-Analysis steps (the workflow's rules, in order; each writes exactly the files named by ``--out``, whose
-names say what they hold):
-    edqd optimum     run.npz of every run -> optimum.npz (best fitness per cell, docs/metrics.md)
-    edqd metrics     runs + histories + optimum -> runs.csv, n_occ_history.csv, maps.npz, localmaps.csv
-    edqd authors-metrics   runs + their authors.npz -> runs.csv under the authors' measurement definition
-    edqd stats       runs.csv -> n_occ.csv, localmap_precision.csv, swarm_map_precision.csv, omnibus.csv
-    edqd tables      runs.csv + stats -> uniqB, numBehaviours, precisionLM, swarmP, paper_comparison
-                     (.csv, .tex, .html) and pairwise_tests.html
-    edqd figures     runs.csv + n_occ_history.csv + maps.npz -> the paper's figures (.png, .pdf)
-    edqd definitions     runs.csv + paper_z.csv of every view -> definitions.html (the tables side by side)
-    edqd config-report   the resolved config -> config.yaml and config.html for the report
-    edqd ablation-compare   runs.csv + stats of both readings of the fidelity ablation -> comparison
-                     (.csv, .html, .tex): the paper's conclusions under the authors' code and the paper's text
-
-The changed-world experiment, the battery (beyond the paper; docs/metrics.md, "The battery"):
-    edqd battery             a run's final state and one named change -> library.csv, adaptation.csv,
-                             deployed.csv, experiment.json
-    edqd battery-analyse     every experiment -> metrics.csv, curves.csv, references.csv, stats.csv,
-                             deploy.csv, cells.csv, tests.html and summary.html (with the verdict per change)
-    edqd battery-figures     curves.csv + references.csv -> one figure per change (.png, .pdf)
-
-The authors' arm (their code through our analysis; docs/authors-arm.md):
-    edqd authors-build       make in the user's checkout of the authors' code
-    edqd authors-run         one headless run of it for a treatment and seed -> logs/, authors_run.json
-    edqd authors-convert     its logs -> authors.npz, authors_history.csv, authors_eog.npz
-    edqd authors-code-metrics every converted run -> the per-run table of the authors' measurements
+The overview it prints is ``edqd._help.OVERVIEW``; each subcommand's code, defaults and ranges are its step module's.
 """
 
 from __future__ import annotations
@@ -47,7 +16,7 @@ from pathlib import Path
 from types import ModuleType
 
 from edqd._args import OUT_DIR, OUT_FILE, SEED, Help, Parser, finite, flag, settings_help
-from edqd._help import description
+from edqd._help import METRICS_CSV, OVERVIEW, TREATMENT, description
 from edqd._io import RunFileError
 from edqd._usage import usage_line
 from edqd.changes import DEFAULTS as CHANGES
@@ -58,7 +27,6 @@ STEPS: dict[str, str] = {name: "edqd.steps." + name.replace("-", "_") for name i
     "run", "snapshot", "animate", "optimum", "metrics", "authors-metrics", "stats", "tables", "figures",
     "definitions", "config-report", "ablation-compare", "progress", "battery", "battery-analyse", "battery-figures",
     "authors-build", "authors-run", "authors-convert", "authors-code-metrics", "check-config")}
-TREATMENT = "EDQD-R, EDQD-M1, EDQD-M2, EDQD-M3 or mEDEA-fps"
 
 
 def step(command: str) -> ModuleType:
@@ -103,12 +71,9 @@ def _analysis_args(p: argparse.ArgumentParser, command: str, inputs: dict[str, s
     p.add_argument("--out", required=True, nargs="+", type=OUT_FILE, help=out)
 
 
-METRICS_CSV = "runs.csv from `edqd metrics`"
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The `edqd` command line: every subcommand with its arguments (the workflow's rules call them)."""
-    ap = Parser(prog="edqd", description=__doc__, formatter_class=Help)  # one line per subcommand
+    ap = Parser(prog="edqd", description=OVERVIEW, formatter_class=Help)  # one line per subcommand
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser, title="commands", metavar="COMMAND")
 
@@ -245,6 +210,10 @@ def _authors_args(sub: argparse._SubParsersAction, add) -> None:
     p.add_argument("--out", required=True, type=OUT_FILE, help="the CSV to write")
 
 
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
+
+
 def main(argv: list[str] | None = None) -> int:
     """The ``edqd`` command. Every error is one line on stderr (the traceback too with ``-v``).
 
@@ -276,10 +245,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"edqd {args.command}: error: unexpected {type(e).__name__}: {_one_line(e)} (edqd -v {args.command} "
               "... shows the traceback)", file=sys.stderr)
         return 1
-
-
-def _one_line(e: BaseException) -> str:
-    return " ".join(str(e).split()) or type(e).__name__
 
 
 if __name__ == "__main__":
