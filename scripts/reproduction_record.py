@@ -84,7 +84,8 @@ def battery(root: Path, folder: str = BATTERY) -> str:
     refs = pd.read_csv(d / "references.csv").set_index("change")["reference"]
     order = list(dict.fromkeys(m["change"]))
     # the verdicts read the primary family only (issue 34), by the report's rule
-    v = br.verdicts(br.primary_family(m, list(dict.fromkeys(m["treatment"])), ALPHA, order), order)
+    primary = br.primary_family(m, list(dict.fromkeys(m["treatment"])), ALPHA, order)
+    v = br.verdicts(primary, order)
     cols = {"top10_relative_auc": "top 10 % after / before (primary)",
             "relative_fitness_after_change": "after / before", "fraction_after_change": "after / reference",
             "auc": "area (online)", "library_best_fraction": "library best / reference",
@@ -97,7 +98,11 @@ def battery(root: Path, folder: str = BATTERY) -> str:
     out.insert(5, "runs recovered", [f"{r}/{n}" for r, n in zip(rec, g.size().to_numpy(), strict=True)])
     out.insert(1, "verdict", out["change"].map(v))
     out.insert(1, "reference", out["change"].map(lambda c: f"{refs.get(c, float('nan')):.2f}"))
-    parts = [md_table(out.rename(columns=cols))]
+    parts = ["The verdicts' family (per change, each EDQD variant against mEDEA-fps on the primary metric, Holm over "
+             f"all {len(primary)} rows together; A12 = P(variant > mEDEA-fps) with its BCa 95 % interval):\n\n"
+             + md_table(primary_rows(primary, v)),
+             "Medians per change and treatment (fractions of the change's reference unless named):\n\n"
+             + md_table(out.rename(columns=cols))]
     deploy = pd.read_csv(d / "deploy.csv")
     for c in ("median_online_auc", "median_deployed_auc", "median_gain"):
         deploy[c] = deploy[c].map(lambda x: f"{x:.3f}")
@@ -113,6 +118,18 @@ def battery(root: Path, folder: str = BATTERY) -> str:
     if text:
         parts.append("> " + text)
     return "\n\n".join(parts)
+
+
+def primary_rows(primary: pd.DataFrame, verdicts: dict[str, str]) -> pd.DataFrame:
+    """The family's rows as the record prints them: medians, A12 [interval], p, Holm's p, the side favoured."""
+    return pd.DataFrame({
+        "change": primary["change"], "verdict": primary["change"].map(verdicts), "variant": primary["variant"],
+        "median variant": primary["median_variant"].map(lambda x: f"{x:.3f}"),
+        "median mEDEA-fps": primary["median_baseline"].map(lambda x: f"{x:.3f}"),
+        "A12 [95 % CI]": [f"{a:.2f} [{lo:.2f}, {hi:.2f}]" for a, lo, hi in
+                          zip(primary["a12"], primary["a12_low"], primary["a12_high"], strict=True)],
+        "p": primary["p"].map(lambda x: f"{x:.2g}"), "p (Holm)": primary["p_holm"].map(lambda x: f"{x:.2g}"),
+        "favours": primary["favours"].replace("", "none")})
 
 
 def timings(root: Path) -> str:

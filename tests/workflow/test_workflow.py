@@ -700,6 +700,11 @@ def _check_record_script(wd: Path, battery_summary: str) -> None:
             and line.count("|") == 13]
     verdict = {row[0].lstrip("| "): row[2] for row in rows}
     assert sorted(verdict) == sorted(BATTERY_CHANGES)
+    family = [line.split(" | ") for line in battery.splitlines() if re.match(r"^\| \S+ \| [a-z ]+ \| EDQD-", line)]
+    assert len(family) == 4 * len(BATTERY_CHANGES)  # every EDQD variant against mEDEA-fps under every change
+    for row in family:  # the family's verdict is the medians table's; A12 with its interval
+        assert row[1] == verdict[row[0].lstrip("| ")], row
+        assert re.fullmatch(r"[0-9.]+ \[([0-9.]+|nan), ([0-9.]+|nan)\]", row[5]), row
     text = re.sub(r"<[^>]+>", " ", battery_summary)
     for change, v in verdict.items():  # the summary's paragraph ends each change with its verdict
         stated = re.search(re.escape(change) + r": over the K lifetimes .*?of the battery: ([a-z ]+)\.", text)
