@@ -407,8 +407,11 @@ def test_sigterm_or_sigint_leaves_no_temporary_or_lock_file(tmp_path, setup, sig
 
     cfg, _, _ = setup
     out = tmp_path / "out"
+    # A shell's background job (`cmd &`, nohup) starts with SIGINT ignored, and a child keeps that: the run
+    # would rightly not hear it. What is tested is edqd's handling, so the child starts with the default.
     p = subprocess.Popen([sys.executable, "-m", "edqd.cli", "run", "--config", str(cfg), *RUN, "--generations",
-                          "100000", "--out", str(out)], stderr=subprocess.PIPE, text=True)
+                          "100000", "--out", str(out)], stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     for line in p.stderr:
         if f"{after}/100000 generations run" in line:
             break
