@@ -412,11 +412,16 @@ def test_sigterm_or_sigint_leaves_no_temporary_or_lock_file(tmp_path, setup, sig
     p = subprocess.Popen([sys.executable, "-m", "edqd.cli", "run", "--config", str(cfg), *RUN, "--generations",
                           "100000", "--out", str(out)], stderr=subprocess.PIPE, text=True,
                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    for line in p.stderr:
-        if f"{after}/100000 generations run" in line:
-            break
-    p.send_signal(getattr(signal, sig))
-    rc = p.wait(timeout=60)
+    try:
+        for line in p.stderr:
+            if f"{after}/100000 generations run" in line:
+                break
+        p.send_signal(getattr(signal, sig))
+        rc = p.wait(timeout=60)
+    finally:  # a run that did not stop must not go on for 100000 generations after the test
+        if p.poll() is None:
+            p.kill()
+            p.wait()
     assert rc == (-signal.SIGTERM if sig == "SIGTERM" else 130)
     assert not [q.name for q in out.iterdir() if q.name.startswith(".")]  # no .*.tmp<pid>, no .edqd-run.lock
     assert {q.name for q in out.iterdir()} <= {CHECKPOINT_FILE}
