@@ -59,4 +59,5 @@ rule authors:
     input:
         get_authors_output(),
     message:
-        "authors: the authors' code's runs are converted -> results/metrics/authors_code_runs.csv"
+        "authors: the authors' code's runs converted (results/metrics/authors_code_runs.csv) and beside ours at the "
+        "same N (results/authors_code/tables/comparison.html)"

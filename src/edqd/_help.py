@@ -41,6 +41,7 @@ The authors' arm (their code through our analysis; docs/authors-arm.md):
     edqd authors-run         one headless run of it for a treatment and seed -> logs/, authors_run.json
     edqd authors-convert     its logs -> authors.npz, authors_history.csv, authors_eog.npz
     edqd authors-code-metrics every converted run -> the per-run table of the authors' measurements
+    edqd authors-compare     the authors' code's runs beside ours at the same N, under the authors' definition
 """
 """What ``edqd --help`` says above the list of commands."""
 
@@ -128,6 +129,12 @@ authors_eog.npz (docs/authors-arm.md).""",
     "authors-code-metrics": """\
 One row per converted authors' run: n_occ of the eog cells and the elite map's coverage, QD-score and
 precision (the columns of edqd.analysis.AUTHORS_METRIC_COLUMNS; docs/authors-arm.md).""",
+    "authors-compare": """\
+Our runs (seeds 0..N-1) against the authors' code's N runs per treatment, both under the authors' definition (eog
+n_occ, the elite map, each arm's optimum over its own runs): arm_runs.csv (per treatment and measure, medians,
+A12 with a BCa interval, Mann-Whitney p, Holm over the table), arm_pairs.csv (the paper's Tables 2 and 5 on the
+A12 scale: the paper's implied, ours, the authors' code's, ours minus theirs) and comparison.html
+(docs/authors-arm.md).""",
     "check-config": """\
 Each FILE read as the workflow reads a --configfile: at most 1 MiB of UTF-8 YAML, no anchors or aliases, no key
 given twice, a mapping at the top. Silent with status 0 when every file passes; otherwise one line naming the

@@ -26,7 +26,7 @@ from edqd.changes import DEFAULTS as CHANGES
 STEPS: dict[str, str] = {name: "edqd.steps." + name.replace("-", "_") for name in (
     "run", "snapshot", "animate", "optimum", "metrics", "authors-metrics", "stats", "tables", "figures",
     "definitions", "config-report", "ablation-compare", "progress", "battery", "battery-analyse", "battery-figures",
-    "authors-build", "authors-run", "authors-convert", "authors-code-metrics", "check-config")}
+    "authors-build", "authors-run", "authors-convert", "authors-code-metrics", "authors-compare", "check-config")}
 
 
 def step(command: str) -> ModuleType:
@@ -208,6 +208,11 @@ def _authors_args(sub: argparse._SubParsersAction, add) -> None:
     p = add("authors-code-metrics", help="every converted authors' run -> one table of the authors' measurements")
     p.add_argument("--runs", required=True, nargs="+", type=Path, help="directories of `edqd authors-convert`")
     p.add_argument("--out", required=True, type=OUT_FILE, help="the CSV to write")
+    p = add("authors-compare", help="the authors' code's runs beside ours at the same N (authors' definition)")
+    p.add_argument("--arm", required=True, type=Path, help="authors_code_runs.csv of `edqd authors-code-metrics`")
+    p.add_argument("--runs", required=True, nargs="+", type=Path, help="our run directories, seeds 0..N-1")
+    p.add_argument("--out", required=True, nargs="+", type=OUT_FILE, help="arm_runs.csv, arm_pairs.csv, "
+                   "comparison.html")
 
 
 def _one_line(e: BaseException) -> str:

@@ -32,20 +32,25 @@ def fake_checkout(root: Path, leave_out: str = "") -> Path:
 
 def test_the_target_plans_one_run_and_one_conversion_per_treatment_and_seed(wf, tmp_path):
     code = fake_checkout(tmp_path / "EDQD-GECCO2018")
-    r = snakemake(wf, "-n", "-p", "authors", "--config", f"authors_code={code}", "authors_seeds=2",
-                  "authors_treatments=[EDQD-M1,mEDEA-fps]", "authors_generations=20")
+    r = snakemake(wf, "-n", "-p", "authors", "--config", f"authors_code={code}", "authors_seeds=2", "preset=smoke",
+                  "authors_treatments=[EDQD-M1,mEDEA-fps]", "authors_generations=8")
     assert r.returncode == 0, r.stdout[-3000:]
-    assert job_counts(r.stdout) == {"authors_build": 1, "authors_run": 4, "authors_convert": 4,
-                                    "authors_code_metrics": 1, "authors": 1}
+    # our runs of the same treatments, seeds and length beside the arm's (authors_compare)
+    assert job_counts(r.stdout) == {"authors_build": 1, "authors_run": 4, "authors_convert": 4, "simulate": 4,
+                                    "authors_code_metrics": 1, "authors_compare": 1, "authors": 1}
     for t in ("EDQD-M1", "mEDEA-fps"):
         for s in (0, 1):
             assert f"edqd authors-run --code {code} --treatment {t} --seed {s} --out results/authors_code/{t}/{s}" \
                 in r.stdout
-            assert (f"--run-dir results/authors_code/{t}/{s}/logs --treatment {t} --seed {s} --generations 20"
+            assert (f"--run-dir results/authors_code/{t}/{s}/logs --treatment {t} --seed {s} --generations 8"
                     in r.stdout)
     assert "results/authors_code/EDQD-R" not in r.stdout
     assert "--out results/metrics/authors_code_runs.csv" in r.stdout
-    assert not (wf / "results").exists()  # a dry run writes nothing
+    runs = " ".join(f"results/runs/{t}/{s}" for t in ("EDQD-M1", "mEDEA-fps") for s in (0, 1))
+    assert (f"edqd authors-compare --arm results/metrics/authors_code_runs.csv --runs {runs} --out "
+            "results/authors_code/tables/arm_runs.csv") in r.stdout
+    # a dry run writes nothing but the settings files our runs' jobs read (as every plan of the workflow does)
+    assert {p.relative_to(wf).parts[:2] for p in (wf / "results").rglob("*") if p.is_file()} <= {("results", "settings")}
 
 
 @pytest.mark.parametrize(("args", "message"), [
@@ -65,3 +70,17 @@ def test_a_bad_checkout_or_setting_stops_the_plan_naming_it(wf, tmp_path, args, 
     assert r.returncode != 0
     assert message in " ".join(r.stdout.split()), r.stdout[-3000:]
     assert "authors_run" not in job_counts(r.stdout)
+
+
+@pytest.mark.parametrize(("args", "what"), [
+    (("authors_generations=20",), "20 generations"),
+    (("authors_seeds=32",), "seeds = 31"),
+], ids=["length", "seeds"])
+def test_the_comparison_needs_our_runs_at_the_same_n_and_length(wf, tmp_path, args, what):
+    code = fake_checkout(tmp_path / "code")
+    r = snakemake(wf, "-n", "authors", "--config", f"authors_code={code}", *args)
+    assert r.returncode != 0
+    text = " ".join(r.stdout.split())
+    assert "authors_compare: the arm" in text and what in text and "results/metrics/authors_code_runs.csv" in text
+    ok = snakemake(wf, "-n", "results/metrics/authors_code_runs.csv", "--config", f"authors_code={code}", *args)
+    assert ok.returncode == 0, ok.stdout[-3000:]  # the arm alone still plans

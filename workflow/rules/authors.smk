@@ -89,3 +89,25 @@ rule authors_code_metrics:
         "authors_code_metrics: the authors' measurements of every run of the authors' code"
     shell:
         "edqd authors-code-metrics --runs {params.runs:q} --out {output} > {log} 2>&1"
+
+
+# The arm beside our runs at the same N and length, both under the authors' definition (edqd.analysis._authors_arm).
+rule authors_compare:
+    input:
+        arm="results/metrics/authors_code_runs.csv",
+        runs=authors_our_runs("run.npz"),
+        authors=authors_our_runs("authors.npz"),
+    output:
+        AUTHORS_COMPARISON,
+    log:
+        "logs/authors_code/compare.log",
+    conda:
+        ENV
+    threads: 1
+    params:
+        runs=lambda wildcards, input: [str(Path(p).parent) for p in input.runs],
+        code=source_hash("authors-compare"),
+    message:
+        "authors_compare: the authors' code's runs beside ours at the same N (log: {log})"
+    shell:
+        "edqd authors-compare --arm {input.arm} --runs {params.runs:q} --out {output} > {log} 2>&1"

@@ -40,6 +40,9 @@ The workflow's steps (``edqd metrics``, ``stats``, ``tables``, ``figures``, ``ab
 The paper's measurements as the authors' code makes them (``_authors``; docs/metrics.md), beside today's:
     elite_swarm_map, elite_optimum, eog_n_occ, authors_metrics, authors_run_metrics, AUTHORS_METRIC_COLUMNS
 
+The authors' own code through our analysis, beside our runs at the same N (``_authors_arm``):
+    arm_runs, arm_pairs, arm_page, implied_a12, ARM_MEASURES
+
 The measurement definitions (ours, authors) at N = 30 and 31, each a view of its own files (``_definitions``):
     DEFINITIONS, analysis_ns, views, view_prefix, parse_view, authors_runs_table, definitions_page
 
@@ -74,6 +77,7 @@ _HOME: dict[str, tuple[str, str | None]] = {
     "is_edqd": ("_names", "is_edqd"),
     **{n: ("_authors", n) for n in ("elite_swarm_map", "elite_optimum", "eog_n_occ", "authors_metrics",
                                     "authors_run_metrics", "AUTHORS_METRIC_COLUMNS")},
+    **{n: ("_authors_arm", n) for n in ("arm_runs", "arm_pairs", "arm_page", "implied_a12", "ARM_MEASURES")},
     **{n: ("_definitions", n) for n in ("DEFINITIONS", "analysis_ns", "views", "view_prefix", "parse_view",
                                         "authors_runs_table", "definitions_page")},
     **{n: ("_tables", n) for n in (
@@ -81,7 +85,8 @@ _HOME: dict[str, tuple[str, str | None]] = {
         "pairwise_latex", "paper_comparison", "format_p")},
     **{n: ("_paper", n) for n in ("UNIQ_B", "NUM_BEHAVIOURS", "PRECISION_LM", "SWARM_P", "PAIRWISE_TABLES")},
     **{n: ("_compare", n) for n in (
-        "z_comparison", "Z_COLUMNS", "kw_floor", "kw_floor_of", "z_of_p", "a12_interval", "bootstrap_stream",
+        "z_comparison", "Z_COLUMNS", "kw_floor", "kw_floor_of", "z_of_p", "a12_interval", "a12_difference_interval",
+        "bootstrap_stream",
         "PAPER_RUNS")},
     "paper_z_summary": ("_tables", "paper_z_summary"),
     **{n: ("_figures", n) for n in (
@@ -111,6 +116,12 @@ __all__ = [
     "authors_metrics",
     "authors_run_metrics",
     "AUTHORS_METRIC_COLUMNS",
+    # the authors' code through our analysis (the target `authors`)
+    "arm_runs",
+    "arm_pairs",
+    "arm_page",
+    "implied_a12",
+    "ARM_MEASURES",
     # the measurement definitions and run counts of the tables
     "DEFINITIONS",
     "analysis_ns",
@@ -163,6 +174,7 @@ __all__ = [
     "kw_floor_of",
     "z_of_p",
     "a12_interval",
+    "a12_difference_interval",
     "bootstrap_stream",
     "PAPER_RUNS",
     "paper_z_summary",

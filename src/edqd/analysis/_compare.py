@@ -12,6 +12,7 @@ and the difference is flagged.
     kw_floor_of         the floor given the tie structure of two observed samples
     z_of_p              a two-sided p as a signed z
     a12_interval        Vargha-Delaney A12 with a BCa bootstrap interval, from a named stream
+    a12_difference_interval   one pair's A12 in two studies minus each other, with a BCa interval
     bootstrap_stream    the named, seeded random stream of one pair's bootstrap
     z_comparison        the table: per paper table and pair, both p, both z, the difference, floors, A12
                         (its interval NaN where a treatment has one run)
@@ -181,6 +182,39 @@ def a12_interval(
                           vectorized=True, paired=False, rng=rng, batch=1000)
     ci = res.confidence_interval
     return point, float(ci.low), float(ci.high)
+
+
+def a12_difference_interval(
+    a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, c: Sequence[float] | np.ndarray,
+    d: Sequence[float] | np.ndarray, rng: np.random.Generator, n_resamples: int = N_RESAMPLES, level: float = LEVEL,
+) -> tuple[float, float, float]:
+    """A12(a, b) - A12(c, d) and its BCa bootstrap interval: one pair's effect in two studies, compared.
+
+    The four samples are resampled each on its own (four independent sets of runs). Where both pairs are
+    completely separated every resample gives the same difference: the interval is that point, as in
+    :func:`a12_interval`; where BCa is undefined otherwise, the bounds are NaN.
+
+    Raises:
+        ValueError: a sample has fewer than 2 values.
+    """
+    xs = [np.asarray(s, dtype=np.float64) for s in (a, b, c, d)]
+    if min(x.size for x in xs) < 2:
+        raise ValueError(f"a12_difference_interval: samples need n >= 2 each, got {[x.size for x in xs]}")
+    point = float(_a12_batch(xs[0], xs[1]) - _a12_batch(xs[2], xs[3]))
+
+    def separated(x: np.ndarray, y: np.ndarray) -> bool:
+        return bool(np.min(x) > np.max(y) or np.max(x) < np.min(y))
+
+    if separated(xs[0], xs[1]) and separated(xs[2], xs[3]):
+        return point, point, point
+
+    def difference(w, x, y, z, axis=-1):
+        return _a12_batch(w, x, axis) - _a12_batch(y, z, axis)
+
+    with np.errstate(invalid="ignore", divide="ignore"):
+        res = stats.bootstrap(tuple(xs), difference, n_resamples=n_resamples, confidence_level=level,
+                              method="BCa", vectorized=True, paired=False, rng=rng, batch=1000)
+    return point, float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
 # --------------------------------------------------------------------------------------------------------
