@@ -39,7 +39,8 @@ def test_implied_a12_inverts_the_normal_approximation_and_reaches_the_bounds_at_
     assert implied_a12(p, n, n, ">") == pytest.approx((0.8, 0.3))
     assert implied_a12(p, n, n, "<") == pytest.approx((0.2, 0.3))
     a12, dist = implied_a12(p, n, n, "=")
-    assert math.isnan(a12) and dist == pytest.approx(0.3)
+    assert math.isnan(a12)
+    assert dist == pytest.approx(0.3)
     # the untied floor of 31 vs 31 is complete separation: A12 = 1 (clipped, never beyond)
     assert implied_a12(kw_floor(n, n), n, n, ">")[0] == pytest.approx(1.0, abs=2e-3)
     assert implied_a12(1e-300, n, n, ">")[0] == 1.0
@@ -55,17 +56,22 @@ def test_arm_runs_finds_a_shifted_treatment_and_only_that_one():
     assert set(t.loc[t["measure"] == "expressed_precision_elite", "treatment"]) == {"mEDEA-fps"}
     row = t.set_index(["measure", "treatment"])
     m1 = row.loc[("n_occ_eog", "EDQD-M1")]
-    assert m1["a12"] > 0.9 and m1["a12_low"] <= m1["a12"] <= m1["a12_high"] and m1["significant_holm"]
+    assert m1["a12"] > 0.9
+    assert m1["a12_low"] <= m1["a12"] <= m1["a12_high"]
+    assert m1["significant_holm"]
     assert row.loc[("swarm_map_precision_elite", "EDQD-M1")]["significant_holm"]
     others = t.loc[t["treatment"] != "EDQD-M1"]
     assert not others["significant_holm"].any()
     # Holm over exactly the table's rows: each adjusted p is at least the raw one, the largest at most 1
-    assert (t["p_holm"] >= t["p"] - 1e-12).all() and (t["p_holm"] <= 1).all()
+    assert (t["p_holm"] >= t["p"] - 1e-12).all()
+    assert (t["p_holm"] <= 1).all()
     assert row.loc[("n_occ_eog", "EDQD-R")]["paper_median"] == 87  # Table 3's median beside n_occ
     assert math.isnan(row.loc[("swarm_map_precision_elite", "EDQD-R")]["paper_median"])
     # the medians are each arm's own
     sub = ours.loc[ours["treatment"] == "EDQD-M1", "n_occ_eog"]
-    assert m1["median_ours"] == sub.median() and m1["n_ours"] == 10 and m1["n_authors"] == 10
+    assert m1["median_ours"] == sub.median()
+    assert m1["n_ours"] == 10
+    assert m1["n_authors"] == 10
 
 
 def test_arm_tables_refuse_arms_of_different_n_or_treatments():
@@ -87,11 +93,15 @@ def test_arm_pairs_puts_an_effect_that_only_ours_has_in_the_difference():
     assert set(t["comparison"]) == {"n_occ", "swarm_map_precision"}
     assert len(t) == 10 + 6  # Tables 2 and 5; Table 4 cannot be filled from the authors' logs
     r = t.set_index(["comparison", "treatment_a", "treatment_b"]).loc[("swarm_map_precision", "EDQD-R", "EDQD-M1")]
-    assert r["ours_direction"] == "<" and r["ours_a12"] < 0.1
-    assert r["authors_direction"] == "=" and 0.15 < r["authors_a12"] < 0.85
+    assert r["ours_direction"] == "<"
+    assert r["ours_a12"] < 0.1
+    assert r["authors_direction"] == "="
+    assert 0.15 < r["authors_a12"] < 0.85
     assert r["a12_difference"] == pytest.approx(r["ours_a12"] - r["authors_a12"])
     assert r["difference_low"] <= r["a12_difference"] <= r["difference_high"] < 0
-    assert r["paper_direction"] == "=" and math.isnan(r["paper_a12"]) and 0 < r["paper_a12_distance"] < 0.15
+    assert r["paper_direction"] == "="
+    assert math.isnan(r["paper_a12"])
+    assert 0 < r["paper_a12_distance"] < 0.15
     q = t.set_index(["comparison", "treatment_a", "treatment_b"]).loc[("n_occ", "EDQD-R", "mEDEA-fps")]
     assert q["paper_a12"] == pytest.approx(1.0, abs=2e-3)  # the paper's p is at the 31 vs 31 floor
     assert (t["n"] == 10).all()
@@ -104,7 +114,8 @@ def test_a12_difference_interval_is_a_point_where_both_pairs_are_separated_and_r
     x, y, u, v = (rng.normal(m, 1, 8) for m in (0, 0.5, 0, 0))
     one = a12_difference_interval(x, y, u, v, bootstrap_stream("x", "a", "b"))
     two = a12_difference_interval(x, y, u, v, bootstrap_stream("x", "a", "b"))
-    assert one == two and one[1] < one[0] < one[2]
+    assert one == two
+    assert one[1] < one[0] < one[2]
     with pytest.raises(ValueError, match="n >= 2"):
         a12_difference_interval(x[:1], y, u, v, bootstrap_stream("x", "a", "b"))
 
@@ -115,4 +126,5 @@ def test_arm_page_shows_every_row():
     runs, pairs = arm_runs(ours, authors), arm_pairs(ours, authors)
     page = arm_page(runs, pairs)
     assert page.count("<tr><td>") == len(runs) + len(pairs)
-    assert "seeds 0..3" in page and "0.5 &plusmn;" in page
+    assert "seeds 0..3" in page
+    assert "0.5 &plusmn;" in page

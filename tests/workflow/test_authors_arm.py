@@ -81,6 +81,8 @@ def test_the_comparison_needs_our_runs_at_the_same_n_and_length(wf, tmp_path, ar
     r = snakemake(wf, "-n", "authors", "--config", f"authors_code={code}", *args)
     assert r.returncode != 0
     text = " ".join(r.stdout.split())
-    assert "authors_compare: the arm" in text and what in text and "results/metrics/authors_code_runs.csv" in text
+    assert "authors_compare: the arm" in text
+    assert what in text
+    assert "results/metrics/authors_code_runs.csv" in text
     ok = snakemake(wf, "-n", "results/metrics/authors_code_runs.csv", "--config", f"authors_code={code}", *args)
     assert ok.returncode == 0, ok.stdout[-3000:]  # the arm alone still plans
