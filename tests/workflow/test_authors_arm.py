@@ -50,7 +50,8 @@ def test_the_target_plans_one_run_and_one_conversion_per_treatment_and_seed(wf, 
     assert (f"edqd authors-compare --arm results/metrics/authors_code_runs.csv --runs {runs} --out "
             "results/authors_code/tables/arm_runs.csv") in r.stdout
     # a dry run writes nothing but the settings files our runs' jobs read (as every plan of the workflow does)
-    assert {p.relative_to(wf).parts[:2] for p in (wf / "results").rglob("*") if p.is_file()} <= {("results", "settings")}
+    written = {p.relative_to(wf).parts[:2] for p in (wf / "results").rglob("*") if p.is_file()}
+    assert written <= {("results", "settings")}
 
 
 @pytest.mark.parametrize(("args", "message"), [
