@@ -128,3 +128,11 @@ def test_arm_page_shows_every_row():
     assert page.count("<tr><td>") == len(runs) + len(pairs)
     assert "seeds 0..3" in page
     assert "0.5 &plusmn;" in page
+
+
+def test_the_arm_tables_are_the_same_bytes_for_the_same_runs():
+    ours = arm_table(5, {"EDQD-R": -3.0}, np.random.default_rng(7))
+    authors = arm_table(5, {}, np.random.default_rng(8))
+    first = arm_runs(ours, authors).to_csv(index=False), arm_pairs(ours, authors).to_csv(index=False)
+    again = arm_runs(ours, authors).to_csv(index=False), arm_pairs(ours, authors).to_csv(index=False)
+    assert first == again

@@ -31,7 +31,7 @@ ARM_MEASURES: dict[str, tuple[str, bool]] = {
     "n_occ_eog": ("n_occ (eog cells, start-position normaliser)", False),
     "swarm_map_precision_elite": ("swarm-map precision (elite map, each arm's own optimum)", True),
     "expressed_precision_elite": ("mEDEA-fps' expressed-map precision (each arm's own optimum)", False),
-    "swarm_map_coverage_elite": ("elite map coverage (cells filled of 225)", True),
+    "swarm_map_coverage_elite": ("elite map coverage (the fraction of its cells filled)", True),
     "swarm_map_qd_score_elite": ("elite map QD-score (sum of its fitness)", True),
 }
 """Column of ``AUTHORS_METRIC_COLUMNS`` -> (what it measures, EDQD variants only). Coverage and QD-score are
