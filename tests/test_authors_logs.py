@@ -64,7 +64,7 @@ def test_convert_reads_seed_cells_activity_and_the_later_bestmap(tmp_path):
     assert rec.eog_generation == 3
     np.testing.assert_array_equal(rec.eog_cell, [[6, 10], [14, 14], [6, 9]])
     np.testing.assert_array_equal(rec.eog_active, [True, True, False])
-    np.testing.assert_array_equal(fit, [6.0, 2.0, 0.0])
+    np.testing.assert_array_equal(fit.eog_fitness, [6.0, 2.0, 0.0])
     # the later bestmap wins: (2, 10) = 4, and (6, 10) is filled only in _3
     assert rec.elite_fitness[2, 10] == 4.0
     assert rec.elite_fitness[6, 10] == 5.0
@@ -96,7 +96,10 @@ def test_written_record_reads_back_as_our_authors_files(tmp_path):
     back, fit2 = read_converted(tmp_path / "out")
     np.testing.assert_array_equal(back.elite_fitness, rec.elite_fitness)
     np.testing.assert_array_equal(back.n_occ_eog, rec.n_occ_eog)
-    np.testing.assert_array_equal(fit2, fit)
+    np.testing.assert_array_equal(fit2.eog_fitness, fit.eog_fitness)
+    # this log.pipe has no boundary lines: no end cells, nothing checked
+    assert np.isnan(fit2.n_occ_end).all()
+    assert fit2.start_cells_checked == 0
     assert (tmp_path / "out" / "authors_history.csv").read_text().splitlines()[3] == "2,1,20,2,2"
 
 
@@ -115,6 +118,7 @@ def test_arm_metrics_table(tmp_path):
     assert ra["swarm_map_precision_elite"] == pytest.approx((1 + 1 + 5 / 6) / 3)
     assert rb["expressed_precision_elite"] == pytest.approx(1.0)
     assert np.isnan(rb["swarm_map_precision_elite"])
+    assert np.isnan(ra["n_occ_end"])  # no boundary lines in these logs
 
 
 @pytest.mark.parametrize(("edit", "message"), [

@@ -18,10 +18,17 @@ measurements, so that ``edqd.analysis._authors`` reads both arms alike:
   there (``elite_update_iteration``, the authors' 801-iteration cycle), the cells whose **fitness** that update
   changed (a replacement at equal fitness, by the tie-break, is not visible in the CSV) and the filled cells.
 
-n_occ with the **end-position** normaliser (our default) cannot be computed from these files: the eog row has the
-start normaliser (``dist_pot_max``), the maximum distance and the token counters, but not the robot's position at
-the boundary. The final generation's eog fitness is kept as well (``authors_eog.npz``), for mEDEA-fps' expressed
-map (the authors' definition: the active robots' eog cells).
+n_occ with the **end-position** normaliser (our default) needs the robot's position at the boundary, which the eog
+row lacks; ``log.pipe`` has it: at each boundary (iteration L (g + 1)) one line per robot with its position just
+after the start reset (x_init = x_current: the end of lifetime g) and its maximum distance as the boundary insert
+reads it (1-2 above the eog's, which is read one iteration earlier). The end cell of lifetime g is the eog's token
+counters, that maximum distance and D = |P_end - c| + 500 (authors-code §10.2, Q1). Its one approximation: the
+insert counts the tokens of the lifetime's last two moves too, which the eog row (read in the pre-step of
+iteration L g + L - 1) has not seen yet. Every conversion checks the formula and the reading on the authors' own
+numbers: for every active robot with a line at the boundary before, D from that start position must be the eog's
+``dist_pot_max`` and the start cell from the eog's counters its ``cell_id``; any difference stops the conversion.
+These go to ``authors_eog.npz`` with the final generation's eog fitness (for mEDEA-fps' expressed map, the
+authors' definition: the active robots' eog cells).
 
 Parsing is strict: a malformed line raises :class:`AuthorsLogError` naming the file and the line; file sizes are
 bounded before reading; numbers are parsed with ``int``/``float``, nothing is evaluated.
@@ -30,6 +37,7 @@ bounded before reading; numbers are parsed with ``int``/``float``, nothing is ev
 from __future__ import annotations
 
 import csv
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,7 +47,7 @@ import numpy as np
 
 from edqd._io import save_npz
 from edqd.authors_record import NONE, AuthorsRecord, elite_update_iteration
-from edqd.maps import EMPTY, N_BINS, filled_cells, n_occ
+from edqd.maps import BIN_SCALE_AUTHORS, EMPTY, N_BINS, cells_of, descriptor_positions, filled_cells, n_occ
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -54,6 +62,14 @@ MAX_EOG_BYTES = 400 * 2**20
 """A full run's eog file is about 30 MB (1005 generations x 200 robots); anything far larger is not one."""
 MAX_SMALL_BYTES = 2**20
 """bestmap and properties files are a few kB."""
+MAX_LOG_BYTES = 2**30
+"""A full run's log.pipe is about 95 MB."""
+LOG_FILE = "log.pipe"
+"""The authors' main event log (``gLogFilename``, authors-code §16.1): a regular file despite its name."""
+NORM_RADIUS = 500.0
+"""The radius of the distance normaliser D = |P - c| + 500 (Q2), c the centre of the gScreenWidth x gScreenHeight
+arena; checked on every run against the eog's ``dist_pot_max``."""
+_BOUNDARY_KEYS = ("x_init", "y_init", "x_current", "y_current", "maxDist")
 
 _BESTMAP = re.compile(r"bestmap_(?P<stem>.+)_(?P<g>\d+)\.csv")
 _INT = re.compile(r"[+-]?\d+")
@@ -71,6 +87,8 @@ class RunFiles:
     properties: Path
     bestmaps: tuple[tuple[int, Path], ...]
     """(G, path), ascending G."""
+    log: Path
+    """log.pipe (the boundary positions)."""
 
 
 def run_files(run_dir: Path | str) -> RunFiles:
@@ -95,7 +113,10 @@ def run_files(run_dir: Path | str) -> RunFiles:
         if m is None or m["stem"] != stem:
             raise AuthorsLogError(f"{p}: not bestmap_{stem}_<G>.csv (the run of {eog.name})")
         maps.append((int(m["g"]), p))
-    return RunFiles(eog, props, tuple(sorted(maps)))
+    log = run_dir / LOG_FILE
+    if not log.is_file():
+        raise AuthorsLogError(f"{log}: missing (the authors' main event log, gLogFilename)")
+    return RunFiles(eog, props, tuple(sorted(maps)), log)
 
 
 def _read_text(path: Path, limit: int) -> str:
@@ -172,6 +193,9 @@ class Eog:
     cell: np.ndarray  # int64, the flat cell_id
     age: np.ndarray  # int64
     fitness: np.ndarray  # float64
+    tokens: np.ndarray  # int64 (generations, robots, 2): obj_group0, obj_group1
+    dist_max: np.ndarray  # float64
+    dist_pot_max: np.ndarray  # float64, the start normaliser D
 
 
 def read_eog(path: Path | str, lifetime: int, n_robots: int, n_bins: int = N_BINS) -> Eog:
@@ -184,6 +208,9 @@ def read_eog(path: Path | str, lifetime: int, n_robots: int, n_bins: int = N_BIN
             h == f"obj_group{k}" for k, h in enumerate(header[len(EOG_COLUMNS):])):
         raise AuthorsLogError(f"{path}, line 1: header must be {','.join(EOG_COLUMNS)},obj_group0,...")
     width = len(header)
+    if width != len(EOG_COLUMNS) + 2:
+        raise AuthorsLogError(f"{path}, line 1: need two token groups (obj_group0, obj_group1), got "
+                              f"{width - len(EOG_COLUMNS)}")
     col = {c: k for k, c in enumerate(EOG_COLUMNS)}
     body = list(rows)
     if not body:
@@ -194,6 +221,8 @@ def read_eog(path: Path | str, lifetime: int, n_robots: int, n_bins: int = N_BIN
     cells = np.empty(len(body), np.int64)
     ages = np.empty(len(body), np.int64)
     fits = np.empty(len(body), np.float64)
+    tokens = np.empty((len(body), 2), np.int64)
+    dists = np.empty((len(body), 2), np.float64)
     for k, r in enumerate(body):
         want_g, want_robot = divmod(k, n_robots)
         try:
@@ -201,6 +230,8 @@ def read_eog(path: Path | str, lifetime: int, n_robots: int, n_bins: int = N_BIN
                 raise ValueError(f"{len(r)} fields, need {width}")
             g, it, robot = int(r[col["generation"]]), int(r[col["iteration"]]), int(r[col["robot"]])
             cell, age, fit = int(r[col["cell_id"]]), int(r[col["age"]]), float(r[col["fitness"]])
+            n0, n1 = int(r[width - 2]), int(r[width - 1])
+            dmax, dpot = float(r[col["dist_max"]]), float(r[col["dist_pot_max"]])
             if g != want_g or robot != want_robot:
                 raise ValueError(f"generation {g}, robot {robot}: expected generation {want_g}, robot {want_robot} "
                                  f"(rows in order, {n_robots} robots per generation)")
@@ -208,16 +239,139 @@ def read_eog(path: Path | str, lifetime: int, n_robots: int, n_bins: int = N_BIN
                 raise ValueError(f"iteration {it} is not {lifetime} * {g} + {lifetime - 1}")
             if not 0 <= cell < n_bins * n_bins or age < 0 or not (np.isfinite(fit) and fit >= 0):
                 raise ValueError(f"cell_id must be in [0, {n_bins * n_bins}), age >= 0, fitness finite and >= 0")
+            if n0 < 0 or n1 < 0 or not (np.isfinite(dmax) and dmax >= 0 and np.isfinite(dpot) and dpot > 0):
+                raise ValueError("token counts and dist_max must be >= 0, dist_pot_max > 0, all finite")
         except ValueError as e:
             raise AuthorsLogError(f"{path}, line {k + 2}: {e}") from None
         cells[k], ages[k], fits[k] = cell, age, fit
+        tokens[k], dists[k] = (n0, n1), (dmax, dpot)
     shape = (len(body) // n_robots, n_robots)
-    return Eog(cells.reshape(shape), ages.reshape(shape), fits.reshape(shape))
+    return Eog(cells.reshape(shape), ages.reshape(shape), fits.reshape(shape), tokens.reshape(*shape, 2),
+               dists[:, 0].reshape(shape), dists[:, 1].reshape(shape))
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """Each robot's log.pipe line at the end of each lifetime g (iteration L (g + 1)), NaN where it has none."""
+
+    position: np.ndarray  # float64 (generations, robots, 2): x, y just after the start reset
+    max_dist: np.ndarray  # float64 (generations, robots): the maximum distance the boundary insert reads
+
+
+def read_boundary(path: Path | str, lifetime: int, n_robots: int, generations: int) -> Boundary:
+    """The boundary lines of log.pipe (``it,id::birthdate,age,...`` at it = L (g + 1), g < ``generations``).
+
+    Other lines (the header, genomes, status, descent, population counts) are skipped. A boundary line must hold
+    x_init = x_current and y_init = y_current (the line after the start reset, authors-code §10.2; the code
+    swaps the two names, which these equal values make harmless), a finite maxDist >= 0, and come once per
+    robot and boundary.
+    """
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+    except FileNotFoundError:
+        raise AuthorsLogError(f"{path}: missing") from None
+    if size > MAX_LOG_BYTES:
+        raise AuthorsLogError(f"{path}: {size} bytes, more than the {MAX_LOG_BYTES} a file of this kind can have")
+    pos = np.full((generations, n_robots, 2), np.nan)
+    dist = np.full((generations, n_robots), np.nan)
+    try:
+        with path.open(encoding="ascii") as f:
+            for n, line in enumerate(f, 1):
+                parts = line.rstrip("\n").split(",")
+                if len(parts) < 3 or parts[2] != "age" or line.startswith("#"):
+                    continue
+                try:
+                    it = int(parts[0])
+                    g, rest = divmod(it, lifetime)
+                    if rest or not 1 <= g <= generations:
+                        continue
+                    robot = int(parts[1].split("::")[0])
+                    if not 0 <= robot < n_robots:
+                        raise ValueError(f"robot {robot} is not in [0, {n_robots})")
+                    kv = dict(zip(parts[2::2], parts[3::2], strict=False))
+                    x0, y0, x, y, d = (float(kv[k]) for k in _BOUNDARY_KEYS)
+                    if (x0, y0) != (x, y):
+                        raise ValueError("x_init, y_init differ from x_current, y_current: not the line after the "
+                                         "start reset this reader expects")
+                    if not (np.isfinite([x, y, d]).all() and d >= 0):
+                        raise ValueError("positions and maxDist must be finite, maxDist >= 0")
+                    if not np.isnan(dist[g - 1, robot]):
+                        raise ValueError(f"robot {robot} has a second line at iteration {it}")
+                except (ValueError, KeyError) as e:
+                    raise AuthorsLogError(f"{path}, line {n}: {e}: {line[:80]!r}") from None
+                pos[g - 1, robot] = (x, y)
+                dist[g - 1, robot] = d
+    except UnicodeDecodeError as e:
+        raise AuthorsLogError(f"{path}: not ASCII text (byte {e.start})") from None
+    return Boundary(pos, dist)
+
+
+def _cells(eog: Eog, g: int, rows: np.ndarray, max_dist: np.ndarray, position: np.ndarray,
+           centre: tuple[float, float], n_bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """The cells (len(rows), 2) of lifetime g's robots ``rows``, D from ``position``: the insert's own binning."""
+    norm = np.hypot(position[:, 0] - centre[0], position[:, 1] - centre[1]) + NORM_RADIUS
+    pos = descriptor_positions(eog.tokens[g, rows, 0], eog.tokens[g, rows, 1], max_dist, norm, BIN_SCALE_AUTHORS,
+                               n_bins)
+    return cells_of(pos, n_bins), norm
+
+
+def end_cells(eog: Eog, boundary: Boundary, lifetime: int, centre: tuple[float, float], path: Path | str,
+              n_bins: int = N_BINS) -> tuple[np.ndarray, int]:
+    """The end-normalised cells (generations, robots, 2) of the active robots (-1 elsewhere), and the checks made.
+
+    The count is of start cells checked against the authors' own ``cell_id`` on the way (every active robot with
+    a line at the boundary before).
+
+    Raises:
+        AuthorsLogError: an active robot has no boundary line, or a recomputed start normaliser or start cell is
+            not the eog's (the message names the generation and robot).
+    """
+    generations, n_robots = boundary.max_dist.shape
+    out = np.full((generations, n_robots, 2), -1, np.int64)
+    checked = 0
+    for g in range(generations):
+        act = np.flatnonzero(eog.age[g] == lifetime - 1)
+        if act.size == 0:
+            continue
+        missing = act[np.isnan(boundary.max_dist[g, act])]
+        if missing.size:
+            raise AuthorsLogError(f"{path}: robot {int(missing[0])}, active in generation {g}, has no line at its "
+                                  "end boundary")
+        out[g, act], _ = _cells(eog, g, act, boundary.max_dist[g, act], boundary.position[g, act], centre, n_bins)
+        if g == 0:
+            continue  # the first lifetimes start at the placement, which log.pipe does not give
+        seen = act[~np.isnan(boundary.max_dist[g - 1, act])]
+        start, norm = _cells(eog, g, seen, eog.dist_max[g, seen], boundary.position[g - 1, seen], centre, n_bins)
+        bad_norm = np.flatnonzero(np.abs(norm - eog.dist_pot_max[g, seen]) > 1e-3)
+        flat = start[:, 0] * n_bins + start[:, 1]
+        bad_cell = np.flatnonzero(flat != eog.cell[g, seen])
+        for bad, what in ((bad_norm, "D from its start position is not the eog's dist_pot_max"),
+                          (bad_cell, "its start cell recomputed is not the eog's cell_id")):
+            if bad.size:
+                r = int(seen[bad[0]])
+                raise AuthorsLogError(f"{path}: generation {g}, robot {r}: {what} (the end cells' formula or "
+                                      "reading does not hold for this run)")
+        checked += int(seen.size)
+    return out, checked
+
+
+
+@dataclass(frozen=True)
+class ArmExtras:
+    """What a converted run keeps beside its record (authors_eog.npz)."""
+
+    eog_fitness: np.ndarray  # (R,) the final generation's eog fitness
+    end_cell: np.ndarray  # (R, 2) the final generation's end-normalised cells, -1 for inactive robots
+    n_occ_end: np.ndarray  # (generations,) float: n_occ of the end cells; NaN where log.pipe has no boundary lines
+    start_cells_checked: int  # start cells recomputed and found equal to the authors' cell_id
 
 
 def convert(run_dir: Path | str, treatment: str, generations: int | None = None, n_bins: int = N_BINS,
-            ) -> tuple[AuthorsRecord, np.ndarray]:
-    """One authors' run as our :class:`AuthorsRecord`, and the final generation's eog fitness (R,).
+            ) -> tuple[AuthorsRecord, ArmExtras]:
+    """One authors' run as our :class:`AuthorsRecord`, and the :class:`ArmExtras` of its final generation.
+
+    A log.pipe without any boundary line (a hand-made or trial log) gives no end cells: ``n_occ_end`` NaN.
 
     ``generations``: the run's length as our analysis reads it (the paper's 1000, Q25); None takes every
     generation in the eog file (the authors' run has 1005). The seed, lifetime and robot count are the
@@ -269,6 +423,15 @@ def convert(run_dir: Path | str, treatment: str, generations: int | None = None,
             hist["elite_changed"][g] = changed
             hist["elite_filled_cells"][g] = filled_cells(elite)
     last = generations - 1
+    boundary = read_boundary(files.log, lifetime, n_robots, generations)
+    if np.isnan(boundary.max_dist).all():
+        end = np.full((generations, n_robots, 2), -1, np.int64)
+        n_occ_end, checked = np.full(generations, np.nan), 0
+    else:
+        centre = (property_int(props, "gScreenWidth", files.properties) / 2,
+                  property_int(props, "gScreenHeight", files.properties) / 2)
+        end, checked = end_cells(eog, boundary, lifetime, centre, files.log, n_bins)
+        n_occ_end = np.array([n_occ(end[g], eog.age[g] == lifetime - 1, n_bins) for g in range(generations)], float)
     cells = np.ascontiguousarray(np.stack(np.divmod(eog.cell[last], n_bins), axis=1), np.int64)
     shape = (n_bins, n_bins)
     record = AuthorsRecord(
@@ -277,23 +440,32 @@ def convert(run_dir: Path | str, treatment: str, generations: int | None = None,
         elite_robot=np.full(shape, -1, np.int32), elite_birth=np.full(shape, -1, np.int32),
         elite_last_update_iteration=last_update, eog_cell=cells, eog_active=eog.age[last] == lifetime - 1,
         eog_generation=last, recorded_from=0, treatment=treatment, seed=seed, generations=generations, **hist)
-    return record, eog.fitness[last].copy()
+    return record, ArmExtras(eog.fitness[last].copy(), np.ascontiguousarray(end[last]), n_occ_end, checked)
 
 
-def write(record: AuthorsRecord, eog_fitness: np.ndarray, out: Path | str, source: str = "") -> None:
-    """authors_history.csv and authors.npz (our format), then authors_eog.npz (the eog fitness, the source)."""
+_EXTRAS = ("eog_fitness", "end_cell", "n_occ_end", "start_cells_checked")
+
+
+def write(record: AuthorsRecord, extras: ArmExtras, out: Path | str, source: str = "") -> None:
+    """authors_history.csv and authors.npz (our format), then authors_eog.npz (the extras, the source)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     record.write(out)
-    save_npz(out / EOG_FILE, {"eog_fitness": np.asarray(eog_fitness, np.float64), "source": np.array(source)})
+    save_npz(out / EOG_FILE, {"eog_fitness": np.asarray(extras.eog_fitness, np.float64),
+                              "end_cell": np.asarray(extras.end_cell, np.int64),
+                              "n_occ_end": np.asarray(extras.n_occ_end, np.float64),
+                              "start_cells_checked": np.array(extras.start_cells_checked, np.int64),
+                              "source": np.array(source)})
 
 
-def read_converted(run_dir: Path | str) -> tuple[AuthorsRecord, np.ndarray]:
-    """A converted run (:func:`write`): its record and its final generation's eog fitness."""
+def read_converted(run_dir: Path | str) -> tuple[AuthorsRecord, ArmExtras]:
+    """A converted run (:func:`write`): its record and its extras."""
     from edqd._io import load_npz
     from edqd.authors_record import read_authors
 
-    return read_authors(run_dir), load_npz(Path(run_dir) / EOG_FILE, ("eog_fitness", "source"))["eog_fitness"]
+    z = load_npz(Path(run_dir) / EOG_FILE, (*_EXTRAS, "source"))
+    return read_authors(run_dir), ArmExtras(z["eog_fitness"], z["end_cell"], z["n_occ_end"],
+                                            int(z["start_cells_checked"]))
 
 
 def arm_metrics(run_dirs: list[Path | str], n_bins: int = N_BINS) -> pd.DataFrame:
@@ -313,15 +485,17 @@ def arm_metrics(run_dirs: list[Path | str], n_bins: int = N_BINS) -> pd.DataFram
     runs = [read_converted(d) for d in run_dirs]
     if not runs:
         raise ValueError("run_dirs: no runs given")
-    expressed = {i: expressed_map(a.eog_cell, f, a.eog_active, n_bins)
-                 for i, (a, f) in enumerate(runs) if not is_edqd(a.treatment)}
+    expressed = {i: expressed_map(a.eog_cell, x.eog_fitness, a.eog_active, n_bins)
+                 for i, (a, x) in enumerate(runs) if not is_edqd(a.treatment)}
     opt = elite_optimum([a.elite_fitness for i, (a, _) in enumerate(runs) if i not in expressed],
                         list(expressed.values()), n_bins)
     rows = []
-    for i, (a, _) in enumerate(runs):
+    for i, (a, x) in enumerate(runs):
         edqd = i not in expressed
         m = authors_metrics(a.elite_fitness, a.eog_cell, a.eog_active, opt if edqd else None, n_bins)
-        row = {"treatment": a.treatment, "seed": a.seed, "n_occ_eog": m["n_occ_eog"]}
+        no_end = bool(np.isnan(x.n_occ_end).all())
+        row = {"treatment": a.treatment, "seed": a.seed, "n_occ_eog": m["n_occ_eog"],
+               "n_occ_end": math.nan if no_end else n_occ(x.end_cell, a.eog_active, n_bins)}
         for k in ("swarm_map_coverage_elite", "swarm_map_qd_score_elite", "swarm_map_precision_elite"):
             row[k] = m[k] if edqd else float("nan")
         row["expressed_precision_elite"] = float("nan") if edqd else float(precision(expressed[i], opt, n_bins))
@@ -329,5 +503,6 @@ def arm_metrics(run_dirs: list[Path | str], n_bins: int = N_BINS) -> pd.DataFram
     return pd.DataFrame(rows, columns=list(AUTHORS_METRIC_COLUMNS))
 
 
-__all__ = ["EOG_COLUMNS", "EOG_FILE", "AuthorsLogError", "Eog", "RunFiles", "arm_metrics", "convert", "property_int",
-           "read_bestmap", "read_converted", "read_eog", "read_properties", "run_files", "write"]
+__all__ = ["EOG_COLUMNS", "EOG_FILE", "ArmExtras", "AuthorsLogError", "Boundary", "Eog", "RunFiles", "arm_metrics",
+           "convert", "end_cells", "property_int", "read_boundary", "read_bestmap", "read_converted", "read_eog",
+           "read_properties", "run_files", "write"]

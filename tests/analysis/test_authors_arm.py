@@ -24,6 +24,7 @@ def arm_table(n: int, shift: dict[str, float], rng: np.random.Generator) -> pd.D
             e = is_edqd(t)
             d = shift.get(t, 0.0)
             rows.append({"treatment": t, "seed": s, "n_occ_eog": float(round(80 + d + rng.normal(0, 3))),
+                         "n_occ_end": float(round(81 + d + rng.normal(0, 3))),
                          "swarm_map_coverage_elite": 150 + rng.normal(0, 5) if e else math.nan,
                          "swarm_map_qd_score_elite": 1000 + rng.normal(0, 20) if e else math.nan,
                          "swarm_map_precision_elite": 0.5 + d / 100 + rng.normal(0, 0.02) if e else math.nan,
@@ -51,8 +52,8 @@ def test_arm_runs_finds_a_shifted_treatment_and_only_that_one():
     ours = arm_table(10, {"EDQD-M1": 12.0}, np.random.default_rng(1))
     authors = arm_table(10, {}, np.random.default_rng(2))
     t = arm_runs(ours, authors)
-    # one row per measure and treatment that has it: n_occ 5, the EDQD-only three 4 each, expressed 1
-    assert len(t) == 5 + 3 * 4 + 1
+    # one row per measure and treatment that has it: both n_occ 5 each, the EDQD-only three 4 each, expressed 1
+    assert len(t) == 2 * 5 + 3 * 4 + 1
     assert set(t.loc[t["measure"] == "expressed_precision_elite", "treatment"]) == {"mEDEA-fps"}
     row = t.set_index(["measure", "treatment"])
     m1 = row.loc[("n_occ_eog", "EDQD-M1")]
@@ -91,8 +92,9 @@ def test_arm_pairs_puts_an_effect_that_only_ours_has_in_the_difference():
     authors = arm_table(10, {}, np.random.default_rng(4))
     t = arm_pairs(ours, authors)
     assert set(t["comparison"]) == {"n_occ", "swarm_map_precision"}
-    assert len(t) == 10 + 6  # Tables 2 and 5; Table 4 cannot be filled from the authors' logs
-    r = t.set_index(["comparison", "treatment_a", "treatment_b"]).loc[("swarm_map_precision", "EDQD-R", "EDQD-M1")]
+    assert len(t) == 2 * 10 + 6  # Table 2 under both normalisers and 5; Table 4 cannot be filled from the logs
+    assert set(t.loc[t["comparison"] == "n_occ", "measure"]) == {"n_occ_eog", "n_occ_end"}
+    r = t.set_index(["measure", "treatment_a", "treatment_b"]).loc[("swarm_map_precision_elite", "EDQD-R", "EDQD-M1")]
     assert r["ours_direction"] == "<"
     assert r["ours_a12"] < 0.1
     assert r["authors_direction"] == "="
@@ -102,7 +104,7 @@ def test_arm_pairs_puts_an_effect_that_only_ours_has_in_the_difference():
     assert r["paper_direction"] == "="
     assert math.isnan(r["paper_a12"])
     assert 0 < r["paper_a12_distance"] < 0.15
-    q = t.set_index(["comparison", "treatment_a", "treatment_b"]).loc[("n_occ", "EDQD-R", "mEDEA-fps")]
+    q = t.set_index(["measure", "treatment_a", "treatment_b"]).loc[("n_occ_eog", "EDQD-R", "mEDEA-fps")]
     assert q["paper_a12"] == pytest.approx(1.0, abs=2e-3)  # the paper's p is at the 31 vs 31 floor
     assert (t["n"] == 10).all()
 

@@ -69,8 +69,8 @@ def authors_metrics(elite_fitness: np.ndarray, eog_cell: np.ndarray, eog_active:
             "swarm_map_precision_elite": prec}
 
 
-AUTHORS_METRIC_COLUMNS = ("treatment", "seed", "n_occ_eog", "swarm_map_coverage_elite", "swarm_map_qd_score_elite",
-                          "swarm_map_precision_elite", "expressed_precision_elite")
+AUTHORS_METRIC_COLUMNS = ("treatment", "seed", "n_occ_eog", "n_occ_end", "swarm_map_coverage_elite",
+                          "swarm_map_qd_score_elite", "swarm_map_precision_elite", "expressed_precision_elite")
 """Columns of :func:`authors_run_metrics`: a new table beside runs.csv, never in it."""
 
 
@@ -79,7 +79,8 @@ def authors_run_metrics(run_dirs: Iterable[Path | str]) -> pd.DataFrame:
 
     EDQD runs contribute their elite map, mEDEA-fps runs their expressed map (run.npz), as today's optimum
     takes the final LocalMaps and the expressed maps; ``swarm_map_*_elite`` are EDQD-only and
-    ``expressed_precision_elite`` mEDEA-fps-only (NaN otherwise). ``n_occ_eog`` is the final generation's.
+    ``expressed_precision_elite`` mEDEA-fps-only (NaN otherwise). ``n_occ_eog`` is the final generation's, and
+    ``n_occ_end`` its n_occ with the end normaliser (runs.csv's n_occ), as the authors' arm has it from log.pipe.
     """
     from edqd.analysis._metrics import expressed_map
     from edqd.analysis._names import is_edqd
@@ -98,7 +99,8 @@ def authors_run_metrics(run_dirs: Iterable[Path | str]) -> pd.DataFrame:
     for i, (r, a) in enumerate(runs):
         edqd = i not in expressed  # mEDEA-fps' elite map (of the LocalMaps the simulator keeps) is not reported
         m = authors_metrics(a.elite_fitness, a.eog_cell, a.eog_active, opt if edqd else None, n_bins)
-        row = {"treatment": r.treatment, "seed": r.seed, "n_occ_eog": m["n_occ_eog"]}
+        row = {"treatment": r.treatment, "seed": r.seed, "n_occ_eog": m["n_occ_eog"],
+               "n_occ_end": n_occ(r.behaviour_cell, r.active, n_bins)}  # runs.csv's n_occ (the end normaliser)
         for k in ("swarm_map_coverage_elite", "swarm_map_qd_score_elite", "swarm_map_precision_elite"):
             row[k] = m[k] if edqd else float("nan")
         row["expressed_precision_elite"] = float("nan") if edqd else float(precision(expressed[i], opt, n_bins))

@@ -29,6 +29,7 @@ from edqd.analysis._compare import PAPER_RUNS, a12_difference_interval, a12_inte
 
 ARM_MEASURES: dict[str, tuple[str, bool]] = {
     "n_occ_eog": ("n_occ (eog cells, start-position normaliser)", False),
+    "n_occ_end": ("n_occ (end-position normaliser: runs.csv's; the authors' from log.pipe)", False),
     "swarm_map_precision_elite": ("swarm-map precision (elite map, each arm's own optimum)", True),
     "expressed_precision_elite": ("mEDEA-fps' expressed-map precision (each arm's own optimum)", False),
     "swarm_map_coverage_elite": ("elite map coverage (the fraction of its cells filled)", True),
@@ -37,14 +38,16 @@ ARM_MEASURES: dict[str, tuple[str, bool]] = {
 """Column of ``AUTHORS_METRIC_COLUMNS`` -> (what it measures, EDQD variants only). Coverage and QD-score are
 absolute; a precision is relative to its arm's optimum, which the arm's own best runs set."""
 
-PAIRED_TABLES: dict[str, str] = {"n_occ": "n_occ_eog", "swarm_map_precision": "swarm_map_precision_elite"}
-"""The paper's pairwise tables the authors' logs can fill -> their measurement. Table 4 (LocalMap precision)
-cannot be: the authors log no LocalMap contents."""
+PAIRED_TABLES: tuple[tuple[str, str], ...] = (("n_occ", "n_occ_eog"), ("n_occ", "n_occ_end"),
+                                              ("swarm_map_precision", "swarm_map_precision_elite"))
+"""The paper's pairwise tables the authors' logs can fill, each with a measurement: Table 2 under both
+normalisers, Table 5 from the elite map. Table 4 (LocalMap precision) cannot be: the authors log no LocalMap
+contents."""
 
 ARM_RUNS_COLUMNS = ("measure", "treatment", "paper_median", "n_ours", "median_ours", "q1_ours", "q3_ours",
                     "n_authors", "median_authors", "q1_authors", "q3_authors", "a12", "a12_low", "a12_high", "p",
                     "p_holm", "significant_holm")
-ARM_PAIRS_COLUMNS = ("table", "comparison", "treatment_a", "treatment_b", "paper_direction", "paper_p",
+ARM_PAIRS_COLUMNS = ("table", "comparison", "measure", "treatment_a", "treatment_b", "paper_direction", "paper_p",
                      "paper_a12", "paper_a12_distance", "ours_direction", "ours_p", "ours_a12", "ours_a12_low",
                      "ours_a12_high", "authors_direction", "authors_p", "authors_a12", "authors_a12_low",
                      "authors_a12_high", "a12_difference", "difference_low", "difference_high", "n")
@@ -154,7 +157,7 @@ def arm_pairs(ours: pd.DataFrame, authors: pd.DataFrame, alpha: float = 0.05) ->
 
     treatments = _check_arms(ours, authors)
     rows = []
-    for comparison, measure in PAIRED_TABLES.items():
+    for comparison, measure in PAIRED_TABLES:
         label, cells = PAIRWISE_TABLES[comparison]
         g_o, g_a = _groups(ours, measure), _groups(authors, measure)
         for (a, b), pp in cells.items():
@@ -162,13 +165,13 @@ def arm_pairs(ours: pd.DataFrame, authors: pd.DataFrame, alpha: float = 0.05) ->
                     t in g and g[t].size >= 2 for g in (g_o, g_a) for t in (a, b)):
                 continue
             c_o, c_a = compare_pair(g_o[a], g_o[b], alpha), compare_pair(g_a[a], g_a[b], alpha)
-            po, lo_o, hi_o = a12_interval(g_o[a], g_o[b], bootstrap_stream(f"arm:ours:{comparison}", a, b))
-            pa, lo_a, hi_a = a12_interval(g_a[a], g_a[b], bootstrap_stream(f"arm:authors:{comparison}", a, b))
+            po, lo_o, hi_o = a12_interval(g_o[a], g_o[b], bootstrap_stream(f"arm:ours:{measure}", a, b))
+            pa, lo_a, hi_a = a12_interval(g_a[a], g_a[b], bootstrap_stream(f"arm:authors:{measure}", a, b))
             d, d_lo, d_hi = a12_difference_interval(g_o[a], g_o[b], g_a[a], g_a[b],
-                                                 bootstrap_stream(f"arm:difference:{comparison}", a, b))
+                                                 bootstrap_stream(f"arm:difference:{measure}", a, b))
             paper_a12, paper_dist = implied_a12(pp.p, PAPER_RUNS, PAPER_RUNS, pp.direction)
             rows.append({
-                "table": label, "comparison": comparison, "treatment_a": a, "treatment_b": b,
+                "table": label, "comparison": comparison, "measure": measure, "treatment_a": a, "treatment_b": b,
                 "paper_direction": pp.direction, "paper_p": pp.p, "paper_a12": paper_a12,
                 "paper_a12_distance": paper_dist,
                 "ours_direction": c_o.direction, "ours_p": c_o.p, "ours_a12": po, "ours_a12_low": lo_o,
@@ -224,7 +227,8 @@ def arm_page(runs: pd.DataFrame, pairs: pd.DataFrame, commit: str = "") -> str:
                     f"0.5 &plusmn; {_f(r['paper_a12_distance'])}") + "</span>")
         cells = [f"{html.escape(str(r[f'{k}_direction']))} {format_p(r[f'{k}_p'])}<br><span class=\"detail\">A12 "
                  f"{_ci(r[f'{k}_a12'], r[f'{k}_a12_low'], r[f'{k}_a12_high'])}</span>" for k in ("ours", "authors")]
-        body.append(f"<tr><td>{html.escape(r['table'])}</td><td>{html.escape(r['treatment_a'])} vs "
+        body.append(f"<tr><td>{html.escape(r['table'])}<br><span class=\"detail\">"
+                    f"{html.escape(ARM_MEASURES[r['measure']][0])}</span></td><td>{html.escape(r['treatment_a'])} vs "
                     f"{html.escape(r['treatment_b'])}</td><td>{paper}</td><td>{cells[0]}</td><td>{cells[1]}</td>"
                     f"<td class=\"num\">{_ci(r['a12_difference'], r['difference_low'], r['difference_high'])}"
                     "</td></tr>")
