@@ -201,7 +201,8 @@ def arm_page(runs: pd.DataFrame, pairs: pd.DataFrame, commit: str = "") -> str:
              f"{n} runs per treatment, only gRandomSeed changed, beside our seeds 0..{n - 1}; both measured under "
              "the authors' definition (n_occ of the eog cells, the run-global elite map, each arm's optimum over "
              "its own runs). A12 is ours against the authors' code (above 0.5: ours higher) with a BCa 95 % "
-             "interval; p is Mann-Whitney's, Holm's correction over every row of the table.</p>"]
+             "interval (a point interval: the samples are completely separated, where the bootstrap cannot show the "
+             "uncertainty); p is Mann-Whitney's, Holm's correction over every row of the table.</p>"]
     body = []
     for r in runs.to_dict("records"):
         sig = "<b>yes</b>" if r["significant_holm"] else "no"
