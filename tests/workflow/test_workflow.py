@@ -105,7 +105,8 @@ N31 = {"optimum": 2, "metrics": 2, "authors_metrics": 2, "stats": 4, "view_table
 """With 31 seeds or more: every view at N = 30 and at N = 31 (edqd.analysis._definitions)."""
 DEFAULT_BATTERY_ANALYSIS = {"battery_analyse_default_target": 1, "battery_figures_default_target": 1, "all": 1}
 BATTERY_RULES = {"battery_run", "battery_analyse", "battery_figures"}  # target `battery` (battery_run: `all` too)
-AUTHORS_RULES = {"authors_build", "authors_run", "authors_convert", "authors_code_metrics"}  # target `authors`
+# the target `authors`
+AUTHORS_RULES = {"authors_build", "authors_run", "authors_convert", "authors_code_metrics", "authors_compare"}
 BATTERY_CHANGES = ["vanish-green", "vanish-red", "vanish_replace-green", "vanish_replace-red", "poison-green",
                    "poison-red", "relocate", "scarcity", "neutral-green", "neutral-red", "relocate_distance"]
 

@@ -377,21 +377,33 @@ def authors_our_runs(name):
 
     def runs(wildcards):
         ours = config["run"]["generations"]
-        missing = [t for t in AUTHORS["authors_treatments"] if t not in config["treatments"]]
-        if missing or AUTHORS["authors_seeds"] > config["seeds"] or ours != AUTHORS["authors_generations"]:
+        missing = [
+            t for t in AUTHORS["authors_treatments"] if t not in config["treatments"]
+        ]
+        if (
+            missing
+            or AUTHORS["authors_seeds"] > config["seeds"]
+            or ours != AUTHORS["authors_generations"]
+        ):
             raise WorkflowError(
                 f"authors_compare: the arm ({AUTHORS['authors_seeds']} runs of {AUTHORS['authors_treatments']}, "
                 f"{AUTHORS['authors_generations']} generations) needs as many of our runs of the same length; this "
                 f"workflow has seeds = {config['seeds']}, treatments = {config['treatments']}, run.generations = "
-                f"{ours}; for the arm alone, ask for results/metrics/authors_code_runs.csv")
-        return expand(f"results/runs/{{treatment}}/{{seed}}/{name}", treatment=AUTHORS["authors_treatments"],
-                      seed=range(AUTHORS["authors_seeds"]))
+                f"{ours}; for the arm alone, ask for results/metrics/authors_code_runs.csv"
+            )
+        return expand(
+            f"results/runs/{{treatment}}/{{seed}}/{name}",
+            treatment=AUTHORS["authors_treatments"],
+            seed=range(AUTHORS["authors_seeds"]),
+        )
 
     return runs
 
 
-AUTHORS_COMPARISON = [f"results/authors_code/tables/{n}" for n in ("arm_runs.csv", "arm_pairs.csv",
-                                                                    "comparison.html")]
+AUTHORS_COMPARISON = [
+    f"results/authors_code/tables/{n}"
+    for n in ("arm_runs.csv", "arm_pairs.csv", "comparison.html")
+]
 
 
 def get_authors_output():

@@ -44,6 +44,7 @@ groups:
   authors_run: authors
   authors_convert: authors
   authors_code_metrics: report
+  authors_compare: report
 group-components:
   run: 5                     # five runs (each with its battery jobs) per SLURM job
   analysis: 20               # everything of the group in one SLURM job (17 jobs at 31 seeds: 4 views)
@@ -119,9 +120,12 @@ set-resources:
   authors_run:             # one full run of the authors' code: 1005 generations, about 5-10 min of one core
     runtime: 30
     mem_mb: 1000
-  authors_convert:         # reads one eog file of about 30 MB
+  authors_convert:         # reads one eog file of about 25 MB and log.pipe of about 95 MB
     runtime: 5
     mem_mb: 1000
   authors_code_metrics:
+    runtime: 5
+    mem_mb: 1000
+  authors_compare:         # the arm beside our runs of the same N: reads 2 x N x 5 runs, a few seconds
     runtime: 5
     mem_mb: 1000
