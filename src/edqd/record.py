@@ -1,7 +1,7 @@
 """One run's record: the arrays of run.npz as one typed value, with its one writer and its one reader.
 
-``edqd run`` writes a :class:`RunRecord` (``edqd.run.write_outputs``); the analysis, the robustness
-experiment and anything else that reads a finished run reads it with :func:`read_run`, so the keys, their
+``edqd run`` writes a :class:`RunRecord` (``edqd.run.write_outputs``); the analysis, the battery
+of changed worlds and anything else that reads a finished run reads it with :func:`read_run`, so the keys, their
 shapes and the map geometry are stated once, here (README, "One run"). The map's geometry is the run's
 own: ``n_bins`` from its arrays, ``bin_scale`` from the config it was run with (``config_json``), so a
 figure drawn from runs draws their bins, whatever config the drawing step is given.

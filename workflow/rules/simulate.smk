@@ -1,7 +1,7 @@
 # One run of one treatment and seed (edqd run): run.npz and history.csv (README, "One run"), run.json (the
 # record of history.csv's rows and hash, which every reader of it checks), the authors' measurements authors.npz
 # and authors_history.csv (edqd.authors_record, docs/metrics.md), and final_state.npz, the state before the
-# final generation, from which the robustness experiment and the report's animations replay the final lifetime
+# final generation, from which the battery's changed worlds and the report's animations replay the final lifetime
 # exactly.
 # {arm} is empty for the main workflow and ablation/{reading}/ for the fidelity ablation (common.smk).
 rule simulate:
