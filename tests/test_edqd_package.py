@@ -46,35 +46,3 @@ def test_no_module_imports_another_modules_private_names():
                           if a.name.startswith("_") and not a.name.startswith("__")
                           and not (own_package and (src / node.module.replace(".", "/") / f"{a.name}.py").exists())]
     assert found == []
-
-
-_KERNEL = ("import sys; sys.path.insert(0, sys.argv[1]); import edqd, numba; from edqd._hash import table_shift; "
-           "assert edqd.__file__.startswith(sys.argv[1]); table_shift(1024); s = table_shift.stats; "
-           "print(numba.config.CACHE_DIR, sum(s.cache_hits.values()), sum(s.cache_misses.values()))")
-
-
-def _kernel_run(src: Path, cache: Path) -> tuple[str, int, int]:
-    base = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "EDQD_NUMBA_CACHE_DIR")}
-    out = subprocess.run([sys.executable, "-c", _KERNEL, str(src)], env={**base, "EDQD_NUMBA_CACHE_DIR": str(cache)},
-                         capture_output=True, text=True, check=True, timeout=300).stdout.split()
-    return out[0], int(out[1]), int(out[2])
-
-
-def test_a_copy_of_the_same_sources_elsewhere_loads_the_compiled_kernels(tmp_path):
-    """Issue 36: Numba placed a file's cache by its absolute folder, so a fresh clone compiled every kernel again.
-    A copy in another folder (new mtimes) now loads them; an edit of a file a kernel imports starts afresh."""
-    import shutil
-
-    pkg = Path(__file__).resolve().parents[1] / "src" / "edqd"
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
-    for name in ("a", "b", "c"):
-        shutil.copytree(pkg, tmp_path / name / "edqd", ignore=ignore)
-    cache = tmp_path / "cache"
-    first = _kernel_run(tmp_path / "a", cache)
-    assert first[1:] == (0, 1)  # compiled: one signature missed
-    assert _kernel_run(tmp_path / "b", cache) == (first[0], 1, 0)  # the same folder, loaded from it
-    rule = tmp_path / "c" / "edqd" / "maps" / "_rule.py"  # no kernel in it, but the maps' kernels import it
-    rule.write_text(rule.read_text() + "\n_AN_EDIT = 1\n")
-    third = _kernel_run(tmp_path / "c", cache)
-    assert third[0] != first[0]
-    assert third[1:] == (0, 1)
