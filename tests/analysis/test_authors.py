@@ -80,3 +80,45 @@ def test_authors_run_metrics_of_tiny_runs(tmp_path):
     assert 0 < fps["expressed_precision_elite"] <= 1
     rec = read_authors(dirs[0])
     assert edqd["n_occ_eog"] == eog_n_occ(rec.eog_cell, rec.eog_active) == rec.n_occ_eog[-1]
+    from edqd.maps import n_occ as n_occ_of
+    from edqd.record import RUN_FILE, read_run
+
+    r = read_run(dirs[0] / RUN_FILE)
+    assert edqd["n_occ_end"] == n_occ_of(r.behaviour_cell, r.active)  # runs.csv's n_occ: the end normaliser
+
+
+def test_edqd_authors_compare_writes_both_tables_and_refuses_another_n(tmp_path):
+    """`edqd authors-compare` on tiny runs of ours and a hand-made arm table of the same treatments and seeds."""
+    import pandas as pd
+
+    from edqd import cli
+
+    sim = SimConfig(n_robots=6, token_counts=(4, 4), arena_radius=60.0, robot_init_area=(460, 460, 80, 80),
+                    token_init_size=(120, 120))
+    cfg = RunConfig(sim=sim, evo=EvoConfig(dist_norm_radius=60.0), lifetime=30, generations=4, log_every=100)
+    dirs, rows = [], []
+    for t in ("EDQD-M3", "mEDEA-fps"):
+        for s in (0, 1):
+            run(cfg, t, s, tmp_path / t / str(s))
+            dirs.append(str(tmp_path / t / str(s)))
+            e = t != "mEDEA-fps"
+            rows.append({"treatment": t, "seed": s, "n_occ_eog": 3 + s, "n_occ_end": 4 - s,
+                         "swarm_map_coverage_elite": 0.5 if e else np.nan,
+                         "swarm_map_qd_score_elite": 10.0 + s if e else np.nan,
+                         "swarm_map_precision_elite": 0.8 + s / 10 if e else np.nan,
+                         "expressed_precision_elite": np.nan if e else 0.7})
+    arm = tmp_path / "arm.csv"
+    pd.DataFrame(rows, columns=list(AUTHORS_METRIC_COLUMNS)).to_csv(arm, index=False)
+    out = [str(tmp_path / "t" / n) for n in ("arm_runs.csv", "arm_pairs.csv", "comparison.html")]
+    assert cli.main(["authors-compare", "--arm", str(arm), "--runs", *dirs, "--out", *out]) == 0
+    runs = pd.read_csv(out[0])
+    assert set(runs["treatment"]) == {"EDQD-M3", "mEDEA-fps"}
+    assert (runs["n_ours"] == 2).all()
+    assert (runs["n_authors"] == 2).all()
+    assert "EDQD-M3" in (tmp_path / "t" / "comparison.html").read_text()
+    pairs = pd.read_csv(out[1])  # of the paper's pairs only Table 2's EDQD-M3 vs mEDEA-fps, under both normalisers
+    assert sorted(pairs["measure"]) == ["n_occ_end", "n_occ_eog"]
+    assert set(zip(pairs["treatment_a"], pairs["treatment_b"], strict=True)) == {("EDQD-M3", "mEDEA-fps")}
+    # another N in the arm: refused, naming the treatment and both counts
+    pd.DataFrame(rows[:3], columns=list(AUTHORS_METRIC_COLUMNS)).to_csv(arm, index=False)
+    assert cli.main(["authors-compare", "--arm", str(arm), "--runs", *dirs, "--out", *out]) == 2
