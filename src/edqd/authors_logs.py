@@ -119,13 +119,18 @@ def run_files(run_dir: Path | str) -> RunFiles:
     return RunFiles(eog, props, tuple(sorted(maps)), log)
 
 
-def _read_text(path: Path, limit: int) -> str:
+def _check_size(path: Path, limit: int) -> None:
+    """A missing file or one over ``limit`` bytes is an AuthorsLogError naming it, before anything is read."""
     try:
         size = path.stat().st_size
     except FileNotFoundError:
         raise AuthorsLogError(f"{path}: missing") from None
     if size > limit:
         raise AuthorsLogError(f"{path}: {size} bytes, more than the {limit} a file of this kind can have")
+
+
+def _read_text(path: Path, limit: int) -> str:
+    _check_size(path, limit)
     try:
         return path.read_text(encoding="ascii")
     except UnicodeDecodeError as e:
@@ -267,12 +272,7 @@ def read_boundary(path: Path | str, lifetime: int, n_robots: int, generations: i
     robot and boundary.
     """
     path = Path(path)
-    try:
-        size = path.stat().st_size
-    except FileNotFoundError:
-        raise AuthorsLogError(f"{path}: missing") from None
-    if size > MAX_LOG_BYTES:
-        raise AuthorsLogError(f"{path}: {size} bytes, more than the {MAX_LOG_BYTES} a file of this kind can have")
+    _check_size(path, MAX_LOG_BYTES)
     pos = np.full((generations, n_robots, 2), np.nan)
     dist = np.full((generations, n_robots), np.nan)
     try:
