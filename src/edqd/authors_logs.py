@@ -47,7 +47,7 @@ import numpy as np
 
 from edqd._io import save_npz
 from edqd.authors_record import NONE, AuthorsRecord, elite_update_iteration
-from edqd.maps import BIN_SCALE_AUTHORS, EMPTY, N_BINS, cells_of, descriptor_positions, filled_cells, n_occ
+from edqd.maps import BIN_SCALE_AUTHORS, EMPTY, N_BINS, cells_of, descriptor_positions, filled_cells, flat_cells, n_occ
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -344,7 +344,7 @@ def end_cells(eog: Eog, boundary: Boundary, lifetime: int, centre: tuple[float, 
         seen = act[~np.isnan(boundary.max_dist[g - 1, act])]
         start, norm = _cells(eog, g, seen, eog.dist_max[g, seen], boundary.position[g - 1, seen], centre, n_bins)
         bad_norm = np.flatnonzero(np.abs(norm - eog.dist_pot_max[g, seen]) > 1e-3)
-        flat = start[:, 0] * n_bins + start[:, 1]
+        flat = flat_cells(start, n_bins)
         bad_cell = np.flatnonzero(flat != eog.cell[g, seen])
         for bad, what in ((bad_norm, "D from its start position is not the eog's dist_pot_max"),
                           (bad_cell, "its start cell recomputed is not the eog's cell_id")):

@@ -27,16 +27,17 @@ from scipy import stats
 
 from edqd.analysis._compare import PAPER_RUNS, a12_difference_interval, a12_interval, bootstrap_stream, z_of_p
 
-ARM_MEASURES: dict[str, tuple[str, bool]] = {
-    "n_occ_eog": ("n_occ (eog cells, start-position normaliser)", False),
-    "n_occ_end": ("n_occ (end-position normaliser: runs.csv's; the authors' from log.pipe)", False),
-    "swarm_map_precision_elite": ("swarm-map precision (elite map, each arm's own optimum)", True),
-    "expressed_precision_elite": ("mEDEA-fps' expressed-map precision (each arm's own optimum)", False),
-    "swarm_map_coverage_elite": ("elite map coverage (the fraction of its cells filled)", True),
-    "swarm_map_qd_score_elite": ("elite map QD-score (sum of its fitness)", True),
+ARM_MEASURES: dict[str, str] = {
+    "n_occ_eog": "n_occ (eog cells, start-position normaliser)",
+    "n_occ_end": "n_occ (end-position normaliser: runs.csv's; the authors' from log.pipe)",
+    "swarm_map_precision_elite": "swarm-map precision (elite map, each arm's own optimum)",
+    "expressed_precision_elite": "mEDEA-fps' expressed-map precision (each arm's own optimum)",
+    "swarm_map_coverage_elite": "elite map coverage (the fraction of its cells filled)",
+    "swarm_map_qd_score_elite": "elite map QD-score (sum of its fitness)",
 }
-"""Column of ``AUTHORS_METRIC_COLUMNS`` -> (what it measures, EDQD variants only). Coverage and QD-score are
-absolute; a precision is relative to its arm's optimum, which the arm's own best runs set."""
+"""Column of ``AUTHORS_METRIC_COLUMNS`` -> what it measures (a treatment without values, e.g. mEDEA-fps for the
+elite map, has no row). Coverage and QD-score are absolute; a precision is relative to its arm's optimum, which
+the arm's own best runs set."""
 
 PAIRED_TABLES: tuple[tuple[str, str], ...] = (("n_occ", "n_occ_eog"), ("n_occ", "n_occ_end"),
                                               ("swarm_map_precision", "swarm_map_precision_elite"))
@@ -207,7 +208,7 @@ def arm_page(runs: pd.DataFrame, pairs: pd.DataFrame, commit: str = "") -> str:
     for r in runs.to_dict("records"):
         sig = "<b>yes</b>" if r["significant_holm"] else "no"
         body.append(
-            f"<tr><td>{html.escape(ARM_MEASURES[r['measure']][0])}</td><td>{html.escape(r['treatment'])}</td>"
+            f"<tr><td>{html.escape(ARM_MEASURES[r['measure']])}</td><td>{html.escape(r['treatment'])}</td>"
             f"<td class=\"num\">{_f(r['paper_median'], 'g')}</td>"
             f"<td class=\"num\">{_f(r['median_ours'], '.4g')} [{_f(r['q1_ours'], '.4g')}, "
             f"{_f(r['q3_ours'], '.4g')}]</td>"
@@ -229,7 +230,7 @@ def arm_page(runs: pd.DataFrame, pairs: pd.DataFrame, commit: str = "") -> str:
         cells = [f"{html.escape(str(r[f'{k}_direction']))} {format_p(r[f'{k}_p'])}<br><span class=\"detail\">A12 "
                  f"{_ci(r[f'{k}_a12'], r[f'{k}_a12_low'], r[f'{k}_a12_high'])}</span>" for k in ("ours", "authors")]
         body.append(f"<tr><td>{html.escape(r['table'])}<br><span class=\"detail\">"
-                    f"{html.escape(ARM_MEASURES[r['measure']][0])}</span></td><td>{html.escape(r['treatment_a'])} vs "
+                    f"{html.escape(ARM_MEASURES[r['measure']])}</span></td><td>{html.escape(r['treatment_a'])} vs "
                     f"{html.escape(r['treatment_b'])}</td><td>{paper}</td><td>{cells[0]}</td><td>{cells[1]}</td>"
                     f"<td class=\"num\">{_ci(r['a12_difference'], r['difference_low'], r['difference_high'])}"
                     "</td></tr>")
