@@ -20,6 +20,8 @@ import sys
 import pytest
 from hypothesis import settings
 
+import edqd._numba_cache  # noqa: F401  first, before a module with a kernel: Numba's cache shared across clones
+
 # Under CI=true the property tests draw the same examples every time: a submission's CI does not fail by chance
 # (a local run still explores new examples; a failure it finds is printed with how to reproduce it).
 settings.register_profile("ci", derandomize=True)

@@ -172,8 +172,8 @@ def test_the_command_starts_without_pandas_matplotlib_or_scipy_stats(args):
 
 def test_what_the_review_found_each_file_belongs_to_exactly_its_steps():
     """The review's examples (issue 11): the GIF palette is the animations' only; the package's __init__ is every
-    step's, the config checks every step's that reads settings; the parser (cli.py, _args.py), the progress monitor
-    and this module are no step's (issue 36)."""
+    step's, the config checks every step's that reads settings; the parser (cli.py, _args.py), the progress monitor,
+    this module and the placing of Numba's cache are no step's (issue 36)."""
     files = {step: {f.relative_to(SRC).as_posix() for f in stage_files(step, SRC)} for step in STEPS}
 
     def steps_of(rel: str) -> set[str]:
@@ -193,6 +193,7 @@ def test_what_the_review_found_each_file_belongs_to_exactly_its_steps():
     assert steps_of("steps/_analysis.py") == {"stats", "tables", "figures", "ablation-compare", "battery-analyse",
                                               "battery-figures"}
     assert steps_of("stages.py") == set()
+    assert steps_of("_numba_cache.py") == set()  # where compiled code is kept changes no output
     assert steps_of("battery.py") == {"battery"}
     assert steps_of("changes.py") == {"battery", "battery-analyse", "battery-figures"}  # names, expected cells
     assert steps_of("analysis/_battery.py") == {"battery-analyse", "battery-figures"}

@@ -15,6 +15,9 @@ from dataclasses import fields
 from pathlib import Path
 from types import ModuleType
 
+import edqd._numba_cache  # noqa: F401  first, before a module with a kernel: shares Numba's cache across clones
+
+# isort: split
 from edqd._args import OUT_DIR, OUT_FILE, SEED, Help, Parser, finite, flag, settings_help
 from edqd._help import METRICS_CSV, OVERVIEW, TREATMENT, description
 from edqd._io import RunFileError

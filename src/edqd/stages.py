@@ -120,10 +120,16 @@ def stage_modules(subcommand: str, src: Path) -> set[str]:
     return module_closure([root], src)
 
 
+def closure_files(roots: Iterable[str], src: Path) -> list[Path]:
+    """The source files of ``module_closure(roots, src)``, sorted by their path under ``src``."""
+    files = {_module_file(src, m) for m in module_closure(roots, src)}
+    return sorted((f for f in files if f is not None), key=lambda f: f.relative_to(src).as_posix())
+
+
 def stage_files(subcommand: str, src: Path) -> list[Path]:
     """The source files of ``edqd <subcommand>``'s import closure, sorted by their path under ``src``."""
-    files = {_module_file(src, m) for m in stage_modules(subcommand, src)}
-    return sorted((f for f in files if f is not None), key=lambda f: f.relative_to(src).as_posix())
+    stage_modules(subcommand, src)  # a KeyError for a step without a module
+    return closure_files([step_module(subcommand)], src)
 
 
 def _is_docstring(node: ast.stmt) -> bool:
