@@ -35,6 +35,11 @@ def _kernel_source_digest() -> str:
 
 
 def _configure_numba_cache() -> None:
+    """Numba's cache folder for any import of the package (a benchmark script's too).
+
+    The `edqd` command and the tests then move to a folder shared by every clone of the same code
+    (edqd._numba_cache, which no workflow step imports, so that placing the cache reruns nothing).
+    """
     base = Path(os.environ.get("EDQD_NUMBA_CACHE_DIR", Path.home() / ".cache" / "edqd" / "numba"))
     path = str(base / _kernel_source_digest())
     os.environ.setdefault("NUMBA_CACHE_DIR", path)
