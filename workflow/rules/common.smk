@@ -89,7 +89,7 @@ try:
             ).config,
         )
     RESOLVED = wf.resolve(config, OVERRIDES, schema_validated, CLI_CONFIGS, BASE)
-except (ConfigError, report_of_results.ReportConfigError) as e:
+except ConfigError as e:  # the config checks' and the report's (ReportConfigError)
     raise WorkflowError(str(e)) from None
 for note in RESOLVED.notes:
     logger.warning(f"edqd: {note}")

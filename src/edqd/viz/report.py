@@ -19,13 +19,18 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from edqd._validate import ConfigError
+
 RESULTS_CONFIG = Path("results/config.yaml")
 PROVENANCE = Path("results/provenance.json")
 COMPARISON = Path("results/tables/paper_comparison.csv")
 
 
-class ReportConfigError(Exception):
-    """The command line's config disagrees with the config of the results the report would show."""
+class ReportConfigError(ConfigError):
+    """The command line's config disagrees with the config of the results the report would show.
+
+    A ConfigError (the one class of every config check), so that the workflow catches one class.
+    """
 
 
 def reporting(argv: Sequence[str] | None = None) -> bool:
