@@ -1,8 +1,9 @@
 """The generated parts of docs/reproduction.md, from a finished workflow's results/ and benchmarks/.
 
 Prints Markdown: the paper's Table 3 beside ours, every pairwise conclusion of Tables 2, 4 and 5 beside ours,
-the battery's table and verdict per change (the target `battery`'s, else the default target's changes), and
-the job times from Snakemake's benchmark files. With --figures DIR it also writes small copies (half size) of the
+the battery's table and verdict per change (the target `battery`'s, else the default target's changes), the
+authors' arm beside our runs (the target `authors`, where it has run), and the job times from Snakemake's benchmark
+files. With --figures DIR it also writes small copies (half size) of the
 paper's figures and the battery's figures into DIR.
 
     python scripts/reproduction_record.py [--root .] [--figures docs/figures] > /tmp/record.md
@@ -23,6 +24,8 @@ FIGURES = ["n_occ_violin", "n_occ_generations", "expressed_map_occupancy", "expr
            "precision_localmap_violin", "swarm_map_fitness", "precision_swarm_map_violin"]
 BATTERY = "results/battery"
 DEFAULT_TARGET = "results/battery/default_target"
+AUTHORS_ARM = "results/authors_code/tables"
+"""The target `authors`' comparison (`edqd authors-compare`): arm_runs.csv and arm_pairs.csv."""
 """The default target's analysis of the battery (edqd.workflow.DEFAULT_TARGET_DIR)."""
 ALPHA = 0.05
 """config.yaml's analysis.alpha: the level of the battery's verdicts (their family's Holm adjustment)."""
@@ -132,6 +135,49 @@ def primary_rows(primary: pd.DataFrame, verdicts: dict[str, str]) -> pd.DataFram
         "favours": primary["favours"].replace("", "none")})
 
 
+def _num(v: float) -> str:
+    """A table's value as the record quotes it: whole numbers whole, others to three decimals."""
+    return str(int(v)) if float(v).is_integer() else f"{round(float(v), 3):g}"
+
+
+def _interval(mid: float, low: float, high: float) -> str:
+    return f"{_num(mid)} [{_num(low)}, {_num(high)}]"
+
+
+def authors_arm(root: Path) -> str:
+    """The authors' code beside our runs at the same N: each measure's distributions, then the paper's pairs."""
+    runs = pd.read_csv(root / AUTHORS_ARM / "arm_runs.csv")
+    pairs_ = pd.read_csv(root / AUTHORS_ARM / "arm_pairs.csv")
+    n = sorted(set(runs["n_ours"]) | set(runs["n_authors"]))
+    head = (f"Runs per treatment: {', '.join(map(str, n))} (our seeds 0..N-1 beside the authors' gRandomSeed "
+            "0..N-1). A12 is ours against the authors' code, with its BCa 95 % interval; Holm over all rows.")
+    per_run = pd.DataFrame({
+        "measure": runs["measure"], "treatment": runs["treatment"],
+        "paper (Table 3)": runs["paper_median"].map(lambda v: "" if pd.isna(v) else _num(v)),
+        "ours: median [q1, q3]": [_interval(*r) for r in runs[["median_ours", "q1_ours", "q3_ours"]].to_numpy()],
+        "authors' code": [_interval(*r) for r in runs[["median_authors", "q1_authors", "q3_authors"]].to_numpy()],
+        "A12 [95 %]": [_interval(*r) for r in runs[["a12", "a12_low", "a12_high"]].to_numpy()],
+        "p": runs["p"].map(lambda v: f"{v:.2g}"), "Holm p": runs["p_holm"].map(lambda v: f"{v:.2g}"),
+    })
+
+    def side(who: str) -> list[str]:
+        return [f"{d} {_interval(a, lo, hi)}" for d, a, lo, hi in
+                pairs_[[f"{who}_direction", f"{who}_a12", f"{who}_a12_low", f"{who}_a12_high"]].to_numpy()]
+
+    paper = [f"{d} {_num(a)}" if not pd.isna(a) else f"{d} 0.5 ± {_num(dist)}" for d, a, dist in
+             pairs_[["paper_direction", "paper_a12", "paper_a12_distance"]].to_numpy()]
+    per_pair = pd.DataFrame({
+        "table": pairs_["table"].str.split(" ").str[:2].str.join(" "), "measure": pairs_["measure"],
+        "pair": pairs_["treatment_a"] + " vs " + pairs_["treatment_b"], "paper: A12 implied": paper,
+        "ours: A12 [95 %]": side("ours"), "authors' code": side("authors"),
+        "ours minus theirs": [_interval(*r) for r in
+                          pairs_[["a12_difference", "difference_low", "difference_high"]].to_numpy()],
+    })
+    return (head + "\n\n**Each measure (arm_runs.csv)**\n\n" + md_table(per_run)
+            + "\n\n**The paper's pairs on the A12 scale (arm_pairs.csv)**: the direction of the paper's test chain "
+            "and A12 with its interval.\n\n" + md_table(per_pair))
+
+
 def timings(root: Path) -> str:
     """Job times per rule from Snakemake's benchmark files, CPU time and peak memory from each job's log.
 
@@ -210,6 +256,8 @@ def main() -> None:
         print("## The battery\n\n" + battery(args.root) + "\n")
     elif (args.root / DEFAULT_TARGET / "metrics.csv").exists():  # the default target's changes (vanish)
         print("## The battery (the default target's changes)\n\n" + battery(args.root, DEFAULT_TARGET) + "\n")
+    if (args.root / AUTHORS_ARM / "arm_runs.csv").exists():  # the optional target `authors`
+        print("## The authors' arm (results/authors_code/tables/)\n\n" + authors_arm(args.root) + "\n")
     print("## Job times (benchmarks/)\n\n" + timings(args.root) + "\n")
     if args.figures:
         for p in small_figures(args.root, args.figures):
