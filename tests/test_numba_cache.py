@@ -89,3 +89,33 @@ def test_the_command_places_every_kernel_by_its_path_in_the_package(tmp_path):
                          capture_output=True, text=True, check=True, timeout=120).stdout.split()
     assert int(out[0]) > 20
     assert out[0] == out[1]
+
+
+def test_the_closure_digest_is_remembered_per_package_content(tmp_path):
+    """Parsing the kernels' import closure cost every process about 0.1 s: its digest is kept in
+    <base>/closures/ under a hash of every package file, read back by the next process of the same sources, and a
+    memo that holds no digest is ignored and written anew."""
+    _copies(tmp_path, "a")
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import edqd._numba_cache as n, numba; "
+            "print(numba.config.CACHE_DIR, n.closure_digest())")
+    env = _env(EDQD_NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+
+    def folder_and_parsed() -> tuple[str, str]:
+        out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "a")], env=env, capture_output=True,
+                             text=True, check=True, timeout=120).stdout.split()
+        return Path(out[0]).name, out[1]
+
+    folder, parsed = folder_and_parsed()
+    assert folder == parsed
+    memos = list((tmp_path / "cache" / "closures").iterdir())
+    assert len(memos) == 1
+    assert memos[0].read_text() == parsed
+    memos[0].write_text("0" * 16)  # a digest, though not this code's: it is trusted, so no parse happened
+    assert folder_and_parsed() == ("0" * 16, parsed)
+    memos[0].write_text("not a digest")
+    assert folder_and_parsed() == (parsed, parsed)
+    assert memos[0].read_text() == parsed
+    cli = tmp_path / "a" / "edqd" / "cli.py"
+    cli.write_text(cli.read_text() + "\n# an edit of a file no kernel imports\n")
+    assert folder_and_parsed() == (parsed, parsed)  # a memo of its own, the same digest
+    assert len(list((tmp_path / "cache" / "closures").iterdir())) == 2

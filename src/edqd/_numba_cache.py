@@ -60,6 +60,43 @@ def closure_digest(src: Path = _ROOT) -> str:
     return h.hexdigest()[:16]
 
 
+def _sources_digest(src: Path) -> str:
+    """A hash of every package file's path within the package and its bytes: the memo's key for closure_digest.
+
+    Reading the files costs a few ms; parsing the kernels' import closure about 0.1 s of every process.
+    """
+    h = hashlib.sha256()
+    for p in sorted(src.rglob("*.py")):
+        h.update(p.relative_to(src).as_posix().encode() + b"\0")
+        h.update(hashlib.sha256(p.read_bytes()).digest())
+    return h.hexdigest()[:16]
+
+
+def remembered_closure_digest(src: Path = _ROOT) -> str:
+    """closure_digest(src), remembered in ``<cache_base()>/closures/<a hash of every package file>``.
+
+    closure_digest is a function of the package files' paths and bytes alone, so the same files give it again
+    without parsing them. A memo that does not hold a digest is ignored and written anew; one that cannot be
+    written costs only the parse next time.
+    """
+    memo = cache_base() / "closures" / _sources_digest(src)
+    try:
+        text = memo.read_text(encoding="ascii")
+        if _OURS.fullmatch(text):
+            return text
+    except (OSError, UnicodeError):
+        pass
+    digest = closure_digest(src)
+    try:
+        memo.parent.mkdir(parents=True, exist_ok=True)
+        part = memo.with_name(f"{memo.name}.{os.getpid()}.part")
+        part.write_text(digest, encoding="ascii")
+        os.replace(part, memo)  # whole or absent: two processes may write the same memo at once
+    except OSError:
+        pass
+    return digest
+
+
 def share_across_clones() -> bool:
     """Use the shared cache folder and place the package's kernels in it by their path within the package.
 
@@ -71,7 +108,7 @@ def share_across_clones() -> bool:
     current = Path(os.environ.get("NUMBA_CACHE_DIR", ""))
     if current.parent != cache_base() or not _OURS.fullmatch(current.name):
         return False
-    path = str(cache_base() / closure_digest())
+    path = str(cache_base() / remembered_closure_digest())
     os.environ["NUMBA_CACHE_DIR"] = path
     numba.config.CACHE_DIR = path
     if _PackageLocator not in CacheImpl._locator_classes:
