@@ -119,3 +119,16 @@ def test_the_closure_digest_is_remembered_per_package_content(tmp_path):
     cli.write_text(cli.read_text() + "\n# an edit of a file no kernel imports\n")
     assert folder_and_parsed() == (parsed, parsed)  # a memo of its own, the same digest
     assert len(list((tmp_path / "cache" / "closures").iterdir())) == 2
+
+
+def test_the_cache_is_keyed_by_every_file_with_a_kernel_and_what_they_import_only():
+    """Every file with an ``@njit`` line is in the key, and __init__ (every import runs it); this module and
+    edqd.stages, which place the cache and hold no kernel, are not: an edit of them compiles nothing again."""
+    from edqd._numba_cache import kernel_files
+
+    files = {p.relative_to(PKG).as_posix() for p in kernel_files(PKG)}
+    with_kernels = {p.relative_to(PKG).as_posix() for p in PKG.rglob("*.py")
+                    if any(line.lstrip().startswith("@njit") for line in p.read_text().splitlines())}
+    assert len(with_kernels) > 10
+    assert with_kernels | {"__init__.py"} <= files
+    assert not files & {"_numba_cache.py", "stages.py", "cli.py"}

@@ -12,6 +12,9 @@ NUMBA_CACHE_DIR is that folder of ours (one a user sets keeps Numba's own rules)
   elsewhere share one cache. Numba still checks each file's content hash, its own version and the CPU before it
   loads a kernel.
 
+The key's digest is remembered per package content (remembered_closure_digest): only the first process of new
+sources parses the import closure.
+
 Importing this module runs it; it must run before any module with a kernel is imported (Numba picks a kernel's
 cache place when its decorator runs): ``edqd.cli`` and the test suite's conftest import it first. It is in no
 workflow step (no step imports it): where compiled code is kept changes no output, so an edit here reruns nothing.
@@ -43,9 +46,17 @@ def _module_name(path: Path, src: Path) -> str:
     return ".".join(("edqd", *(parts[:-1] if parts[-1] == "__init__" else parts)))
 
 
+_KERNEL = re.compile(rb"^[ \t]*@njit\b", re.M)
+"""A line that decorates a kernel (every kernel of the package is an ``@njit``), not a mention of the word."""
+
+
 def kernel_files(src: Path = _ROOT) -> list[Path]:
-    """Every package file that holds a Numba kernel, and every package file that one of them can import."""
-    return closure_files([_module_name(p, src) for p in sorted(src.rglob("*.py")) if b"njit" in p.read_bytes()], src)
+    """Every package file that holds a Numba kernel, and every package file that one of them can import.
+
+    This module and edqd.stages are not among them (no kernel imports them): an edit of either keeps the cache.
+    """
+    kernels = [_module_name(p, src) for p in sorted(src.rglob("*.py")) if _KERNEL.search(p.read_bytes())]
+    return closure_files(kernels, src)
 
 
 def closure_digest(src: Path = _ROOT) -> str:
