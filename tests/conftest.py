@@ -49,11 +49,18 @@ def pytest_configure(config):
 
 def pytest_collection_modifyitems(config, items):
     """Under ``pytest -n N --dist loadgroup`` (scripts/test.sh) a worker takes whole groups: a test module with its
-    module-scoped fixtures, and every test that reads the one smoke run (tests/workflow/conftest.py), which is then
-    made once, not once per worker."""
+    module-scoped fixtures, every test that reads the one smoke run (tests/workflow/conftest.py), which is then
+    made once, not once per worker, and each test that changes a copy of it (smoke_copy) alone."""
     uses_smoke = [item for item in items if "smoke" in getattr(item, "fixturenames", ())]
+    uses_copy = [item for item in items if "smoke_copy" in getattr(item, "fixturenames", ())]
     for item in items:
-        item.add_marker(pytest.mark.xdist_group("smoke" if item in uses_smoke else item.nodeid.split("::")[0]))
+        group = "smoke" if item in uses_smoke else item.nodeid if item in uses_copy else item.nodeid.split("::")[0]
+        item.add_marker(pytest.mark.xdist_group(group))
     if config.getoption("dist", "no") != "no":
-        # the smoke group is the longest: it goes first, so that the other workers share out the rest beside it
-        items[:] = uses_smoke + [item for item in items if item not in uses_smoke]
+        # the smoke group goes first (the others share out the rest beside it); the copies' tests, minutes each,
+        # spread among the rest from a quarter of the way on: the smoke run is made by then, so none waits for it
+        rest = [item for item in items if item not in uses_smoke and item not in uses_copy]
+        at = [len(rest) // 4 + i * (len(rest) // 2) // max(len(uses_copy), 1) for i in range(len(uses_copy))]
+        for i, item in reversed(list(zip(at, uses_copy, strict=True))):
+            rest.insert(i, item)
+        items[:] = uses_smoke + rest

@@ -578,10 +578,12 @@ def rule_commands(wd: Path) -> dict[str, str]:
 
 
 @pytest.mark.workflow
-def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smoke):
+def test_an_edit_of_any_source_file_reruns_exactly_the_steps_that_import_it(smoke_copy):
     """Issue 11: every source file of the package edited in turn; a dry run on the finished smoke run must rerun
     the rules whose `edqd` subcommand can import the file (edqd.stages), and what follows them, and nothing else:
-    the same jobs as a dry run that forces exactly those rules."""
+    the same jobs as a dry run that forces exactly those rules (on a copy of the run, so that the edits cannot
+    reach the tests that read it)."""
+    smoke = smoke_copy
     from edqd.stages import stage_modules
 
     src = smoke / "src" / "edqd"
@@ -634,16 +636,18 @@ def test_battery_settings_rerun_only_the_default_targets_battery_steps(smoke, tm
     """The battery's section is not in results/config.yaml (config_report does not rerun); its analysis settings
     rerun the analysis, its K every job of the default target's changes."""
     (tmp_path / "r.yaml").write_text("battery:\n  recovery_fraction: 0.5\n")
-    assert _dry(smoke, "--configfile", str(tmp_path / "r.yaml")) == DEFAULT_BATTERY_ANALYSIS
     (tmp_path / "k.yaml").write_text("battery:\n  generations: 2\n")
-    assert _dry(smoke, "--configfile", str(tmp_path / "k.yaml")) == {"battery_run": 20, **DEFAULT_BATTERY_ANALYSIS}
+    counts = dry_runs(smoke, {f: (None, ["--configfile", str(tmp_path / f)]) for f in ("r.yaml", "k.yaml")})
+    assert counts["r.yaml"] == DEFAULT_BATTERY_ANALYSIS
+    assert counts["k.yaml"] == {"battery_run": 20, **DEFAULT_BATTERY_ANALYSIS}
 
 
 @pytest.mark.workflow
-def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tmp_path):
-    """The target `battery` on the finished smoke run: its outputs; a (run, change)'s files the same whichever
-    target made them; then the default target has nothing to do, a battery setting reruns only the battery's
-    steps, and an edit of the battery's code only the steps importing it."""
+def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke_copy, tmp_path):
+    """The target `battery` on a copy of the finished smoke run: its outputs; a (run, change)'s files the same
+    whichever target made them; then the default target has nothing to do, a battery setting reruns only the
+    battery's steps, and an edit of the battery's code only the steps importing it."""
+    smoke = smoke_copy
     import shutil
 
     # the vanish jobs as the default target made them alone; removed, the target `battery` makes them again with
@@ -671,17 +675,19 @@ def test_the_battery_under_smoke_and_what_its_edits_and_settings_rerun(smoke, tm
     summary = (smoke / "results/battery/summary.html").read_text()
     assert "Primary metric of every change, fixed before" in summary
     _check_record_script(smoke, summary)
-    assert _dry(smoke) == {}  # the default target is untouched
     (tmp_path / "b.yaml").write_text("battery:\n  reference_window: 3\n")  # read by both analyses
-    assert _dry(smoke, "--configfile", str(tmp_path / "b.yaml")) == DEFAULT_BATTERY_ANALYSIS
-    assert _dry(smoke, "battery", "--configfile", str(tmp_path / "b.yaml")) == {"battery_analyse": 1,
-                                                                              "battery_figures": 1, "battery": 1}
     (tmp_path / "d.yaml").write_text("battery:\n  deploy_maps: keep\n")  # read by every battery job
-    assert _dry(smoke, "--configfile", str(tmp_path / "d.yaml")) == {"battery_run": 20, **DEFAULT_BATTERY_ANALYSIS}
-    assert _dry(smoke, "battery", "--configfile", str(tmp_path / "d.yaml")) == {
-        "battery_run": 10 * len(BATTERY_CHANGES), "battery_analyse": 1, "battery_figures": 1, "battery": 1}
-    counts = dry_runs(smoke, {"battery.py": ("battery.py", ["battery"]),
+    b, d = ["--configfile", str(tmp_path / "b.yaml")], ["--configfile", str(tmp_path / "d.yaml")]
+    counts = dry_runs(smoke, {"default": (None, []), "b": (None, b), "battery b": (None, ["battery", *b]),
+                              "d": (None, d), "battery d": (None, ["battery", *d]),
+                              "battery.py": ("battery.py", ["battery"]),
                               "_battery.py": ("analysis/_battery.py", ["battery"])})
+    assert counts["default"] == {}  # the default target is untouched
+    assert counts["b"] == DEFAULT_BATTERY_ANALYSIS
+    assert counts["battery b"] == {"battery_analyse": 1, "battery_figures": 1, "battery": 1}
+    assert counts["d"] == {"battery_run": 20, **DEFAULT_BATTERY_ANALYSIS}
+    assert counts["battery d"] == {"battery_run": 10 * len(BATTERY_CHANGES), "battery_analyse": 1,
+                                   "battery_figures": 1, "battery": 1}
     assert counts["battery.py"] == {"battery_run": 10 * len(BATTERY_CHANGES), "battery_analyse": 1,
                                     "battery_figures": 1, "battery": 1}
     assert counts["_battery.py"] == {"battery_analyse": 1, "battery_figures": 1, "battery": 1}
