@@ -10,5 +10,6 @@ bash scripts/install-browser.sh || echo "test.sh: the report's browser test will
 VENV="${EDQD_VENV:-.venv}"
 export PATH="$PWD/$VENV/bin:$PATH"
 ruff check .
-# two workers (EDQD_TEST_WORKERS): the smoke run and the tests that read it on one, the other modules beside them
-python -m pytest -q -n "${EDQD_TEST_WORKERS:-2}" --dist loadgroup
+# two workers (EDQD_TEST_WORKERS): the smoke run and the tests that read it on one, the other modules beside them,
+# in the order tests/conftest.py gives them (--no-loadscope-reorder: xdist would sort the groups by size)
+python -m pytest -q -n "${EDQD_TEST_WORKERS:-2}" --dist loadgroup --no-loadscope-reorder

@@ -56,9 +56,13 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         group = "smoke" if item in uses_smoke else item.nodeid if item in uses_copy else item.nodeid.split("::")[0]
         item.add_marker(pytest.mark.xdist_group(group))
-    if config.getoption("dist", "no") != "no":
+    # a pytest-xdist worker (workerinput) collects the order the controller schedules from: xdist sets the
+    # worker's own --dist to "no", so that option alone would leave this order to the controller, which ignores it
+    if hasattr(config, "workerinput") or config.getoption("dist", "no") != "no":
         # the smoke group goes first (the others share out the rest beside it); the copies' tests, minutes each,
-        # spread among the rest from a quarter of the way on: the smoke run is made by then, so none waits for it
+        # spread among the rest from a quarter of the way on: the smoke run is made by then, so none waits for it.
+        # scripts/test.sh keeps this order (--no-loadscope-reorder): by default xdist sorts the groups by size,
+        # which put the two copies' tests, one test each, last and one after the other on one worker
         rest = [item for item in items if item not in uses_smoke and item not in uses_copy]
         at = [len(rest) // 4 + i * (len(rest) // 2) // max(len(uses_copy), 1) for i in range(len(uses_copy))]
         for i, item in reversed(list(zip(at, uses_copy, strict=True))):
