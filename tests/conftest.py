@@ -6,6 +6,7 @@ __init__ in test_<pkg>_package.py. The simulator's world is also tested by behav
 test_tokens, test_contacts, test_battery_rules) beside sim/test_world.py; files named after
 no module test across modules, as a user would: test_bad_inputs, test_kill_resume, test_pinned_runs,
 test_self_contained, test_benchmarks_workloads, test_reproduction_record (scripts/reproduction_record.py),
+test_suite_order (the order the test workers get),
 tests/workflow/ (the Snakefile). Each folder is a package (__init__.py), so that the same basename may appear in
 two folders. Helpers that several test modules share are underscore modules beside them: _configs (the tiny
 config), _swarms (random controllers), maps/_spec.
