@@ -74,7 +74,7 @@ def closure_digest(src: Path = _ROOT) -> str:
 def _sources_digest(src: Path) -> str:
     """A hash of every package file's path within the package and its bytes: the memo's key for closure_digest.
 
-    Reading the files costs a few ms; parsing the kernels' import closure about 0.1 s of every process.
+    It reads the files but parses none of them: the parse of the kernels' import closure is what the memo saves.
     """
     h = hashlib.sha256()
     for p in sorted(src.rglob("*.py")):

@@ -59,10 +59,13 @@ def _smoke_run(base: Path) -> tuple[Path, Path]:
         return run, as_made
 
 
-def _session_base(tmp_path_factory) -> Path:
-    """A folder of this test session that every pytest-xdist worker sees (their temporary folders' parent)."""
+def _smoke_dirs(tmp_path_factory) -> tuple[Path, Path]:
+    """``(run, as made)``: EDQD_SMOKE_DIR as both where it is set, else this session's smoke run, made in a folder
+    every pytest-xdist worker sees (their temporary folders' parent)."""
+    if os.environ.get("EDQD_SMOKE_DIR"):
+        return Path(os.environ["EDQD_SMOKE_DIR"]), Path(os.environ["EDQD_SMOKE_DIR"])
     base = tmp_path_factory.getbasetemp()
-    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    return _smoke_run(base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base)
 
 
 @pytest.fixture(scope="session")
@@ -76,15 +79,11 @@ def smoke(tmp_path_factory) -> Path:
     making the same local run again.
     Every test that reads it runs in one pytest-xdist group (tests/conftest.py), so none sees another's change.
     """
-    if os.environ.get("EDQD_SMOKE_DIR"):
-        return Path(os.environ["EDQD_SMOKE_DIR"])
-    return _smoke_run(_session_base(tmp_path_factory))[0]
+    return _smoke_dirs(tmp_path_factory)[0]
 
 
 @pytest.fixture
 def smoke_copy(tmp_path_factory, tmp_path) -> Path:
     """A copy of the finished smoke run as it was made, for a test that changes it (an edit of the sources, a
     target of its own): such a test runs in a group of its own, on whichever worker is free, beside the others."""
-    source = (Path(os.environ["EDQD_SMOKE_DIR"]) if os.environ.get("EDQD_SMOKE_DIR")
-              else _smoke_run(_session_base(tmp_path_factory))[1])
-    return Path(shutil.copytree(source, tmp_path / "smoke", symlinks=True))
+    return Path(shutil.copytree(_smoke_dirs(tmp_path_factory)[1], tmp_path / "smoke", symlinks=True))
